@@ -1,0 +1,46 @@
+#pragma once
+// A small command-line parser: `--name value` and `--flag` options, each declared up front, so an
+// unknown option is an error naming it.
+#include <map>
+#include <optional>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+namespace ss::cli {
+
+class UsageError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+struct OptionSpec {
+  std::string name;   // without dashes
+  std::string value;  // value placeholder for help ("FILE"), empty for a flag
+  std::string help;
+};
+
+class Args {
+ public:
+  // Parses argv-style words (without the program and subcommand). Throws UsageError.
+  Args(const std::vector<std::string>& words, const std::vector<OptionSpec>& specs,
+       std::size_t max_positional = 0);
+  bool has(const std::string& name) const { return values_.count(name) != 0; }
+  std::optional<std::string> get(const std::string& name) const;
+  const std::vector<std::string>& positional() const { return positional_; }
+
+ private:
+  std::map<std::string, std::string> values_;
+  std::vector<std::string> positional_;
+};
+
+// "1280x720" -> {1280, 720}; throws UsageError naming the option.
+std::pair<int, int> parse_size(const std::string& text, const std::string& option);
+// "30,10,1.2" -> three numbers; throws UsageError.
+std::vector<float> parse_floats(const std::string& text, std::size_t count,
+                                const std::string& option);
+int parse_int(const std::string& text, const std::string& option);
+// Help text for the options of a subcommand.
+std::string options_help(const std::vector<OptionSpec>& specs);
+
+}  // namespace ss::cli

@@ -1,0 +1,201 @@
+#include "app/cli/cli.hpp"
+
+#include <functional>
+#include <iostream>
+#include <system_error>
+
+#include "app/cli/args.hpp"
+#include "app/headless.hpp"
+#include "app/window.hpp"
+#include "core/io/png_image.hpp"
+
+namespace ss::cli {
+
+namespace {
+
+struct Subcommand {
+  std::string name, summary, usage;
+  std::vector<OptionSpec> options;
+  std::function<int(const Args&)> run;
+};
+
+const std::vector<OptionSpec> kStudioOptions = {
+    {"demo", "STYLE", "open the demo scene: straight, wavy (default) or curly"},
+    {"project", "FILE", "open a project (.ssproj)"},
+    {"workspace", "NAME", "start in capture, groom, fit or animate"},
+    {"size", "WxH", "window size in pixels"},
+    {"screenshot", "FILE",
+     "write the window's pixels to FILE.png after --frames frames, then quit"},
+    {"frames", "N", "frames to draw before --screenshot (default 3)"},
+    {"isolated", "", "ignore saved settings and disable autosave"},
+    {"demo-out", "DIR",
+     "where the headless demo writes when no display exists (default ./strand-studio-demo)"},
+    {"help", "", "show this help"}};
+
+const std::vector<OptionSpec> kSnapshotOptions = {
+    {"project", "FILE", "render this project (.ssproj)"},
+    {"demo", "STYLE", "render the demo scene: straight, wavy or curly"},
+    {"workspace", "NAME", "capture, groom, fit or animate (default groom)"},
+    {"camera", "N", "look through camera N of the scene's camera rig"},
+    {"orbit", "AZ,EL,DIST", "orbit view: azimuth and elevation in degrees, distance in metres"},
+    {"size", "WxH", "image size in pixels (default 1280x720)"},
+    {"no-ui", "", "render the viewport alone, without the studio's panels"},
+    {"out", "FILE.png", "output image"},
+    {"help", "", "show this help"}};
+
+const std::vector<OptionSpec> kDemoOptions = {
+    {"out", "DIR", "output folder (default ./strand-studio-demo)"},
+    {"style", "STYLE", "straight, wavy (default) or curly"},
+    {"size", "WxH", "snapshot size (default 1280x720)"},
+    {"help", "", "show this help"}};
+
+Workspace workspace_option(const Args& args) {
+  Workspace w = Workspace::Groom;
+  if (auto name = args.get("workspace"); name && !parse_workspace(*name, &w))
+    throw UsageError("--workspace: unknown workspace '" + *name +
+                     "' (capture, groom, fit, animate)");
+  return w;
+}
+
+// Fails early, before any rendering, when the output cannot be written.
+void check_output_path(const std::filesystem::path& out) {
+  std::error_code ec;
+  const auto dir = out.has_parent_path() ? out.parent_path() : std::filesystem::path(".");
+  if (!std::filesystem::is_directory(dir, ec))
+    throw std::runtime_error(out.string() + ": folder " + dir.string() + " does not exist");
+  if (std::filesystem::is_directory(out, ec))
+    throw std::runtime_error(out.string() + ": is a folder");
+}
+
+int run_snapshot(const Args& args) {
+  SnapshotRequest request;
+  const bool has_project = args.has("project"), has_demo = args.has("demo");
+  if (has_project == has_demo)
+    throw UsageError("give exactly one of --project FILE or --demo STYLE");
+  if (has_project) request.project = *args.get("project");
+  if (has_demo) request.demo = *args.get("demo");
+  request.workspace = workspace_option(args);
+  if (args.has("camera") && args.has("orbit"))
+    throw UsageError("give --camera or --orbit, not both");
+  if (auto c = args.get("camera")) {
+    request.camera = parse_int(*c, "camera");
+    if (request.camera < 0) throw UsageError("--camera: must be 0 or more");
+  }
+  if (auto o = args.get("orbit")) {
+    const auto v = parse_floats(*o, 3, "orbit");
+    if (v[2] <= 0) throw UsageError("--orbit: the distance must be positive");
+    request.orbit = Eigen::Vector3f(v[0], v[1], v[2]);
+  }
+  if (auto s = args.get("size")) std::tie(request.width, request.height) = parse_size(*s, "size");
+  request.ui = !args.has("no-ui");
+  const auto out = args.get("out");
+  if (!out) throw UsageError("--out FILE.png is required");
+  check_output_path(*out);
+  SnapshotTimings t;
+  const Image8 image = render_snapshot(request, &t);
+  write_png(*out, image);
+  std::cout << "wrote " << *out << " (" << request.width << "x" << request.height << ", "
+            << static_cast<int>(t.total_ms) << " ms)\n";
+  return 0;
+}
+
+int run_demo(const Args& args) {
+  int width = 1280, height = 720;
+  if (auto s = args.get("size")) std::tie(width, height) = parse_size(*s, "size");
+  const std::string style = args.get("style").value_or("wavy");
+  return run_headless_demo(args.get("out").value_or("strand-studio-demo"), style, width, height);
+}
+
+int run_studio(const Args& args) {
+  WindowOptions options;
+  if (args.has("project") && args.has("demo"))
+    throw UsageError("give --project or --demo, not both");
+  if (auto p = args.get("project")) options.project = *p;
+  if (auto d = args.get("demo")) options.demo = *d;
+  if (args.has("workspace")) options.workspace = workspace_option(args);
+  if (auto s = args.get("size")) std::tie(options.width, options.height) = parse_size(*s, "size");
+  if (auto f = args.get("screenshot")) {
+    check_output_path(*f);
+    options.screenshot = *f;
+  }
+  if (auto n = args.get("frames")) options.frames = std::max(1, parse_int(*n, "frames"));
+  options.isolated = args.has("isolated") || !options.screenshot.empty();
+  const int code = run_window(options);
+  if (code != kNoDisplay) return code;
+  if (!options.screenshot.empty()) {
+    std::cerr << "strand-studio: no display available, so no window to take --screenshot of\n";
+    return 1;
+  }
+  std::cerr << "strand-studio: no display available ($DISPLAY is unset or cannot be opened); "
+               "running the headless demo instead\n";
+  return run_headless_demo(args.get("demo-out").value_or("strand-studio-demo"), options.demo, 1280,
+                           720);
+}
+
+std::vector<Subcommand> subcommands() {
+  return {
+      {"studio", "open the studio window (the default subcommand)",
+       "strand-studio [studio] [--demo STYLE | --project FILE] [--workspace NAME]", kStudioOptions,
+       run_studio},
+      {"snapshot", "render what the studio shows to a PNG, headless (OSMesa)",
+       "strand-studio snapshot (--project P | --demo STYLE) --workspace NAME (--camera N | --orbit "
+       "AZ,EL,DIST) --size WxH [--no-ui] --out FILE.png",
+       kSnapshotOptions, run_snapshot},
+      {"demo", "write snapshots of every workspace of the demo and a timing report, headless",
+       "strand-studio demo [--out DIR] [--style STYLE] [--size WxH]", kDemoOptions, run_demo},
+  };
+}
+
+void print_main_help() {
+  std::cout << "Strand Studio " << SS_VERSION
+            << ": capture, groom, fit and animate hair.\n\n"
+               "usage: strand-studio [SUBCOMMAND] [OPTIONS]\n\nsubcommands:\n";
+  for (const auto& s : subcommands()) {
+    std::string name = "  " + s.name;
+    name.resize(14, ' ');
+    std::cout << name << s.summary << "\n";
+  }
+  std::cout << "\n`strand-studio SUBCOMMAND --help` describes each one.\n";
+}
+
+}  // namespace
+
+int run(const std::vector<std::string>& args) {
+  std::vector<std::string> rest = args;
+  std::string name = "studio";
+  if (!rest.empty() && (rest[0] == "--help" || rest[0] == "-h" || rest[0] == "help")) {
+    print_main_help();
+    return 0;
+  }
+  if (!rest.empty() && rest[0] == "--version") {
+    std::cout << "strand-studio " << SS_VERSION << "\n";
+    return 0;
+  }
+  if (!rest.empty() && rest[0].rfind("--", 0) != 0) {
+    name = rest[0];
+    rest.erase(rest.begin());
+  }
+  for (const auto& s : subcommands()) {
+    if (s.name != name) continue;
+    try {
+      const Args parsed(rest, s.options);
+      if (parsed.has("help")) {
+        std::cout << "usage: " << s.usage << "\n\n"
+                  << s.summary << "\n\noptions:\n"
+                  << options_help(s.options);
+        return 0;
+      }
+      return s.run(parsed);
+    } catch (const UsageError& e) {
+      std::cerr << "strand-studio " << name << ": " << e.what() << " (see --help)\n";
+      return 2;
+    } catch (const std::exception& e) {
+      std::cerr << "strand-studio " << name << ": " << e.what() << "\n";
+      return 1;
+    }
+  }
+  std::cerr << "strand-studio: unknown subcommand '" << name << "' (see --help)\n";
+  return 2;
+}
+
+}  // namespace ss::cli

@@ -1,0 +1,158 @@
+#include "app/headless.hpp"
+
+#include <chrono>
+#include <cmath>
+#include <fstream>
+#include <iostream>
+#include <nlohmann/json.hpp>
+
+#include "app/gui_frame.hpp"
+#include "app/resources.hpp"
+#include "app/studio.hpp"
+#include "core/io/atomic_file.hpp"
+#include "render/gui_backend.hpp"
+#include "render/offscreen/offscreen_context.hpp"
+#include "render/scene_bounds.hpp"
+
+namespace ss {
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+double ms_since(Clock::time_point t) {
+  return std::chrono::duration<double, std::milli>(Clock::now() - t).count();
+}
+
+// Frames rendered before reading pixels: ImGui hides auto-sized windows on their first frame.
+constexpr int kWarmupFrames = 3;
+
+void configure_view(Studio& studio, const SnapshotRequest& request) {
+  studio.set_workspace(request.workspace);
+  if (request.camera >= 0) {
+    const Node* rig_node = studio.scene().first_of_kind(NodeKind::CameraRig);
+    const auto rig = rig_node ? rig_node->as<CameraRigData>() : nullptr;
+    if (!rig || request.camera >= static_cast<int>(rig->cameras.size()))
+      throw std::runtime_error("--camera " + std::to_string(request.camera) + ": the scene has " +
+                               std::to_string(rig ? rig->cameras.size() : 0) + " cameras");
+    studio.viewport().rig_camera = request.camera;
+  } else if (request.orbit) {
+    OrbitCamera& o = studio.viewport().orbit;
+    constexpr float kRad = 3.14159265358979f / 180.f;
+    o.target = scene_bounds(studio.scene(), true).center();
+    if (!o.target.allFinite()) o.target.setZero();
+    o.azimuth = request.orbit->x() * kRad;
+    o.elevation = std::clamp(request.orbit->y() * kRad, -1.55f, 1.55f);
+    o.distance = request.orbit->z();
+  }
+}
+
+}  // namespace
+
+Image8 render_snapshot(const SnapshotRequest& request, SnapshotTimings* timings) {
+  const auto start = Clock::now();
+  if (request.width < 16 || request.height < 16 || request.width > 8192 || request.height > 8192)
+    throw std::runtime_error("--size must be between 16x16 and 8192x8192");
+  auto context = create_offscreen_context(request.width, request.height);
+  ImGuiContext* gui = create_gui_context();
+  struct GuiGuard {
+    ImGuiContext* gui;
+    bool backend = false;
+    ~GuiGuard() {
+      if (backend) gui_backend_shutdown();
+      ImGui::DestroyContext(gui);
+    }
+  } guard{gui};
+  if (!gui_backend_init()) throw std::runtime_error("the ImGui OpenGL3 backend failed to start");
+  guard.backend = true;
+  auto engine = create_gl_engine(resource_dir() / "shaders");
+  const double context_ms = ms_since(start);
+
+  const auto scene_start = Clock::now();
+  Studio studio(*engine, StudioOptions{});
+  if (!request.project.empty()) {
+    std::string error;
+    if (!studio.open_project_now(request.project, &error)) throw std::runtime_error(error);
+  } else {
+    studio.load_demo_now(request.demo.empty() ? "wavy" : request.demo);
+  }
+  configure_view(studio, request);
+  const double scene_ms = ms_since(scene_start);
+
+  const auto render_start = Clock::now();
+  Image8 image;
+  if (request.ui) {
+    ImGuiIO& io = ImGui::GetIO();
+    for (int frame = 0; frame < kWarmupFrames; ++frame) {
+      io.DisplaySize =
+          ImVec2(static_cast<float>(request.width), static_cast<float>(request.height));
+      io.DeltaTime = 1.f / 60.f;
+      gui_backend_new_frame();
+      ImGui::NewFrame();
+      studio.build_ui();
+      ImGui::Render();
+      gui_backend_render(ImGui::GetDrawData(), request.width, request.height);
+    }
+    image = read_default_framebuffer(request.width, request.height);
+  } else {
+    studio.render_viewport(request.width, request.height);
+    image = engine->read_pixels();
+  }
+  if (timings) {
+    timings->context_ms = context_ms;
+    timings->scene_ms = scene_ms;
+    timings->render_ms = ms_since(render_start);
+    timings->total_ms = ms_since(start);
+    timings->renderer = context->description();
+  }
+  engine.reset();
+  return image;
+}
+
+int run_headless_demo(const std::filesystem::path& out_dir, const std::string& preset, int width,
+                      int height) {
+  try {
+    std::filesystem::create_directories(out_dir);
+    nlohmann::json report;
+    report["preset"] = preset;
+    report["size"] = {width, height};
+    std::string table;
+    for (Workspace w : kWorkspaces) {
+      SnapshotRequest request;
+      request.demo = preset;
+      request.workspace = w;
+      request.width = width;
+      request.height = height;
+      SnapshotTimings t;
+      const Image8 image = render_snapshot(request, &t);
+      const auto file = out_dir / (std::string(workspace_id(w)) + ".png");
+      write_png(file, image);
+      report["renderer"] = t.renderer;
+      report["snapshots"][workspace_id(w)] = {{"file", file.filename().string()},
+                                              {"context_ms", t.context_ms},
+                                              {"scene_ms", t.scene_ms},
+                                              {"render_ms", t.render_ms},
+                                              {"total_ms", t.total_ms}};
+      char row[256];
+      std::snprintf(row, sizeof(row), "| %s | %s | %.0f | %.0f | %.0f | %.0f |\n",
+                    workspace_name(w), file.filename().string().c_str(), t.context_ms, t.scene_ms,
+                    t.render_ms, t.total_ms);
+      table += row;
+      std::cout << "wrote " << file.string() << " (" << std::lround(t.total_ms) << " ms)\n";
+    }
+    std::string md = "# Strand Studio headless demo\n\nDemo style: " + preset + ", " +
+                     std::to_string(width) + "x" + std::to_string(height) +
+                     ", renderer: " + report["renderer"].get<std::string>() +
+                     "\n\n| workspace | file | context ms | scene ms | render ms | total ms |\n"
+                     "|---|---|---|---|---|---|\n" +
+                     table;
+    write_file_atomic(out_dir / "report.md", md);
+    write_file_atomic(out_dir / "report.json", report.dump(2) + "\n");
+    std::cout << "report: " << (out_dir / "report.md").string() << "\n";
+    return 0;
+  } catch (const std::exception& e) {
+    std::cerr << "strand-studio demo: " << e.what() << "\n";
+    return 1;
+  }
+}
+
+}  // namespace ss

@@ -1,0 +1,36 @@
+#pragma once
+// Headless rendering through the offscreen context: snapshots of exactly what the window shows,
+// and the demo run used when no display exists.
+#include <filesystem>
+#include <optional>
+#include <string>
+
+#include "core/io/png_image.hpp"
+#include "panels/studio_context.hpp"
+
+namespace ss {
+
+struct SnapshotRequest {
+  std::string demo;  // preset name, or empty when `project` is set
+  std::filesystem::path project;
+  Workspace workspace = Workspace::Groom;
+  int camera = -1;                       // look through this rig camera
+  std::optional<Eigen::Vector3f> orbit;  // azimuth (deg), elevation (deg), distance (m)
+  int width = 1280, height = 720;
+  bool ui = true;  // false: the viewport picture alone
+};
+
+struct SnapshotTimings {
+  double context_ms = 0, scene_ms = 0, render_ms = 0, total_ms = 0;
+  std::string renderer;
+};
+
+// Renders the request; throws std::runtime_error (or FileError) with a one-line reason.
+Image8 render_snapshot(const SnapshotRequest& request, SnapshotTimings* timings = nullptr);
+
+// Writes a snapshot of every workspace of the demo to `out_dir` plus report.md / report.json
+// with timings. Returns a process exit code.
+int run_headless_demo(const std::filesystem::path& out_dir, const std::string& preset, int width,
+                      int height);
+
+}  // namespace ss

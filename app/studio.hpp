@@ -1,0 +1,104 @@
+#pragma once
+// The studio: one scene, its undo stack, the job runner, autosave and settings, and the UI that
+// panels draw each frame. The same Studio draws the window and the headless snapshots.
+#include <atomic>
+#include <deque>
+#include <filesystem>
+#include <memory>
+#include <optional>
+
+#include "app/settings.hpp"
+#include "core/io/autosave_store.hpp"
+#include "core/jobs/job_runner.hpp"
+#include "core/scene/scene.hpp"
+#include "core/scene/undo_stack.hpp"
+#include "panels/studio_context.hpp"
+#include "render/engine.hpp"
+
+namespace ss {
+
+struct StudioOptions {
+  std::filesystem::path config_dir;    // empty: settings are neither read nor written
+  std::filesystem::path autosave_dir;  // empty: no autosave (headless runs)
+  unsigned worker_threads = 1;
+};
+
+class Studio final : public StudioCommands {
+ public:
+  Studio(RenderEngine& engine, StudioOptions options);
+  ~Studio() override;
+
+  Scene& scene() { return scene_; }
+  UndoStack& undo() { return undo_; }
+  JobRunner& jobs() { return jobs_; }
+  ViewportState& viewport() { return viewport_; }
+  Workspace workspace() const { return workspace_; }
+  void set_workspace(Workspace w) { workspace_ = w; }
+  const StudioSettings& settings() const { return settings_; }
+  void set_key_bindings(const KeyBindings& keys) { keys_ = keys; }
+
+  // Replaces the scene with the demo (synchronously); throws std::invalid_argument for an unknown
+  // preset name.
+  void load_demo_now(const std::string& preset, std::uint64_t seed = 1);
+  // Replaces the scene with a project (synchronously); on error leaves everything as it was and
+  // returns false with the reason in `error`.
+  bool open_project_now(const std::filesystem::path& path, std::string* error);
+
+  // Lays out and draws every panel; call between ImGui::NewFrame() and ImGui::Render().
+  void build_ui();
+  // Renders only the viewport picture (no UI) into the engine's target at width x height.
+  void render_viewport(int width, int height);
+  // Runs finished jobs' completions and autosave. `now` in seconds, `user_active` when input
+  // arrived.
+  void tick(double now, bool user_active);
+  bool wants_continuous_frames() const;  // jobs running or the camera moving
+  bool quit_requested() const { return quit_confirmed_; }
+  // A crashed session left autosaved work; the UI offers it until restored or discarded.
+  bool restore_offered() const { return offer_restore_; }
+  bool restore_autosave(std::string* error);
+  void discard_autosave();
+  // Persists settings and closes the autosave session cleanly.
+  void shutdown(int window_width, int window_height);
+
+  // StudioCommands
+  void new_scene() override;
+  void load_demo(const std::string& preset) override;
+  void open_project(const std::filesystem::path& path) override;
+  void save_project(const std::filesystem::path& path) override;
+  const std::filesystem::path& project_path() const override { return project_path_; }
+  void request_quit() override;
+  void frame_selection() override;
+  void frame_all() override;
+  void delete_selection() override;
+  void post(Message::Level level, std::string text) override;
+
+ private:
+  StudioContext context();
+  void replace_scene(Scene&& scene, std::filesystem::path path);
+  void handle_shortcuts();
+  void draw_modals();
+  nlohmann::json studio_state() const;
+  void apply_studio_state(const nlohmann::json& state);
+
+  RenderEngine& engine_;
+  StudioOptions options_;
+  StudioSettings settings_;
+  Scene scene_;
+  UndoStack undo_{scene_};
+  JobRunner jobs_;
+  Workspace workspace_ = Workspace::Groom;
+  ViewportState viewport_;
+  FileDialogState file_dialog_;
+  KeyBindings keys_;
+  std::deque<Message> messages_;
+  std::filesystem::path project_path_;
+  std::unique_ptr<AutosaveStore> autosave_;
+  bool offer_restore_ = false;
+  bool quit_pending_ = false, quit_confirmed_ = false;
+  std::atomic<bool> busy_loading_{false};  // written by job threads on failure
+  double last_input_ = 0, last_autosave_ = 0;
+  std::uint64_t autosaved_version_ = 0;
+  std::atomic<bool> autosave_running_{false};
+};
+
+}  // namespace ss

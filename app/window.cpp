@@ -1,0 +1,170 @@
+#include "app/window.hpp"
+
+#include <GLFW/glfw3.h>
+#include <imgui_impl_glfw.h>
+
+#include <cfloat>
+#include <chrono>
+#include <cstdlib>
+#include <iostream>
+
+#include "app/gui_frame.hpp"
+#include "app/resources.hpp"
+#include "app/settings.hpp"
+#include "app/studio.hpp"
+#include "core/io/autosave_store.hpp"
+#include "render/gl/proc_lookup.hpp"
+#include "render/gui_backend.hpp"
+
+namespace ss {
+
+namespace {
+
+void* glfw_lookup(const char* name) {
+  return reinterpret_cast<void*>(glfwGetProcAddress(name));
+}
+
+std::string g_glfw_error;
+void on_glfw_error(int, const char* description) {
+  g_glfw_error = description ? description : "";
+}
+
+KeyBindings glfw_keys() {
+  KeyBindings k;
+  k.f = GLFW_KEY_F;
+  k.f1 = GLFW_KEY_F1;
+  k.n = GLFW_KEY_N;
+  k.o = GLFW_KEY_O;
+  k.s = GLFW_KEY_S;
+  k.q = GLFW_KEY_Q;
+  k.keypad1 = GLFW_KEY_KP_1;
+  k.keypad3 = GLFW_KEY_KP_3;
+  k.keypad7 = GLFW_KEY_KP_7;
+  k.digit1 = GLFW_KEY_1;
+  return k;
+}
+
+bool user_input_this_frame(const ImGuiIO& io) {
+  if (io.MouseDelta.x != 0.f || io.MouseDelta.y != 0.f || io.MouseWheel != 0.f) return true;
+  for (bool down : io.MouseDown)
+    if (down) return true;
+  for (bool down : io.KeysDown)
+    if (down) return true;
+  return !io.InputQueueCharacters.empty();
+}
+
+}  // namespace
+
+int run_window(const WindowOptions& options) {
+  const auto start = std::chrono::steady_clock::now();
+  glfwSetErrorCallback(on_glfw_error);
+  const char* display = std::getenv("DISPLAY");
+  const char* wayland = std::getenv("WAYLAND_DISPLAY");
+  if ((!display || !*display) && (!wayland || !*wayland)) return kNoDisplay;
+  if (!glfwInit()) {
+    std::cerr << "strand-studio: cannot open the display (" << g_glfw_error << ")\n";
+    return kNoDisplay;
+  }
+  const std::filesystem::path config_dir =
+      options.isolated ? std::filesystem::path() : default_config_dir();
+  std::string warning;
+  const StudioSettings settings = load_settings(config_dir, &warning);
+  const int width = options.width > 0 ? options.width : settings.window_width;
+  const int height = options.height > 0 ? options.height : settings.window_height;
+
+  glfwWindowHint(GLFW_CONTEXT_VERSION_MAJOR, 3);
+  glfwWindowHint(GLFW_CONTEXT_VERSION_MINOR, 3);
+  glfwWindowHint(GLFW_OPENGL_PROFILE, GLFW_OPENGL_CORE_PROFILE);
+  glfwWindowHint(GLFW_OPENGL_FORWARD_COMPAT, GLFW_TRUE);
+  glfwWindowHint(GLFW_RESIZABLE, options.screenshot.empty() ? GLFW_TRUE : GLFW_FALSE);
+  GLFWwindow* window = glfwCreateWindow(width, height, "Strand Studio", nullptr, nullptr);
+  if (!window) {
+    std::cerr << "strand-studio: cannot create an OpenGL 3.3 window (" << g_glfw_error << ")\n";
+    glfwTerminate();
+    return kNoDisplay;
+  }
+  glfwMakeContextCurrent(window);
+  glfwSwapInterval(options.screenshot.empty() ? 1 : 0);
+  int code = 0;
+  try {
+    if (const char* missing = gl::load_gl(&glfw_lookup))
+      throw std::runtime_error(std::string("the OpenGL driver lacks ") + missing);
+    ImGuiContext* gui = create_gui_context();
+    ImGui_ImplGlfw_InitForOpenGL(window, true);
+    if (!gui_backend_init()) throw std::runtime_error("the ImGui OpenGL3 backend failed to start");
+    {
+      auto engine = create_gl_engine(resource_dir() / "shaders");
+      StudioOptions studio_options;
+      studio_options.config_dir = config_dir;
+      if (!options.isolated) studio_options.autosave_dir = AutosaveStore::default_dir();
+      studio_options.worker_threads = 2;
+      Studio studio(*engine, studio_options);
+      studio.set_key_bindings(glfw_keys());
+      if (!warning.empty()) studio.post(Message::Warning, warning);
+      if (!options.project.empty()) {
+        std::string error;
+        if (!studio.open_project_now(options.project, &error)) {
+          studio.post(Message::Error, error);
+          std::cerr << "strand-studio: " << error << "\n";
+        }
+      } else {
+        studio.load_demo_now(options.demo);
+      }
+      if (options.workspace) studio.set_workspace(*options.workspace);
+
+      for (int frame = 0; !studio.quit_requested(); ++frame) {
+        // Redraw on input, while jobs run or the camera moves; otherwise sleep until an event.
+        if (frame < 5 || studio.wants_continuous_frames() || !options.screenshot.empty())
+          glfwPollEvents();
+        else
+          glfwWaitEventsTimeout(0.25);
+        if (glfwWindowShouldClose(window)) {
+          glfwSetWindowShouldClose(window, GLFW_FALSE);
+          studio.request_quit();
+        }
+        gui_backend_new_frame();
+        ImGui_ImplGlfw_NewFrame();
+        ImGuiIO& io = ImGui::GetIO();
+        if (!options.screenshot.empty()) {
+          // A screenshot shows the studio as the snapshot command does: no pointer over it.
+          io.MousePos = ImVec2(-FLT_MAX, -FLT_MAX);
+          io.DeltaTime = 1.f / 60.f;
+        }
+        const bool active = user_input_this_frame(io);
+        ImGui::NewFrame();
+        studio.build_ui();
+        ImGui::Render();
+        int fb_width = 0, fb_height = 0;
+        glfwGetFramebufferSize(window, &fb_width, &fb_height);
+        gui_backend_render(ImGui::GetDrawData(), fb_width, fb_height);
+        if (frame == 0)
+          std::cerr << "strand-studio: first frame after "
+                    << std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() -
+                                                                 start)
+                           .count()
+                    << " ms\n";
+        if (!options.screenshot.empty() && frame + 1 >= options.frames) {
+          write_png(options.screenshot, read_default_framebuffer(fb_width, fb_height));
+          std::cout << "wrote " << options.screenshot.string() << "\n";
+          break;
+        }
+        glfwSwapBuffers(window);
+        studio.tick(glfwGetTime(), active);
+      }
+      int w = width, h = height;
+      glfwGetWindowSize(window, &w, &h);
+      studio.shutdown(w, h);
+    }
+    gui_backend_shutdown();
+    ImGui_ImplGlfw_Shutdown();
+    ImGui::DestroyContext(gui);
+  } catch (const std::exception& e) {
+    std::cerr << "strand-studio: " << e.what() << "\n";
+    code = 1;
+  }
+  glfwDestroyWindow(window);
+  glfwTerminate();
+  return code;
+}
+
+}  // namespace ss

@@ -1,0 +1,28 @@
+#pragma once
+// The studio in a GLFW window.
+#include <filesystem>
+#include <optional>
+#include <string>
+
+#include "panels/studio_context.hpp"
+
+namespace ss {
+
+struct WindowOptions {
+  std::string demo = "wavy";
+  std::filesystem::path project;
+  std::optional<Workspace> workspace;
+  int width = 0, height = 0;  // 0: from settings
+  std::filesystem::path
+      screenshot;  // write the window's pixels here after `frames` frames, then quit
+  int frames = 3;
+  bool isolated = false;  // no settings, no autosave (screenshots, tests)
+};
+
+// Exit code when no display could be opened; the caller falls back to the headless demo.
+constexpr int kNoDisplay = 3;
+
+// Runs the window until the user quits. Returns 0, kNoDisplay, or 1 on error (message on stderr).
+int run_window(const WindowOptions& options);
+
+}  // namespace ss

@@ -1,0 +1,8 @@
+find_package(benchmark REQUIRED)
+file(GLOB SS_BENCH_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/bench_*.cpp)
+foreach(source ${SS_BENCH_SOURCES})
+  get_filename_component(name ${source} NAME_WE)
+  add_executable(${name} ${source})
+  target_link_libraries(${name} PRIVATE ss_app benchmark::benchmark)
+  add_dependencies(${name} ss_resources)
+endforeach()

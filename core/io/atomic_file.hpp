@@ -1,0 +1,40 @@
+#pragma once
+// Crash-safe whole-file writes and plain whole-file reads.
+//
+// A write goes to a temporary file next to the target (".<name>.tmp-<pid>-<random>"), which is
+// fsynced, renamed over the target and followed by an fsync of the directory, so after a crash
+// or power loss the target holds either the previous or the new content, never a mix. Temporaries
+// left behind by a writer that died are removed by the next write to the same target.
+#include <cstdint>
+#include <filesystem>
+#include <functional>
+#include <ostream>
+#include <span>
+#include <string>
+#include <vector>
+
+namespace ss {
+
+// Writes through `write` into a temporary file in the same directory, fsyncs it, renames it over
+// `path` and fsyncs the directory. On any failure (including an exception thrown by `write`) the
+// temporary is removed, `path` is untouched and a FileError is thrown. An existing target keeps
+// its permission bits; a symlink target is resolved and the file it points to is replaced.
+void write_file_atomic(const std::filesystem::path& path,
+                       const std::function<void(std::ostream&)>& write);
+void write_file_atomic(const std::filesystem::path& path, std::span<const std::uint8_t> bytes);
+void write_file_atomic(const std::filesystem::path& path, const std::string& text);
+
+// The whole content of a regular file; FileError if it is missing, not a regular file or
+// cannot be read.
+std::vector<std::uint8_t> read_file_bytes(const std::filesystem::path& path);
+
+// Removes temporaries of write_file_atomic in `dir` whose writing process no longer runs.
+// With a non-empty `target_name`, only temporaries for that file name are considered.
+// Returns how many were removed; errors are ignored (cleanup is best effort).
+std::size_t remove_stale_temporaries(const std::filesystem::path& dir,
+                                     const std::string& target_name = {});
+
+// True when `name` is a file name write_file_atomic uses for its temporaries.
+bool is_atomic_temporary_name(const std::string& name);
+
+}  // namespace ss

@@ -1,0 +1,40 @@
+#pragma once
+// PNG images in and out (libpng). Pixels are row-major, top row first, channels interleaved:
+// 1 grey, 2 grey+alpha, 3 RGB, 4 RGBA. No gamma or colour-space conversion is applied.
+#include <cstdint>
+#include <filesystem>
+#include <vector>
+
+namespace ss {
+
+struct Image8 {
+  int width = 0, height = 0, channels = 0;
+  std::vector<std::uint8_t> pixels;
+
+  std::size_t expected_size() const { return static_cast<std::size_t>(width) * height * channels; }
+};
+
+struct Image16 {
+  int width = 0, height = 0, channels = 0;
+  std::vector<std::uint16_t> pixels;
+
+  std::size_t expected_size() const { return static_cast<std::size_t>(width) * height * channels; }
+};
+
+// Largest width or height read or written; larger files are rejected before any allocation.
+inline constexpr int kMaxPngSide = 16384;
+
+// Reads any PNG as 8 bits per channel: palettes become RGB, transparency chunks an alpha
+// channel, 16-bit samples are scaled (v * 255 / 65535, rounded), low bit depths expanded.
+// Throws FileError (file@offset where known) on missing, truncated or malformed files.
+Image8 read_png8(const std::filesystem::path& path);
+// Reads any PNG as 16 bits per channel: 16-bit files (depth maps) exactly, 8-bit samples
+// promoted by v * 257 (so 255 -> 65535); otherwise as read_png8.
+Image16 read_png16(const std::filesystem::path& path);
+
+// Writes an 8- or 16-bit PNG, atomically. FileError when the image is empty, larger than
+// kMaxPngSide, has 0 or more than 4 channels, or its pixel count disagrees with its size.
+void write_png(const std::filesystem::path& path, const Image8& image);
+void write_png(const std::filesystem::path& path, const Image16& image);
+
+}  // namespace ss

@@ -1,0 +1,27 @@
+#pragma once
+// Progress counter and cancellation token shared between a running job and whoever watches it.
+#include <atomic>
+#include <mutex>
+#include <string>
+
+namespace ss {
+
+class JobProgress {
+ public:
+  // Fraction done in [0, 1]; values outside are clamped.
+  void set_fraction(double fraction);
+  double fraction() const { return fraction_.load(std::memory_order_relaxed); }
+  void set_status(std::string status);
+  std::string status() const;
+
+  void request_cancel() { cancel_.store(true, std::memory_order_relaxed); }
+  bool cancelled() const { return cancel_.load(std::memory_order_relaxed); }
+
+ private:
+  std::atomic<double> fraction_{0.0};
+  std::atomic<bool> cancel_{false};
+  mutable std::mutex mutex_;
+  std::string status_;
+};
+
+}  // namespace ss

@@ -1,0 +1,17 @@
+#include "core/scene/image_layer.hpp"
+
+namespace ss {
+
+const char* image_semantic_name(ImageSemantic semantic) {
+  switch (semantic) {
+    case ImageSemantic::Photo: return "photo";
+    case ImageSemantic::Mask: return "mask";
+    case ImageSemantic::Orientation: return "orientation";
+    case ImageSemantic::Variance: return "variance";
+    case ImageSemantic::Confidence: return "confidence";
+    case ImageSemantic::Other: return "other";
+  }
+  return "other";
+}
+
+}  // namespace ss

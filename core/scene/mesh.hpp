@@ -1,0 +1,35 @@
+#pragma once
+// Mesh payload: an OpenMesh triangle mesh with vertex/face normals and optional per-vertex labels.
+#include <OpenMesh/Core/Mesh/TriMesh_ArrayKernelT.hh>
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+namespace ss {
+
+struct TriMeshTraits : public OpenMesh::DefaultTraits {
+  typedef OpenMesh::Vec3f Point;
+  typedef OpenMesh::Vec3f Normal;
+  VertexAttributes(OpenMesh::Attributes::Normal);
+  FaceAttributes(OpenMesh::Attributes::Normal);
+};
+using TriMesh = OpenMesh::TriMesh_ArrayKernelT<TriMeshTraits>;
+
+// Region labels stored per vertex. Values are stable: they are written to project files.
+enum class RegionLabel : std::uint8_t { Unlabelled = 0, Scalp = 1, Hair = 2, Body = 3, Face = 4 };
+const char* region_label_name(RegionLabel label);
+
+struct MeshData {
+  TriMesh mesh;                        // positions in metres, normals kept up to date
+  std::vector<std::uint8_t> labels;    // empty, or one RegionLabel value per vertex
+  std::string source_path;             // file the mesh came from, empty when generated
+
+  bool has_labels() const { return labels.size() == mesh.n_vertices() && !labels.empty(); }
+  // Recomputes face and vertex normals (area-weighted face normals averaged per vertex).
+  void update_normals();
+  // Number of vertices carrying the given label.
+  std::size_t count_label(RegionLabel label) const;
+};
+
+}  // namespace ss

@@ -1,0 +1,702 @@
+#include "core/synthetic/head_mesh.hpp"
+
+#include "core/synthetic/random.hpp"
+
+#include <Eigen/Geometry>
+#include <tbb/blocked_range.h>
+#include <tbb/parallel_for.h>
+
+#include <algorithm>
+#include <array>
+#include <memory>
+#include <cmath>
+#include <cstdint>
+#include <iterator>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#if defined(__linux__)
+#include <sys/mman.h>
+#endif
+
+namespace ss::synthetic {
+
+namespace {
+
+using Vec3 = Eigen::Vector3f;
+
+// First touches of fresh memory fault in one 4 KiB page at a time, and in virtual machines a
+// fault costs about 10 us: for the tens of megabytes built here that outweighs the computation.
+// Asking for transparent huge pages (granted on request by most Linux kernels) removes most of it.
+void advise_huge_pages(const void* data, std::size_t bytes) {
+#if defined(__linux__) && defined(MADV_HUGEPAGE)
+  constexpr std::uintptr_t kHuge = std::uintptr_t{2} << 20;
+  const auto at = reinterpret_cast<std::uintptr_t>(data);
+  const std::uintptr_t begin = (at + kHuge - 1) & ~(kHuge - 1), end = (at + bytes) & ~(kHuge - 1);
+  if (end > begin) madvise(reinterpret_cast<void*>(begin), end - begin, MADV_HUGEPAGE);
+#else
+  (void)data;
+  (void)bytes;
+#endif
+}
+
+
+// Polynomial smooth minimum (blend radius k, metres); keeps the 1-Lipschitz property of its inputs.
+inline float smin(float a, float b, float k) {
+  const float h = std::max(k - std::abs(a - b), 0.0f) / k;
+  return std::min(a, b) - h * h * k * 0.25f;
+}
+inline float smax(float a, float b, float k) { return -smin(-a, -b, k); }
+
+// Canonical proportions the parameters scale from.
+constexpr float kCanonicalHeight = 0.23f;
+constexpr float kCanonicalWidth = 0.16f;
+constexpr float kCanonicalDepth = 0.20f;
+constexpr float kCanonicalShoulders = 0.40f;
+// Margin added to bounding-sphere tests so a skipped primitive could not have touched the blend.
+constexpr float kSkipMargin = 0.005f;
+
+}  // namespace
+
+HeadShape::Ellipsoid HeadShape::ellipsoid(const Vec3& c, const Vec3& r) {
+  Ellipsoid e;
+  e.c = c;
+  e.r = r;
+  e.inv_r = r.cwiseInverse();
+  e.inv_r2 = e.inv_r.cwiseProduct(e.inv_r);
+  e.bound = r.maxCoeff();
+  return e;
+}
+
+namespace {
+
+// Distance estimate to an ellipsoid (the k0 (k0 - 1) / k1 bound): exact on the surface, close
+// nearby, never far off for the mild eccentricities used here.
+template <class E>
+inline float ellipsoid_distance(const E& e, const Vec3& p) {
+  const Vec3 d = p - e.c;
+  const float k0 = d.cwiseProduct(e.inv_r).norm();
+  const float k1 = d.cwiseProduct(e.inv_r2).norm();
+  if (k1 < 1e-12f) return -e.r.minCoeff();
+  return k0 * (k0 - 1.0f) / k1;
+}
+
+template <class C>
+inline float capsule_distance(const C& c, const Vec3& p) {
+  const Vec3 pa = p - c.a, ba = c.b - c.a;
+  const float h = std::clamp(pa.dot(ba) / ba.dot(ba), 0.0f, 1.0f);
+  return (pa - ba * h).norm() - (c.ra + (c.rb - c.ra) * h);
+}
+
+// Lower bound of an ellipsoid's distance from its bounding sphere.
+template <class E>
+inline float ellipsoid_lower_bound(const E& e, const Vec3& p) {
+  return (p - e.c).norm() - e.bound;
+}
+
+// Adds (smoothly) an ellipsoid to a running union, skipping it when it cannot change the result.
+template <class E>
+inline float add(float f, const E& e, const Vec3& p, float k) {
+  if (ellipsoid_lower_bound(e, p) >= f + k + kSkipMargin) return f;
+  return smin(f, ellipsoid_distance(e, p), k);
+}
+
+template <class E>
+inline float carve(float f, const E& e, const Vec3& p, float k) {
+  if (ellipsoid_lower_bound(e, p) >= k - f + kSkipMargin) return f;
+  return smax(f, -ellipsoid_distance(e, p), k);
+}
+
+}  // namespace
+
+HeadShape::HeadShape(const HeadParams& params) {
+  const auto finite_positive = [](float v) { return std::isfinite(v) && v > 0; };
+  if (!finite_positive(params.head_height) || !finite_positive(params.head_width) ||
+      !finite_positive(params.head_depth) || !finite_positive(params.shoulder_width))
+    throw std::invalid_argument("HeadParams: head and shoulder sizes must be positive and finite");
+  if (!std::isfinite(params.bust_bottom) || params.bust_bottom > -0.6f * params.head_height)
+    throw std::invalid_argument("HeadParams: bust_bottom " + std::to_string(params.bust_bottom) +
+                                " must lie below the chin");
+  if (!std::isfinite(params.variation) || params.variation < 0 || params.variation > 0.2f)
+    throw std::invalid_argument("HeadParams: variation must be in [0, 0.2]");
+
+  Rng rng(params.seed, 0);
+  const float v = params.variation;
+  const auto jitter = [&]() { return 1.0f + v * rng.symmetric(); };
+  const Vec3 s(params.head_width / kCanonicalWidth * jitter(),
+               params.head_height / kCanonicalHeight * jitter(),
+               params.head_depth / kCanonicalDepth * jitter());
+  const float sm = (s.x() + s.y() + s.z()) / 3.0f;
+  const auto hp = [&](float x, float y, float z) { return Vec3(x * s.x(), y * s.y(), z * s.z()); };
+  const auto hr = [&](float x, float y, float z, float j) {
+    return Vec3(x * s.x() * j, y * s.y() * j, z * s.z() * j);
+  };
+
+  cranium_ = ellipsoid(hp(0, 0.003f, -0.008f), hr(0.078f, 0.102f, 0.099f, 1.0f));
+  face_ = ellipsoid(hp(0, -0.045f, 0.020f), hr(0.062f, 0.075f, 0.070f, 1.0f));
+  const float jaw_j = jitter();
+  jaw_ = ellipsoid(hp(0, -0.075f, 0.0f), hr(0.058f * jaw_j, 0.045f, 0.060f, 1.0f));
+  chin_ = ellipsoid(hp(0, -0.103f, 0.063f), hr(0.024f, 0.020f, 0.020f, jitter()));
+  brow_ = ellipsoid(hp(0, 0.030f, 0.072f), hr(0.058f, 0.016f, 0.022f, 1.0f));
+  const float cheek_j = jitter();
+  const float eye_j = jitter();
+  for (int side = 0; side < 2; ++side) {
+    const float sx = side == 0 ? -1.0f : 1.0f;
+    cheek_[side] = ellipsoid(hp(sx * 0.043f, -0.020f, 0.052f), hr(0.021f, 0.015f, 0.020f, cheek_j));
+    socket_[side] = ellipsoid(hp(sx * 0.031f, 0.012f, 0.094f), hr(0.017f, 0.013f, 0.015f, eye_j));
+    eye_[side] = ellipsoid(hp(sx * 0.031f, 0.012f, 0.075f), hr(0.0115f, 0.0115f, 0.0115f, eye_j));
+    ear_[side] = ellipsoid(hp(sx * 0.077f, -0.008f, -0.012f), hr(0.011f, 0.030f, 0.018f, jitter()));
+  }
+  const float nose_j = jitter();
+  nose_.a = hp(0, 0.012f, 0.086f);
+  nose_.b = hp(0, -0.030f, 0.086f + 0.022f * nose_j);
+  nose_.ra = 0.006f * sm;
+  nose_.rb = 0.010f * sm * nose_j;
+  nostrils_ = ellipsoid(hp(0, -0.034f, 0.097f), hr(0.017f, 0.009f, 0.011f, nose_j));
+  lips_ = ellipsoid(hp(0, -0.068f, 0.082f), hr(0.024f, 0.009f, 0.011f, 1.0f));
+  head_centre_ = hp(0, -0.01f, 0.0f);
+  {
+    const Ellipsoid* parts[] = {&chin_,     &brow_,     &cheek_[0], &cheek_[1], &nostrils_, &lips_,
+                                &socket_[0], &socket_[1], &eye_[0],  &eye_[1]};
+    Vec3 c = Vec3::Zero();
+    for (const Ellipsoid* e : parts) c += e->c;
+    c = (c + nose_.a + nose_.b) / static_cast<float>(std::size(parts) + 2);
+    float r = std::max((nose_.a - c).norm() + nose_.ra, (nose_.b - c).norm() + nose_.rb);
+    for (const Ellipsoid* e : parts) r = std::max(r, (e->c - c).norm() + e->bound);
+    features_centre_ = c;
+    features_bound_ = r;
+  }
+  head_bound_ = 0.16f * std::max({s.x(), s.y(), s.z()});
+
+  // The body keeps its absolute size (shoulders, bust bottom); only its attachment follows the head.
+  const float bx = params.shoulder_width / kCanonicalShoulders;
+  const float neck_top = -0.06f * s.y();
+  const float bottom = params.bust_bottom;
+  // The shoulder line follows the head height but stays clear of the bottom cut.
+  const float shoulder_y = std::max(bottom + 0.12f, -0.28f * s.y());
+  neck_.a = Vec3(0, neck_top, -0.020f * s.z());
+  neck_.b = Vec3(0, shoulder_y + 0.01f, -0.015f);
+  neck_.ra = 0.052f * sm;
+  neck_.rb = 0.060f * sm;
+  for (int side = 0; side < 2; ++side) {
+    const float sx = side == 0 ? -1.0f : 1.0f;
+    shoulder_[side].a = Vec3(0, shoulder_y + 0.03f, -0.015f);
+    shoulder_[side].b = Vec3(sx * 0.145f * bx, shoulder_y - 0.015f, -0.010f);
+    shoulder_[side].ra = 0.060f;
+    shoulder_[side].rb = 0.055f;
+  }
+  body_top_ = neck_.a.y() + std::max(neck_.ra, neck_.rb);
+  chest_ = ellipsoid(Vec3(0, shoulder_y - 0.12f, -0.005f), Vec3(0.175f * bx, 0.15f, 0.105f));
+  bottom_ = bottom;
+
+  // Hairline height over the azimuth around the cranium: forehead, above the ears, nape.
+  hairline_front_ = 0.056f * s.y();
+  hairline_side_ = 0.012f * s.y();
+  hairline_back_ = -0.085f * s.y();
+
+  box_min_ = Vec3(-std::max(0.10f * s.x(), 0.5f * params.shoulder_width + 0.01f), bottom - 0.01f,
+                  -std::max(0.125f * s.z(), 0.125f));
+  box_max_ = Vec3(-box_min_.x(), cranium_.c.y() + cranium_.r.y() + 0.01f,
+                  std::max(nose_.b.z() + nose_.rb + 0.01f, 0.11f));
+}
+
+float HeadShape::head_part(const Vec3& p) const {
+  const float far = (p - head_centre_).norm() - head_bound_;
+  if (far > 0.1f) return far;  // a lower bound: nothing of the head is near
+  float f = ellipsoid_distance(cranium_, p);
+  f = add(f, face_, p, 0.03f);
+  f = add(f, jaw_, p, 0.03f);
+  // Facial features and ears sit inside two bounding spheres; most points skip them at once.
+  if ((p - features_centre_).norm() - features_bound_ < std::max(f, 0.0f) + 0.02f + kSkipMargin) {
+    f = add(f, chin_, p, 0.02f);
+    f = add(f, brow_, p, 0.015f);
+    f = add(f, cheek_[0], p, 0.015f);
+    f = add(f, cheek_[1], p, 0.015f);
+    const float lb = std::min((p - nose_.a).norm() - nose_.ra, (p - nose_.b).norm() - nose_.rb) -
+                     (nose_.b - nose_.a).norm();
+    if (lb < f + 0.012f + kSkipMargin) f = smin(f, capsule_distance(nose_, p), 0.012f);
+    f = add(f, nostrils_, p, 0.008f);
+    f = add(f, lips_, p, 0.008f);
+    f = carve(f, socket_[0], p, 0.008f);
+    f = carve(f, socket_[1], p, 0.008f);
+    f = add(f, eye_[0], p, 0.004f);
+    f = add(f, eye_[1], p, 0.004f);
+  }
+  f = add(f, ear_[0], p, 0.008f);
+  f = add(f, ear_[1], p, 0.008f);
+  return f;
+}
+
+float HeadShape::body_part(const Vec3& p) const {
+  float f = capsule_distance(neck_, p);
+  // Shoulders and chest all lie below the shoulder capsules' tops.
+  const float top = std::max(shoulder_[0].a.y() + shoulder_[0].ra, chest_.c.y() + chest_.r.y());
+  if (p.y() - top >= f + 0.04f + kSkipMargin) return f;
+  float g = smin(capsule_distance(shoulder_[0], p), capsule_distance(shoulder_[1], p), 0.04f);
+  g = smin(g, ellipsoid_distance(chest_, p), 0.05f);
+  return smin(f, g, 0.04f);
+}
+
+float HeadShape::distance(const Vec3& p) const {
+  const float head = head_part(p);
+  // Above the neck's top the body cannot reach the blend (most hair points end here).
+  const float f = p.y() - body_top_ >= head + 0.03f + kSkipMargin ? head
+                                                                 : smin(head, body_part(p), 0.03f);
+  return smax(f, bottom_ - p.y(), 0.008f);
+}
+
+Vec3 HeadShape::gradient(const Vec3& p) const {
+  // Tetrahedral finite differences: four evaluations, second-order accurate.
+  constexpr float e = 2e-4f;
+  const Vec3 k0(1, -1, -1), k1(-1, -1, 1), k2(-1, 1, -1), k3(1, 1, 1);
+  const Vec3 g = k0 * distance(p + e * k0) + k1 * distance(p + e * k1) +
+                 k2 * distance(p + e * k2) + k3 * distance(p + e * k3);
+  const float n = g.norm();
+  return n > 0 && std::isfinite(n) ? Vec3(g / n) : Vec3(0, 1, 0);
+}
+
+bool HeadShape::in_hairline(const Vec3& p) const {
+  const Vec3 d = p - cranium_.c;
+  const float theta = std::atan2(d.x(), d.z());
+  // y_h(theta) = c0 + c1 cos(theta) + c2 cos(2 theta) through the front, side and back heights.
+  const float c1 = 0.5f * (hairline_front_ - hairline_back_);
+  const float mid = 0.5f * (hairline_front_ + hairline_back_);
+  const float c0 = 0.5f * (mid + hairline_side_);
+  const float c2 = 0.5f * (mid - hairline_side_);
+  const float yh = c0 + c1 * std::cos(theta) + c2 * std::cos(2.0f * theta);
+  if (d.y() < yh) return false;
+  // Keep a bare band around each ear.
+  for (const Ellipsoid& ear : ear_) {
+    const Vec3 q = (p - ear.c).cwiseProduct(ear.inv_r);
+    if (q.cwiseProduct(Vec3(0.8f, 0.9f, 0.8f)).squaredNorm() < 1.0f) return false;
+  }
+  return true;
+}
+
+RegionLabel HeadShape::region(const Vec3& p) const {
+  if (p.y() < bottom_ + 0.004f) return RegionLabel::Body;
+  if (head_part(p) > body_part(p)) return RegionLabel::Body;
+  return in_hairline(p) ? RegionLabel::Scalp : RegionLabel::Face;
+}
+
+namespace {
+
+constexpr int kBlock = 4;
+
+struct Grid {
+  Vec3 origin;
+  float h = 0;
+  int nx = 0, ny = 0, nz = 0;
+  std::unique_ptr<float[]> f;  // node values, nx * ny * nz
+  std::size_t nodes = 0;
+  // Blocks of kBlock^3 nodes; a far block's nodes all carry the block-centre value.
+  int bx = 0, by = 0, bz = 0;
+  std::vector<std::uint8_t> block_near;
+  std::vector<float> block_value;
+  std::size_t block(int i, int j, int k) const {
+    return static_cast<std::size_t>(i) +
+           static_cast<std::size_t>(bx) * (static_cast<std::size_t>(j) + static_cast<std::size_t>(by) * k);
+  }
+  std::size_t index(int i, int j, int k) const {
+    return static_cast<std::size_t>(i) + static_cast<std::size_t>(nx) *
+                                             (static_cast<std::size_t>(j) +
+                                              static_cast<std::size_t>(ny) * k);
+  }
+  Vec3 position(int i, int j, int k) const { return origin + h * Vec3(i, j, k); }
+};
+
+Grid sample_grid(const HeadShape& shape, float h) {
+  Grid g;
+  g.h = h;
+  const Vec3 lo = shape.box_min() - Vec3::Constant(2 * h);
+  const Vec3 hi = shape.box_max() + Vec3::Constant(2 * h);
+  g.origin = lo;
+  g.nx = static_cast<int>(std::ceil((hi.x() - lo.x()) / h)) + 1;
+  g.ny = static_cast<int>(std::ceil((hi.y() - lo.y()) / h)) + 1;
+  g.nz = static_cast<int>(std::ceil((hi.z() - lo.z()) / h)) + 1;
+  g.nodes = static_cast<std::size_t>(g.nx) * g.ny * g.nz;
+  g.f.reset(new float[g.nodes]);
+  advise_huge_pages(g.f.get(), sizeof(float) * g.nodes);
+
+  // Blocks of B^3 nodes far from the surface only need the sign: one evaluation at the block
+  // centre settles them. A node of a skipped block is more than h from the surface, so it is
+  // never an end of a cell edge the surface crosses (25 % slack for the distance estimate).
+  constexpr int B = kBlock;
+  const int bx = g.bx = (g.nx + B - 1) / B, by = g.by = (g.ny + B - 1) / B,
+            bz = g.bz = (g.nz + B - 1) / B;
+  const float reach = 1.25f * (0.5f * (B - 1) * h * std::sqrt(3.0f) + h);
+  std::vector<float>& block_value = g.block_value;
+  std::vector<std::uint8_t>& block_near = g.block_near;
+  block_value.resize(static_cast<std::size_t>(bx) * by * bz);
+  block_near.resize(block_value.size());
+  tbb::parallel_for(tbb::blocked_range<int>(0, bz), [&](const tbb::blocked_range<int>& r) {
+    for (int k = r.begin(); k < r.end(); ++k)
+      for (int j = 0; j < by; ++j)
+        for (int i = 0; i < bx; ++i) {
+          const Vec3 c = lo + h * (Vec3(i, j, k) * B + Vec3::Constant(0.5f * (B - 1)));
+          const float v = shape.distance(c);
+          const std::size_t b = i + static_cast<std::size_t>(bx) * (j + static_cast<std::size_t>(by) * k);
+          block_value[b] = v;
+          block_near[b] = std::abs(v) <= reach;
+        }
+  });
+  tbb::parallel_for(tbb::blocked_range<int>(0, g.nz), [&](const tbb::blocked_range<int>& r) {
+    for (int k = r.begin(); k < r.end(); ++k)
+      for (int j = 0; j < g.ny; ++j)
+        for (int i = 0; i < g.nx; ++i) {
+          const std::size_t b =
+              i / B + static_cast<std::size_t>(bx) * (j / B + static_cast<std::size_t>(by) * (k / B));
+          float v = block_near[b] ? shape.distance(g.position(i, j, k)) : block_value[b];
+          // A zero value would let the surface pass through a node and pinch; nudge it outside.
+          if (v == 0.0f) v = 1e-9f;
+          g.f[g.index(i, j, k)] = v;
+        }
+  });
+  return g;
+}
+
+// Marching cubes with a table built from one rule applied per cube face: on a face, each inside
+// corner run is cut off by a segment between its two crossing edges (so an ambiguous face keeps
+// its inside corners apart). Neighbouring cubes see the same segments on their shared face, so
+// the patches close up; each cube's segments chain into loops, and every loop becomes a disk
+// whose extra edges stay strictly inside the cube. The result is a closed, oriented 2-manifold
+// whenever no node value is exactly zero.
+struct CubeCase {
+  std::vector<std::array<std::int8_t, 3>> triangles;  // 0..11 cube edges, 12 + k centre of loop k
+  std::vector<std::vector<std::int8_t>> centre_loops;  // edges of the loops that need a centre
+};
+
+struct CubeTable {
+  std::array<std::array<int, 2>, 12> edge_corners{};
+  std::array<CubeCase, 256> cases;
+};
+
+const CubeTable& cube_table() {
+  static const CubeTable table = [] {
+    CubeTable t;
+    int edge_of[8][8];
+    int edge_faces[12] = {};
+    int n = 0;
+    for (int d = 0; d < 3; ++d)
+      for (int a = 0; a < 8; ++a)
+        if (!(a & (1 << d))) {
+          const int b = a | (1 << d);
+          t.edge_corners[n] = {a, b};
+          edge_of[a][b] = edge_of[b][a] = n;
+          ++n;
+        }
+    // Faces: corners listed counter-clockwise seen from outside the cube.
+    std::array<std::array<int, 4>, 6> faces;
+    for (int d = 0; d < 3; ++d)
+      for (int side = 0; side < 2; ++side) {
+        const int u = 1 << ((d + 1) % 3), v = 1 << ((d + 2) % 3), w = side ? 1 << d : 0;
+        std::array<int, 4> q = {w, w | u, w | u | v, w | v};  // CCW around +d
+        if (!side) std::swap(q[1], q[3]);
+        faces[2 * d + side] = q;
+        for (int i = 0; i < 4; ++i) edge_faces[edge_of[q[i]][q[(i + 1) % 4]]] |= 1 << (2 * d + side);
+      }
+    const auto shares_face = [&](int e0, int e1) { return (edge_faces[e0] & edge_faces[e1]) != 0; };
+    const auto corner = [](int c) { return Vec3(c & 1, (c >> 1) & 1, (c >> 2) & 1); };
+    const auto midpoint = [&](int e) -> Vec3 {
+      return 0.5f * (corner(t.edge_corners[e][0]) + corner(t.edge_corners[e][1]));
+    };
+
+    std::array<std::vector<std::vector<int>>, 256> loops;
+    for (int mask = 1; mask < 255; ++mask) {
+      int next[12];
+      std::fill(next, next + 12, -1);
+      for (const auto& q : faces) {
+        const auto inside = [&](int i) { return (mask >> q[(i + 4) % 4]) & 1; };
+        for (int i = 0; i < 4; ++i) {
+          if (!inside(i) || inside(i + 1)) continue;  // e_i is where the CCW walk leaves the inside
+          int k = i;
+          while (inside(k)) k = (k + 3) % 4;  // back over the inside run to its entry crossing
+          next[edge_of[q[i]][q[(i + 1) % 4]]] = edge_of[q[k]][q[(k + 1) % 4]];
+        }
+      }
+      bool seen[12] = {};
+      for (int e = 0; e < 12; ++e) {
+        if (next[e] < 0 || seen[e]) continue;
+        std::vector<int> loop;
+        for (int c = e; !seen[c]; c = next[c]) {
+          seen[c] = true;
+          loop.push_back(c);
+        }
+        loops[mask].push_back(loop);
+      }
+    }
+    // Orientation: with corner 0 alone inside, the triangle must face away from it.
+    bool reverse;
+    {
+      const auto& l = loops[1][0];
+      const Vec3 nrm = (midpoint(l[1]) - midpoint(l[0])).cross(midpoint(l[2]) - midpoint(l[0]));
+      reverse = nrm.dot(Vec3(1, 1, 1)) < 0;
+    }
+    for (int mask = 1; mask < 255; ++mask) {
+      CubeCase& cc = t.cases[mask];
+      for (auto loop : loops[mask]) {
+        if (reverse) std::reverse(loop.begin(), loop.end());
+        const int m = static_cast<int>(loop.size());
+        int start = -1;
+        for (int k = 0; k < m && start < 0; ++k) {
+          bool ok = true;
+          for (int j = 2; j <= m - 2 && ok; ++j) ok = !shares_face(loop[k], loop[(k + j) % m]);
+          if (ok) start = k;
+        }
+        if (start >= 0) {
+          for (int j = 1; j + 1 < m; ++j)
+            cc.triangles.push_back({static_cast<std::int8_t>(loop[start]),
+                                    static_cast<std::int8_t>(loop[(start + j) % m]),
+                                    static_cast<std::int8_t>(loop[(start + j + 1) % m])});
+        } else {
+          const auto centre = static_cast<std::int8_t>(12 + cc.centre_loops.size());
+          cc.centre_loops.emplace_back(loop.begin(), loop.end());
+          for (int j = 0; j < m; ++j)
+            cc.triangles.push_back({centre, static_cast<std::int8_t>(loop[j]),
+                                    static_cast<std::int8_t>(loop[(j + 1) % m])});
+        }
+      }
+    }
+    return t;
+  }();
+  return table;
+}
+
+struct Extraction {
+  std::vector<Vec3> points;
+  std::vector<std::array<int, 3>> triangles;
+};
+
+Extraction extract(const Grid& g) {
+  const CubeTable& table = cube_table();
+  constexpr int B = kBlock;
+  const std::size_t stride[3] = {1, static_cast<std::size_t>(g.nx),
+                                 static_cast<std::size_t>(g.nx) * g.ny};
+  std::size_t offsets[8];
+  for (int c = 0; c < 8; ++c)
+    offsets[c] = (c & 1) * stride[0] + ((c >> 1) & 1) * stride[1] + ((c >> 2) & 1) * stride[2];
+  const std::size_t nodes = g.nodes;
+
+  // A block is active unless it and its +x/+y/+z neighbours are all far blocks of one sign: then
+  // every node its edges and cells touch holds the same value and nothing crosses. This follows
+  // from the stored values alone, so skipping cannot change the surface.
+  std::vector<std::uint8_t> active(g.block_near.size(), 0);
+  tbb::parallel_for(tbb::blocked_range<int>(0, g.bz), [&](const tbb::blocked_range<int>& r) {
+    for (int bk = r.begin(); bk < r.end(); ++bk)
+      for (int bj = 0; bj < g.by; ++bj)
+        for (int bi = 0; bi < g.bx; ++bi) {
+          bool uniform = true;
+          const bool negative = g.block_value[g.block(bi, bj, bk)] < 0;
+          for (int c = 0; c < 8 && uniform; ++c) {
+            const int i = std::min(bi + (c & 1), g.bx - 1), j = std::min(bj + ((c >> 1) & 1), g.by - 1),
+                      k = std::min(bk + ((c >> 2) & 1), g.bz - 1);
+            const std::size_t b = g.block(i, j, k);
+            uniform = !g.block_near[b] && (g.block_value[b] < 0) == negative;
+          }
+          active[g.block(bi, bj, bk)] = !uniform;
+        }
+  });
+
+  // Visits the nodes (and so the cells whose lowest corner they are) of the active blocks of
+  // one block layer, in a fixed order.
+  const auto for_layer_nodes = [&](int bk, auto&& visit) {
+    const int k_end = std::min((bk + 1) * B, g.nz);
+    for (int bj = 0; bj < g.by; ++bj)
+      for (int bi = 0; bi < g.bx; ++bi) {
+        if (!active[g.block(bi, bj, bk)]) continue;
+        const int j_end = std::min((bj + 1) * B, g.ny), i_end = std::min((bi + 1) * B, g.nx);
+        for (int k = bk * B; k < k_end; ++k)
+          for (int j = bj * B; j < j_end; ++j)
+            for (int i = bi * B; i < i_end; ++i) visit(i, j, k);
+      }
+  };
+  const auto crossing = [&](std::size_t n, int d, bool inside_node) {
+    return (g.f[n + stride[d]] < 0) != inside_node;
+  };
+  const auto edge_ok = [&](int i, int j, int k, int d) {
+    return d == 0 ? i + 1 < g.nx : d == 1 ? j + 1 < g.ny : k + 1 < g.nz;
+  };
+
+  // Pass 1: crossing edges per block layer, so vertex ids follow a fixed order on any thread count.
+  std::vector<int> layer_count(g.bz + 1, 0);
+  tbb::parallel_for(tbb::blocked_range<int>(0, g.bz), [&](const tbb::blocked_range<int>& r) {
+    for (int bk = r.begin(); bk < r.end(); ++bk) {
+      int count = 0;
+      for_layer_nodes(bk, [&](int i, int j, int k) {
+        const std::size_t n = g.index(i, j, k);
+        const bool in = g.f[n] < 0;
+        for (int d = 0; d < 3; ++d) count += edge_ok(i, j, k, d) && crossing(n, d, in);
+      });
+      layer_count[bk + 1] = count;
+    }
+  });
+  for (int bk = 0; bk < g.bz; ++bk) layer_count[bk + 1] += layer_count[bk];
+
+  // Pass 2: vertex ids and positions. Only entries of crossing edges are ever written or read,
+  // so the id array is left uninitialised.
+  std::unique_ptr<int[]> vertex_of_edge(new int[3 * nodes]);
+  advise_huge_pages(vertex_of_edge.get(), sizeof(int) * 3 * nodes);
+  Extraction out;
+  out.points.resize(layer_count[g.bz]);
+  tbb::parallel_for(tbb::blocked_range<int>(0, g.bz), [&](const tbb::blocked_range<int>& r) {
+    for (int bk = r.begin(); bk < r.end(); ++bk) {
+      int id = layer_count[bk];
+      for_layer_nodes(bk, [&](int i, int j, int k) {
+        const std::size_t n = g.index(i, j, k);
+        const bool in = g.f[n] < 0;
+        for (int d = 0; d < 3; ++d) {
+          if (!edge_ok(i, j, k, d) || !crossing(n, d, in)) continue;
+          const float fa = g.f[n], fb = g.f[n + stride[d]];
+          const float t = std::clamp(fa / (fa - fb), 1e-3f, 1.0f - 1e-3f);
+          Vec3 p = g.position(i, j, k);
+          p[d] += t * g.h;
+          out.points[id] = p;
+          vertex_of_edge[3 * n + d] = id++;
+        }
+      });
+    }
+  });
+
+  // Pass 3: triangles per block layer; loop centres get layer-local ids fixed up afterwards.
+  std::vector<std::vector<std::array<int, 3>>> layer_tris(g.bz);
+  std::vector<std::vector<Vec3>> layer_centres(g.bz);
+  tbb::parallel_for(tbb::blocked_range<int>(0, g.bz), [&](const tbb::blocked_range<int>& r) {
+    for (int bk = r.begin(); bk < r.end(); ++bk) {
+      auto& tris = layer_tris[bk];
+      auto& centres = layer_centres[bk];
+      for_layer_nodes(bk, [&](int i, int j, int k) {
+        if (i + 1 >= g.nx || j + 1 >= g.ny || k + 1 >= g.nz) return;
+        const std::size_t base = g.index(i, j, k);
+        int mask = 0;
+        for (int c = 0; c < 8; ++c)
+          if (g.f[base + offsets[c]] < 0) mask |= 1 << c;
+        if (mask == 0 || mask == 255) return;
+        const CubeCase& cc = table.cases[mask];
+        const auto vertex = [&](int e) {
+          const int a = table.edge_corners[e][0], b = table.edge_corners[e][1];
+          const int d = (a ^ b) == 1 ? 0 : (a ^ b) == 2 ? 1 : 2;
+          return vertex_of_edge[3 * (base + offsets[a]) + d];
+        };
+        int centre_ids[4];
+        for (std::size_t l = 0; l < cc.centre_loops.size(); ++l) {
+          Vec3 c = Vec3::Zero();
+          for (int e : cc.centre_loops[l]) c += out.points[vertex(e)];
+          centres.push_back(c / static_cast<float>(cc.centre_loops[l].size()));
+          centre_ids[l] = -static_cast<int>(centres.size());
+        }
+        for (const auto& tri : cc.triangles) {
+          std::array<int, 3> v;
+          for (int a = 0; a < 3; ++a)
+            v[a] = tri[a] >= 12 ? centre_ids[tri[a] - 12] : vertex(tri[a]);
+          tris.push_back(v);
+        }
+      });
+    }
+  });
+  std::size_t total = 0;
+  for (const auto& t : layer_tris) total += t.size();
+  out.triangles.reserve(total);
+  for (int bk = 0; bk < g.bz; ++bk) {
+    const int first = static_cast<int>(out.points.size());
+    out.points.insert(out.points.end(), layer_centres[bk].begin(), layer_centres[bk].end());
+    for (auto t : layer_tris[bk]) {
+      for (int& v : t)
+        if (v < 0) v = first - v - 1;
+      out.triangles.push_back(t);
+    }
+  }
+  return out;
+}
+
+// Newton steps onto the zero level set along a fixed normal n (good enough for the small moves
+// here, and one distance evaluation per step).
+void project(const HeadShape& shape, Vec3& p, const Vec3& n, int steps) {
+  for (int s = 0; s < steps; ++s) {
+    const float f = shape.distance(p);
+    if (std::abs(f) < 1e-7f) break;
+    p -= f * n;
+  }
+}
+
+}  // namespace
+
+MeshData make_head_bust(const HeadParams& params) {
+  if (params.resolution < 8 || params.resolution > 512)
+    throw std::invalid_argument("HeadParams: resolution " + std::to_string(params.resolution) +
+                                " outside [8, 512]");
+  if (params.smoothing_iterations < 0 || params.smoothing_iterations > 100)
+    throw std::invalid_argument("HeadParams: smoothing_iterations outside [0, 100]");
+  const HeadShape shape(params);
+  const Grid grid = sample_grid(shape, params.head_height / static_cast<float>(params.resolution));
+  Extraction ex = extract(grid);
+  std::vector<Vec3>& pts = ex.points;
+  const int nv = static_cast<int>(pts.size());
+
+  std::vector<Vec3> normals(pts.size());
+  tbb::parallel_for(tbb::blocked_range<int>(0, nv), [&](const tbb::blocked_range<int>& r) {
+    for (int v = r.begin(); v < r.end(); ++v) {
+      normals[v] = shape.gradient(pts[v]);
+      project(shape, pts[v], normals[v], 2);
+    }
+  });
+
+  if (params.smoothing_iterations > 0) {
+    // Vertex neighbourhoods (CSR) from the triangle list.
+    std::vector<int> count(pts.size() + 1, 0);
+    for (const auto& t : ex.triangles)
+      for (int a = 0; a < 3; ++a) count[t[a] + 1] += 2;
+    for (std::size_t v = 0; v < pts.size(); ++v) count[v + 1] += count[v];
+    std::vector<int> adj(count.back());
+    std::vector<int> fill(count.begin(), count.end() - 1);
+    for (const auto& t : ex.triangles)
+      for (int a = 0; a < 3; ++a) {
+        adj[fill[t[a]]++] = t[(a + 1) % 3];
+        adj[fill[t[a]]++] = t[(a + 2) % 3];
+      }
+    // Each neighbour appears twice (once per incident triangle side): the uniform average is
+    // unaffected by the duplication, so no dedup is needed.
+    std::vector<Vec3> next(pts.size());
+    for (int it = 0; it < params.smoothing_iterations; ++it) {
+      tbb::parallel_for(tbb::blocked_range<int>(0, nv), [&](const tbb::blocked_range<int>& r) {
+        for (int v = r.begin(); v < r.end(); ++v) {
+          Vec3 c = Vec3::Zero();
+          for (int a = count[v]; a < count[v + 1]; ++a) c += pts[adj[a]];
+          c /= static_cast<float>(count[v + 1] - count[v]);
+          Vec3 d = c - pts[v];
+          d -= d.dot(normals[v]) * normals[v];
+          next[v] = pts[v] + 0.5f * d;
+        }
+      });
+      tbb::parallel_for(tbb::blocked_range<int>(0, nv), [&](const tbb::blocked_range<int>& r) {
+        for (int v = r.begin(); v < r.end(); ++v) {
+          pts[v] = next[v];
+          project(shape, pts[v], normals[v], 1);
+        }
+      });
+    }
+  }
+
+  MeshData data;
+  TriMesh& mesh = data.mesh;
+  mesh.request_face_normals();
+  mesh.request_vertex_normals();
+  mesh.reserve(pts.size(), pts.size() + ex.triangles.size() + 16, ex.triangles.size());
+  std::vector<TriMesh::VertexHandle> handles(pts.size());
+  for (std::size_t v = 0; v < pts.size(); ++v)
+    handles[v] = mesh.add_vertex(TriMesh::Point(pts[v].x(), pts[v].y(), pts[v].z()));
+  for (const auto& t : ex.triangles) {
+    const auto fh = mesh.add_face(handles[t[0]], handles[t[1]], handles[t[2]]);
+    if (!fh.is_valid())
+      throw std::runtime_error("make_head_bust: marching produced a non-manifold triangle");
+  }
+  data.labels.resize(pts.size());
+  tbb::parallel_for(tbb::blocked_range<int>(0, nv), [&](const tbb::blocked_range<int>& r) {
+    for (int v = r.begin(); v < r.end(); ++v)
+      data.labels[v] = static_cast<std::uint8_t>(shape.region(pts[v]));
+  });
+  data.update_normals();
+  return data;
+}
+
+}  // namespace ss::synthetic

@@ -1,0 +1,116 @@
+// The menu bar (File, Edit, View, Help) and the workspace bar below it.
+#include "panels/panels.hpp"
+
+namespace ss {
+
+namespace {
+
+void view_menu(StudioContext& ctx) {
+  ViewSettings& s = ctx.viewport.settings[static_cast<int>(ctx.workspace)];
+  if (ImGui::BeginMenu("Strands")) {
+    for (StrandStyle style : {StrandStyle::Lines, StrandStyle::Ribbons, StrandStyle::Points})
+      if (ImGui::MenuItem(strand_style_name(style), nullptr, s.strand_style == style))
+        s.strand_style = style;
+    ImGui::Separator();
+    for (StrandColorMode mode : {StrandColorMode::Uniform, StrandColorMode::RootToTip,
+                                 StrandColorMode::Direction, StrandColorMode::Stored})
+      if (ImGui::MenuItem(strand_color_mode_name(mode), nullptr, s.strand_color == mode))
+        s.strand_color = mode;
+    ImGui::EndMenu();
+  }
+  ImGui::MenuItem("Mesh wireframe", nullptr, &s.mesh_wireframe);
+  ImGui::MenuItem("Mesh label colours", nullptr, &s.mesh_label_colors);
+  ImGui::MenuItem("Guides", nullptr, &s.show_guides);
+  ImGui::MenuItem("Cameras", nullptr, &s.show_cameras);
+  ImGui::MenuItem("Grid", nullptr, &s.show_grid);
+  ImGui::MenuItem("Axes", nullptr, &s.show_axes);
+  ImGui::Separator();
+  if (ImGui::MenuItem("Frame selection", "F")) ctx.commands.frame_selection();
+  if (ImGui::MenuItem("Frame all", "Home")) ctx.commands.frame_all();
+  if (ImGui::BeginMenu("Look through camera")) {
+    if (ImGui::MenuItem("Free orbit", nullptr, ctx.viewport.rig_camera < 0))
+      ctx.viewport.rig_camera = -1;
+    if (const Node* rig_node = ctx.scene.first_of_kind(NodeKind::CameraRig)) {
+      const auto rig = rig_node->as<CameraRigData>();
+      for (int i = 0; rig && i < static_cast<int>(rig->cameras.size()); ++i)
+        if (ImGui::MenuItem(rig->cameras[i].name.c_str(), nullptr, ctx.viewport.rig_camera == i))
+          ctx.viewport.rig_camera = i;
+    }
+    ImGui::EndMenu();
+  }
+}
+
+}  // namespace
+
+float draw_main_menu(StudioContext& ctx) {
+  float height = 0;
+  if (!ImGui::BeginMainMenuBar()) return height;
+  height = ImGui::GetWindowSize().y;
+  if (ImGui::BeginMenu("File")) {
+    if (ImGui::MenuItem("New", "Ctrl+N")) ctx.commands.new_scene();
+    if (ImGui::MenuItem("Open...", "Ctrl+O"))
+      open_file_dialog(
+          ctx.file_dialog, "Open project", false, ".ssproj",
+          [&cmd = ctx.commands](const std::filesystem::path& p) { cmd.open_project(p); });
+    const bool has_path = !ctx.commands.project_path().empty();
+    if (ImGui::MenuItem("Save", "Ctrl+S")) {
+      if (has_path)
+        ctx.commands.save_project(ctx.commands.project_path());
+      else
+        open_file_dialog(
+            ctx.file_dialog, "Save project", true, ".ssproj",
+            [&cmd = ctx.commands](const std::filesystem::path& p) { cmd.save_project(p); });
+    }
+    if (ImGui::MenuItem("Save As...", "Ctrl+Shift+S"))
+      open_file_dialog(
+          ctx.file_dialog, "Save project", true, ".ssproj",
+          [&cmd = ctx.commands](const std::filesystem::path& p) { cmd.save_project(p); });
+    if (ImGui::BeginMenu("Demo scene")) {
+      for (const char* preset : {"straight", "wavy", "curly"})
+        if (ImGui::MenuItem(preset)) ctx.commands.load_demo(preset);
+      ImGui::EndMenu();
+    }
+    ImGui::Separator();
+    if (ImGui::MenuItem("Quit", "Ctrl+Q")) ctx.commands.request_quit();
+    ImGui::EndMenu();
+  }
+  if (ImGui::BeginMenu("Edit")) {
+    const std::string undo = "Undo " + ctx.undo.undo_label();
+    const std::string redo = "Redo " + ctx.undo.redo_label();
+    if (ImGui::MenuItem(undo.c_str(), "Ctrl+Z", false, ctx.undo.can_undo())) ctx.undo.undo();
+    if (ImGui::MenuItem(redo.c_str(), "Ctrl+Shift+Z", false, ctx.undo.can_redo())) ctx.undo.redo();
+    ImGui::Separator();
+    if (ImGui::MenuItem("Delete selected", "Del", false, !ctx.scene.selection().empty()))
+      ctx.commands.delete_selection();
+    if (ImGui::MenuItem("Select none")) ctx.scene.select_only(0);
+    ImGui::EndMenu();
+  }
+  if (ImGui::BeginMenu("View")) {
+    view_menu(ctx);
+    ImGui::EndMenu();
+  }
+  if (ImGui::BeginMenu("Help")) {
+    ImGui::MenuItem("Shortcuts", "F1", &ctx.viewport.show_help);
+    ImGui::EndMenu();
+  }
+  ImGui::EndMainMenuBar();
+  return height;
+}
+
+void draw_workspace_bar(StudioContext& ctx, const Rect& rect) {
+  ImGui::PushStyleVar(ImGuiStyleVar_WindowPadding, ImVec2(6, 4));
+  begin_fixed_window("##workspaces", rect,
+                     ImGuiWindowFlags_NoTitleBar | ImGuiWindowFlags_NoScrollbar);
+  for (Workspace w : kWorkspaces) {
+    const bool active = ctx.workspace == w;
+    if (active)
+      ImGui::PushStyleColor(ImGuiCol_Button, ImGui::GetStyleColorVec4(ImGuiCol_ButtonActive));
+    if (ImGui::Button(workspace_name(w), ImVec2(90, 0))) ctx.workspace = w;
+    if (active) ImGui::PopStyleColor();
+    ImGui::SameLine();
+  }
+  ImGui::End();
+  ImGui::PopStyleVar();
+}
+
+}  // namespace ss

@@ -1,0 +1,66 @@
+#include "render/strand_geometry.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <numeric>
+
+namespace ss {
+
+std::uint32_t StrandGeometry::index_count_for(float fraction) const {
+  if (segment_prefix.size() <= 1) return 0;
+  const std::size_t strands = segment_prefix.size() - 1;
+  if (!(fraction > 0.f)) fraction = 0.f;
+  std::size_t k = static_cast<std::size_t>(std::ceil(std::min(fraction, 1.f) * strands));
+  k = std::clamp<std::size_t>(k, 1, strands);
+  return segment_prefix[k];
+}
+
+StrandGeometry build_strand_geometry(const StrandSetData& strands, const float default_color[3],
+                                     std::uint64_t seed) {
+  StrandGeometry g;
+  const std::size_t n_strands = strands.strand_count();
+  const std::size_t n_points = strands.point_count();
+  g.vertices.resize(n_points);
+  const bool has_colors = strands.colors.rows() == static_cast<Eigen::Index>(n_points);
+  for (std::size_t s = 0; s < n_strands; ++s) {
+    const std::uint32_t begin = strands.offsets[s], end = strands.offsets[s + 1];
+    const std::uint32_t n = end - begin;
+    for (std::uint32_t i = begin; i < end; ++i) {
+      StrandVertex& v = g.vertices[i];
+      const auto p = strands.positions.row(i);
+      v.position[0] = p.x(), v.position[1] = p.y(), v.position[2] = p.z();
+      Eigen::Vector3f t = Eigen::Vector3f::UnitY();
+      if (n > 1) {
+        const std::uint32_t a = (i + 1 < end) ? i : i - 1;
+        t = (strands.positions.row(a + 1) - strands.positions.row(a)).transpose();
+        const float len = t.norm();
+        t = len > 0.f ? Eigen::Vector3f(t / len) : Eigen::Vector3f::UnitY();
+      }
+      v.tangent[0] = t.x(), v.tangent[1] = t.y(), v.tangent[2] = t.z();
+      v.param = n > 1 ? static_cast<float>(i - begin) / static_cast<float>(n - 1) : 0.f;
+      for (int c = 0; c < 3; ++c) v.color[c] = has_colors ? strands.colors(i, c) : default_color[c];
+    }
+  }
+  // A fixed pseudo-random permutation (splitmix64 keys) spreads every prefix over the whole head.
+  std::vector<std::pair<std::uint64_t, std::uint32_t>> keyed(n_strands);
+  for (std::size_t s = 0; s < n_strands; ++s) {
+    std::uint64_t z = seed + 0x9E3779B97F4A7C15ull * (s + 1);
+    z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ull;
+    z = (z ^ (z >> 27)) * 0x94D049BB133111EBull;
+    keyed[s] = {z ^ (z >> 31), static_cast<std::uint32_t>(s)};
+  }
+  std::sort(keyed.begin(), keyed.end());
+  g.segment_indices.reserve(2 * strands.segment_count());
+  g.segment_prefix.reserve(n_strands + 1);
+  g.segment_prefix.push_back(0);
+  for (const auto& [key, s] : keyed) {
+    for (std::uint32_t i = strands.offsets[s]; i + 1 < strands.offsets[s + 1]; ++i) {
+      g.segment_indices.push_back(i);
+      g.segment_indices.push_back(i + 1);
+    }
+    g.segment_prefix.push_back(static_cast<std::uint32_t>(g.segment_indices.size()));
+  }
+  return g;
+}
+
+}  // namespace ss

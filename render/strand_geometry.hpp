@@ -1,0 +1,35 @@
+#pragma once
+// CPU-side vertex data for drawing strands: interleaved position, tangent, arc parameter and
+// colour, plus a GL_LINES index list ordered so that any prefix is an evenly spread subset of
+// strands (level of detail is then a shorter draw of the same buffers).
+#include "core/scene/strand_set.hpp"
+
+#include <cstdint>
+#include <vector>
+
+namespace ss {
+
+struct StrandVertex {
+  float position[3];
+  float tangent[3];  // unit direction towards the tip (the last point repeats the previous one)
+  float param;       // 0 at the root, 1 at the tip
+  float color[3];
+};
+static_assert(sizeof(StrandVertex) == 40, "tightly packed vertex");
+
+struct StrandGeometry {
+  std::vector<StrandVertex> vertices;
+  std::vector<std::uint32_t> segment_indices;  // pairs, strands in draw order
+  // segment_prefix[k] = number of indices covering the first k strands in draw order.
+  std::vector<std::uint32_t> segment_prefix;
+
+  // Index count that draws `fraction` of the strands (at least one strand when any exist).
+  std::uint32_t index_count_for(float fraction) const;
+};
+
+// Builds the drawing data. `default_color` is used where the set has no colours. `draw_order_seed`
+// fixes the strand permutation so level of detail picks the same strands every time.
+StrandGeometry build_strand_geometry(const StrandSetData& strands, const float default_color[3],
+                                     std::uint64_t draw_order_seed = 0x5eed);
+
+}  // namespace ss

@@ -1,0 +1,100 @@
+// The strand-studio command line as a user meets it: help, errors, exit codes, outputs.
+#include <gtest/gtest.h>
+
+#include <fstream>
+
+#include "core/io/png_image.hpp"
+#include "support/test_paths.hpp"
+
+namespace ss {
+namespace {
+
+std::string studio() {
+  return test::shell_quote(test::studio_binary().string());
+}
+
+int line_count(const std::string& text) {
+  int n = 0;
+  for (char c : text) n += c == '\n';
+  return n;
+}
+
+TEST(Cli, HelpListsSubcommandsAndEachHasHelp) {
+  const auto help = test::run_command(studio() + " --help");
+  EXPECT_EQ(help.exit_code, 0);
+  for (const char* sub : {"studio", "snapshot", "demo"}) {
+    EXPECT_NE(help.output.find(sub), std::string::npos) << sub;
+    const auto sub_help = test::run_command(studio() + " " + sub + " --help");
+    EXPECT_EQ(sub_help.exit_code, 0) << sub;
+    EXPECT_NE(sub_help.output.find("usage: strand-studio"), std::string::npos) << sub;
+  }
+}
+
+TEST(Cli, UnknownThingsFailWithOneLine) {
+  for (const std::string args :
+       {"frobnicate", "snapshot --demo wavy --out x.png --bogus", "snapshot --demo wavy",
+        "snapshot --size 12 --demo wavy --out a.png",
+        "snapshot --demo wavy --project p.ssproj --out a.png",
+        "snapshot --demo wavy --orbit 1,2 --out a.png"}) {
+    const auto r = test::run_command(studio() + " " + args);
+    EXPECT_EQ(r.exit_code, 2) << args << ": " << r.output;
+    EXPECT_EQ(line_count(r.output), 1) << args << ": " << r.output;
+  }
+}
+
+TEST(Cli, SnapshotWritesThePng) {
+  const auto out = test::output_dir("cli") / "snap.png";
+  std::filesystem::remove(out);
+  const auto r = test::run_command(
+      studio() + " snapshot --demo curly --workspace fit --orbit 30,10,1.1 --size 320x200 --out " +
+      test::shell_quote(out.string()));
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  const Image8 image = read_png8(out);
+  EXPECT_EQ(image.width, 320);
+  EXPECT_EQ(image.height, 200);
+}
+
+TEST(Cli, BadOutputOrProjectFailsAndOverwritesNothing) {
+  const auto dir = test::output_dir("cli_bad");
+  const auto r1 =
+      test::run_command(studio() + " snapshot --demo wavy --out /nonexistent/dir/a.png");
+  EXPECT_EQ(r1.exit_code, 1) << r1.output;
+  EXPECT_EQ(line_count(r1.output), 1) << r1.output;
+  EXPECT_NE(r1.output.find("/nonexistent/dir"), std::string::npos);
+
+  const auto corrupt = dir / "corrupt.ssproj";
+  std::ofstream(corrupt) << "not a project at all";
+  const auto out = dir / "keep.png";
+  std::ofstream(out) << "previous contents";
+  const auto r2 =
+      test::run_command(studio() + " snapshot --project " + test::shell_quote(corrupt.string()) +
+                        " --out " + test::shell_quote(out.string()));
+  EXPECT_EQ(r2.exit_code, 1) << r2.output;
+  EXPECT_EQ(line_count(r2.output), 1) << r2.output;
+  EXPECT_NE(r2.output.find("corrupt.ssproj"), std::string::npos) << r2.output;
+  std::ifstream in(out);
+  std::string kept((std::istreambuf_iterator<char>(in)), {});
+  EXPECT_EQ(kept, "previous contents");
+
+  const auto r3 = test::run_command(studio() + " snapshot --project " +
+                                    test::shell_quote((dir / "missing.ssproj").string()) +
+                                    " --out " + test::shell_quote(out.string()));
+  EXPECT_EQ(r3.exit_code, 1) << r3.output;
+  EXPECT_NE(r3.output.find("missing.ssproj"), std::string::npos) << r3.output;
+}
+
+TEST(Cli, WithoutDisplayTheStudioRunsTheHeadlessDemo) {
+  const auto dir = test::output_dir("cli_nodisplay") / "demo";
+  std::filesystem::remove_all(dir);
+  const auto r =
+      test::run_command("env -u DISPLAY -u WAYLAND_DISPLAY " + studio() +
+                        " --demo straight --demo-out " + test::shell_quote(dir.string()));
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_NE(r.output.find("no display"), std::string::npos) << r.output;
+  for (const char* name :
+       {"capture.png", "groom.png", "fit.png", "animate.png", "report.md", "report.json"})
+    EXPECT_TRUE(std::filesystem::exists(dir / name)) << name;
+}
+
+}  // namespace
+}  // namespace ss

@@ -1,0 +1,30 @@
+#pragma once
+// Paths the tests use, fixed at configure time.
+#include <filesystem>
+#include <string>
+
+namespace ss::test {
+
+// Directory for files a test writes (actual/expected/diff images, temporary projects).
+std::filesystem::path output_dir(const std::string& test_name);
+// tests/golden in the source tree.
+std::filesystem::path golden_dir();
+// ../shared/thirdparty next to the project, when it exists (tests must skip without it).
+std::filesystem::path thirdparty_dir();
+// The built strand-studio executable.
+std::filesystem::path studio_binary();
+
+}  // namespace ss::test
+
+namespace ss::test {
+
+struct CommandResult {
+  int exit_code = -1;
+  std::string output;  // stdout and stderr together
+};
+// Runs a shell command line and captures its output.
+CommandResult run_command(const std::string& command_line);
+// The command line quoted for the shell.
+std::string shell_quote(const std::string& text);
+
+}  // namespace ss::test
