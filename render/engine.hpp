@@ -52,6 +52,8 @@ class RenderEngine {
   // The last render as RGBA8, top row first. Waits for the GPU.
   virtual Image8 read_pixels() const = 0;
   virtual const FrameStats& stats() const = 0;
+  // Blocks until the GPU has finished every command issued so far (timing, read-back).
+  virtual void wait_idle() const = 0;
   // Drops GPU copies of nodes that no longer exist.
   virtual void collect_garbage(const Scene& scene) = 0;
 };

@@ -57,6 +57,7 @@ class FdStreamBuf : public std::streambuf {
     return traits_type::not_eof(c);
   }
   std::streamsize xsputn(const char* s, std::streamsize n) override {
+    if (n <= 0) return 0;
     const auto room = static_cast<std::streamsize>(epptr() - pptr());
     if (n <= room) {
       std::memcpy(pptr(), s, static_cast<std::size_t>(n));
@@ -270,7 +271,7 @@ void write_file_atomic(const fs::path& path, const std::string& text) {
 }
 
 std::vector<std::uint8_t> read_file_bytes(const fs::path& path) {
-  const int fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC);
+  const int fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC | O_NONBLOCK);
   if (fd < 0) throw FileError(path, "cannot open: " + errno_text(errno));
   struct Closer {
     int fd;

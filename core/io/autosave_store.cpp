@@ -172,6 +172,7 @@ fs::path AutosaveStore::recoverable_path() const {
 }
 
 void AutosaveStore::begin_session() {
+  if (active_) return;
   std::error_code ec;
   fs::create_directories(dir_, ec);
   if (ec) throw FileError(dir_, "cannot create the autosave folder: " + ec.message());

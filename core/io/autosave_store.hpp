@@ -30,6 +30,7 @@ class AutosaveStore {
 
   // Creates the folder, writes this process's lock and takes over the newest autosave a crashed
   // session left (see has_recoverable). Throws FileError when the folder or lock cannot be written.
+  // Does nothing while a session is active.
   void begin_session();
   bool session_active() const { return active_; }
 

@@ -295,6 +295,11 @@ Payload empty_payload(NodeKind kind) {
 // ---------------------------------------------------------------------------------------------
 // Writing.
 
+// Why a node cannot be saved; becomes a FileError naming the node.
+struct SaveProblem {
+  std::string message;
+};
+
 class BlobTable {
  public:
   // Registers `bytes` bytes at `data` (which must outlive the save) and returns the blob index.
@@ -357,7 +362,7 @@ json strands_json(const StrandSetData& d, BlobTable& blobs) {
       {"thickness", blobs.add(d.thickness.data(), d.thickness.size() * 4, ElemType::F32)}};
 }
 
-// Returns the payload object, or throws std::string with the problem.
+// Returns the payload object; throws SaveProblem when the mesh cannot be written faithfully.
 json mesh_json(const MeshData& d, BlobTable& blobs) {
   const TriMesh& m = d.mesh;
   const std::size_t nv = m.n_vertices();
@@ -369,14 +374,14 @@ json mesh_json(const MeshData& d, BlobTable& blobs) {
       if (k < 3) faces.push_back(static_cast<std::uint32_t>(v.idx()));
       ++k;
     }
-    if (k != 3) throw std::string("face " + std::to_string(f.idx()) + " is not a triangle");
+    if (k != 3) throw SaveProblem{"face " + std::to_string(f.idx()) + " is not a triangle"};
   }
   const float* points = nv ? m.points()->data() : nullptr;
   const float* normals = nv && m.has_vertex_normals() ? m.vertex_normals()->data() : nullptr;
   const std::size_t normal_count = normals ? nv * 3 : 0;
   const std::string e =
       check_mesh_arrays({points, nv * 3}, {normals, normal_count}, faces, d.labels);
-  if (!e.empty()) throw e;
+  if (!e.empty()) throw SaveProblem{e};
   return {{"vertices", blobs.add(points, nv * 12, ElemType::F32)},
           {"normals", blobs.add(normals, normal_count * 4, ElemType::F32)},
           {"faces", blobs.add_owned(std::move(faces), ElemType::U32)},
@@ -413,13 +418,13 @@ json payload_json(const Node& node, BlobTable& blobs) {
     case NodeKind::StrandSet: {
       auto d = node.as<StrandSetData>();
       if (!d) return nullptr;
-      if (!(e = check_strands(*d)).empty()) throw e;
+      if (!(e = check_strands(*d)).empty()) throw SaveProblem{e};
       return strands_json(*d, blobs);
     }
     case NodeKind::GuideSet: {
       auto d = node.as<GuideSetData>();
       if (!d) return nullptr;
-      if (!(e = check_guides(*d)).empty()) throw e;
+      if (!(e = check_guides(*d)).empty()) throw SaveProblem{e};
       return {
           {"curves", strands_json(d->curves, blobs)},
           {"mesh", d->mesh},
@@ -435,7 +440,7 @@ json payload_json(const Node& node, BlobTable& blobs) {
       json cameras = json::array();
       for (std::size_t i = 0; i < d->cameras.size(); ++i) {
         if (!(e = check_camera(d->cameras[i])).empty())
-          throw "camera " + std::to_string(i) + ": " + e;
+          throw SaveProblem{"camera " + std::to_string(i) + ": " + e};
         cameras.push_back(camera_json(d->cameras[i]));
       }
       return {{"cameras", cameras}};
@@ -443,7 +448,7 @@ json payload_json(const Node& node, BlobTable& blobs) {
     case NodeKind::ImageLayer: {
       auto d = node.as<ImageLayerData>();
       if (!d) return nullptr;
-      if (!(e = check_image(*d)).empty()) throw e;
+      if (!(e = check_image(*d)).empty()) throw SaveProblem{e};
       return {{"semantic", image_semantic_name(d->semantic)},
               {"camera_index", d->camera_index},
               {"width", d->width},
@@ -455,7 +460,7 @@ json payload_json(const Node& node, BlobTable& blobs) {
     case NodeKind::PoseTrack: {
       auto d = node.as<PoseTrackData>();
       if (!d) return nullptr;
-      if (!(e = check_pose(*d)).empty()) throw e;
+      if (!(e = check_pose(*d)).empty()) throw SaveProblem{e};
       return {
           {"frames_per_second", d->frames_per_second},
           {"rotations", blobs.add(d->rotations.data(), d->rotations.size() * 16, ElemType::F32)},
@@ -524,7 +529,7 @@ struct Blob {
 class ProjectReader {
  public:
   explicit ProjectReader(const fs::path& path) : path_(path) {
-    fd_ = ::open(path.c_str(), O_RDONLY | O_CLOEXEC);
+    fd_ = ::open(path.c_str(), O_RDONLY | O_CLOEXEC | O_NONBLOCK);
     if (fd_ < 0) throw FileError(path, "cannot open: " + std::generic_category().message(errno));
     struct stat st;
     if (::fstat(fd_, &st) != 0) {
@@ -1080,8 +1085,8 @@ void save_project(const Scene& scene, const fs::path& path, const json& studio_s
     json payload;
     try {
       payload = payload_json(*node, blobs);
-    } catch (const std::string& e) {
-      throw FileError(path, "cannot save " + where + ": " + e);
+    } catch (const SaveProblem& e) {
+      throw FileError(path, "cannot save " + where + ": " + e.message);
     }
     nodes.push_back({{"id", node->id},
                      {"kind", node_kind_name(kind)},

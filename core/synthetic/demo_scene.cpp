@@ -3,9 +3,9 @@
 #include "core/synthetic/camera_ring.hpp"
 #include "core/synthetic/head_mesh.hpp"
 
-#include <Eigen/Geometry>
 #include <tbb/blocked_range.h>
 #include <tbb/parallel_for.h>
+#include <Eigen/Geometry>
 
 #include <algorithm>
 #include <cmath>
@@ -174,18 +174,19 @@ GuideSetData pick_guides(const StrandSetData& hair, const MeshData& head, NodeId
 DemoNodes build_demo_scene(Scene& scene, HairPreset preset, std::uint64_t seed) {
   HeadParams head_params;
   head_params.seed = seed;
-  auto head = std::make_shared<MeshData>(make_head_bust(head_params));
+  // OpenMesh meshes have no move constructor: build the mesh in place (guaranteed elision) rather
+  // than copying it into the shared payload.
+  std::shared_ptr<const MeshData> head(new MeshData(make_head_bust(head_params)));
   HairParams hair_params_ = hair_params(preset);
   hair_params_.seed = seed;
   hair_params_.head = head_params;
   auto hair = std::make_shared<const StrandSetData>(grow_hairstyle(*head, hair_params_));
 
   DemoNodes nodes;
-  nodes.head = scene.add("Head", std::shared_ptr<const MeshData>(head));
+  nodes.head = scene.add("Head", head);
   nodes.hair = scene.add("Hair", hair);
   nodes.guides = scene.add(
       "Guides", std::make_shared<const GuideSetData>(pick_guides(*hair, *head, nodes.head, 48)));
-  scene.set_visible(nodes.guides, false);
   nodes.cameras = scene.add("Cameras", std::make_shared<const CameraRigData>(make_camera_ring()));
   return nodes;
 }

@@ -23,10 +23,10 @@ struct DemoNodes {
   NodeId head = 0, hair = 0, guides = 0, cameras = 0;
 };
 
-// Adds "Head" (Mesh), "Hair" (StrandSet), "Guides" (GuideSet, hidden) and "Cameras" (CameraRig) to
-// `scene` through its ordinary add() (the caller owns undo), built from the preset and seed: the
-// head from HeadParams{seed}, the hair from hair_params(preset) with that seed, 48 guides and the
-// default 16-camera ring. Deterministic for (preset, seed).
+// Adds "Head" (Mesh), "Hair" (StrandSet), "Guides" (GuideSet; the Groom workspace draws them) and
+// "Cameras" (CameraRig) to `scene` through its ordinary add() (the caller owns undo), built from
+// the preset and seed: the head from HeadParams{seed}, the hair from hair_params(preset) with that
+// seed, 48 guides and the default 16-camera ring. Deterministic for (preset, seed).
 DemoNodes build_demo_scene(Scene& scene, HairPreset preset, std::uint64_t seed = 1);
 
 }  // namespace ss::synthetic

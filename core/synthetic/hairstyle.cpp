@@ -2,9 +2,9 @@
 
 #include "core/synthetic/random.hpp"
 
-#include <Eigen/Geometry>
 #include <tbb/blocked_range.h>
 #include <tbb/parallel_for.h>
+#include <Eigen/Geometry>
 
 #include <algorithm>
 #include <cmath>
@@ -80,10 +80,15 @@ ScalpFaces collect_scalp(const MeshData& head) {
   return out;
 }
 
+// v / |v| with one division (Eigen's normalize divides each component).
+inline Vec3 unit(const Vec3& v) {
+  return v * (1.0f / v.norm());
+}
+
 // Any unit vector perpendicular to unit d.
 Vec3 perpendicular(const Vec3& d) {
   const Vec3 a = std::abs(d.x()) < 0.6f ? Vec3(1, 0, 0) : Vec3(0, 1, 0);
-  return (a - a.dot(d) * d).normalized();
+  return unit(a - a.dot(d) * d);
 }
 
 float smoothstep(float e0, float e1, float x) {
@@ -95,7 +100,7 @@ float smoothstep(float e0, float e1, float x) {
 // Combed-back flow with a centre parting: back over the top, swept outwards at the sides.
 Vec3 comb_flow(const Vec3& p) {
   const float side = p.x() / (std::abs(p.x()) + 0.02f);
-  return Vec3(1.0f * side, 0.0f, -1.0f).normalized();
+  return Vec3(side, 0.0f, -1.0f) * (1.0f / std::sqrt(side * side + 1.0f));
 }
 
 // Arc length of the curled curve per unit of centre-line length.
@@ -122,9 +127,12 @@ void check(bool ok, const std::string& what) {
 
 const char* hair_preset_name(HairPreset preset) {
   switch (preset) {
-    case HairPreset::Straight: return "straight";
-    case HairPreset::Wavy: return "wavy";
-    case HairPreset::Curly: return "curly";
+    case HairPreset::Straight:
+      return "straight";
+    case HairPreset::Wavy:
+      return "wavy";
+    case HairPreset::Curly:
+      return "curly";
   }
   return "unknown";
 }
@@ -169,7 +177,8 @@ StrandSetData grow_hairstyle(const MeshData& head, const HairParams& params) {
   check(params.points_per_strand >= 2 && params.points_per_strand <= 65535,
         "points_per_strand must be in [2, 65535]");
   check(params.strands * params.points_per_strand <= 0xffffffffull, "too many points in total");
-  check(finite(params.length) && params.length > 0 && params.length < 5, "length must be in (0, 5) m");
+  check(finite(params.length) && params.length > 0 && params.length < 5,
+        "length must be in (0, 5) m");
   check(finite(params.length_jitter) && params.length_jitter >= 0 && params.length_jitter < 1,
         "length_jitter must be in [0, 1)");
   check(finite(params.gravity) && params.gravity >= 0, "gravity must be >= 0");
@@ -183,7 +192,8 @@ StrandSetData grow_hairstyle(const MeshData& head, const HairParams& params) {
   check(finite(params.curl_jitter) && params.curl_jitter >= 0 && params.curl_jitter < 1,
         "curl_jitter must be in [0, 1)");
   check(finite(params.curl_ramp) && params.curl_ramp >= 0, "curl_ramp must be >= 0");
-  check(finite(params.direction_noise) && params.direction_noise >= 0, "direction_noise must be >= 0");
+  check(finite(params.direction_noise) && params.direction_noise >= 0,
+        "direction_noise must be >= 0");
   check(finite(params.clearance) && params.clearance >= 0 && params.clearance < 0.05f,
         "clearance must be in [0, 0.05) m");
   check(params.color.allFinite() && params.color.minCoeff() >= 0 && params.color.maxCoeff() <= 1,
@@ -202,10 +212,10 @@ StrandSetData grow_hairstyle(const MeshData& head, const HairParams& params) {
       const auto& q = head.mesh.point(TriMesh::VertexHandle(static_cast<int>(v)));
       const float d = shape.distance(Vec3(q[0], q[1], q[2]));
       if (!(std::abs(d) < 2e-3f))
-        throw std::invalid_argument(
-            "grow_hairstyle: head mesh vertex " + std::to_string(v) + " lies " +
-            std::to_string(d) + " m off the surface of HairParams::head (mesh built from other "
-            "HeadParams?)");
+        throw std::invalid_argument("grow_hairstyle: head mesh vertex " + std::to_string(v) +
+                                    " lies " + std::to_string(d) +
+                                    " m off the surface of HairParams::head (mesh built from other "
+                                    "HeadParams?)");
     }
   }
   const ScalpFaces scalp = collect_scalp(head);
@@ -237,8 +247,8 @@ StrandSetData grow_hairstyle(const MeshData& head, const HairParams& params) {
     for (std::size_t s = range.begin(); s < range.end(); ++s) {
       Rng rng(params.seed, static_cast<std::uint64_t>(s) + 1);
       // Stratified root: strand s samples its own slice of the cumulative scalp area.
-      const double u = (static_cast<double>(s) + rng.uniform_double()) / static_cast<double>(S) *
-                       total_area;
+      const double u =
+          (static_cast<double>(s) + rng.uniform_double()) / static_cast<double>(S) * total_area;
       const std::size_t face = std::min<std::size_t>(
           static_cast<std::size_t>(
               std::upper_bound(scalp.cumulative.begin(), scalp.cumulative.end(), u) -
@@ -246,8 +256,10 @@ StrandSetData grow_hairstyle(const MeshData& head, const HairParams& params) {
           scalp.cumulative.size() - 1);
       const float r1 = std::sqrt(rng.uniform()), r2 = rng.uniform();
       const float w0 = 1.0f - r1, w1 = r1 * (1.0f - r2), w2 = r1 * r2;
-      const Vec3 root = w0 * scalp.p[3 * face] + w1 * scalp.p[3 * face + 1] + w2 * scalp.p[3 * face + 2];
-      Vec3 normal = w0 * scalp.n[3 * face] + w1 * scalp.n[3 * face + 1] + w2 * scalp.n[3 * face + 2];
+      const Vec3 root =
+          w0 * scalp.p[3 * face] + w1 * scalp.p[3 * face + 1] + w2 * scalp.p[3 * face + 2];
+      Vec3 normal =
+          w0 * scalp.n[3 * face] + w1 * scalp.n[3 * face + 1] + w2 * scalp.n[3 * face + 2];
       normal = normal.norm() > 1e-6f ? Vec3(normal.normalized()) : scalp.n[3 * face];
 
       const float length = params.length * (1.0f + params.length_jitter * rng.symmetric());
@@ -291,7 +303,7 @@ StrandSetData grow_hairstyle(const MeshData& head, const HairParams& params) {
           const float w = params.comb / params.stiffness * (1.0f - f_prev / kCombRange);
           d += ds * w * (t - t.dot(d) * d);
         }
-        d.normalize();
+        d = unit(d);
         const float amp = curled ? radius * smoothstep(0.0f, params.curl_ramp, s_arc + ds) : 0.0f;
         const float margin = params.clearance + 0.8f * amp;
         Vec3 next = c + ds * d;
@@ -301,8 +313,8 @@ StrandSetData grow_hairstyle(const MeshData& head, const HairParams& params) {
           // Sliding along the head: the normal turns slowly, so it is refreshed every 4th step.
           const Vec3 g = touching && (k & 3) != 0 ? n_prev : shape.gradient(next);
           next += (margin - f) * g;
-          d = (next - c).normalized();
-          if (d.dot(g) < 0) d = (d - d.dot(g) * g).normalized();
+          d = unit(next - c);
+          if (d.dot(g) < 0) d = unit(d - d.dot(g) * g);
           next = c + ds * d;
           f = shape.distance(next);
           known[k] = f;
@@ -314,7 +326,7 @@ StrandSetData grow_hairstyle(const MeshData& head, const HairParams& params) {
           n_prev = g;
           touching = true;
         } else {
-          n_prev = (next - head_centre).normalized();
+          n_prev = unit(next - head_centre);
           touching = false;
         }
         f_prev = f;
@@ -334,13 +346,13 @@ StrandSetData grow_hairstyle(const MeshData& head, const HairParams& params) {
       const float omega = kTwoPi / period;
       for (std::uint32_t k = 0; k < N; ++k) {
         Vec3 p = centre[k];
+        const float amp =
+            curled ? radius * smoothstep(0.0f, params.curl_ramp, static_cast<float>(k) * ds) : 0.0f;
         if (curled && k > 0) {
-          const Vec3 t =
-              (k + 1 < N ? centre[k + 1] - centre[k] : centre[k] - centre[k - 1]).normalized();
-          b1 = (b1 - b1.dot(t) * t).normalized();
+          const Vec3 t = unit(k + 1 < N ? centre[k + 1] - centre[k] : centre[k] - centre[k - 1]);
+          b1 = unit(b1 - b1.dot(t) * t);
           const Vec3 b2 = t.cross(b1);
           const float s_arc = static_cast<float>(k) * ds;
-          const float amp = radius * smoothstep(0.0f, params.curl_ramp, s_arc);
           if (curly) {
             const float angle = omega * s_arc + phase;
             p += amp * (std::cos(angle) * b1 + handed * std::sin(angle) * b2);
@@ -348,7 +360,9 @@ StrandSetData grow_hairstyle(const MeshData& head, const HairParams& params) {
             p += amp * std::sin(-omega * centre[k].y() + 0.25f * phase) * b1;
           }
         }
-        if (k > 0 && (curled || !(known[k] >= params.clearance))) {
+        // The offset moves a point at most amp from its centre point, so a centre point measured
+        // clear by more than that (10 % slack for the distance estimate) needs no second look.
+        if (k > 0 && !(known[k] >= params.clearance + 1.1f * amp + 1e-4f)) {
           // Final clearance: whatever the curl did, no point ends up inside the head.
           float f = shape.distance(p);
           for (int it = 0; it < 4 && f < params.clearance; ++it) {

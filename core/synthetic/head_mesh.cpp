@@ -2,16 +2,17 @@
 
 #include "core/synthetic/random.hpp"
 
-#include <Eigen/Geometry>
 #include <tbb/blocked_range.h>
 #include <tbb/parallel_for.h>
+#include <Eigen/Geometry>
 
 #include <algorithm>
 #include <array>
-#include <memory>
 #include <cmath>
 #include <cstdint>
 #include <iterator>
+#include <limits>
+#include <memory>
 #include <stdexcept>
 #include <string>
 #include <vector>
@@ -41,13 +42,14 @@ void advise_huge_pages(const void* data, std::size_t bytes) {
 #endif
 }
 
-
 // Polynomial smooth minimum (blend radius k, metres); keeps the 1-Lipschitz property of its inputs.
 inline float smin(float a, float b, float k) {
   const float h = std::max(k - std::abs(a - b), 0.0f) / k;
   return std::min(a, b) - h * h * k * 0.25f;
 }
-inline float smax(float a, float b, float k) { return -smin(-a, -b, k); }
+inline float smax(float a, float b, float k) {
+  return -smin(-a, -b, k);
+}
 
 // Canonical proportions the parameters scale from.
 constexpr float kCanonicalHeight = 0.23f;
@@ -89,44 +91,55 @@ inline float capsule_distance(const C& c, const Vec3& p) {
   return (pa - ba * h).norm() - (c.ra + (c.rb - c.ra) * h);
 }
 
-// Lower bound of an ellipsoid's distance from its bounding sphere.
-template <class E>
-inline float ellipsoid_lower_bound(const E& e, const Vec3& p) {
-  return (p - e.c).norm() - e.bound;
+// True when the sphere (c, r) is at least `gap` away from p: then nothing inside it can reach a
+// blend of radius below gap. Squared distances keep the test free of square roots.
+inline bool beyond(const Vec3& c, float r, const Vec3& p, float gap) {
+  const float reach = r + gap;
+  return gap > -r && (p - c).squaredNorm() >= reach * reach;
 }
 
 // Adds (smoothly) an ellipsoid to a running union, skipping it when it cannot change the result.
 template <class E>
 inline float add(float f, const E& e, const Vec3& p, float k) {
-  if (ellipsoid_lower_bound(e, p) >= f + k + kSkipMargin) return f;
+  if (beyond(e.c, e.bound, p, f + k + kSkipMargin)) return f;
   return smin(f, ellipsoid_distance(e, p), k);
 }
 
 template <class E>
 inline float carve(float f, const E& e, const Vec3& p, float k) {
-  if (ellipsoid_lower_bound(e, p) >= k - f + kSkipMargin) return f;
+  if (beyond(e.c, e.bound, p, k - f + kSkipMargin)) return f;
   return smax(f, -ellipsoid_distance(e, p), k);
 }
 
 }  // namespace
 
 HeadShape::HeadShape(const HeadParams& params) {
-  const auto finite_positive = [](float v) { return std::isfinite(v) && v > 0; };
-  if (!finite_positive(params.head_height) || !finite_positive(params.head_width) ||
-      !finite_positive(params.head_depth) || !finite_positive(params.shoulder_width))
-    throw std::invalid_argument("HeadParams: head and shoulder sizes must be positive and finite");
-  if (!std::isfinite(params.bust_bottom) || params.bust_bottom > -0.6f * params.head_height)
+  // Sizes within a factor of two of an adult head keep the primitives from passing each other.
+  const auto near_canonical = [](float v, float canonical) {
+    return std::isfinite(v) && v >= 0.5f * canonical && v <= 2.0f * canonical;
+  };
+  if (!near_canonical(params.head_height, kCanonicalHeight) ||
+      !near_canonical(params.head_width, kCanonicalWidth) ||
+      !near_canonical(params.head_depth, kCanonicalDepth) ||
+      !near_canonical(params.shoulder_width, kCanonicalShoulders))
+    throw std::invalid_argument(
+        "HeadParams: head height/width/depth and shoulder width must lie within a factor of 2 of "
+        "0.23/0.16/0.20/0.40 m");
+  // Between a short bust (shoulders just clear of the chin) and the bottom of the chest.
+  if (!std::isfinite(params.bust_bottom) || params.bust_bottom > -1.4f * params.head_height ||
+      params.bust_bottom < -2.6f * params.head_height)
     throw std::invalid_argument("HeadParams: bust_bottom " + std::to_string(params.bust_bottom) +
-                                " must lie below the chin");
+                                " m outside [-2.6, -1.4] head heights");
   if (!std::isfinite(params.variation) || params.variation < 0 || params.variation > 0.2f)
     throw std::invalid_argument("HeadParams: variation must be in [0, 0.2]");
 
   Rng rng(params.seed, 0);
   const float v = params.variation;
   const auto jitter = [&]() { return 1.0f + v * rng.symmetric(); };
-  const Vec3 s(params.head_width / kCanonicalWidth * jitter(),
-               params.head_height / kCanonicalHeight * jitter(),
-               params.head_depth / kCanonicalDepth * jitter());
+  // One statement per draw: argument evaluation order is unspecified.
+  const float jx = jitter(), jy = jitter(), jz = jitter();
+  const Vec3 s(params.head_width / kCanonicalWidth * jx, params.head_height / kCanonicalHeight * jy,
+               params.head_depth / kCanonicalDepth * jz);
   const float sm = (s.x() + s.y() + s.z()) / 3.0f;
   const auto hp = [&](float x, float y, float z) { return Vec3(x * s.x(), y * s.y(), z * s.z()); };
   const auto hr = [&](float x, float y, float z, float j) {
@@ -153,12 +166,13 @@ HeadShape::HeadShape(const HeadParams& params) {
   nose_.b = hp(0, -0.030f, 0.086f + 0.022f * nose_j);
   nose_.ra = 0.006f * sm;
   nose_.rb = 0.010f * sm * nose_j;
+  nose_bound_ = (nose_.b - nose_.a).norm() + std::max(nose_.ra, nose_.rb);
   nostrils_ = ellipsoid(hp(0, -0.034f, 0.097f), hr(0.017f, 0.009f, 0.011f, nose_j));
   lips_ = ellipsoid(hp(0, -0.068f, 0.082f), hr(0.024f, 0.009f, 0.011f, 1.0f));
   head_centre_ = hp(0, -0.01f, 0.0f);
   {
-    const Ellipsoid* parts[] = {&chin_,     &brow_,     &cheek_[0], &cheek_[1], &nostrils_, &lips_,
-                                &socket_[0], &socket_[1], &eye_[0],  &eye_[1]};
+    const Ellipsoid* parts[] = {&chin_, &brow_,      &cheek_[0],  &cheek_[1], &nostrils_,
+                                &lips_, &socket_[0], &socket_[1], &eye_[0],   &eye_[1]};
     Vec3 c = Vec3::Zero();
     for (const Ellipsoid* e : parts) c += e->c;
     c = (c + nose_.a + nose_.b) / static_cast<float>(std::size(parts) + 2);
@@ -169,7 +183,8 @@ HeadShape::HeadShape(const HeadParams& params) {
   }
   head_bound_ = 0.16f * std::max({s.x(), s.y(), s.z()});
 
-  // The body keeps its absolute size (shoulders, bust bottom); only its attachment follows the head.
+  // The body keeps its absolute size (shoulders, bust bottom); only its attachment follows the
+  // head.
   const float bx = params.shoulder_width / kCanonicalShoulders;
   const float neck_top = -0.06f * s.y();
   const float bottom = params.bust_bottom;
@@ -183,8 +198,8 @@ HeadShape::HeadShape(const HeadParams& params) {
     const float sx = side == 0 ? -1.0f : 1.0f;
     shoulder_[side].a = Vec3(0, shoulder_y + 0.03f, -0.015f);
     shoulder_[side].b = Vec3(sx * 0.145f * bx, shoulder_y - 0.015f, -0.010f);
-    shoulder_[side].ra = 0.060f;
-    shoulder_[side].rb = 0.055f;
+    shoulder_[side].ra = 0.060f * bx;
+    shoulder_[side].rb = 0.055f * bx;  // so the shoulder tip sits at shoulder_width / 2
   }
   body_top_ = neck_.a.y() + std::max(neck_.ra, neck_.rb);
   chest_ = ellipsoid(Vec3(0, shoulder_y - 0.12f, -0.005f), Vec3(0.175f * bx, 0.15f, 0.105f));
@@ -195,27 +210,41 @@ HeadShape::HeadShape(const HeadParams& params) {
   hairline_side_ = 0.012f * s.y();
   hairline_back_ = -0.085f * s.y();
 
-  box_min_ = Vec3(-std::max(0.10f * s.x(), 0.5f * params.shoulder_width + 0.01f), bottom - 0.01f,
-                  -std::max(0.125f * s.z(), 0.125f));
-  box_max_ = Vec3(-box_min_.x(), cranium_.c.y() + cranium_.r.y() + 0.01f,
-                  std::max(nose_.b.z() + nose_.rb + 0.01f, 0.11f));
+  // Box of every primitive, grown by the most a smooth union can bulge (k / 4 for the largest
+  // blend radius) and a margin.
+  box_min_ = Vec3::Constant(std::numeric_limits<float>::max());
+  box_max_ = -box_min_;
+  const auto grow = [&](const Vec3& lo, const Vec3& hi) {
+    box_min_ = box_min_.cwiseMin(lo);
+    box_max_ = box_max_.cwiseMax(hi);
+  };
+  for (const Ellipsoid* e : {&cranium_, &face_, &jaw_, &chin_, &brow_, &cheek_[0], &cheek_[1],
+                             &nostrils_, &lips_, &ear_[0], &ear_[1], &eye_[0], &eye_[1], &chest_})
+    grow(e->c - e->r, e->c + e->r);
+  for (const Capsule* c : {&nose_, &neck_, &shoulder_[0], &shoulder_[1]}) {
+    const float r = std::max(c->ra, c->rb);
+    grow(c->a.cwiseMin(c->b) - Vec3::Constant(r), c->a.cwiseMax(c->b) + Vec3::Constant(r));
+  }
+  box_min_ -= Vec3::Constant(0.05f / 4 + 0.01f);
+  box_max_ += Vec3::Constant(0.05f / 4 + 0.01f);
+  box_min_.y() = std::max(box_min_.y(), bottom - 0.01f);
 }
 
 float HeadShape::head_part(const Vec3& p) const {
-  const float far = (p - head_centre_).norm() - head_bound_;
-  if (far > 0.1f) return far;  // a lower bound: nothing of the head is near
+  const float far_reach = head_bound_ + 0.1f;
+  if ((p - head_centre_).squaredNorm() > far_reach * far_reach)
+    return (p - head_centre_).norm() - head_bound_;  // a lower bound: nothing of the head is near
   float f = ellipsoid_distance(cranium_, p);
   f = add(f, face_, p, 0.03f);
   f = add(f, jaw_, p, 0.03f);
-  // Facial features and ears sit inside two bounding spheres; most points skip them at once.
-  if ((p - features_centre_).norm() - features_bound_ < std::max(f, 0.0f) + 0.02f + kSkipMargin) {
+  // The facial features share one bounding sphere; most points skip them all at once.
+  if (!beyond(features_centre_, features_bound_, p, std::max(f, 0.0f) + 0.02f + kSkipMargin)) {
     f = add(f, chin_, p, 0.02f);
     f = add(f, brow_, p, 0.015f);
     f = add(f, cheek_[0], p, 0.015f);
     f = add(f, cheek_[1], p, 0.015f);
-    const float lb = std::min((p - nose_.a).norm() - nose_.ra, (p - nose_.b).norm() - nose_.rb) -
-                     (nose_.b - nose_.a).norm();
-    if (lb < f + 0.012f + kSkipMargin) f = smin(f, capsule_distance(nose_, p), 0.012f);
+    if (!beyond(nose_.a, nose_bound_, p, f + 0.012f + kSkipMargin))
+      f = smin(f, capsule_distance(nose_, p), 0.012f);
     f = add(f, nostrils_, p, 0.008f);
     f = add(f, lips_, p, 0.008f);
     f = carve(f, socket_[0], p, 0.008f);
@@ -241,8 +270,8 @@ float HeadShape::body_part(const Vec3& p) const {
 float HeadShape::distance(const Vec3& p) const {
   const float head = head_part(p);
   // Above the neck's top the body cannot reach the blend (most hair points end here).
-  const float f = p.y() - body_top_ >= head + 0.03f + kSkipMargin ? head
-                                                                 : smin(head, body_part(p), 0.03f);
+  const float f =
+      p.y() - body_top_ >= head + 0.03f + kSkipMargin ? head : smin(head, body_part(p), 0.03f);
   return smax(f, bottom_ - p.y(), 0.008f);
 }
 
@@ -250,8 +279,8 @@ Vec3 HeadShape::gradient(const Vec3& p) const {
   // Tetrahedral finite differences: four evaluations, second-order accurate.
   constexpr float e = 2e-4f;
   const Vec3 k0(1, -1, -1), k1(-1, -1, 1), k2(-1, 1, -1), k3(1, 1, 1);
-  const Vec3 g = k0 * distance(p + e * k0) + k1 * distance(p + e * k1) +
-                 k2 * distance(p + e * k2) + k3 * distance(p + e * k3);
+  const Vec3 g = k0 * distance(p + e * k0) + k1 * distance(p + e * k1) + k2 * distance(p + e * k2) +
+                 k3 * distance(p + e * k3);
   const float n = g.norm();
   return n > 0 && std::isfinite(n) ? Vec3(g / n) : Vec3(0, 1, 0);
 }
@@ -296,12 +325,13 @@ struct Grid {
   std::vector<float> block_value;
   std::size_t block(int i, int j, int k) const {
     return static_cast<std::size_t>(i) +
-           static_cast<std::size_t>(bx) * (static_cast<std::size_t>(j) + static_cast<std::size_t>(by) * k);
+           static_cast<std::size_t>(bx) *
+               (static_cast<std::size_t>(j) + static_cast<std::size_t>(by) * k);
   }
   std::size_t index(int i, int j, int k) const {
-    return static_cast<std::size_t>(i) + static_cast<std::size_t>(nx) *
-                                             (static_cast<std::size_t>(j) +
-                                              static_cast<std::size_t>(ny) * k);
+    return static_cast<std::size_t>(i) +
+           static_cast<std::size_t>(nx) *
+               (static_cast<std::size_t>(j) + static_cast<std::size_t>(ny) * k);
   }
   Vec3 position(int i, int j, int k) const { return origin + h * Vec3(i, j, k); }
 };
@@ -316,6 +346,9 @@ Grid sample_grid(const HeadShape& shape, float h) {
   g.ny = static_cast<int>(std::ceil((hi.y() - lo.y()) / h)) + 1;
   g.nz = static_cast<int>(std::ceil((hi.z() - lo.z()) / h)) + 1;
   g.nodes = static_cast<std::size_t>(g.nx) * g.ny * g.nz;
+  if (g.nodes > 64'000'000)
+    throw std::invalid_argument("HeadParams: resolution gives " + std::to_string(g.nodes) +
+                                " grid nodes (at most 64 million)");
   g.f.reset(new float[g.nodes]);
   advise_huge_pages(g.f.get(), sizeof(float) * g.nodes);
 
@@ -336,7 +369,8 @@ Grid sample_grid(const HeadShape& shape, float h) {
         for (int i = 0; i < bx; ++i) {
           const Vec3 c = lo + h * (Vec3(i, j, k) * B + Vec3::Constant(0.5f * (B - 1)));
           const float v = shape.distance(c);
-          const std::size_t b = i + static_cast<std::size_t>(bx) * (j + static_cast<std::size_t>(by) * k);
+          const std::size_t b =
+              i + static_cast<std::size_t>(bx) * (j + static_cast<std::size_t>(by) * k);
           block_value[b] = v;
           block_near[b] = std::abs(v) <= reach;
         }
@@ -345,26 +379,34 @@ Grid sample_grid(const HeadShape& shape, float h) {
     for (int k = r.begin(); k < r.end(); ++k)
       for (int j = 0; j < g.ny; ++j)
         for (int i = 0; i < g.nx; ++i) {
-          const std::size_t b =
-              i / B + static_cast<std::size_t>(bx) * (j / B + static_cast<std::size_t>(by) * (k / B));
+          const std::size_t b = i / B + static_cast<std::size_t>(bx) *
+                                            (j / B + static_cast<std::size_t>(by) * (k / B));
           float v = block_near[b] ? shape.distance(g.position(i, j, k)) : block_value[b];
           // A zero value would let the surface pass through a node and pinch; nudge it outside.
           if (v == 0.0f) v = 1e-9f;
           g.f[g.index(i, j, k)] = v;
         }
   });
+  // The extraction closes the surface only if it stays inside the box: every boundary node must
+  // be outside the body.
+  for (int k = 0; k < g.nz; ++k)
+    for (int j = 0; j < g.ny; ++j) {
+      const bool face = k == 0 || k + 1 == g.nz || j == 0 || j + 1 == g.ny;
+      for (int i = 0; i < g.nx; i += face ? 1 : std::max(1, g.nx - 1))
+        if (g.f[g.index(i, j, k)] < 0)
+          throw std::logic_error("make_head_bust: the surface leaves the sampling box");
+    }
   return g;
 }
 
 // Marching cubes with a table built from one rule applied per cube face: on a face, each inside
 // corner run is cut off by a segment between its two crossing edges (so an ambiguous face keeps
 // its inside corners apart). Neighbouring cubes see the same segments on their shared face, so
-// the patches close up; each cube's segments chain into loops, and every loop becomes a disk
-// whose extra edges stay strictly inside the cube. The result is a closed, oriented 2-manifold
-// whenever no node value is exactly zero.
+// the patches close up; each cube's segments chain into loops, and every loop becomes a fan whose
+// diagonals join edges that share no cube face, i.e. run strictly inside the cube. The result is
+// a closed, oriented 2-manifold whenever no node value is exactly zero.
 struct CubeCase {
-  std::vector<std::array<std::int8_t, 3>> triangles;  // 0..11 cube edges, 12 + k centre of loop k
-  std::vector<std::vector<std::int8_t>> centre_loops;  // edges of the loops that need a centre
+  std::vector<std::array<std::int8_t, 3>> triangles;  // cube edge ids
 };
 
 struct CubeTable {
@@ -394,7 +436,8 @@ const CubeTable& cube_table() {
         std::array<int, 4> q = {w, w | u, w | u | v, w | v};  // CCW around +d
         if (!side) std::swap(q[1], q[3]);
         faces[2 * d + side] = q;
-        for (int i = 0; i < 4; ++i) edge_faces[edge_of[q[i]][q[(i + 1) % 4]]] |= 1 << (2 * d + side);
+        for (int i = 0; i < 4; ++i)
+          edge_faces[edge_of[q[i]][q[(i + 1) % 4]]] |= 1 << (2 * d + side);
       }
     const auto shares_face = [&](int e0, int e1) { return (edge_faces[e0] & edge_faces[e1]) != 0; };
     const auto corner = [](int c) { return Vec3(c & 1, (c >> 1) & 1, (c >> 2) & 1); };
@@ -444,18 +487,13 @@ const CubeTable& cube_table() {
           for (int j = 2; j <= m - 2 && ok; ++j) ok = !shares_face(loop[k], loop[(k + j) % m]);
           if (ok) start = k;
         }
-        if (start >= 0) {
-          for (int j = 1; j + 1 < m; ++j)
-            cc.triangles.push_back({static_cast<std::int8_t>(loop[start]),
-                                    static_cast<std::int8_t>(loop[(start + j) % m]),
-                                    static_cast<std::int8_t>(loop[(start + j + 1) % m])});
-        } else {
-          const auto centre = static_cast<std::int8_t>(12 + cc.centre_loops.size());
-          cc.centre_loops.emplace_back(loop.begin(), loop.end());
-          for (int j = 0; j < m; ++j)
-            cc.triangles.push_back({centre, static_cast<std::int8_t>(loop[j]),
-                                    static_cast<std::int8_t>(loop[(j + 1) % m])});
-        }
+        // Every loop of the face rule has a fan start; a loop without one would need an extra
+        // vertex, so refuse to build a table that could break the manifold guarantee.
+        if (start < 0) throw std::logic_error("marching cubes table: loop without an interior fan");
+        for (int j = 1; j + 1 < m; ++j)
+          cc.triangles.push_back({static_cast<std::int8_t>(loop[start]),
+                                  static_cast<std::int8_t>(loop[(start + j) % m]),
+                                  static_cast<std::int8_t>(loop[(start + j + 1) % m])});
       }
     }
     return t;
@@ -489,7 +527,8 @@ Extraction extract(const Grid& g) {
           bool uniform = true;
           const bool negative = g.block_value[g.block(bi, bj, bk)] < 0;
           for (int c = 0; c < 8 && uniform; ++c) {
-            const int i = std::min(bi + (c & 1), g.bx - 1), j = std::min(bj + ((c >> 1) & 1), g.by - 1),
+            const int i = std::min(bi + (c & 1), g.bx - 1),
+                      j = std::min(bj + ((c >> 1) & 1), g.by - 1),
                       k = std::min(bk + ((c >> 2) & 1), g.bz - 1);
             const std::size_t b = g.block(i, j, k);
             uniform = !g.block_near[b] && (g.block_value[b] < 0) == negative;
@@ -558,13 +597,11 @@ Extraction extract(const Grid& g) {
     }
   });
 
-  // Pass 3: triangles per block layer; loop centres get layer-local ids fixed up afterwards.
+  // Pass 3: triangles per block layer, concatenated in layer order.
   std::vector<std::vector<std::array<int, 3>>> layer_tris(g.bz);
-  std::vector<std::vector<Vec3>> layer_centres(g.bz);
   tbb::parallel_for(tbb::blocked_range<int>(0, g.bz), [&](const tbb::blocked_range<int>& r) {
     for (int bk = r.begin(); bk < r.end(); ++bk) {
       auto& tris = layer_tris[bk];
-      auto& centres = layer_centres[bk];
       for_layer_nodes(bk, [&](int i, int j, int k) {
         if (i + 1 >= g.nx || j + 1 >= g.ny || k + 1 >= g.nz) return;
         const std::size_t base = g.index(i, j, k);
@@ -572,23 +609,13 @@ Extraction extract(const Grid& g) {
         for (int c = 0; c < 8; ++c)
           if (g.f[base + offsets[c]] < 0) mask |= 1 << c;
         if (mask == 0 || mask == 255) return;
-        const CubeCase& cc = table.cases[mask];
-        const auto vertex = [&](int e) {
-          const int a = table.edge_corners[e][0], b = table.edge_corners[e][1];
-          const int d = (a ^ b) == 1 ? 0 : (a ^ b) == 2 ? 1 : 2;
-          return vertex_of_edge[3 * (base + offsets[a]) + d];
-        };
-        int centre_ids[4];
-        for (std::size_t l = 0; l < cc.centre_loops.size(); ++l) {
-          Vec3 c = Vec3::Zero();
-          for (int e : cc.centre_loops[l]) c += out.points[vertex(e)];
-          centres.push_back(c / static_cast<float>(cc.centre_loops[l].size()));
-          centre_ids[l] = -static_cast<int>(centres.size());
-        }
-        for (const auto& tri : cc.triangles) {
+        for (const auto& tri : table.cases[mask].triangles) {
           std::array<int, 3> v;
-          for (int a = 0; a < 3; ++a)
-            v[a] = tri[a] >= 12 ? centre_ids[tri[a] - 12] : vertex(tri[a]);
+          for (int a = 0; a < 3; ++a) {
+            const int ca = table.edge_corners[tri[a]][0], cb = table.edge_corners[tri[a]][1];
+            const int d = (ca ^ cb) == 1 ? 0 : (ca ^ cb) == 2 ? 1 : 2;
+            v[a] = vertex_of_edge[3 * (base + offsets[ca]) + d];
+          }
           tris.push_back(v);
         }
       });
@@ -597,15 +624,7 @@ Extraction extract(const Grid& g) {
   std::size_t total = 0;
   for (const auto& t : layer_tris) total += t.size();
   out.triangles.reserve(total);
-  for (int bk = 0; bk < g.bz; ++bk) {
-    const int first = static_cast<int>(out.points.size());
-    out.points.insert(out.points.end(), layer_centres[bk].begin(), layer_centres[bk].end());
-    for (auto t : layer_tris[bk]) {
-      for (int& v : t)
-        if (v < 0) v = first - v - 1;
-      out.triangles.push_back(t);
-    }
-  }
+  for (const auto& t : layer_tris) out.triangles.insert(out.triangles.end(), t.begin(), t.end());
   return out;
 }
 

@@ -11,15 +11,15 @@
 namespace ss::synthetic {
 
 struct HeadParams {
-  std::uint64_t seed = 1;       // drives the small shape variation below
-  int resolution = 48;          // marching grid cells across the head height (cell = height / res)
-  float head_height = 0.23f;    // crown to chin, metres
-  float head_width = 0.16f;     // cranium width without the ears, metres
-  float head_depth = 0.20f;     // forehead to back of the head, metres
-  float shoulder_width = 0.40f; // across the shoulders, metres
-  float bust_bottom = -0.45f;   // height of the flat cut closing the bust, metres
-  float variation = 0.03f;      // relative seed-driven jitter of the proportions (0 = canonical)
-  int smoothing_iterations = 3; // tangential relaxation passes (vertices stay on the surface)
+  std::uint64_t seed = 1;        // drives the small shape variation below
+  int resolution = 48;           // marching grid cells across the head height (cell = height / res)
+  float head_height = 0.23f;     // crown to chin, metres
+  float head_width = 0.16f;      // cranium width without the ears, metres
+  float head_depth = 0.20f;      // forehead to back of the head, metres
+  float shoulder_width = 0.40f;  // across the shoulders, metres
+  float bust_bottom = -0.45f;    // height of the flat cut closing the bust, metres
+  float variation = 0.03f;       // relative seed-driven jitter of the proportions (0 = canonical)
+  int smoothing_iterations = 3;  // tangential relaxation passes (vertices stay on the surface)
 };
 
 // The analytic implicit surface make_head_bust meshes. distance() is a signed distance estimate
@@ -59,7 +59,7 @@ class HeadShape {
   Capsule nose_, neck_, shoulder_[2];
   Ellipsoid chest_;
   Eigen::Vector3f head_centre_, features_centre_;
-  float features_bound_ = 0;
+  float features_bound_ = 0, nose_bound_ = 0;
   float head_bound_ = 0;
   float bottom_ = 0;
   float body_top_ = 0;

@@ -161,6 +161,7 @@ class GlEngine final : public RenderEngine {
   }
 
   const FrameStats& stats() const override { return stats_; }
+  void wait_idle() const override { glFinish(); }
 
   void collect_garbage(const Scene& scene) override {
     for (auto it = meshes_.begin(); it != meshes_.end();)
@@ -380,11 +381,12 @@ class GlEngine final : public RenderEngine {
   void draw_guides(const Node& node, const std::shared_ptr<const GuideSetData>& guides,
                    const Eigen::Matrix4f& model, const ViewCamera& camera,
                    const ViewSettings& settings) {
-    // Guides draw in their own colours, on top of the fibres they drive.
-    glDepthFunc(GL_ALWAYS);
+    // Guides draw in their own colours when they have them, otherwise in one bright colour that
+    // stands out of the fibres they drive.
     auto curves = std::shared_ptr<const StrandSetData>(guides, &guides->curves);
-    if (guides->guide_colors.rows() == static_cast<Eigen::Index>(curves->strand_count()) &&
-        curves->colors.rows() == 0 && !strands_[node.id].buffers.key.matches(guides)) {
+    const bool per_guide =
+        guides->guide_colors.rows() == static_cast<Eigen::Index>(curves->strand_count());
+    if (per_guide && !strands_[node.id].buffers.key.matches(guides)) {
       auto colored = std::make_shared<StrandSetData>(*curves);
       colored->colors.resize(colored->positions.rows(), 3);
       for (std::size_t s = 0; s < colored->strand_count(); ++s)
@@ -393,9 +395,12 @@ class GlEngine final : public RenderEngine {
       curves = colored;
     }
     ViewSettings guide_settings = settings;
-    guide_settings.uniform_color = {0.95f, 0.85f, 0.25f};
-    draw_strands(node.id, guides, curves, model, camera, guide_settings, StrandColorMode::Stored,
-                 1.f, StrandStyle::Lines);
+    guide_settings.uniform_color = {1.0f, 0.78f, 0.15f};
+    // Guides usually coincide with fibres: win depth ties against them.
+    glDepthFunc(GL_LEQUAL);
+    draw_strands(node.id, guides, curves, model, camera, guide_settings,
+                 per_guide ? StrandColorMode::Stored : StrandColorMode::Uniform, 1.f,
+                 StrandStyle::Lines);
     glDepthFunc(GL_LESS);
     // Root markers.
     for (std::size_t s = 0; s < curves->strand_count(); ++s) {

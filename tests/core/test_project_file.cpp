@@ -689,6 +689,9 @@ TEST(ProjectFile, MissingAndForeignFiles) {
   spit(dir / "text.ssproj", std::vector<std::uint8_t>(100, 'a'));
   EXPECT_NE(load_error(dir / "text.ssproj").find("not a Strand Studio project"), std::string::npos);
   EXPECT_NE(load_error(dir).find("not a regular file"), std::string::npos);
+  // A named pipe must not block the load.
+  ASSERT_EQ(::mkfifo((dir / "pipe.ssproj").c_str(), 0600), 0);
+  EXPECT_NE(load_error(dir / "pipe.ssproj").find("not a regular file"), std::string::npos);
 }
 
 TEST(ProjectFile, KilledSaveKeepsThePreviousProject) {

@@ -117,6 +117,50 @@ TEST_F(GlEngineTest, ColourModesChangeThePicture) {
   EXPECT_GT(red, 100u);
 }
 
+TEST_F(GlEngineTest, CameraFrustumShowsItsImageThumbnail) {
+  // A pure green photo on a camera looking at the origin from +z; the view looks at the camera's
+  // image plane from behind the camera, so the thumbnail fills part of the picture.
+  const auto image_path = test::output_dir("gl_engine") / "green.png";
+  Image8 green;
+  green.width = 64;
+  green.height = 48;
+  green.channels = 3;
+  green.pixels.assign(64 * 48 * 3, 0);
+  for (std::size_t i = 1; i < green.pixels.size(); i += 3) green.pixels[i] = 255;
+  write_png(image_path, green);
+  auto rig = std::make_shared<CameraRigData>();
+  Camera cam;
+  cam.width = 64;
+  cam.height = 48;
+  cam.fx = cam.fy = 60;
+  cam.cx = 32;
+  cam.cy = 24;
+  cam.rotation = Eigen::Quaterniond(Eigen::AngleAxisd(3.14159265358979, Eigen::Vector3d::UnitY()));
+  cam.translation = {0, 0, 1};  // centre at (0, 0, 1), looking down -z
+  cam.image_path = image_path.string();
+  rig->cameras.push_back(cam);
+  Scene scene;
+  scene.add("strands", fan(5));  // gives the frustum a scale
+  scene.add("rig", rig);
+  ViewSettings settings;
+  settings.show_grid = settings.show_axes = false;
+  OrbitCamera orbit;
+  orbit.target = {0, 0, 0.9f};
+  orbit.distance = 0.6f;
+  engine_->render(scene, orbit.view(160, 120), settings);
+  const Image8 with_image = engine_->read_pixels();
+  std::size_t green_pixels = 0;
+  for (std::size_t i = 0; i < with_image.pixels.size(); i += 4)
+    if (with_image.pixels[i + 1] > 200 && with_image.pixels[i] < 40 &&
+        with_image.pixels[i + 2] < 40)
+      ++green_pixels;
+  EXPECT_GT(green_pixels, 50u);
+  settings.show_cameras = false;
+  engine_->render(scene, orbit.view(160, 120), settings);
+  const Image8 without = engine_->read_pixels();
+  EXPECT_NE(with_image.pixels, without.pixels);
+}
+
 TEST_F(GlEngineTest, MissingShaderDirectoryIsAClearError) {
   try {
     create_gl_engine("/nonexistent/shaders");
