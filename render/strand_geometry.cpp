@@ -6,13 +6,12 @@
 
 namespace ss {
 
-std::uint32_t StrandGeometry::index_count_for(float fraction) const {
-  if (segment_prefix.size() <= 1) return 0;
-  const std::size_t strands = segment_prefix.size() - 1;
+std::size_t StrandGeometry::strands_for(float fraction) const {
+  if (index_prefix.size() <= 1) return 0;
+  const std::size_t strands = index_prefix.size() - 1;
   if (!(fraction > 0.f)) fraction = 0.f;
-  std::size_t k = static_cast<std::size_t>(std::ceil(std::min(fraction, 1.f) * strands));
-  k = std::clamp<std::size_t>(k, 1, strands);
-  return segment_prefix[k];
+  const auto k = static_cast<std::size_t>(std::ceil(std::min(fraction, 1.f) * strands));
+  return std::clamp<std::size_t>(k, 1, strands);
 }
 
 StrandGeometry build_strand_geometry(const StrandSetData& strands, const float default_color[3],
@@ -50,15 +49,20 @@ StrandGeometry build_strand_geometry(const StrandSetData& strands, const float d
     keyed[s] = {z ^ (z >> 31), static_cast<std::uint32_t>(s)};
   }
   std::sort(keyed.begin(), keyed.end());
-  g.segment_indices.reserve(2 * strands.segment_count());
+  g.strip_indices.reserve(n_points + n_strands);
+  g.index_prefix.reserve(n_strands + 1);
   g.segment_prefix.reserve(n_strands + 1);
+  g.index_prefix.push_back(0);
   g.segment_prefix.push_back(0);
+  std::uint32_t segments = 0;
   for (const auto& [key, s] : keyed) {
-    for (std::uint32_t i = strands.offsets[s]; i + 1 < strands.offsets[s + 1]; ++i) {
-      g.segment_indices.push_back(i);
-      g.segment_indices.push_back(i + 1);
-    }
-    g.segment_prefix.push_back(static_cast<std::uint32_t>(g.segment_indices.size()));
+    const std::uint32_t begin = strands.offsets[s], end = strands.offsets[s + 1];
+    if (end - begin < 2) continue;
+    for (std::uint32_t i = begin; i < end; ++i) g.strip_indices.push_back(i);
+    g.strip_indices.push_back(kStripRestart);
+    segments += end - begin - 1;
+    g.index_prefix.push_back(static_cast<std::uint32_t>(g.strip_indices.size()));
+    g.segment_prefix.push_back(segments);
   }
   return g;
 }

@@ -17,14 +17,24 @@ struct StrandVertex {
 };
 static_assert(sizeof(StrandVertex) == 40, "tightly packed vertex");
 
+constexpr std::uint32_t kStripRestart = 0xFFFFFFFFu;
+
 struct StrandGeometry {
   std::vector<StrandVertex> vertices;
-  std::vector<std::uint32_t> segment_indices;  // pairs, strands in draw order
-  // segment_prefix[k] = number of indices covering the first k strands in draw order.
-  std::vector<std::uint32_t> segment_prefix;
+  // Each drawn strand's point indices followed by kStripRestart, strands in draw order. Strands
+  // with fewer than two points are left out.
+  std::vector<std::uint32_t> strip_indices;
+  // For the first k strands in draw order: index_prefix[k] indices, segment_prefix[k] segments.
+  std::vector<std::uint32_t> index_prefix, segment_prefix;
 
-  // Index count that draws `fraction` of the strands (at least one strand when any exist).
-  std::uint32_t index_count_for(float fraction) const;
+  // How many of the drawn strands `fraction` covers (at least one when any exist).
+  std::size_t strands_for(float fraction) const;
+  std::uint32_t index_count_for(float fraction) const {
+    return index_prefix[strands_for(fraction)];
+  }
+  std::uint32_t segment_count_for(float fraction) const {
+    return segment_prefix[strands_for(fraction)];
+  }
 };
 
 // Builds the drawing data. `default_color` is used where the set has no colours. `draw_order_seed`

@@ -331,15 +331,14 @@ class GlEngine final : public RenderEngine {
     glVertexAttribPointer(3, 3, GL_FLOAT, GL_FALSE, stride,
                           reinterpret_cast<void*>(offsetof(StrandVertex, color)));
     glBindBuffer(GL_ELEMENT_ARRAY_BUFFER, b.ibo);
-    glBufferData(GL_ELEMENT_ARRAY_BUFFER,
-                 gpu.geometry.segment_indices.size() * sizeof(std::uint32_t),
-                 gpu.geometry.segment_indices.data(), GL_STATIC_DRAW);
+    glBufferData(GL_ELEMENT_ARRAY_BUFFER, gpu.geometry.strip_indices.size() * sizeof(std::uint32_t),
+                 gpu.geometry.strip_indices.data(), GL_STATIC_DRAW);
     glBindVertexArray(0);
-    b.index_count = static_cast<GLsizei>(gpu.geometry.segment_indices.size());
+    b.index_count = static_cast<GLsizei>(gpu.geometry.strip_indices.size());
     b.key.set(source);
     // The GPU owns the bulk data now; keep only the LOD prefix table.
     gpu.geometry.vertices = {};
-    gpu.geometry.segment_indices = {};
+    gpu.geometry.strip_indices = {};
     ++stats_.uploads;
     return gpu;
   }
@@ -367,15 +366,20 @@ class GlEngine final : public RenderEngine {
     glUniform3f(p.uniform("u_eye"), camera.eye.x(), camera.eye.y(), camera.eye.z());
     glUniform1i(p.uniform("u_lit"), color_mode == StrandColorMode::Direction ? 0 : 1);
     glBindVertexArray(gpu.buffers.vao);
+    glEnable(GL_PRIMITIVE_RESTART);
+    glPrimitiveRestartIndex(kStripRestart);
     if (style == StrandStyle::Points) {
       glEnable(GL_PROGRAM_POINT_SIZE);
       glDrawElements(GL_POINTS, count, GL_UNSIGNED_INT, nullptr);
       glDisable(GL_PROGRAM_POINT_SIZE);
     } else {
-      glDrawElements(GL_LINES, count, GL_UNSIGNED_INT, nullptr);
+      // Ribbons too: the geometry shader takes `lines`, which a line strip feeds segment by
+      // segment.
+      glDrawElements(GL_LINE_STRIP, count, GL_UNSIGNED_INT, nullptr);
     }
+    glDisable(GL_PRIMITIVE_RESTART);
     glBindVertexArray(0);
-    stats_.segments_drawn += static_cast<std::size_t>(count / 2);
+    stats_.segments_drawn += gpu.geometry.segment_count_for(fraction);
   }
 
   void draw_guides(const Node& node, const std::shared_ptr<const GuideSetData>& guides,

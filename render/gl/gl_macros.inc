@@ -66,6 +66,7 @@
 #define glPixelStorei ::ss::gl::ss_glPixelStorei
 #define glPolygonMode ::ss::gl::ss_glPolygonMode
 #define glPolygonOffset ::ss::gl::ss_glPolygonOffset
+#define glPrimitiveRestartIndex ::ss::gl::ss_glPrimitiveRestartIndex
 #define glReadBuffer ::ss::gl::ss_glReadBuffer
 #define glReadPixels ::ss::gl::ss_glReadPixels
 #define glRenderbufferStorage ::ss::gl::ss_glRenderbufferStorage

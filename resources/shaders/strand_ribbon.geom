@@ -3,20 +3,14 @@
 // projection onto the camera plane, so the ribbon always faces the camera.
 layout(lines) in;
 layout(triangle_strip, max_vertices = 4) out;
-in vec3 v_tangent[];
-in vec3 v_world[];
 in vec3 v_color[];
 in vec3 v_view_position[];
 in vec3 v_view_tangent[];
 uniform mat4 u_projection;
 uniform float u_half_width;
-out vec3 g_tangent;
-out vec3 g_world;
 out vec3 g_color;
 
 void emit(int i, vec2 offset) {
-  g_tangent = v_tangent[i];
-  g_world = v_world[i];
   g_color = v_color[i];
   gl_Position = u_projection * vec4(v_view_position[i] + vec3(offset, 0.0), 1.0);
   EmitVertex();

@@ -32,18 +32,23 @@ TEST(StrandGeometry, EveryPrefixIsWholeStrands) {
   const float c[3] = {1, 1, 1};
   StrandSetData s = make_strands(100, 10);
   const StrandGeometry g = build_strand_geometry(s, c);
-  EXPECT_EQ(g.segment_indices.size(), 2u * 100 * 9);
-  EXPECT_EQ(g.index_count_for(1.f), g.segment_indices.size());
-  EXPECT_EQ(g.index_count_for(0.1f), 2u * 10 * 9);
-  EXPECT_EQ(g.index_count_for(0.f), 2u * 9);  // at least one strand
-  // Each segment joins consecutive points of one strand, and every segment appears once.
-  std::set<std::uint32_t> starts;
-  for (std::size_t i = 0; i < g.segment_indices.size(); i += 2) {
-    EXPECT_EQ(g.segment_indices[i] + 1, g.segment_indices[i + 1]);
-    EXPECT_NE((g.segment_indices[i] + 1) % 10, 0u);
-    starts.insert(g.segment_indices[i]);
+  EXPECT_EQ(g.strip_indices.size(), 100u * 11);  // ten points and a restart per strand
+  EXPECT_EQ(g.index_count_for(1.f), g.strip_indices.size());
+  EXPECT_EQ(g.index_count_for(0.1f), 10u * 11);
+  EXPECT_EQ(g.index_count_for(0.f), 11u);  // at least one strand
+  EXPECT_EQ(g.segment_count_for(1.f), 900u);
+  EXPECT_EQ(g.segment_count_for(0.1f), 90u);
+  // Every prefix ends with a restart; each strip runs over consecutive points of one strand; every
+  // point appears once.
+  std::set<std::uint32_t> seen;
+  for (std::size_t k = 1; k < g.index_prefix.size(); ++k) {
+    EXPECT_EQ(g.strip_indices[g.index_prefix[k] - 1], kStripRestart);
+    for (std::uint32_t i = g.index_prefix[k - 1]; i + 2 < g.index_prefix[k]; ++i)
+      EXPECT_EQ(g.strip_indices[i] + 1, g.strip_indices[i + 1]);
   }
-  EXPECT_EQ(starts.size(), 900u);
+  for (std::uint32_t i : g.strip_indices)
+    if (i != kStripRestart) seen.insert(i);
+  EXPECT_EQ(seen.size(), 1000u);
 }
 
 TEST(StrandGeometry, LevelOfDetailSpreadsOverTheSet) {
@@ -51,8 +56,8 @@ TEST(StrandGeometry, LevelOfDetailSpreadsOverTheSet) {
   const StrandGeometry g = build_strand_geometry(make_strands(1000, 4), c);
   // The first tenth of the draw order should reach into every tenth of the strand index range.
   std::set<std::uint32_t> deciles;
-  for (std::uint32_t i = 0; i < g.index_count_for(0.1f); i += 2)
-    deciles.insert(g.segment_indices[i] / 4 / 100);
+  for (std::uint32_t i = 0; i < g.index_count_for(0.1f); ++i)
+    if (g.strip_indices[i] != kStripRestart) deciles.insert(g.strip_indices[i] / 4 / 100);
   EXPECT_EQ(deciles.size(), 10u);
 }
 
@@ -61,7 +66,7 @@ TEST(StrandGeometry, SinglePointStrandsAndEmptySets) {
   StrandSetData s = StrandSetData::uniform(2, 1);
   const StrandGeometry g = build_strand_geometry(s, c);
   EXPECT_EQ(g.vertices.size(), 2u);
-  EXPECT_TRUE(g.segment_indices.empty());
+  EXPECT_TRUE(g.strip_indices.empty());
   EXPECT_EQ(g.index_count_for(1.f), 0u);
   EXPECT_EQ(build_strand_geometry(StrandSetData{}, c).index_count_for(1.f), 0u);
 }
