@@ -78,15 +78,26 @@ void Studio::load_demo_now(const std::string& preset_name, std::uint64_t seed) {
                                 "' (expected straight, wavy or curly)");
   Scene demo;
   synthetic::build_demo_scene(demo, preset, seed);
+  install_demo(std::move(demo), preset_name);
+}
+
+void Studio::install_demo(Scene&& demo, const std::string& preset) {
   replace_scene(std::move(demo), {});
+  post(Message::Info, "Loaded the " + preset + " demo");
+}
+
+void Studio::install_project(Scene&& scene, const std::filesystem::path& path,
+                             const nlohmann::json& state) {
+  replace_scene(std::move(scene), path);
+  apply_studio_state(state);
+  post(Message::Info, "Opened " + path.string());
 }
 
 bool Studio::open_project_now(const std::filesystem::path& path, std::string* error) {
   Scene loaded;
   try {
     const nlohmann::json state = ss::load_project(path, loaded);
-    replace_scene(std::move(loaded), path);
-    apply_studio_state(state);
+    install_project(std::move(loaded), path, state);
     return true;
   } catch (const std::exception& e) {
     if (error) *error = e.what();
@@ -102,44 +113,37 @@ void Studio::new_scene() {
 void Studio::load_demo(const std::string& preset) {
   if (busy_loading_) return;
   busy_loading_ = true;
-  jobs_.submit("Demo " + preset, [this, preset](JobProgress& progress) -> JobCompletion {
-    synthetic::HairPreset p;
-    if (!synthetic::parse_hair_preset(preset, &p))
-      throw std::invalid_argument("unknown demo " + preset);
-    progress.set_status("growing hair");
-    auto demo = std::make_shared<Scene>();
-    synthetic::build_demo_scene(*demo, p, 1);
-    progress.set_fraction(1.0);
-    return [this, demo, preset] {
-      busy_loading_ = false;
-      replace_scene(std::move(*demo), {});
-      post(Message::Info, "Loaded the " + preset + " demo");
-    };
-  });
+  load_job_ =
+      jobs_.submit("Demo " + preset, [this, preset](JobProgress& progress) -> JobCompletion {
+        auto demo = std::make_shared<Scene>();
+        synthetic::HairPreset p;
+        if (!synthetic::parse_hair_preset(preset, &p))
+          throw std::invalid_argument("unknown demo style '" + preset + "'");
+        progress.set_status("growing hair");
+        synthetic::build_demo_scene(*demo, p, 1);
+        progress.set_fraction(1.0);
+        return [this, demo, preset] {
+          busy_loading_ = false;
+          install_demo(std::move(*demo), preset);
+        };
+      });
 }
 
 void Studio::open_project(const std::filesystem::path& path) {
   if (busy_loading_) return;
   busy_loading_ = true;
   file_dialog_.directory = path.parent_path();
-  jobs_.submit("Open " + path.filename().string(),
-               [this, path](JobProgress& progress) -> JobCompletion {
-                 progress.set_status("reading");
-                 auto loaded = std::make_shared<Scene>();
-                 auto state = std::make_shared<nlohmann::json>();
-                 try {
-                   *state = ss::load_project(path, *loaded);
-                 } catch (...) {
-                   busy_loading_ = false;
-                   throw;
-                 }
-                 return [this, loaded, state, path] {
-                   busy_loading_ = false;
-                   replace_scene(std::move(*loaded), path);
-                   apply_studio_state(*state);
-                   post(Message::Info, "Opened " + path.string());
-                 };
-               });
+  load_job_ = jobs_.submit("Open " + path.filename().string(),
+                           [this, path](JobProgress& progress) -> JobCompletion {
+                             progress.set_status("reading");
+                             auto loaded = std::make_shared<Scene>();
+                             auto state = std::make_shared<nlohmann::json>();
+                             *state = ss::load_project(path, *loaded);
+                             return [this, loaded, state, path] {
+                               busy_loading_ = false;
+                               install_project(std::move(*loaded), path, *state);
+                             };
+                           });
 }
 
 void Studio::save_project(const std::filesystem::path& path) {
@@ -354,6 +358,8 @@ void Studio::render_viewport(int width, int height) {
 
 void Studio::tick(double now, bool user_active) {
   for (const JobOutcome& outcome : jobs_.poll()) {
+    // A load that failed or was cancelled ran no completion: the studio is no longer loading.
+    if (outcome.id == load_job_) busy_loading_ = false;
     if (outcome.cancelled)
       post(Message::Warning, outcome.name + ": cancelled");
     else if (!outcome.error.empty())
@@ -385,7 +391,8 @@ void Studio::tick(double now, bool user_active) {
 }
 
 bool Studio::wants_continuous_frames() const {
-  return !jobs_.idle() || viewport_.camera_moving || offer_restore_ || quit_pending_;
+  return !jobs_.idle() || busy_loading_ || viewport_.camera_moving || offer_restore_ ||
+         quit_pending_;
 }
 
 void Studio::shutdown(int window_width, int window_height) {

@@ -51,7 +51,10 @@ class Studio final : public StudioCommands {
   // Runs finished jobs' completions and autosave. `now` in seconds, `user_active` when input
   // arrived.
   void tick(double now, bool user_active);
-  bool wants_continuous_frames() const;  // jobs running or the camera moving
+  // Jobs running, a scene loading or the camera moving: keep drawing frames.
+  bool wants_continuous_frames() const;
+  // A scene is being loaded by a job (demo or project) and not yet installed.
+  bool loading() const { return busy_loading_; }
   bool quit_requested() const { return quit_confirmed_; }
   // A crashed session left autosaved work; the UI offers it until restored or discarded.
   bool restore_offered() const { return offer_restore_; }
@@ -75,6 +78,9 @@ class Studio final : public StudioCommands {
  private:
   StudioContext context();
   void replace_scene(Scene&& scene, std::filesystem::path path);
+  void install_demo(Scene&& demo, const std::string& preset);
+  void install_project(Scene&& scene, const std::filesystem::path& path,
+                       const nlohmann::json& state);
   void handle_shortcuts();
   void draw_modals();
   nlohmann::json studio_state() const;
@@ -95,7 +101,8 @@ class Studio final : public StudioCommands {
   std::unique_ptr<AutosaveStore> autosave_;
   bool offer_restore_ = false;
   bool quit_pending_ = false, quit_confirmed_ = false;
-  std::atomic<bool> busy_loading_{false};  // written by job threads on failure
+  bool busy_loading_ = false;
+  JobId load_job_ = 0;
   double last_input_ = 0, last_autosave_ = 0;
   std::uint64_t autosaved_version_ = 0;
   std::atomic<bool> autosave_running_{false};

@@ -101,16 +101,15 @@ int run_window(const WindowOptions& options) {
       Studio studio(*engine, studio_options);
       studio.set_key_bindings(glfw_keys());
       if (!warning.empty()) studio.post(Message::Warning, warning);
-      if (!options.project.empty()) {
-        std::string error;
-        if (!studio.open_project_now(options.project, &error)) {
-          studio.post(Message::Error, error);
-          std::cerr << "strand-studio: " << error << "\n";
-        }
-      } else {
-        studio.load_demo_now(options.demo);
-      }
+      // The scene loads as a job so the first frame appears at once, with progress in the
+      // status bar; a screenshot waits for it.
+      if (!options.project.empty())
+        studio.open_project(options.project);
+      else
+        studio.load_demo(options.demo);
       if (options.workspace) studio.set_workspace(*options.workspace);
+      int settled_frames = 0;
+      bool reported_ready = false;
 
       for (int frame = 0; !studio.quit_requested(); ++frame) {
         // Redraw on input, while jobs run or the camera moves; otherwise sleep until an event.
@@ -143,7 +142,17 @@ int run_window(const WindowOptions& options) {
                                                                  start)
                            .count()
                     << " ms\n";
-        if (!options.screenshot.empty() && frame + 1 >= options.frames) {
+        const bool loading = studio.loading();
+        if (!loading && !reported_ready) {
+          reported_ready = true;
+          std::cerr << "strand-studio: scene ready after "
+                    << std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() -
+                                                                 start)
+                           .count()
+                    << " ms\n";
+        }
+        settled_frames = loading ? 0 : settled_frames + 1;
+        if (!options.screenshot.empty() && settled_frames >= options.frames) {
           write_png(options.screenshot, read_default_framebuffer(fb_width, fb_height));
           std::cout << "wrote " << options.screenshot.string() << "\n";
           break;

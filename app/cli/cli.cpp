@@ -8,6 +8,7 @@
 #include "app/headless.hpp"
 #include "app/window.hpp"
 #include "core/io/png_image.hpp"
+#include "core/synthetic/hairstyle.hpp"
 
 namespace ss::cli {
 
@@ -112,6 +113,9 @@ int run_studio(const Args& args) {
     throw UsageError("give --project or --demo, not both");
   if (auto p = args.get("project")) options.project = *p;
   if (auto d = args.get("demo")) options.demo = *d;
+  synthetic::HairPreset preset;
+  if (!synthetic::parse_hair_preset(options.demo, &preset))
+    throw UsageError("--demo: unknown style '" + options.demo + "' (straight, wavy, curly)");
   if (args.has("workspace")) options.workspace = workspace_option(args);
   if (auto s = args.get("size")) std::tie(options.width, options.height) = parse_size(*s, "size");
   if (auto f = args.get("screenshot")) {
