@@ -2,6 +2,7 @@
 
 #include "core/io/atomic_file.hpp"
 #include "core/io/file_error.hpp"
+#include "core/memory/huge_pages.hpp"
 
 #include <algorithm>
 #include <array>
@@ -18,7 +19,6 @@
 #include <vector>
 
 #include <fcntl.h>
-#include <sys/mman.h>
 #include <sys/stat.h>
 #include <unistd.h>
 
@@ -491,17 +491,6 @@ std::uint64_t get_u64(const char* p) {
 // ---------------------------------------------------------------------------------------------
 // Reading.
 
-// Fresh memory is faulted in page by page while pread fills it; for large arrays that dominates
-// the load time (notably under virtualisation). Asking for transparent huge pages on the aligned
-// interior of the buffer cuts the faults by 512x where the kernel allows it; it is only advice.
-void prefer_huge_pages(void* dst, std::size_t size) {
-  constexpr std::uintptr_t kHuge = 2u << 20;
-  if (size < 2 * kHuge) return;
-  const auto begin = (reinterpret_cast<std::uintptr_t>(dst) + kHuge - 1) & ~(kHuge - 1);
-  const auto end = (reinterpret_cast<std::uintptr_t>(dst) + size) & ~(kHuge - 1);
-  if (end > begin) (void)::madvise(reinterpret_cast<void*>(begin), end - begin, MADV_HUGEPAGE);
-}
-
 // A heap array that, unlike std::vector, leaves its elements uninitialised.
 template <class T>
 class Buffer {
@@ -650,7 +639,7 @@ class ProjectReader {
   // Reads a blob into `dst` (blob.size bytes) and verifies its checksum.
   void fill(const Blob& b, void* dst, const std::string& what) const {
     if (b.size == 0) return;
-    prefer_huge_pages(dst, b.size);
+    advise_huge_pages(dst, b.size);
     read(b.offset, dst, b.size);
     const std::uint32_t crc = crc32({static_cast<const std::uint8_t*>(dst), b.size});
     if (crc != b.crc) {

@@ -6,11 +6,16 @@ namespace ss {
 
 const char* camera_model_name(CameraModel model) {
   switch (model) {
-    case CameraModel::SimplePinhole: return "SIMPLE_PINHOLE";
-    case CameraModel::Pinhole: return "PINHOLE";
-    case CameraModel::SimpleRadial: return "SIMPLE_RADIAL";
-    case CameraModel::Radial: return "RADIAL";
-    case CameraModel::OpenCV: return "OPENCV";
+    case CameraModel::SimplePinhole:
+      return "SIMPLE_PINHOLE";
+    case CameraModel::Pinhole:
+      return "PINHOLE";
+    case CameraModel::SimpleRadial:
+      return "SIMPLE_RADIAL";
+    case CameraModel::Radial:
+      return "RADIAL";
+    case CameraModel::OpenCV:
+      return "OPENCV";
   }
   return "UNKNOWN";
 }

@@ -15,12 +15,12 @@ const char* camera_model_name(CameraModel model);
 struct Camera {
   std::string name;
   CameraModel model = CameraModel::Pinhole;
-  int width = 0, height = 0;          // image size in pixels
+  int width = 0, height = 0;              // image size in pixels
   double fx = 0, fy = 0, cx = 0, cy = 0;  // pixels; cx, cy measured from the top-left pixel corner
-  std::vector<double> distortion;     // model-specific (k1 / k1 k2 / k1 k2 p1 p2)
+  std::vector<double> distortion;         // model-specific (k1 / k1 k2 / k1 k2 p1 p2)
   Eigen::Quaterniond rotation = Eigen::Quaterniond::Identity();  // world-to-camera
   Eigen::Vector3d translation = Eigen::Vector3d::Zero();         // world-to-camera
-  std::string image_path;             // empty when the rig has no images
+  std::string image_path;                                        // empty when the rig has no images
   std::string mask_path;
 
   // Camera centre in world coordinates: -R^T t.

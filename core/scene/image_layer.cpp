@@ -4,12 +4,18 @@ namespace ss {
 
 const char* image_semantic_name(ImageSemantic semantic) {
   switch (semantic) {
-    case ImageSemantic::Photo: return "photo";
-    case ImageSemantic::Mask: return "mask";
-    case ImageSemantic::Orientation: return "orientation";
-    case ImageSemantic::Variance: return "variance";
-    case ImageSemantic::Confidence: return "confidence";
-    case ImageSemantic::Other: return "other";
+    case ImageSemantic::Photo:
+      return "photo";
+    case ImageSemantic::Mask:
+      return "mask";
+    case ImageSemantic::Orientation:
+      return "orientation";
+    case ImageSemantic::Variance:
+      return "variance";
+    case ImageSemantic::Confidence:
+      return "confidence";
+    case ImageSemantic::Other:
+      return "other";
   }
   return "other";
 }

@@ -6,11 +6,16 @@ namespace ss {
 
 const char* region_label_name(RegionLabel label) {
   switch (label) {
-    case RegionLabel::Unlabelled: return "unlabelled";
-    case RegionLabel::Scalp: return "scalp";
-    case RegionLabel::Hair: return "hair";
-    case RegionLabel::Body: return "body";
-    case RegionLabel::Face: return "face";
+    case RegionLabel::Unlabelled:
+      return "unlabelled";
+    case RegionLabel::Scalp:
+      return "scalp";
+    case RegionLabel::Hair:
+      return "hair";
+    case RegionLabel::Body:
+      return "body";
+    case RegionLabel::Face:
+      return "face";
   }
   return "unknown";
 }

@@ -21,9 +21,9 @@ enum class RegionLabel : std::uint8_t { Unlabelled = 0, Scalp = 1, Hair = 2, Bod
 const char* region_label_name(RegionLabel label);
 
 struct MeshData {
-  TriMesh mesh;                        // positions in metres, normals kept up to date
-  std::vector<std::uint8_t> labels;    // empty, or one RegionLabel value per vertex
-  std::string source_path;             // file the mesh came from, empty when generated
+  TriMesh mesh;                      // positions in metres, normals kept up to date
+  std::vector<std::uint8_t> labels;  // empty, or one RegionLabel value per vertex
+  std::string source_path;           // file the mesh came from, empty when generated
 
   bool has_labels() const { return labels.size() == mesh.n_vertices() && !labels.empty(); }
   // Recomputes face and vertex normals (area-weighted face normals averaged per vertex).

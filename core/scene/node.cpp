@@ -3,20 +3,27 @@
 namespace ss {
 
 namespace {
-constexpr NodeKind kKinds[] = {NodeKind::Group,     NodeKind::Mesh,       NodeKind::StrandSet,
-                               NodeKind::GuideSet,  NodeKind::CameraRig,  NodeKind::ImageLayer,
+constexpr NodeKind kKinds[] = {NodeKind::Group,    NodeKind::Mesh,      NodeKind::StrandSet,
+                               NodeKind::GuideSet, NodeKind::CameraRig, NodeKind::ImageLayer,
                                NodeKind::PoseTrack};
 }
 
 const char* node_kind_name(NodeKind kind) {
   switch (kind) {
-    case NodeKind::Group: return "Group";
-    case NodeKind::Mesh: return "Mesh";
-    case NodeKind::StrandSet: return "StrandSet";
-    case NodeKind::GuideSet: return "GuideSet";
-    case NodeKind::CameraRig: return "CameraRig";
-    case NodeKind::ImageLayer: return "ImageLayer";
-    case NodeKind::PoseTrack: return "PoseTrack";
+    case NodeKind::Group:
+      return "Group";
+    case NodeKind::Mesh:
+      return "Mesh";
+    case NodeKind::StrandSet:
+      return "StrandSet";
+    case NodeKind::GuideSet:
+      return "GuideSet";
+    case NodeKind::CameraRig:
+      return "CameraRig";
+    case NodeKind::ImageLayer:
+      return "ImageLayer";
+    case NodeKind::PoseTrack:
+      return "PoseTrack";
   }
   return "Group";
 }

@@ -17,15 +17,24 @@
 
 namespace ss {
 
-enum class NodeKind : std::uint8_t { Group, Mesh, StrandSet, GuideSet, CameraRig, ImageLayer, PoseTrack };
+enum class NodeKind : std::uint8_t {
+  Group,
+  Mesh,
+  StrandSet,
+  GuideSet,
+  CameraRig,
+  ImageLayer,
+  PoseTrack
+};
 const char* node_kind_name(NodeKind kind);
 // Parses a kind name as written by node_kind_name; returns false for unknown names.
 bool parse_node_kind(const std::string& name, NodeKind* kind);
 
-using Payload = std::variant<std::monostate, std::shared_ptr<const MeshData>,
-                             std::shared_ptr<const StrandSetData>, std::shared_ptr<const GuideSetData>,
-                             std::shared_ptr<const CameraRigData>, std::shared_ptr<const ImageLayerData>,
-                             std::shared_ptr<const PoseTrackData>>;
+using Payload =
+    std::variant<std::monostate, std::shared_ptr<const MeshData>,
+                 std::shared_ptr<const StrandSetData>, std::shared_ptr<const GuideSetData>,
+                 std::shared_ptr<const CameraRigData>, std::shared_ptr<const ImageLayerData>,
+                 std::shared_ptr<const PoseTrackData>>;
 
 // The node kind a payload alternative belongs to (Group for monostate).
 NodeKind payload_kind(const Payload& payload);

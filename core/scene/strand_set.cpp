@@ -8,7 +8,8 @@ std::string StrandSetData::validate() const {
   if (offsets.empty()) return positions.rows() == 0 ? "" : "points without strand offsets";
   if (offsets.front() != 0) return "first strand offset is not 0";
   for (std::size_t s = 0; s + 1 < offsets.size(); ++s)
-    if (offsets[s + 1] < offsets[s]) return "strand offsets decrease at strand " + std::to_string(s);
+    if (offsets[s + 1] < offsets[s])
+      return "strand offsets decrease at strand " + std::to_string(s);
   if (offsets.back() != positions.rows())
     return "last strand offset " + std::to_string(offsets.back()) + " != point count " +
            std::to_string(positions.rows());

@@ -11,11 +11,11 @@ namespace ss {
 using PointMatrix = Eigen::Matrix<float, Eigen::Dynamic, 3, Eigen::RowMajor>;
 
 struct StrandSetData {
-  PointMatrix positions;                // P x 3, all points of all strands
-  std::vector<std::uint32_t> offsets;   // S + 1 entries, offsets[0] = 0, offsets[S] = P
-  PointMatrix root_normals;             // S x 3 scalp normal at each root, or empty
-  PointMatrix colors;                   // empty, or P x 3 linear RGB in [0, 1]
-  Eigen::VectorXf thickness;            // empty, or P radii in metres
+  PointMatrix positions;               // P x 3, all points of all strands
+  std::vector<std::uint32_t> offsets;  // S + 1 entries, offsets[0] = 0, offsets[S] = P
+  PointMatrix root_normals;            // S x 3 scalp normal at each root, or empty
+  PointMatrix colors;                  // empty, or P x 3 linear RGB in [0, 1]
+  Eigen::VectorXf thickness;           // empty, or P radii in metres
 
   std::size_t strand_count() const { return offsets.empty() ? 0 : offsets.size() - 1; }
   std::size_t point_count() const { return static_cast<std::size_t>(positions.rows()); }

@@ -17,30 +17,13 @@
 #include <string>
 #include <vector>
 
-#if defined(__linux__)
-#include <sys/mman.h>
-#endif
+#include "core/memory/huge_pages.hpp"
 
 namespace ss::synthetic {
 
 namespace {
 
 using Vec3 = Eigen::Vector3f;
-
-// First touches of fresh memory fault in one 4 KiB page at a time, and in virtual machines a
-// fault costs about 10 us: for the tens of megabytes built here that outweighs the computation.
-// Asking for transparent huge pages (granted on request by most Linux kernels) removes most of it.
-void advise_huge_pages(const void* data, std::size_t bytes) {
-#if defined(__linux__) && defined(MADV_HUGEPAGE)
-  constexpr std::uintptr_t kHuge = std::uintptr_t{2} << 20;
-  const auto at = reinterpret_cast<std::uintptr_t>(data);
-  const std::uintptr_t begin = (at + kHuge - 1) & ~(kHuge - 1), end = (at + bytes) & ~(kHuge - 1);
-  if (end > begin) madvise(reinterpret_cast<void*>(begin), end - begin, MADV_HUGEPAGE);
-#else
-  (void)data;
-  (void)bytes;
-#endif
-}
 
 // Polynomial smooth minimum (blend radius k, metres); keeps the 1-Lipschitz property of its inputs.
 inline float smin(float a, float b, float k) {
