@@ -4,6 +4,13 @@ include(GoogleTest)
 set(SS_TEST_OUTPUT_DIR ${CMAKE_CURRENT_BINARY_DIR}/output)
 file(MAKE_DIRECTORY ${SS_TEST_OUTPUT_DIR})
 
+set(SS_TEST_ENVIRONMENT "")
+if(SS_SANITIZE)
+  set(SS_TEST_ENVIRONMENT
+      "LSAN_OPTIONS=suppressions=${CMAKE_CURRENT_SOURCE_DIR}/lsan.supp:print_suppressions=0"
+      "UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1")
+endif()
+
 # One executable per test file: tests/<layer>/test_<unit>.cpp -> test_<unit>.
 function(ss_add_tests layer library)
   file(GLOB sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${layer}/test_*.cpp)
@@ -20,7 +27,7 @@ function(ss_add_tests layer library)
       SS_SHARED_DIR="${PROJECT_SOURCE_DIR}/../shared")
     add_dependencies(${name} ss_resources)
     gtest_discover_tests(${name} DISCOVERY_MODE PRE_TEST DISCOVERY_TIMEOUT 60
-                         PROPERTIES TIMEOUT 600 LABELS ${layer})
+                         PROPERTIES TIMEOUT 900 LABELS ${layer} ENVIRONMENT "${SS_TEST_ENVIRONMENT}")
   endforeach()
 endfunction()
 

@@ -18,11 +18,14 @@ TEST(Window, MatchesHeadlessSnapshotUnderXvfb) {
   for (Workspace w : {Workspace::Groom, Workspace::Capture}) {
     const auto shot = dir / (std::string(workspace_id(w)) + "_window.png");
     std::filesystem::remove(shot);
-    const auto r = test::run_command("xvfb-run -a -s '-screen 0 1400x900x24' " +
-                                     test::shell_quote(test::studio_binary().string()) +
-                                     " --demo wavy --workspace " + workspace_id(w) +
-                                     " --size 960x540 --frames 3 --screenshot " +
-                                     test::shell_quote(shot.string()));
+    // In the sanitizer build, leak checking is off for the windowed process only: GLX loads the
+    // Mesa driver with dlopen and glfwTerminate unloads it, so its lifetime allocations show up
+    // as leaks from an unknown module that no suppression can name.
+    const auto r = test::run_command(
+        "ASAN_OPTIONS=detect_leaks=0 xvfb-run -a -s '-screen 0 1400x900x24' " +
+        test::shell_quote(test::studio_binary().string()) + " --demo wavy --workspace " +
+        workspace_id(w) + " --size 960x540 --frames 3 --screenshot " +
+        test::shell_quote(shot.string()));
     ASSERT_EQ(r.exit_code, 0) << r.output;
     const Image8 window = read_png8(shot);
     SnapshotRequest request;
