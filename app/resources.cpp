@@ -29,7 +29,7 @@ std::filesystem::path resource_dir() {
   std::string searched;
   for (const auto& c : candidates) {
     if (usable(c)) return c;
-    searched += " " + c.string();
+    searched.append(" ").append(c.string());
   }
   throw std::runtime_error("resources not found; searched:" + searched);
 }

@@ -39,7 +39,7 @@ bool usable(const Image8& image) {
 }
 
 bool update_requested() {
-  const char* v = std::getenv("SS_UPDATE_GOLDEN");
+  const char* v = std::getenv("SS_UPDATE_GOLDENS");
   return v && *v && std::string(v) != "0";
 }
 

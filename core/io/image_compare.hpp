@@ -28,7 +28,7 @@ ImageDiff compare_images(const Image8& actual, const Image8& expected, int chann
 // .expected.png (when the golden could be read) and .diff.png (when both exist) and returns a
 // message saying what differs and where the files are. Returns an empty string when the images
 // agree, after removing files a previous failing run left for `name`.
-// With the environment variable SS_UPDATE_GOLDEN set (to anything but "" or "0") a mismatching
+// With the environment variable SS_UPDATE_GOLDENS set (to anything but "" or "0") a mismatching
 // or missing golden is overwritten with `actual` instead, and the result is empty.
 std::string check_against_golden(const Image8& actual, const std::filesystem::path& golden,
                                  const std::filesystem::path& out_dir, const std::string& name,

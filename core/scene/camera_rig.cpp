@@ -20,6 +20,44 @@ const char* camera_model_name(CameraModel model) {
   return "UNKNOWN";
 }
 
+std::optional<CameraModel> camera_model_from_name(std::string_view name) {
+  for (CameraModel m : {CameraModel::SimplePinhole, CameraModel::Pinhole, CameraModel::SimpleRadial,
+                        CameraModel::Radial, CameraModel::OpenCV})
+    if (name == camera_model_name(m)) return m;
+  return std::nullopt;
+}
+
+int camera_model_param_count(CameraModel model) {
+  switch (model) {
+    case CameraModel::SimplePinhole:
+      return 3;
+    case CameraModel::Pinhole:
+      return 4;
+    case CameraModel::SimpleRadial:
+      return 4;
+    case CameraModel::Radial:
+      return 5;
+    case CameraModel::OpenCV:
+      return 8;
+  }
+  return 0;
+}
+
+int camera_model_distortion_count(CameraModel model) {
+  switch (model) {
+    case CameraModel::SimplePinhole:
+    case CameraModel::Pinhole:
+      return 0;
+    case CameraModel::SimpleRadial:
+      return 1;
+    case CameraModel::Radial:
+      return 2;
+    case CameraModel::OpenCV:
+      return 4;
+  }
+  return 0;
+}
+
 Eigen::Vector3d Camera::center() const {
   return -(rotation.normalized().toRotationMatrix().transpose() * translation);
 }

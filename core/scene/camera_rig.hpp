@@ -4,13 +4,23 @@
 #include <Eigen/Core>
 #include <Eigen/Geometry>
 
+#include <optional>
 #include <string>
+#include <string_view>
 #include <vector>
 
 namespace ss {
 
 enum class CameraModel { SimplePinhole, Pinhole, SimpleRadial, Radial, OpenCV };
 const char* camera_model_name(CameraModel model);
+// The model whose COLMAP name (as camera_model_name gives it, e.g. "OPENCV") is `name`; nullopt
+// for any other name, including COLMAP models Camera cannot represent.
+std::optional<CameraModel> camera_model_from_name(std::string_view name);
+// Number of COLMAP parameters of the model: the focal length(s) and principal point followed by
+// the distortion coefficients (SIMPLE_PINHOLE 3, PINHOLE 4, SIMPLE_RADIAL 4, RADIAL 5, OPENCV 8).
+int camera_model_param_count(CameraModel model);
+// Number of those that are distortion coefficients, the size Camera::distortion must have.
+int camera_model_distortion_count(CameraModel model);
 
 struct Camera {
   std::string name;

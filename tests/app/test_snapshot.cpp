@@ -2,8 +2,6 @@
 // visual change with SS_UPDATE_GOLDENS=1 (then review the images before committing them).
 #include <gtest/gtest.h>
 
-#include <cstdlib>
-
 #include "app/headless.hpp"
 #include "core/io/image_compare.hpp"
 #include "support/test_paths.hpp"
@@ -13,20 +11,11 @@ namespace {
 
 constexpr int kWidth = 960, kHeight = 540;
 
-bool updating_goldens() {
-  const char* env = std::getenv("SS_UPDATE_GOLDENS");
-  return env && *env && std::string(env) != "0";
-}
-
 void check_golden(const SnapshotRequest& request, const std::string& name) {
   const Image8 image = render_snapshot(request);
   ASSERT_EQ(image.width, request.width);
   ASSERT_EQ(image.height, request.height);
   const auto golden = test::golden_dir() / (name + ".png");
-  if (updating_goldens()) {
-    write_png(golden, image);
-    GTEST_SKIP() << "wrote " << golden;
-  }
   const std::string problem =
       check_against_golden(image, golden, test::output_dir("snapshots"), name, 8, 0.003);
   EXPECT_TRUE(problem.empty()) << problem;

@@ -40,15 +40,15 @@ const std::uint8_t* diff_pixel(const ImageDiff& d, int x, int y) {
   return d.diff.pixels.data() + (static_cast<std::size_t>(y) * d.diff.width + x) * 3;
 }
 
-// Keeps SS_UPDATE_GOLDEN off for a test, whatever the caller's environment says.
+// Keeps SS_UPDATE_GOLDENS off for a test, whatever the caller's environment says.
 struct NoGoldenUpdate {
   std::optional<std::string> old;
   NoGoldenUpdate() {
-    if (const char* v = std::getenv("SS_UPDATE_GOLDEN")) old = v;
-    ::unsetenv("SS_UPDATE_GOLDEN");
+    if (const char* v = std::getenv("SS_UPDATE_GOLDENS")) old = v;
+    ::unsetenv("SS_UPDATE_GOLDENS");
   }
   ~NoGoldenUpdate() {
-    if (old) ::setenv("SS_UPDATE_GOLDEN", old->c_str(), 1);
+    if (old) ::setenv("SS_UPDATE_GOLDENS", old->c_str(), 1);
   }
 };
 
@@ -165,9 +165,9 @@ TEST(ImageCompare, MissingGoldenIsAFailureUnlessUpdating) {
   EXPECT_TRUE(fs::exists(dir / "out" / "new_view.actual.png"));
   EXPECT_FALSE(fs::exists(golden));
 
-  ::setenv("SS_UPDATE_GOLDEN", "1", 1);
+  ::setenv("SS_UPDATE_GOLDENS", "1", 1);
   EXPECT_EQ(check_against_golden(actual, golden, dir / "out", "new_view"), "");
-  ::unsetenv("SS_UPDATE_GOLDEN");
+  ::unsetenv("SS_UPDATE_GOLDENS");
   EXPECT_EQ(read_png8(golden).pixels, actual.pixels);
   EXPECT_EQ(check_against_golden(actual, golden, dir / "out", "new_view"), "");
 }
