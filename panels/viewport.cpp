@@ -116,7 +116,9 @@ void draw_viewport(StudioContext& ctx, const Rect& rect) {
   }
 
   ViewSettings settings = vp.settings[static_cast<int>(ctx.workspace)];
-  settings.strand_fraction = vp.camera_moving ? vp.moving_strand_fraction : 1.f;
+  // Camera moves and continuous edits (a transform drag is an open undo step) draw reduced detail.
+  const bool interacting = vp.camera_moving || ctx.undo.in_step();
+  settings.strand_fraction = interacting ? vp.moving_strand_fraction : 1.f;
   std::uint64_t key = 0xcbf29ce484222325ull;
   key = mix(key, ctx.scene.version());
   key = fnv1a(key, camera.view.data(), sizeof(float) * 16);

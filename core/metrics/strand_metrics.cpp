@@ -3,11 +3,11 @@
 #include "core/metrics/resample.hpp"
 #include "core/synthetic/random.hpp"
 
-#include <nanoflann.hpp>
 #include <tbb/blocked_range.h>
 #include <tbb/combinable.h>
 #include <tbb/parallel_for.h>
 #include <tbb/parallel_invoke.h>
+#include <nanoflann.hpp>
 
 #include <algorithm>
 #include <cmath>
@@ -147,8 +147,8 @@ Prepared prepare(const StrandSetData& pred, const StrandSetData& gt,
     synthetic::Rng rng(options.seed, 0x5354524eull);
     for (std::size_t k = 0; k < wanted; ++k) {
       const std::uint64_t left = pred_strands.size() - k;
-      const auto pick = static_cast<std::size_t>(
-          (static_cast<unsigned __int128>(rng.next_u64()) * left) >> 64);
+      const auto pick =
+          static_cast<std::size_t>((static_cast<unsigned __int128>(rng.next_u64()) * left) >> 64);
       std::swap(pred_strands[k], pred_strands[k + pick]);
     }
     pred_strands.resize(wanted);
@@ -177,8 +177,9 @@ std::vector<PrfScore> scores_from_counts(const std::vector<std::uint64_t>& pred_
   return scores;
 }
 
-using KdTree = nanoflann::KDTreeSingleIndexAdaptor<nanoflann::L2_Simple_Adaptor<float, Cloud, float>,
-                                                   Cloud, 3, std::uint32_t>;
+using KdTree =
+    nanoflann::KDTreeSingleIndexAdaptor<nanoflann::L2_Simple_Adaptor<float, Cloud, float>, Cloud, 3,
+                                        std::uint32_t>;
 
 // nanoflann result set that applies the exact test to each candidate, stops the search once
 // every threshold matched, and shrinks the search radius to the largest still-unmatched one.
@@ -222,17 +223,17 @@ std::vector<std::uint64_t> count_matched(const Cloud& query, const Cloud& target
   tbb::combinable<std::vector<std::uint64_t>> local(
       [k_count] { return std::vector<std::uint64_t>(k_count, 0); });
   if (target.size() != 0) {
-    tbb::parallel_for(
-        tbb::blocked_range<std::size_t>(0, query.size(), 2048), [&](const auto& range) {
-          std::vector<std::uint64_t>& counts = local.local();
-          const nanoflann::SearchParams params(0, 0.0f, false);
-          for (std::size_t i = range.begin(); i != range.end(); ++i) {
-            MatchResultSet result(query, i, target, t);
-            tree.findNeighbors(result, &query.pos[3 * i], params);
-            const std::uint64_t m = result.matched();
-            for (std::size_t k = 0; k < k_count; ++k) counts[k] += m >> k & 1u;
-          }
-        });
+    tbb::parallel_for(tbb::blocked_range<std::size_t>(0, query.size(), 2048),
+                      [&](const auto& range) {
+                        std::vector<std::uint64_t>& counts = local.local();
+                        const nanoflann::SearchParams params(0, 0.0f, false);
+                        for (std::size_t i = range.begin(); i != range.end(); ++i) {
+                          MatchResultSet result(query, i, target, t);
+                          tree.findNeighbors(result, &query.pos[3 * i], params);
+                          const std::uint64_t m = result.matched();
+                          for (std::size_t k = 0; k < k_count; ++k) counts[k] += m >> k & 1u;
+                        }
+                      });
   }
   std::vector<std::uint64_t> total(k_count, 0);
   local.combine_each([&](const std::vector<std::uint64_t>& c) {
@@ -270,7 +271,8 @@ class Grid {
   }
   static std::uint64_t key(const std::array<std::int64_t, 3>& c) {
     return static_cast<std::uint64_t>(c[0] + kHalf) << 42 |
-           static_cast<std::uint64_t>(c[1] + kHalf) << 21 | static_cast<std::uint64_t>(c[2] + kHalf);
+           static_cast<std::uint64_t>(c[1] + kHalf) << 21 |
+           static_cast<std::uint64_t>(c[2] + kHalf);
   }
   // Calls f(j) for every point j in cell c.
   template <class F>
@@ -335,8 +337,7 @@ nlohmann::json prf_table_json(const std::vector<PrfScore>& scores,
                               std::span<const MetricThreshold> thresholds) {
   if (scores.size() != thresholds.size())
     throw std::invalid_argument("prf_table_json: " + std::to_string(scores.size()) +
-                                " scores for " + std::to_string(thresholds.size()) +
-                                " thresholds");
+                                " scores for " + std::to_string(thresholds.size()) + " thresholds");
   nlohmann::json table = nlohmann::json::object();
   for (std::size_t k = 0; k < scores.size(); ++k) {
     char key[64];
