@@ -291,19 +291,22 @@ class Archive {
 
   std::map<std::string, NpyArray> read() {
     locate_central_directory();
+    std::vector<Entry> entries;
+    entries.reserve(static_cast<std::size_t>(entries_));  // bounded by the directory size
+    std::uint64_t pos = cd_offset_;
+    for (std::uint64_t e = 0; e < entries_; ++e) entries.push_back(central_entry(pos));
+    if (pos != cd_offset_ + cd_size_)
+      fail_at(pos, "central directory size " + std::to_string(cd_size_) +
+                       " disagrees with its entries");
+    check_disjoint(entries);
+
     std::map<std::string, NpyArray> out;
-    std::uint64_t pos = cd_offset_, compressed_total = 0;
-    for (std::uint64_t e = 0; e < entries_; ++e) {
-      Entry entry = central_entry(pos);
-      // Entries sharing their data would let a small file inflate without bound.
-      compressed_total += entry.compressed;
-      if (compressed_total > size())
-        fail(entry.central_at, entry, "entries overlap (their data adds up to more than the file)");
+    for (const Entry& entry : entries) {
       if (entry.name.size() < 4 || entry.name.compare(entry.name.size() - 4, 4, ".npy") != 0)
         continue;
-      std::vector<std::uint8_t> data = extract(entry);
       const std::string key = entry.name.substr(0, entry.name.size() - 4);
       if (out.count(key)) fail(entry.central_at, entry, "duplicate entry name");
+      const std::vector<std::uint8_t> data = extract(entry);
       try {
         out.emplace(key, parse_npy(data));
       } catch (const NpyProblem& p) {
@@ -312,9 +315,6 @@ class Archive {
         fail(where, entry, p.message + " (byte " + std::to_string(p.offset) + " of the entry)");
       }
     }
-    if (pos != cd_offset_ + cd_size_)
-      fail_at(pos, "central directory size " + std::to_string(cd_size_) +
-                      " disagrees with its entries");
     return out;
   }
 
@@ -335,6 +335,20 @@ class Archive {
   }
 
   std::uint64_t size() const { return bytes_.size(); }
+
+  // Entries sharing their bytes would let a small file inflate to any size, once per entry.
+  void check_disjoint(const std::vector<Entry>& entries) const {
+    std::vector<const Entry*> by_offset;
+    for (const Entry& e : entries) by_offset.push_back(&e);
+    std::sort(by_offset.begin(), by_offset.end(),
+              [](const Entry* a, const Entry* b) { return a->local_at < b->local_at; });
+    for (std::size_t i = 1; i < by_offset.size(); ++i) {
+      const Entry& prev = *by_offset[i - 1];
+      const Entry& next = *by_offset[i];
+      if (prev.data_at + prev.compressed > next.local_at)
+        fail(next.central_at, next, "overlaps entry '" + prev.name + "'");
+    }
+  }
   template <class T>
   T at(std::uint64_t offset) const {  // callers have bounded offset + sizeof(T) by size()
     return load<T>(bytes_.data() + offset);
@@ -518,10 +532,13 @@ class Archive {
     const std::uint64_t produced = z.total_out;
     inflateEnd(&z);
     if (!problem.empty()) fail(e.data_at, e, problem);
-    if (produced != e.uncompressed)
+    if (produced > e.uncompressed)
       fail(e.data_at, e,
-           "inflates to " + (produced > e.uncompressed ? std::string("more than") : std::to_string(produced)) +
-               " bytes, not the declared " + std::to_string(e.uncompressed));
+           "inflates to more than the declared " + std::to_string(e.uncompressed) + " bytes");
+    if (produced < e.uncompressed)
+      fail(e.data_at, e,
+           "inflates to " + std::to_string(produced) + " bytes, not the declared " +
+               std::to_string(e.uncompressed));
     out.pop_back();
     return out;
   }
