@@ -24,6 +24,7 @@ find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 find_package(OpenMesh REQUIRED)
 find_package(nlohmann_json 3.10 REQUIRED)
 find_package(PNG REQUIRED)
+find_package(ZLIB REQUIRED)
 find_package(Threads REQUIRED)
 find_package(TBB REQUIRED)
 find_package(glfw3 3.3 REQUIRED)
@@ -41,7 +42,7 @@ add_library(ss_core STATIC ${SS_CORE_SOURCES})
 target_include_directories(ss_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_compile_definitions(ss_core PUBLIC _USE_MATH_DEFINES)
 target_link_libraries(ss_core PUBLIC Eigen3::Eigen OpenMeshCore nlohmann_json::nlohmann_json
-                                      PNG::PNG TBB::tbb Threads::Threads)
+                                      PNG::PNG ZLIB::ZLIB TBB::tbb Threads::Threads)
 
 # ---- render: engine interface, GL 3.3 core backend, offscreen contexts. ----
 # The ImGui OpenGL3 backend is compiled here with our loader, so every GL call in the program

@@ -5,6 +5,7 @@
 #include <system_error>
 
 #include "app/cli/args.hpp"
+#include "app/cli/convert_command.hpp"
 #include "app/headless.hpp"
 #include "app/window.hpp"
 #include "core/io/png_image.hpp"
@@ -18,6 +19,7 @@ struct Subcommand {
   std::string name, summary, usage;
   std::vector<OptionSpec> options;
   std::function<int(const Args&)> run;
+  std::size_t max_positional = 0;
 };
 
 const std::vector<OptionSpec> kStudioOptions = {
@@ -147,6 +149,14 @@ std::vector<Subcommand> subcommands() {
        kSnapshotOptions, run_snapshot},
       {"demo", "write snapshots of every workspace of the demo and a timing report, headless",
        "strand-studio demo [--out DIR] [--style STYLE] [--size WxH]", kDemoOptions, run_demo},
+      {"convert", kConvertSummary, kConvertUsage, convert_options(),
+       [](const Args& args) {
+         std::vector<std::string> words = args.positional();
+         for (const char* name : {"scale", "up"})
+           if (auto v = args.get(name)) words.insert(words.end(), {std::string("--") + name, *v});
+         return run_convert(words);
+       },
+       2},
   };
 }
 
@@ -182,7 +192,7 @@ int run(const std::vector<std::string>& args) {
   for (const auto& s : subcommands()) {
     if (s.name != name) continue;
     try {
-      const Args parsed(rest, s.options);
+      const Args parsed(rest, s.options, s.max_positional);
       if (parsed.has("help")) {
         std::cout << "usage: " << s.usage << "\n\n"
                   << s.summary << "\n\noptions:\n"

@@ -131,13 +131,15 @@ struct RawModel {
   std::unordered_set<std::uint64_t> point_ids;
 };
 
-// Returns an error message or empty; the quaternion is normalised on success.
+// Returns an error message or empty; the quaternion is normalised on success. One already of
+// unit length to rounding is kept bit for bit, so reading and writing a model again reproduces
+// its numbers exactly.
 std::string check_pose(Eigen::Quaterniond& q, const Eigen::Vector3d& t) {
   if (!q.coeffs().allFinite()) return "quaternion is not finite";
   if (!t.allFinite()) return "translation is not finite";
   const double n = q.norm();
   if (!(n > 1e-12)) return "quaternion is zero";
-  q.coeffs() /= n;
+  if (std::abs(n - 1) > 1e-15) q.coeffs() /= n;
   return {};
 }
 
@@ -219,8 +221,8 @@ class TextFile {
     if (tok.size() > 1 && tok.front() == '+' && tok[1] != '-') tok.remove_prefix(1);
     double v = 0;
     const auto r = std::from_chars(tok.data(), tok.data() + tok.size(), v);
-    if (r.ec == std::errc::result_out_of_range) fail(std::string(what) + " " + quoted(tok) +
-                                                     " is out of range");
+    if (r.ec == std::errc::result_out_of_range)
+      fail(std::string(what) + " " + quoted(tok) + " is out of range");
     if (r.ec != std::errc() || r.ptr != tok.data() + tok.size())
       fail(std::string(what) + " " + quoted(tok) + " is not a number");
     if (!std::isfinite(v)) fail(std::string(what) + " is not finite");
@@ -235,8 +237,8 @@ class TextFile {
       fail(std::string(what) + " " + quoted(tok) + " is not an integer in [" + std::to_string(lo) +
            ", " + std::to_string(hi) + "]");
     if (v < lo || v > hi)
-      fail(std::string(what) + " " + std::to_string(v) + " is out of range [" +
-           std::to_string(lo) + ", " + std::to_string(hi) + "]");
+      fail(std::string(what) + " " + std::to_string(v) + " is out of range [" + std::to_string(lo) +
+           ", " + std::to_string(hi) + "]");
     return v;
   }
 
@@ -352,18 +354,20 @@ void read_points_text(const fs::path& path, RawModel& m) {
     for (int i = 0; i < 3; ++i) xyz[i] = f.number(tok[1 + i], "point coordinate");
     std::array<std::uint8_t, 3> rgb;
     for (int i = 0; i < 3; ++i)
-      rgb[static_cast<std::size_t>(i)] =
-          static_cast<std::uint8_t>(f.integer(tok[4 + static_cast<std::size_t>(i)], "colour", 0, 255));
+      rgb[static_cast<std::size_t>(i)] = static_cast<std::uint8_t>(
+          f.integer(tok[4 + static_cast<std::size_t>(i)], "colour", 0, 255));
     const double error = f.number(tok[7], "reprojection error");
     if (std::string e = check_point(xyz, error); !e.empty()) f.fail(e);
     for (std::size_t i = 8; i < tok.size(); i += 2) {
-      const auto image = static_cast<std::uint64_t>(f.integer(tok[i], "track image id", 0, kU32Max));
-      const auto p2d = static_cast<std::uint64_t>(f.integer(tok[i + 1], "track 2D point index", 0, kU32Max));
+      const auto image =
+          static_cast<std::uint64_t>(f.integer(tok[i], "track image id", 0, kU32Max));
+      const auto p2d =
+          static_cast<std::uint64_t>(f.integer(tok[i + 1], "track 2D point index", 0, kU32Max));
       if (std::string e = check_track(m, image, p2d); !e.empty()) f.fail(e);
     }
     if (!m.point_ids.insert(id).second) f.fail("duplicate point id " + std::to_string(id));
-    m.points.push_back({static_cast<float>(xyz[0]), static_cast<float>(xyz[1]),
-                        static_cast<float>(xyz[2])});
+    m.points.push_back(
+        {static_cast<float>(xyz[0]), static_cast<float>(xyz[1]), static_cast<float>(xyz[2])});
     m.colors.push_back(rgb);
   }
 }
@@ -493,7 +497,8 @@ void read_images_binary(const fs::path& path, RawModel& m) {
                                std::to_string(im.camera_id));
     const std::uint64_t name_at = f.offset();
     im.name = f.c_string("image name");
-    if (im.name.empty()) f.fail_at(name_at, "image " + std::to_string(im.id) + " has an empty name");
+    if (im.name.empty())
+      f.fail_at(name_at, "image " + std::to_string(im.id) + " has an empty name");
     im.points2d = f.count("2D point count", 8 + 8 + 8);
     for (std::uint64_t p = 0; p < im.points2d; ++p) {
       f.finite("2D point x");
@@ -529,8 +534,8 @@ void read_points_binary(const fs::path& path, RawModel& m) {
       if (std::string e = check_track(m, image, p2d); !e.empty()) f.fail_at(track_at, e);
     }
     if (!m.point_ids.insert(id).second) f.fail_at(at, "duplicate point id " + std::to_string(id));
-    m.points.push_back({static_cast<float>(xyz[0]), static_cast<float>(xyz[1]),
-                        static_cast<float>(xyz[2])});
+    m.points.push_back(
+        {static_cast<float>(xyz[0]), static_cast<float>(xyz[1]), static_cast<float>(xyz[2])});
     m.colors.push_back(rgb);
   }
   f.expect_end();
@@ -594,8 +599,7 @@ std::string check_intrinsics(const Camera& c) {
   if (c.width <= 0 || c.height <= 0)
     return "image size " + std::to_string(c.width) + "x" + std::to_string(c.height) +
            " is not positive";
-  if (!std::isfinite(c.fx) || !std::isfinite(c.fy) || !std::isfinite(c.cx) ||
-      !std::isfinite(c.cy))
+  if (!std::isfinite(c.fx) || !std::isfinite(c.fy) || !std::isfinite(c.cx) || !std::isfinite(c.cy))
     return "intrinsics are not finite";
   if (!(c.fx > 0) || !(c.fy > 0)) return "focal length is not positive";
   const auto want = static_cast<std::size_t>(camera_model_distortion_count(c.model));
@@ -694,14 +698,14 @@ void write_colmap_text(const CameraRigData& rig, const fs::path& folder) {
 
     cameras += id + " " + camera_model_name(c.model) + " " + std::to_string(c.width) + " " +
                std::to_string(c.height);
-    for (double p : params_of(c)) cameras += " " + format_double(p);
+    for (double p : params_of(c)) cameras.append(" ").append(format_double(p));
     cameras += "\n";
 
     images += id;
-    for (double v : {q.w(), q.x(), q.y(), q.z(), c.translation.x(), c.translation.y(),
-                     c.translation.z()})
-      images += " " + format_double(v);
-    images += " " + id + " " + name + "\n\n";
+    for (double v :
+         {q.w(), q.x(), q.y(), q.z(), c.translation.x(), c.translation.y(), c.translation.z()})
+      images.append(" ").append(format_double(v));
+    images.append(" ").append(id).append(" ").append(name).append("\n\n");
   }
 
   std::error_code ec;

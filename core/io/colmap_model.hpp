@@ -19,7 +19,7 @@ struct ColmapModel {
   // One camera per registered image, in increasing image id; name = the image's NAME,
   // image_path = images_dir / NAME when an images folder was given, else empty.
   CameraRigData rig;
-  PointMatrix points;                              // N x 3 sparse points, model units
+  PointMatrix points;                               // N x 3 sparse points, model units
   std::vector<std::array<std::uint8_t, 3>> colors;  // N sRGB colours of the points
 };
 

@@ -165,9 +165,10 @@ CameraRigData read_neus_cameras(const fs::path& npz, int width, int height,
       P = P * scale_matrix(npz, "scale_mat_" + std::to_string(i), *scale[i]);
     const std::optional<ProjectionParts> parts = decompose_projection(P);
     if (!parts)
-      throw FileError(npz, name + (space == NeusSpace::Normalized && !scale.empty()
-                                       ? " times scale_mat_" + std::to_string(i)
-                                       : std::string()) +
+      throw FileError(npz, name +
+                               (space == NeusSpace::Normalized && !scale.empty()
+                                    ? " times scale_mat_" + std::to_string(i)
+                                    : std::string()) +
                                " is singular");
     Camera c;
     c.model = CameraModel::Pinhole;

@@ -222,8 +222,7 @@ NpyArray parse_npy(std::span<const std::uint8_t> data) {
   if (header_len > data.size() - header_at)
     throw NpyProblem{8, "header length " + std::to_string(header_len) + " runs past the end (" +
                             std::to_string(data.size()) + " bytes)"};
-  const std::string_view header(reinterpret_cast<const char*>(data.data() + header_at),
-                                header_len);
+  const std::string_view header(reinterpret_cast<const char*>(data.data() + header_at), header_len);
   Dtype dtype = Dtype::F8;
   bool fortran = false;
   NpyArray out;
@@ -296,8 +295,8 @@ class Archive {
     std::uint64_t pos = cd_offset_;
     for (std::uint64_t e = 0; e < entries_; ++e) entries.push_back(central_entry(pos));
     if (pos != cd_offset_ + cd_size_)
-      fail_at(pos, "central directory size " + std::to_string(cd_size_) +
-                       " disagrees with its entries");
+      fail_at(pos,
+              "central directory size " + std::to_string(cd_size_) + " disagrees with its entries");
     check_disjoint(entries);
 
     std::map<std::string, NpyArray> out;
@@ -378,7 +377,8 @@ class Archive {
     if (e >= kZip64LocatorSize && at<std::uint32_t>(e - kZip64LocatorSize) == kZip64LocatorSig) {
       const std::uint64_t loc = e - kZip64LocatorSize;
       const auto z = at<std::uint64_t>(loc + 8);
-      if (at<std::uint32_t>(loc + 16) > 1) fail_at(loc, "multi-disk zip archives are not supported");
+      if (at<std::uint32_t>(loc + 16) > 1)
+        fail_at(loc, "multi-disk zip archives are not supported");
       if (z > loc || loc - z < kZip64EndSize || at<std::uint32_t>(z) != kZip64EndSig)
         fail_at(loc + 8, "zip64 end of central directory record missing or out of bounds");
       if (at<std::uint32_t>(z + 16) != 0 || at<std::uint32_t>(z + 20) != 0)
@@ -412,7 +412,8 @@ class Archive {
     e.crc = at<std::uint32_t>(pos + 16);
     e.compressed = at<std::uint32_t>(pos + 20);
     e.uncompressed = at<std::uint32_t>(pos + 24);
-    const std::uint64_t name_len = at<std::uint16_t>(pos + 28), extra_len = at<std::uint16_t>(pos + 30),
+    const std::uint64_t name_len = at<std::uint16_t>(pos + 28),
+                        extra_len = at<std::uint16_t>(pos + 30),
                         comment_len = at<std::uint16_t>(pos + 32);
     const std::uint16_t disk = at<std::uint16_t>(pos + 34);
     e.local_at = at<std::uint32_t>(pos + 42);
@@ -556,7 +557,9 @@ class Archive {
 
 }  // namespace
 
-std::map<std::string, NpyArray> read_npz(const fs::path& path) { return Archive(path).read(); }
+std::map<std::string, NpyArray> read_npz(const fs::path& path) {
+  return Archive(path).read();
+}
 
 NpyArray read_npy(const fs::path& path) {
   const std::vector<std::uint8_t> bytes = read_file_bytes(path);

@@ -16,12 +16,10 @@ namespace ss {
 namespace {
 
 fs::path out_dir() {
-  static const fs::path dir = [] {
-    fs::path d = test::output_dir("png_image");
-    fs::remove_all(d);
-    fs::create_directories(d);
-    return d;
-  }();
+  // One folder per test: ctest runs the tests of this file as parallel processes.
+  const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
+  const fs::path dir = test::output_dir("png_image") / (info ? info->name() : "shared");
+  fs::create_directories(dir);
   return dir;
 }
 

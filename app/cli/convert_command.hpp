@@ -1,0 +1,23 @@
+#pragma once
+// `strand-studio convert IN OUT [--scale S] [--up y|z]`: reads strands in any supported format,
+// converts them to metres and y up, and writes them in the format of OUT's extension.
+#include "app/cli/args.hpp"
+
+#include <string>
+#include <vector>
+
+namespace ss::cli {
+
+// The options of convert (for help text and for the subcommand table).
+const std::vector<OptionSpec>& convert_options();
+inline constexpr const char* kConvertUsage = "strand-studio convert IN OUT [--scale S] [--up y|z]";
+inline constexpr const char* kConvertSummary =
+    "convert strands between .hair, .data, .bin, .ply and .obj (to metres, y up)";
+
+// Runs convert on its words (without the program and subcommand names). Prints what was guessed
+// about units and axes, then what was written. Returns 0 on success, 1 when reading or writing
+// fails (a one-line error naming the file on stderr; OUT is never left partly written) and 2 on
+// usage errors.
+int run_convert(const std::vector<std::string>& args);
+
+}  // namespace ss::cli
