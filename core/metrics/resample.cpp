@@ -12,11 +12,11 @@ namespace ss {
 
 namespace {
 
-double strand_length(const StrandSetData& in, std::size_t s) {
-  double length = 0.0;
-  for (std::uint32_t i = in.offsets[s]; i + 1 < in.offsets[s + 1]; ++i)
-    length += (in.positions.row(i + 1).cast<double>() - in.positions.row(i).cast<double>()).norm();
-  return length;
+// True when some point of strand s differs from its root, i.e. the strand has non-zero length.
+bool has_extent(const StrandSetData& in, std::size_t s) {
+  for (std::uint32_t i = in.offsets[s] + 1; i < in.offsets[s + 1]; ++i)
+    if (in.positions.row(i) != in.positions.row(in.offsets[s])) return true;
+  return false;
 }
 
 }  // namespace
@@ -33,7 +33,7 @@ StrandSetData resample_strands(const StrandSetData& in, std::uint32_t points) {
   std::vector<std::size_t> kept;
   kept.reserve(in.strand_count());
   for (std::size_t s = 0; s < in.strand_count(); ++s)
-    if (in.strand_size(s) >= 2 && strand_length(in, s) > 0.0) kept.push_back(s);
+    if (in.strand_size(s) >= 2 && has_extent(in, s)) kept.push_back(s);
 
   StrandSetData out = StrandSetData::uniform(kept.size(), points);
   const bool has_colors = in.colors.rows() != 0;

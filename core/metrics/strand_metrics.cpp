@@ -10,8 +10,10 @@
 #include <nanoflann.hpp>
 
 #include <algorithm>
+#include <bit>
 #include <cmath>
 #include <cstdio>
+#include <limits>
 #include <memory>
 #include <numeric>
 #include <stdexcept>
@@ -92,27 +94,49 @@ void check_set(const StrandSetData& set, const char* name) {
                                 " strand set: " + problem);
 }
 
-// Points of the given strands, positions multiplied by `scale`.
+// Points of the given strands, positions multiplied by `scale`. Two parallel passes: count the
+// points each strand keeps, then fill at the prefix-summed offsets, so the order is the strand
+// order whatever the thread count.
 Cloud extract_points(const StrandSetData& set, const std::vector<std::size_t>& strands,
                      double scale) {
+  const auto segment = [&](std::uint32_t i, Eigen::RowVector3d* p, Eigen::RowVector3d* d) {
+    *p = set.positions.row(i).cast<double>() * scale;
+    *d = set.positions.row(i + 1).cast<double>() * scale - *p;
+    return d->norm();
+  };
+  // A segment is kept when its endpoints differ as floats; prepare() bounds the scale so that
+  // distinct floats stay distinct, with a non-zero double difference, once scaled.
+  const auto distinct = [&](std::uint32_t i) {
+    return set.positions.row(i) != set.positions.row(i + 1);
+  };
+  std::vector<std::size_t> start(strands.size() + 1, 0);
+  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, strands.size()), [&](const auto& range) {
+    for (std::size_t k = range.begin(); k != range.end(); ++k) {
+      std::size_t n = 0;
+      for (std::uint32_t i = set.offsets[strands[k]]; i + 1 < set.offsets[strands[k] + 1]; ++i)
+        n += distinct(i);
+      start[k + 1] = n;
+    }
+  });
+  std::partial_sum(start.begin(), start.end(), start.begin());
   Cloud cloud;
-  std::size_t upper = 0;
-  for (std::size_t s : strands) upper += set.strand_size(s);
-  cloud.pos.reserve(3 * upper);
-  cloud.dir.reserve(3 * upper);
-  for (std::size_t s : strands) {
-    for (std::uint32_t i = set.offsets[s]; i + 1 < set.offsets[s + 1]; ++i) {
-      const Eigen::RowVector3d p = set.positions.row(i).cast<double>() * scale;
-      const Eigen::RowVector3d q = set.positions.row(i + 1).cast<double>() * scale;
-      const Eigen::RowVector3d d = q - p;
-      const double length = d.norm();
-      if (!(length > 0.0)) continue;
-      for (int c = 0; c < 3; ++c) {
-        cloud.pos.push_back(static_cast<float>(p[c]));
-        cloud.dir.push_back(static_cast<float>(d[c] / length));
+  cloud.pos.resize(3 * start.back());
+  cloud.dir.resize(3 * start.back());
+  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, strands.size()), [&](const auto& range) {
+    Eigen::RowVector3d p, d;
+    for (std::size_t k = range.begin(); k != range.end(); ++k) {
+      std::size_t o = 3 * start[k];
+      for (std::uint32_t i = set.offsets[strands[k]]; i + 1 < set.offsets[strands[k] + 1]; ++i) {
+        if (!distinct(i)) continue;
+        const double length = segment(i, &p, &d);
+        for (int c = 0; c < 3; ++c) {
+          cloud.pos[o + c] = static_cast<float>(p[c]);
+          cloud.dir[o + c] = static_cast<float>(d[c] / length);
+        }
+        o += 3;
       }
     }
-  }
+  });
   return cloud;
 }
 
@@ -129,6 +153,14 @@ Prepared prepare(const StrandSetData& pred, const StrandSetData& gt,
   if (!std::isfinite(options.scale) || options.scale <= 0.0)
     throw std::invalid_argument("strand_prf: scale must be finite and > 0, got " +
                                 std::to_string(options.scale));
+  // Bounds that keep every scaled coordinate a finite float and every difference of distinct
+  // input floats non-zero in double.
+  if (options.scale < 1e-30 || options.scale > 1e30)
+    throw std::invalid_argument("strand_prf: scale " + std::to_string(options.scale) +
+                                " outside [1e-30, 1e30]");
+  if (pred.point_count() != 0 &&
+      pred.positions.cwiseAbs().maxCoeff() * options.scale > std::numeric_limits<float>::max())
+    throw std::invalid_argument("strand_prf: scaled predicted positions overflow float");
   Prepared out;
   out.thresholds = prepare_thresholds(thresholds);
 
@@ -181,12 +213,20 @@ using KdTree =
     nanoflann::KDTreeSingleIndexAdaptor<nanoflann::L2_Simple_Adaptor<float, Cloud, float>, Cloud, 3,
                                         std::uint32_t>;
 
+constexpr std::size_t kNoHint = std::numeric_limits<std::size_t>::max();
+
+// Records target point j as the latest match of every threshold in `hit`.
+inline void remember(std::uint64_t hit, std::size_t j, std::vector<std::size_t>& hints) {
+  for (; hit != 0; hit &= hit - 1) hints[static_cast<std::size_t>(std::countr_zero(hit))] = j;
+}
+
 // nanoflann result set that applies the exact test to each candidate, stops the search once
 // every threshold matched, and shrinks the search radius to the largest still-unmatched one.
 class MatchResultSet {
  public:
-  MatchResultSet(const Cloud& query, std::size_t qi, const Cloud& target, const Thresholds& t)
-      : query_(query), qi_(qi), target_(target), t_(t), pending_(t.all_mask) {
+  MatchResultSet(const Cloud& query, std::size_t qi, const Cloud& target, const Thresholds& t,
+                 std::uint64_t pending, std::vector<std::size_t>& hints)
+      : query_(query), qi_(qi), target_(target), t_(t), hints_(hints), pending_(pending) {
     update_worst();
   }
   bool full() const { return true; }
@@ -195,12 +235,13 @@ class MatchResultSet {
   bool addPoint(float, std::uint32_t j) {
     const std::uint64_t hit = pair_mask(query_, qi_, target_, j, t_, pending_);
     if (hit == 0) return true;
+    remember(hit, j, hints_);
     pending_ &= ~hit;
     if (pending_ == 0) return false;
     update_worst();
     return true;
   }
-  std::uint64_t matched() const { return t_.all_mask & ~pending_; }
+  std::uint64_t pending() const { return pending_; }
 
  private:
   void update_worst() {
@@ -213,28 +254,58 @@ class MatchResultSet {
   std::size_t qi_;
   const Cloud& target_;
   const Thresholds& t_;
+  std::vector<std::size_t>& hints_;
   std::uint64_t pending_;
   float worst_ = 0.0f;
 };
+
+// How far around a previous match the next query looks before falling back to the tree.
+constexpr std::size_t kBehind = 2;
+constexpr std::size_t kAhead = 3;
+
+// Adds, per threshold, how many of query points [begin, end) are matched in `target`.
+// Consecutive points of a strand usually match consecutive points of the same target strands,
+// so the neighbourhood of the previous query's match for each threshold is tried before the
+// tree. Matching is existential, so the shortcut changes the cost only, never the result.
+void count_range(const Cloud& query, std::size_t begin, std::size_t end, const Cloud& target,
+                 const KdTree& tree, const Thresholds& t, std::vector<std::uint64_t>& counts) {
+  const nanoflann::SearchParams params(0, 0.0f, false);
+  std::vector<std::size_t> hints(t.r2.size(), kNoHint);
+  for (std::size_t i = begin; i != end; ++i) {
+    std::uint64_t pending = t.all_mask;
+    for (std::size_t k = 0; k < hints.size() && pending != 0; ++k) {
+      if (!(pending >> k & 1u) || hints[k] == kNoHint) continue;
+      const std::size_t centre = hints[k];
+      const std::size_t lo = centre >= kBehind ? centre - kBehind : 0;
+      const std::size_t hi = std::min(target.size(), centre + kAhead + 1);
+      for (std::size_t j = lo; j < hi && pending != 0; ++j) {
+        const std::uint64_t hit = pair_mask(query, i, target, j, t, pending);
+        if (hit == 0) continue;
+        remember(hit, j, hints);
+        pending &= ~hit;
+      }
+    }
+    if (pending != 0) {
+      MatchResultSet result(query, i, target, t, pending, hints);
+      tree.findNeighbors(result, &query.pos[3 * i], params);
+      pending = result.pending();
+    }
+    const std::uint64_t matched = t.all_mask & ~pending;
+    for (std::size_t k = 0; k < counts.size(); ++k) counts[k] += matched >> k & 1u;
+  }
+}
 
 std::vector<std::uint64_t> count_matched(const Cloud& query, const Cloud& target,
                                          const KdTree& tree, const Thresholds& t) {
   const std::size_t k_count = t.r2.size();
   tbb::combinable<std::vector<std::uint64_t>> local(
       [k_count] { return std::vector<std::uint64_t>(k_count, 0); });
-  if (target.size() != 0) {
+  if (target.size() != 0)
     tbb::parallel_for(tbb::blocked_range<std::size_t>(0, query.size(), 2048),
-                      [&](const auto& range) {
-                        std::vector<std::uint64_t>& counts = local.local();
-                        const nanoflann::SearchParams params(0, 0.0f, false);
-                        for (std::size_t i = range.begin(); i != range.end(); ++i) {
-                          MatchResultSet result(query, i, target, t);
-                          tree.findNeighbors(result, &query.pos[3 * i], params);
-                          const std::uint64_t m = result.matched();
-                          for (std::size_t k = 0; k < k_count; ++k) counts[k] += m >> k & 1u;
-                        }
+                      [&](const tbb::blocked_range<std::size_t>& range) {
+                        count_range(query, range.begin(), range.end(), target, tree, t,
+                                    local.local());
                       });
-  }
   std::vector<std::uint64_t> total(k_count, 0);
   local.combine_each([&](const std::vector<std::uint64_t>& c) {
     for (std::size_t k = 0; k < k_count; ++k) total[k] += c[k];
@@ -315,7 +386,7 @@ std::vector<PrfScore> strand_prf(const StrandSetData& pred, const StrandSetData&
                                  const MetricOptions& options) {
   const Prepared p = prepare(pred, gt, thresholds, options);
   const nanoflann::KDTreeSingleIndexAdaptorParams params(
-      16, nanoflann::KDTreeSingleIndexAdaptorFlags::SkipInitialBuildIndex);
+      64, nanoflann::KDTreeSingleIndexAdaptorFlags::SkipInitialBuildIndex);
   KdTree pred_tree(3, p.pred, params);
   KdTree gt_tree(3, p.gt, params);
   tbb::parallel_invoke([&] { pred_tree.buildIndex(); }, [&] { gt_tree.buildIndex(); });

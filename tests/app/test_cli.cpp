@@ -83,6 +83,31 @@ TEST(Cli, BadOutputOrProjectFailsAndOverwritesNothing) {
   EXPECT_NE(r3.output.find("missing.ssproj"), std::string::npos) << r3.output;
 }
 
+TEST(Cli, ConvertBetweenStrandFormats) {
+  const auto dir = test::output_dir("cli_convert");
+  const auto obj = dir / "two.obj";
+  std::ofstream(obj) << "v 0 0 0\nv 0 -0.1 0\nv 0 -0.2 0.01\nv 0.05 0 0\nv 0.05 -0.1 0\nl 1 2 3\nl 4 5\n";
+  const auto hair = dir / "two.hair";
+  const auto back = dir / "back.obj";
+  std::filesystem::remove(hair);
+  auto r = test::run_command(studio() + " convert " + test::shell_quote(obj.string()) + " " +
+                             test::shell_quote(hair.string()) + " --scale 1 --up y");
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  r = test::run_command(studio() + " convert " + test::shell_quote(hair.string()) + " " +
+                        test::shell_quote(back.string()));
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  std::ifstream in(back);
+  std::string text((std::istreambuf_iterator<char>(in)), {});
+  EXPECT_NE(text.find("l 1 2 3"), std::string::npos) << text;
+  r = test::run_command(studio() + " convert " + test::shell_quote(obj.string()) + " out.xyz");
+  EXPECT_EQ(r.exit_code, 2) << r.output;
+  r = test::run_command(studio() + " convert " + test::shell_quote((dir / "none.hair").string()) +
+                        " " + test::shell_quote(back.string()));
+  EXPECT_EQ(r.exit_code, 1) << r.output;
+  EXPECT_EQ(line_count(r.output), 1) << r.output;
+  EXPECT_NE(r.output.find("none.hair"), std::string::npos) << r.output;
+}
+
 TEST(Cli, WithoutDisplayTheStudioRunsTheHeadlessDemo) {
   const auto dir = test::output_dir("cli_nodisplay") / "demo";
   std::filesystem::remove_all(dir);
