@@ -8,7 +8,10 @@
 #include "app/cli/convert_command.hpp"
 #include "app/headless.hpp"
 #include "app/window.hpp"
+#include "core/io/atomic_file.hpp"
 #include "core/io/png_image.hpp"
+#include "core/io/strand_file.hpp"
+#include "core/metrics/strand_metrics.hpp"
 #include "core/synthetic/hairstyle.hpp"
 
 namespace ss::cli {
@@ -68,6 +71,46 @@ void check_output_path(const std::filesystem::path& out) {
     throw std::runtime_error(out.string() + ": folder " + dir.string() + " does not exist");
   if (std::filesystem::is_directory(out, ec))
     throw std::runtime_error(out.string() + ": is a folder");
+}
+
+const std::vector<OptionSpec> kMetricsOptions = {
+    {"pred", "FILE", "predicted strands (.hair .data .bin .ply .obj), read as stored"},
+    {"gt", "FILE", "ground-truth strands, read as stored (metres), resampled to 100 points"},
+    {"scale", "S", "multiply the prediction by S to bring it to the ground truth's units"},
+    {"json", "FILE", "also write the table as JSON (percent), keys 2/20, 3/30, 4/40"},
+    {"help", "", "show this help"}};
+
+int run_metrics(const Args& args) {
+  const auto pred_path = args.get("pred"), gt_path = args.get("gt");
+  if (!pred_path || !gt_path) throw UsageError("--pred FILE and --gt FILE are required");
+  MetricOptions options;
+  if (auto s = args.get("scale")) {
+    const auto v = parse_floats(*s, 1, "scale");
+    if (v[0] <= 0) throw UsageError("--scale: must be positive");
+    options.scale = v[0];
+  }
+  if (auto j = args.get("json")) check_output_path(*j);
+  // Both files are taken as stored: no unit or axis guessing, so the comparison is exactly what
+  // the files say (plus --scale on the prediction).
+  StrandImportOptions as_stored;
+  as_stored.scale = 1.f;
+  as_stored.up = 'y';
+  const StrandSetData pred = read_strands(*pred_path, as_stored);
+  const StrandSetData gt = read_strands(*gt_path, as_stored);
+  const auto scores = strand_prf(pred, gt, kDefaultMetricThresholds, options);
+  std::printf("%-10s %10s %10s %10s\n", "threshold", "precision", "recall", "F-score");
+  for (std::size_t i = 0; i < scores.size(); ++i) {
+    const MetricThreshold& t = kDefaultMetricThresholds[i];
+    char name[32];
+    std::snprintf(name, sizeof(name), "%g mm/%g°", t.radius_m * 1e3, t.angle_deg);
+    std::printf("%-11s %9.2f%% %9.2f%% %9.2f%%\n", name, 100 * scores[i].precision,
+                100 * scores[i].recall, 100 * scores[i].f);
+  }
+  if (auto j = args.get("json")) {
+    write_file_atomic(*j, prf_table_json(scores).dump(2) + "\n");
+    std::cout << "wrote " << *j << "\n";
+  }
+  return 0;
 }
 
 int run_snapshot(const Args& args) {
@@ -157,6 +200,9 @@ std::vector<Subcommand> subcommands() {
          return run_convert(words);
        },
        2},
+      {"metrics", "precision, recall and F-score of strands against a ground truth",
+       "strand-studio metrics --pred A --gt B [--scale S] [--json FILE]", kMetricsOptions,
+       run_metrics},
   };
 }
 

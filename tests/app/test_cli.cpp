@@ -86,7 +86,8 @@ TEST(Cli, BadOutputOrProjectFailsAndOverwritesNothing) {
 TEST(Cli, ConvertBetweenStrandFormats) {
   const auto dir = test::output_dir("cli_convert");
   const auto obj = dir / "two.obj";
-  std::ofstream(obj) << "v 0 0 0\nv 0 -0.1 0\nv 0 -0.2 0.01\nv 0.05 0 0\nv 0.05 -0.1 0\nl 1 2 3\nl 4 5\n";
+  std::ofstream(obj)
+      << "v 0 0 0\nv 0 -0.1 0\nv 0 -0.2 0.01\nv 0.05 0 0\nv 0.05 -0.1 0\nl 1 2 3\nl 4 5\n";
   const auto hair = dir / "two.hair";
   const auto back = dir / "back.obj";
   std::filesystem::remove(hair);
@@ -106,6 +107,35 @@ TEST(Cli, ConvertBetweenStrandFormats) {
   EXPECT_EQ(r.exit_code, 1) << r.output;
   EXPECT_EQ(line_count(r.output), 1) << r.output;
   EXPECT_NE(r.output.find("none.hair"), std::string::npos) << r.output;
+}
+
+TEST(Cli, MetricsOfASetAgainstItselfArePerfect) {
+  const auto dir = test::output_dir("cli_metrics");
+  const auto obj = dir / "gt.obj";
+  std::ofstream out(obj);
+  for (int s = 0; s < 20; ++s)
+    for (int i = 0; i < 30; ++i) out << "v " << 0.01 * s << " " << -0.005 * i << " 0\n";
+  for (int s = 0; s < 20; ++s) {
+    out << "l";
+    for (int i = 1; i <= 30; ++i) out << " " << s * 30 + i;
+    out << "\n";
+  }
+  out.close();
+  const auto json = dir / "table.json";
+  std::filesystem::remove(json);
+  const auto r = test::run_command(studio() + " metrics --pred " + test::shell_quote(obj.string()) +
+                                   " --gt " + test::shell_quote(obj.string()) + " --json " +
+                                   test::shell_quote(json.string()));
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_NE(r.output.find("100.00%"), std::string::npos) << r.output;
+  std::ifstream in(json);
+  const std::string text((std::istreambuf_iterator<char>(in)), {});
+  for (const char* key :
+       {"\"2/20\"", "\"3/30\"", "\"4/40\"", "\"precision\"", "\"recall\"", "\"f\""})
+    EXPECT_NE(text.find(key), std::string::npos) << key << " in " << text;
+  const auto bad =
+      test::run_command(studio() + " metrics --pred " + test::shell_quote(obj.string()));
+  EXPECT_EQ(bad.exit_code, 2) << bad.output;
 }
 
 TEST(Cli, WithoutDisplayTheStudioRunsTheHeadlessDemo) {
