@@ -16,7 +16,8 @@ function(ss_add_tests layer library)
   file(GLOB sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${layer}/test_*.cpp)
   foreach(source ${sources})
     get_filename_component(name ${source} NAME_WE)
-    add_executable(${name} ${source} ${CMAKE_CURRENT_SOURCE_DIR}/support/test_paths.cpp)
+    add_executable(${name} ${source} ${CMAKE_CURRENT_SOURCE_DIR}/support/test_paths.cpp
+                           ${CMAKE_CURRENT_SOURCE_DIR}/support/deflate.cpp)
     target_include_directories(${name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
     target_link_libraries(${name} PRIVATE ${library} GTest::gtest_main)
     target_compile_definitions(${name} PRIVATE

@@ -23,6 +23,22 @@ std::string StrandSetData::validate() const {
   return "";
 }
 
+StrandSetData StrandSetData::from_polylines(
+    const std::vector<std::vector<Eigen::Vector3f>>& strands) {
+  StrandSetData set;
+  std::size_t total = 0;
+  for (const auto& s : strands) total += s.size();
+  set.positions.resize(static_cast<Eigen::Index>(total), 3);
+  set.offsets.reserve(strands.size() + 1);
+  set.offsets.push_back(0);
+  Eigen::Index row = 0;
+  for (const auto& s : strands) {
+    for (const auto& p : s) set.positions.row(row++) = p.transpose();
+    set.offsets.push_back(static_cast<std::uint32_t>(row));
+  }
+  return set;
+}
+
 StrandSetData StrandSetData::uniform(std::size_t strands, std::uint32_t points_per_strand) {
   StrandSetData data;
   data.positions = PointMatrix::Zero(static_cast<Eigen::Index>(strands * points_per_strand), 3);

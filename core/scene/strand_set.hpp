@@ -26,6 +26,8 @@ struct StrandSetData {
   // Empty string when offsets, positions and optional arrays agree in size and are finite;
   // otherwise a description of the first problem found.
   std::string validate() const;
+  // Builds a set from polylines, one strand per polyline, points in order (root first).
+  static StrandSetData from_polylines(const std::vector<std::vector<Eigen::Vector3f>>& strands);
   // Builds a set of `strands` strands with `points_per_strand` points each (positions zeroed).
   static StrandSetData uniform(std::size_t strands, std::uint32_t points_per_strand);
 };

@@ -1,5 +1,6 @@
 #include "core/io/file_error.hpp"
 #include "core/io/neus_cameras.hpp"
+#include "support/deflate.hpp"
 #include "support/test_paths.hpp"
 
 #include <gtest/gtest.h>
@@ -64,20 +65,6 @@ Bytes npy(const Eigen::MatrixXd& m, bool f4 = false) {
   return out;
 }
 
-Bytes deflate_raw(const Bytes& in) {
-  z_stream z{};
-  EXPECT_EQ(deflateInit2(&z, 9, Z_DEFLATED, -MAX_WBITS, 8, Z_DEFAULT_STRATEGY), Z_OK);
-  Bytes out(deflateBound(&z, static_cast<uLong>(in.size())));
-  z.next_in = const_cast<Bytef*>(in.data());
-  z.avail_in = static_cast<uInt>(in.size());
-  z.next_out = out.data();
-  z.avail_out = static_cast<uInt>(out.size());
-  EXPECT_EQ(deflate(&z, Z_FINISH), Z_STREAM_END);
-  out.resize(z.total_out);
-  deflateEnd(&z);
-  return out;
-}
-
 struct Entry {
   std::string key;  // without ".npy"
   Bytes npy;
@@ -90,7 +77,7 @@ Bytes npz(const std::vector<Entry>& entries) {
     const std::string name = entries[i].key + ".npy";
     const Bytes& raw = entries[i].npy;
     const bool deflated = i % 2 == 1;
-    const Bytes data = deflated ? deflate_raw(raw) : raw;
+    const Bytes data = deflated ? test::deflate_raw(raw) : raw;
     const auto crc =
         static_cast<std::uint32_t>(::crc32(0L, raw.data(), static_cast<uInt>(raw.size())));
     const auto offset = static_cast<std::uint32_t>(b.size());

@@ -1,5 +1,6 @@
 #include "core/io/file_error.hpp"
 #include "core/io/npz_archive.hpp"
+#include "support/deflate.hpp"
 #include "support/test_paths.hpp"
 
 #include <gtest/gtest.h>
@@ -79,20 +80,6 @@ Bytes npy(const std::string& descr, const std::string& shape, const Bytes& body,
   return out;
 }
 
-Bytes deflate_raw(const Bytes& in) {
-  z_stream z{};
-  EXPECT_EQ(deflateInit2(&z, 6, Z_DEFLATED, -MAX_WBITS, 8, Z_DEFAULT_STRATEGY), Z_OK);
-  Bytes out(deflateBound(&z, static_cast<uLong>(in.size())));
-  z.next_in = const_cast<Bytef*>(in.data());
-  z.avail_in = static_cast<uInt>(in.size());
-  z.next_out = out.data();
-  z.avail_out = static_cast<uInt>(out.size());
-  EXPECT_EQ(deflate(&z, Z_FINISH), Z_STREAM_END);
-  out.resize(z.total_out);
-  deflateEnd(&z);
-  return out;
-}
-
 std::uint32_t crc_of(const Bytes& b) {
   return static_cast<std::uint32_t>(::crc32(0L, b.data(), static_cast<uInt>(b.size())));
 }
@@ -120,7 +107,7 @@ Zip make_zip(const std::vector<ZipEntry>& entries, bool zip64_end = false) {
   };
   std::vector<Meta> meta;
   for (const ZipEntry& e : entries) {
-    const Bytes payload = e.deflate ? deflate_raw(e.data) : e.data;
+    const Bytes payload = e.deflate ? test::deflate_raw(e.data) : e.data;
     const Meta m{crc_of(e.data), payload.size(), e.data.size()};
     meta.push_back(m);
     z.local_at.push_back(z.bytes.size());

@@ -9,20 +9,6 @@
 
 namespace {
 
-ss::StrandSetData make_set(const std::vector<std::vector<Eigen::Vector3f>>& strands) {
-  ss::StrandSetData set;
-  std::size_t total = 0;
-  for (const auto& s : strands) total += s.size();
-  set.positions.resize(static_cast<Eigen::Index>(total), 3);
-  set.offsets.push_back(0);
-  Eigen::Index row = 0;
-  for (const auto& s : strands) {
-    for (const auto& p : s) set.positions.row(row++) = p.transpose();
-    set.offsets.push_back(static_cast<std::uint32_t>(row));
-  }
-  return set;
-}
-
 double chord(const ss::StrandSetData& set, std::size_t i) {
   return (set.positions.row(i + 1).cast<double>() - set.positions.row(i).cast<double>()).norm();
 }
@@ -42,7 +28,7 @@ TEST(Resample, KeepsEndpointsAndUniformSpacing) {
     const float a = 0.005f * static_cast<float>(i);
     helix.emplace_back(0.02f * std::cos(a), 0.01f * a, 0.02f * std::sin(a));
   }
-  const ss::StrandSetData in = make_set({line, helix});
+  const ss::StrandSetData in = ss::StrandSetData::from_polylines({line, helix});
   const ss::StrandSetData out = ss::resample_strands(in, 100);
   ASSERT_EQ(out.validate(), "");
   ASSERT_EQ(out.strand_count(), 2u);
@@ -59,7 +45,8 @@ TEST(Resample, KeepsEndpointsAndUniformSpacing) {
 }
 
 TEST(Resample, InterpolatesAttributesAndKeepsRootNormals) {
-  ss::StrandSetData in = make_set({{Eigen::Vector3f(0, 0, 0), Eigen::Vector3f(0, 1, 0)}});
+  ss::StrandSetData in =
+      ss::StrandSetData::from_polylines({{Eigen::Vector3f(0, 0, 0), Eigen::Vector3f(0, 1, 0)}});
   in.colors.resize(2, 3);
   in.colors << 0, 0, 0, 1, 0.5f, 0.25f;
   in.thickness.resize(2);
@@ -77,8 +64,8 @@ TEST(Resample, InterpolatesAttributesAndKeepsRootNormals) {
 
 TEST(Resample, DropsSinglePointAndZeroLengthStrands) {
   const Eigen::Vector3f p(0.1f, 0.2f, 0.3f);
-  const ss::StrandSetData in =
-      make_set({{p}, {p, p, p}, {p, p + Eigen::Vector3f(0, 0.01f, 0)}, {}});
+  const ss::StrandSetData in = ss::StrandSetData::from_polylines(
+      {{p}, {p, p, p}, {p, p + Eigen::Vector3f(0, 0.01f, 0)}, {}});
   const ss::StrandSetData out = ss::resample_strands(in, 5);
   EXPECT_EQ(out.strand_count(), 1u);
   EXPECT_EQ(out.point_count(), 5u);
@@ -86,20 +73,22 @@ TEST(Resample, DropsSinglePointAndZeroLengthStrands) {
 }
 
 TEST(Resample, HandlesZeroLengthSegmentsInside) {
-  const ss::StrandSetData in =
-      make_set({{Eigen::Vector3f(0, 0, 0), Eigen::Vector3f(0, 0, 0), Eigen::Vector3f(0, 0.5f, 0),
-                 Eigen::Vector3f(0, 0.5f, 0), Eigen::Vector3f(0, 1, 0)}});
+  const ss::StrandSetData in = ss::StrandSetData::from_polylines(
+      {{Eigen::Vector3f(0, 0, 0), Eigen::Vector3f(0, 0, 0), Eigen::Vector3f(0, 0.5f, 0),
+        Eigen::Vector3f(0, 0.5f, 0), Eigen::Vector3f(0, 1, 0)}});
   const ss::StrandSetData out = ss::resample_strands(in, 5);
   ASSERT_EQ(out.strand_count(), 1u);
   for (int i = 0; i < 5; ++i) EXPECT_NEAR(out.positions(i, 1), 0.25 * i, 1e-7);
 }
 
 TEST(Resample, RejectsBadInput) {
-  ss::StrandSetData in = make_set({{Eigen::Vector3f(0, 0, 0), Eigen::Vector3f(0, 1, 0)}});
+  ss::StrandSetData in =
+      ss::StrandSetData::from_polylines({{Eigen::Vector3f(0, 0, 0), Eigen::Vector3f(0, 1, 0)}});
   EXPECT_THROW(ss::resample_strands(in, 1), std::invalid_argument);
   in.positions(1, 2) = std::numeric_limits<float>::quiet_NaN();
   EXPECT_THROW(ss::resample_strands(in, 100), std::invalid_argument);
-  ss::StrandSetData broken = make_set({{Eigen::Vector3f(0, 0, 0), Eigen::Vector3f(0, 1, 0)}});
+  ss::StrandSetData broken =
+      ss::StrandSetData::from_polylines({{Eigen::Vector3f(0, 0, 0), Eigen::Vector3f(0, 1, 0)}});
   broken.offsets.back() = 7;
   EXPECT_THROW(ss::resample_strands(broken, 100), std::invalid_argument);
 }

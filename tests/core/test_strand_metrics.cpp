@@ -18,20 +18,6 @@ using ss::StrandSetData;
 
 constexpr double kPi = 3.14159265358979323846;
 
-StrandSetData make_set(const std::vector<std::vector<Eigen::Vector3f>>& strands) {
-  StrandSetData set;
-  std::size_t total = 0;
-  for (const auto& s : strands) total += s.size();
-  set.positions.resize(static_cast<Eigen::Index>(total), 3);
-  set.offsets.push_back(0);
-  Eigen::Index row = 0;
-  for (const auto& s : strands) {
-    for (const auto& p : s) set.positions.row(row++) = p.transpose();
-    set.offsets.push_back(static_cast<std::uint32_t>(row));
-  }
-  return set;
-}
-
 // `count` straight strands along +x, 1 mm between points, 10 mm between strands (in z), all
 // offset by `shift`.
 std::vector<std::vector<Eigen::Vector3f>> lines(int count, int points,
@@ -70,13 +56,13 @@ const PrfScore kAll{1, 1, 1};
 const PrfScore kNone{0, 0, 0};
 
 TEST(StrandMetrics, IdenticalSetsScoreFull) {
-  const StrandSetData gt = make_set(lines(10, 100));
+  const StrandSetData gt = StrandSetData::from_polylines(lines(10, 100));
   expect_same_both_ways(gt, gt, raw_options(), {kAll, kAll, kAll});
   expect_same_both_ways(gt, gt, MetricOptions{}, {kAll, kAll, kAll});
 }
 
 TEST(StrandMetrics, ScaleAppliesToPrediction) {
-  const StrandSetData gt = make_set(lines(5, 50));
+  const StrandSetData gt = StrandSetData::from_polylines(lines(5, 50));
   StrandSetData pred_mm = gt;
   pred_mm.positions *= 1000.0f;
   MetricOptions o = raw_options();
@@ -88,15 +74,16 @@ TEST(StrandMetrics, ScaleAppliesToPrediction) {
 
 TEST(StrandMetrics, ZeroLengthSegmentsAreSkipped) {
   auto strands = lines(3, 20);
-  StrandSetData gt = make_set(strands);
+  StrandSetData gt = StrandSetData::from_polylines(strands);
   strands[1].insert(strands[1].begin() + 5, strands[1][5]);  // a duplicated vertex
-  const StrandSetData pred = make_set(strands);
+  const StrandSetData pred = StrandSetData::from_polylines(strands);
   expect_same_both_ways(pred, gt, raw_options(), {kAll, kAll, kAll});
 }
 
 TEST(StrandMetrics, ShiftOfTwoAndAHalfMillimetres) {
-  const StrandSetData gt = make_set(lines(10, 100));
-  const StrandSetData pred = make_set(lines(10, 100, Eigen::Vector3f(0, 0.0025f, 0)));
+  const StrandSetData gt = StrandSetData::from_polylines(lines(10, 100));
+  const StrandSetData pred =
+      StrandSetData::from_polylines(lines(10, 100, Eigen::Vector3f(0, 0.0025f, 0)));
   expect_same_both_ways(pred, gt, raw_options(), {kNone, kAll, kAll});
   expect_same_both_ways(pred, gt, MetricOptions{}, {kNone, kAll, kAll});
 }
@@ -105,7 +92,7 @@ TEST(StrandMetrics, DirectionsTwentyFiveDegreesApart) {
   // One two-point predicted strand at every ground-truth point, turned 25° about z: same
   // positions, directions 25° off (and the sign of a direction must not matter).
   const auto gt_strands = lines(4, 30);
-  const StrandSetData gt = make_set(gt_strands);
+  const StrandSetData gt = StrandSetData::from_polylines(gt_strands);
   std::vector<std::vector<Eigen::Vector3f>> pred_strands;
   const float a = static_cast<float>(25.0 * kPi / 180.0);
   for (const auto& s : gt_strands)
@@ -114,30 +101,30 @@ TEST(StrandMetrics, DirectionsTwentyFiveDegreesApart) {
       pred_strands.push_back(
           {s[i], s[i] + sign * 0.0005f * Eigen::Vector3f(std::cos(a), std::sin(a), 0)});
     }
-  const StrandSetData pred = make_set(pred_strands);
+  const StrandSetData pred = StrandSetData::from_polylines(pred_strands);
   expect_same_both_ways(pred, gt, raw_options(), {kNone, kAll, kAll});
 }
 
 TEST(StrandMetrics, AsymmetricSetsGiveKnownPrecisionAndRecall) {
-  const StrandSetData gt = make_set(lines(10, 100));
+  const StrandSetData gt = StrandSetData::from_polylines(lines(10, 100));
   // Prediction covers 4 of the 10 strands: everything predicted is right, 40% recalled.
-  const StrandSetData partial = make_set(lines(4, 100));
+  const StrandSetData partial = StrandSetData::from_polylines(lines(4, 100));
   const PrfScore p4{1.0, 0.4, 2 * 0.4 / 1.4};
   expect_same_both_ways(partial, gt, raw_options(), {p4, p4, p4});
   // Prediction has 5 extra strands 1 m away: 10 of 15 predicted strands right, all recalled.
   auto strands = lines(10, 100);
   for (const auto& s : lines(5, 100, Eigen::Vector3f(0, 1, 0))) strands.push_back(s);
-  const StrandSetData extra = make_set(strands);
+  const StrandSetData extra = StrandSetData::from_polylines(strands);
   const double p = 10.0 / 15.0;
   const PrfScore p15{p, 1.0, 2 * p / (p + 1)};
   expect_same_both_ways(extra, gt, raw_options(), {p15, p15, p15});
 }
 
 TEST(StrandMetrics, SubsamplesPredictionToGroundTruthStrandCount) {
-  const StrandSetData gt = make_set(lines(10, 100));
+  const StrandSetData gt = StrandSetData::from_polylines(lines(10, 100));
   auto strands = lines(10, 100);
   for (const auto& s : lines(10, 100, Eigen::Vector3f(0, 1, 0))) strands.push_back(s);
-  const StrandSetData pred = make_set(strands);
+  const StrandSetData pred = StrandSetData::from_polylines(strands);
   MetricOptions o = raw_options();
   o.match_strand_count = true;
   bool seen_partial = false;
@@ -158,18 +145,18 @@ TEST(StrandMetrics, SubsamplesPredictionToGroundTruthStrandCount) {
 }
 
 TEST(StrandMetrics, EmptySetsScoreZero) {
-  const StrandSetData gt = make_set(lines(3, 10));
+  const StrandSetData gt = StrandSetData::from_polylines(lines(3, 10));
   const StrandSetData empty;
   expect_same_both_ways(empty, gt, MetricOptions{}, {kNone, kNone, kNone});
   expect_same_both_ways(gt, empty, MetricOptions{}, {kNone, kNone, kNone});
   expect_same_both_ways(empty, empty, MetricOptions{}, {kNone, kNone, kNone});
   // Strands without a segment contribute no point.
-  const StrandSetData single = make_set({{Eigen::Vector3f(0, 0, 0)}});
+  const StrandSetData single = StrandSetData::from_polylines({{Eigen::Vector3f(0, 0, 0)}});
   expect_same_both_ways(single, gt, raw_options(), {kNone, kNone, kNone});
 }
 
 TEST(StrandMetrics, RejectsBadInput) {
-  const StrandSetData good = make_set(lines(3, 10));
+  const StrandSetData good = StrandSetData::from_polylines(lines(3, 10));
   StrandSetData nan = good;
   nan.positions(4, 1) = std::numeric_limits<float>::quiet_NaN();
   EXPECT_THROW(ss::strand_prf(nan, good), std::invalid_argument);
