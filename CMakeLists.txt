@@ -31,6 +31,15 @@ find_package(glfw3 3.3 REQUIRED)
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(OSMESA REQUIRED IMPORTED_TARGET osmesa)
 pkg_check_modules(IMGUI REQUIRED IMPORTED_TARGET imgui)
+find_package(embree 3 REQUIRED)
+find_package(TinyGLTF REQUIRED)
+# Debian splits OpenCV per module and ships its CMake package only with the full libopencv-dev,
+# which drags in VTK and more; the four modules used here are found one by one.
+find_path(SS_OPENCV_INCLUDE_DIR opencv2/core.hpp PATH_SUFFIXES opencv4 REQUIRED)
+foreach(module core imgproc imgcodecs calib3d)
+  find_library(SS_OPENCV_${module} opencv_${module} REQUIRED)
+  list(APPEND SS_OPENCV_LIBRARIES ${SS_OPENCV_${module}})
+endforeach()
 
 set(SS_IMGUI_BACKENDS_DIR /usr/share/doc/libimgui-dev/examples/backends
     CACHE PATH "Dear ImGui backend sources shipped by libimgui-dev")
@@ -41,8 +50,10 @@ file(GLOB_RECURSE SS_CORE_SOURCES CONFIGURE_DEPENDS core/*.cpp)
 add_library(ss_core STATIC ${SS_CORE_SOURCES})
 target_include_directories(ss_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_compile_definitions(ss_core PUBLIC _USE_MATH_DEFINES)
+target_include_directories(ss_core SYSTEM PUBLIC ${SS_OPENCV_INCLUDE_DIR})
 target_link_libraries(ss_core PUBLIC Eigen3::Eigen OpenMeshCore nlohmann_json::nlohmann_json
-                                      PNG::PNG ZLIB::ZLIB TBB::tbb Threads::Threads)
+                                      PNG::PNG ZLIB::ZLIB TBB::tbb Threads::Threads
+                                      ${SS_OPENCV_LIBRARIES} embree TinyGLTF::TinyGLTF)
 
 # ---- render: engine interface, GL 3.3 core backend, offscreen contexts. ----
 # The ImGui OpenGL3 backend is compiled here with our loader, so every GL call in the program
