@@ -76,7 +76,8 @@ Image8 undistort_image(const Camera& camera, const Image8& image, ResampleFilter
   cv::Mat map_x, map_y;
   cv::initUndistortRectifyMap(k, opencv_coefficients(camera), cv::noArray(), k, size, CV_32FC1,
                               map_x, map_y);
-  const cv::Mat source(size, CV_8UC(image.channels), const_cast<std::uint8_t*>(image.pixels.data()));
+  const cv::Mat source(size, CV_8UC(image.channels),
+                       const_cast<std::uint8_t*>(image.pixels.data()));
   Image8 out;
   out.width = image.width;
   out.height = image.height;

@@ -55,8 +55,7 @@ TEST(Undistort, DistortionMatchesColmapFormula) {
   const Eigen::Vector2d n(0.3, -0.2);
   const double r2 = 0.13, radial = -0.21 * r2 + 0.05 * r2 * r2;
   const Eigen::Vector2d d = distort_normalized(c, n);
-  EXPECT_NEAR(d.x(), 0.3 + 0.3 * radial + 2 * 0.002 * 0.3 * -0.2 + -0.001 * (r2 + 2 * 0.09),
-              1e-15);
+  EXPECT_NEAR(d.x(), 0.3 + 0.3 * radial + 2 * 0.002 * 0.3 * -0.2 + -0.001 * (r2 + 2 * 0.09), 1e-15);
   EXPECT_NEAR(d.y(), -0.2 - 0.2 * radial + 2 * -0.001 * 0.3 * -0.2 + 0.002 * (r2 + 2 * 0.04),
               1e-15);
   c.model = CameraModel::SimpleRadial;
