@@ -30,6 +30,7 @@ struct ViewSettings {
   bool show_axes = true;
   bool show_cameras = true;
   bool show_guides = true;
+  int highlight_camera = -1;    // camera of the first rig drawn highlighted, -1 = none
   float strand_fraction = 1.f;  // level of detail: fraction of strands drawn, (0, 1]
   Eigen::Vector3f background{0.20f, 0.21f, 0.23f};
 };
@@ -54,6 +55,11 @@ class RenderEngine {
   virtual const FrameStats& stats() const = 0;
   // Blocks until the GPU has finished every command issued so far (timing, read-back).
   virtual void wait_idle() const = 0;
+  // A texture showing `image` (1, 3 or 4 channels, top row first) that an ImGui image can draw,
+  // kept under `slot` and uploaded again only when `version` changes. Magnified with nearest
+  // filtering so single pixels stay crisp. 0 for an empty image.
+  virtual std::uintptr_t image_texture(const std::string& slot, const Image8& image,
+                                       std::uint64_t version) = 0;
   // Drops GPU copies of nodes that no longer exist.
   virtual void collect_garbage(const Scene& scene) = 0;
 };

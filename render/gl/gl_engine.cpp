@@ -96,6 +96,8 @@ class GlEngine final : public RenderEngine {
     for (auto& [id, s] : strands_) s.buffers.release();
     for (auto& [key, t] : thumbnails_)
       if (t.id) glDeleteTextures(1, &t.id);
+    for (auto& [key, t] : images_)
+      if (t.texture.id) glDeleteTextures(1, &t.texture.id);
     release_target();
     glDeleteBuffers(1, &line_vbo_);
     glDeleteVertexArrays(1, &line_vao_);
@@ -123,6 +125,7 @@ class GlEngine final : public RenderEngine {
     const Bounds bounds = scene_bounds(scene, /*visible_only=*/true);
     if (settings.show_grid || settings.show_axes) add_grid(bounds, settings);
 
+    bool first_rig = true;
     for (NodeId id : scene.order()) {
       const Node& node = *scene.find(id);
       if (!effectively_visible(scene, node)) continue;
@@ -135,6 +138,8 @@ class GlEngine final : public RenderEngine {
       } else if (auto guides = node.as<GuideSetData>()) {
         if (settings.show_guides) draw_guides(node, guides, model, camera, settings);
       } else if (auto rig = node.as<CameraRigData>()) {
+        highlight_camera_ = first_rig ? settings.highlight_camera : -1;
+        first_rig = false;
         if (settings.show_cameras) draw_rig(node, *rig, model, bounds, view_proj);
       }
     }
@@ -145,6 +150,38 @@ class GlEngine final : public RenderEngine {
   }
 
   std::uintptr_t color_texture() const override { return color_; }
+
+  std::uintptr_t image_texture(const std::string& slot, const Image8& image,
+                               std::uint64_t version) override {
+    SlotTexture& entry = images_[slot];
+    if (entry.texture.id && entry.version == version) return entry.texture.id;
+    if (entry.texture.id) glDeleteTextures(1, &entry.texture.id);
+    entry = {};
+    entry.version = version;
+    if (image.width <= 0 || image.height <= 0 || image.pixels.size() != image.expected_size())
+      return 0;
+    const GLenum format = image.channels == 1   ? GL_RED
+                          : image.channels == 3 ? GL_RGB
+                          : image.channels == 4 ? GL_RGBA
+                                                : 0;
+    if (!format) return 0;
+    glGenTextures(1, &entry.texture.id);
+    glBindTexture(GL_TEXTURE_2D, entry.texture.id);
+    glPixelStorei(GL_UNPACK_ALIGNMENT, 1);
+    glTexImage2D(GL_TEXTURE_2D, 0, GL_RGBA8, image.width, image.height, 0, format, GL_UNSIGNED_BYTE,
+                 image.pixels.data());
+    if (image.channels == 1) {
+      const GLint grey[4] = {GL_RED, GL_RED, GL_RED, GL_ONE};
+      glTexParameteriv(GL_TEXTURE_2D, GL_TEXTURE_SWIZZLE_RGBA, grey);
+    }
+    glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MIN_FILTER, GL_LINEAR);
+    glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MAG_FILTER, GL_NEAREST);
+    glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_WRAP_S, GL_CLAMP_TO_EDGE);
+    glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_WRAP_T, GL_CLAMP_TO_EDGE);
+    entry.texture.width = image.width;
+    entry.texture.height = image.height;
+    return entry.texture.id;
+  }
 
   Image8 read_pixels() const override {
     Image8 image;
@@ -453,10 +490,13 @@ class GlEngine final : public RenderEngine {
   void draw_rig(const Node& node, const CameraRigData& rig, const Eigen::Matrix4f& model,
                 const Bounds& bounds, const Eigen::Matrix4f& view_proj) {
     const float depth = std::clamp(bounds.radius() * 0.25f, 0.03f, 0.5f);
-    const Eigen::Vector4f color = node.selected ? Eigen::Vector4f(1.f, 0.6f, 0.2f, 1.f)
-                                                : Eigen::Vector4f(0.95f, 0.80f, 0.30f, 1.f);
+    const Eigen::Vector4f normal = node.selected ? Eigen::Vector4f(1.f, 0.6f, 0.2f, 1.f)
+                                                 : Eigen::Vector4f(0.95f, 0.80f, 0.30f, 1.f);
     for (std::size_t i = 0; i < rig.cameras.size(); ++i) {
       const Camera& cam = rig.cameras[i];
+      const Eigen::Vector4f color = static_cast<int>(i) == highlight_camera_
+                                        ? Eigen::Vector4f(0.25f, 0.95f, 1.f, 1.f)
+                                        : normal;
       if (cam.fx <= 0 || cam.fy <= 0 || cam.width <= 0 || cam.height <= 0) continue;
       const Eigen::Matrix3f rt =
           cam.rotation.normalized().toRotationMatrix().transpose().cast<float>();
@@ -561,6 +601,12 @@ class GlEngine final : public RenderEngine {
   std::unordered_map<NodeId, GpuBuffers> meshes_;
   std::unordered_map<NodeId, GpuStrands> strands_;
   std::unordered_map<std::string, GpuTexture> thumbnails_;
+  struct SlotTexture {
+    GpuTexture texture;
+    std::uint64_t version = 0;
+  };
+  std::unordered_map<std::string, SlotTexture> images_;
+  int highlight_camera_ = -1;
   FrameStats stats_;
 };
 

@@ -74,6 +74,7 @@
 #define glShaderSource ::ss::gl::ss_glShaderSource
 #define glTexImage2D ::ss::gl::ss_glTexImage2D
 #define glTexParameteri ::ss::gl::ss_glTexParameteri
+#define glTexParameteriv ::ss::gl::ss_glTexParameteriv
 #define glTexSubImage2D ::ss::gl::ss_glTexSubImage2D
 #define glUniform1f ::ss::gl::ss_glUniform1f
 #define glUniform1i ::ss::gl::ss_glUniform1i
