@@ -1,0 +1,152 @@
+#include "core/io/file_error.hpp"
+#include "core/io/gltf_export.hpp"
+#include "support/test_paths.hpp"
+
+#include <gtest/gtest.h>
+#include <tiny_gltf.h>
+
+#include <cmath>
+#include <fstream>
+
+namespace fs = std::filesystem;
+
+namespace ss {
+namespace {
+
+Scene make_scene() {
+  Scene scene;
+  auto mesh = std::make_shared<MeshData>();
+  TriMesh::VertexHandle v[4] = {mesh->mesh.add_vertex({0, 0, 0}), mesh->mesh.add_vertex({1, 0, 0}),
+                                mesh->mesh.add_vertex({0, 1, 0}), mesh->mesh.add_vertex({0, 0, 1})};
+  mesh->mesh.add_face(v[0], v[2], v[1]);
+  mesh->mesh.add_face(v[0], v[1], v[3]);
+  mesh->mesh.add_face(v[0], v[3], v[2]);
+  mesh->mesh.add_face(v[1], v[2], v[3]);
+  mesh->update_normals();
+  scene.add("Tetra", std::shared_ptr<const MeshData>(mesh));
+  auto strands = std::make_shared<StrandSetData>(StrandSetData::from_polylines(
+      {{{0, 0, 0}, {0, -0.1f, 0}, {0, -0.2f, 0.01f}}, {{0.1f, 0, 0}, {0.1f, -0.1f, 0}}}));
+  strands->colors = PointMatrix::Constant(5, 3, 0.5f);
+  Transform moved;
+  moved.translation = Eigen::Vector3f(0, 1, 0);
+  scene.add("Hair", std::shared_ptr<const StrandSetData>(strands), 0, moved);
+  auto hidden =
+      std::make_shared<StrandSetData>(StrandSetData::from_polylines({{{0, 0, 0}, {1, 1, 1}}}));
+  const NodeId h = scene.add("Hidden", std::shared_ptr<const StrandSetData>(hidden));
+  scene.set_visible(h, false);
+  auto rig = std::make_shared<CameraRigData>();
+  Camera c;
+  c.name = "front";
+  c.width = 640;
+  c.height = 480;
+  c.fx = c.fy = 500;
+  c.cx = 320;
+  c.cy = 240;
+  // Camera at (0, 0, 2) looking down -z at the origin, image y down = world -y: world-to-camera
+  // rotation of 180° about x.
+  c.rotation = Eigen::Quaterniond(Eigen::AngleAxisd(M_PI, Eigen::Vector3d::UnitX()));
+  c.translation = -(c.rotation * Eigen::Vector3d(0, 0, 2));
+  rig->cameras.push_back(c);
+  scene.add("Cameras", std::shared_ptr<const CameraRigData>(rig));
+  return scene;
+}
+
+// Structural rules of the glTF 2.0 specification the Khronos validator checks for these files.
+void expect_valid(const tinygltf::Model& m) {
+  ASSERT_EQ(m.buffers.size(), 1u);
+  for (const auto& view : m.bufferViews) {
+    EXPECT_EQ(view.buffer, 0);
+    EXPECT_LE(view.byteOffset + view.byteLength, m.buffers[0].data.size());
+    EXPECT_EQ(view.byteOffset % 4, 0u);
+  }
+  for (const auto& a : m.accessors) {
+    ASSERT_GE(a.bufferView, 0);
+    const auto& view = m.bufferViews[static_cast<std::size_t>(a.bufferView)];
+    const std::size_t size = tinygltf::GetComponentSizeInBytes(a.componentType) *
+                             tinygltf::GetNumComponentsInType(a.type);
+    EXPECT_LE(a.byteOffset + a.count * size, view.byteLength);
+    EXPECT_GT(a.count, 0u);
+  }
+  for (const auto& mesh : m.meshes)
+    for (const auto& p : mesh.primitives) {
+      const auto& pos = m.accessors[static_cast<std::size_t>(p.attributes.at("POSITION"))];
+      EXPECT_EQ(pos.minValues.size(), 3u);  // required for POSITION
+      EXPECT_EQ(pos.maxValues.size(), 3u);
+      const auto& idx = m.accessors[static_cast<std::size_t>(p.indices)];
+      EXPECT_EQ(m.bufferViews[static_cast<std::size_t>(idx.bufferView)].target,
+                TINYGLTF_TARGET_ELEMENT_ARRAY_BUFFER);
+      const auto* index = reinterpret_cast<const std::uint32_t*>(
+          m.buffers[0].data.data() +
+          m.bufferViews[static_cast<std::size_t>(idx.bufferView)].byteOffset);
+      for (std::size_t i = 0; i < idx.count; ++i) EXPECT_LT(index[i], pos.count);
+      EXPECT_EQ(idx.count % (p.mode == TINYGLTF_MODE_LINE ? 2 : 3), 0u);
+      for (const auto& [name, accessor] : p.attributes)
+        EXPECT_EQ(m.accessors[static_cast<std::size_t>(accessor)].count, pos.count) << name;
+    }
+}
+
+tinygltf::Model load(const fs::path& path) {
+  tinygltf::TinyGLTF loader;
+  tinygltf::Model model;
+  std::string err, warn;
+  const bool ok = path.extension() == ".glb"
+                      ? loader.LoadBinaryFromFile(&model, &err, &warn, path.string())
+                      : loader.LoadASCIIFromFile(&model, &err, &warn, path.string());
+  EXPECT_TRUE(ok) << err;
+  EXPECT_TRUE(warn.empty()) << warn;
+  return model;
+}
+
+TEST(GltfExport, MeshesStrandsAndCamerasRoundTrip) {
+  const Scene scene = make_scene();
+  for (const char* name : {"scene.glb", "scene.gltf"}) {
+    const fs::path path = test::output_dir("gltf_export") / name;
+    fs::remove(path);
+    const GltfExportSummary summary = write_gltf(path, scene);
+    EXPECT_EQ(summary.meshes, 1u);
+    EXPECT_EQ(summary.strand_sets, 1u);  // the hidden set is left out
+    EXPECT_EQ(summary.cameras, 1u);
+    EXPECT_EQ(summary.triangles, 4u);
+    EXPECT_EQ(summary.segments, 3u);
+    const tinygltf::Model m = load(path);
+    expect_valid(m);
+    ASSERT_EQ(m.nodes.size(), 3u);
+    ASSERT_EQ(m.meshes.size(), 2u);
+    const auto& hair = m.meshes[1].primitives[0];
+    EXPECT_EQ(hair.mode, TINYGLTF_MODE_LINE);
+    EXPECT_TRUE(hair.attributes.count("COLOR_0"));
+    EXPECT_EQ(m.accessors[static_cast<std::size_t>(hair.indices)].count, 6u);
+    EXPECT_EQ(m.accessors[static_cast<std::size_t>(hair.attributes.at("POSITION"))].minValues[1],
+              -0.2f);
+    EXPECT_EQ(m.nodes[1].name, "Hair");
+    ASSERT_EQ(m.nodes[1].matrix.size(), 16u);
+    EXPECT_DOUBLE_EQ(m.nodes[1].matrix[13], 1.0);  // translation y, column-major
+    ASSERT_EQ(m.cameras.size(), 1u);
+    EXPECT_NEAR(m.cameras[0].perspective.yfov, 2 * std::atan(240.0 / 500.0), 1e-12);
+    EXPECT_DOUBLE_EQ(m.cameras[0].perspective.aspectRatio, 640.0 / 480.0);
+    // The glTF camera looks down its -z: in the world that must be towards the origin.
+    const auto& cm = m.nodes[2].matrix;
+    ASSERT_EQ(cm.size(), 16u);
+    const Eigen::Vector3d forward(-cm[8], -cm[9], -cm[10]), up(cm[4], cm[5], cm[6]),
+        centre(cm[12], cm[13], cm[14]);
+    EXPECT_LT((centre - Eigen::Vector3d(0, 0, 2)).norm(), 1e-12);
+    EXPECT_LT((forward - Eigen::Vector3d(0, 0, -1)).norm(), 1e-12);
+    EXPECT_LT((up - Eigen::Vector3d(0, 1, 0)).norm(), 1e-12);
+  }
+}
+
+TEST(GltfExport, GlbHeaderAndErrors) {
+  const fs::path path = test::output_dir("gltf_export") / "header.glb";
+  write_gltf(path, make_scene());
+  std::ifstream in(path, std::ios::binary);
+  std::uint32_t header[3];
+  in.read(reinterpret_cast<char*>(header), sizeof header);
+  EXPECT_EQ(header[0], 0x46546C67u);  // "glTF"
+  EXPECT_EQ(header[1], 2u);
+  EXPECT_EQ(header[2], fs::file_size(path));
+  EXPECT_THROW(write_gltf(test::output_dir("gltf_export") / "x.obj", make_scene()), FileError);
+  EXPECT_THROW(write_gltf(test::output_dir("gltf_export") / "empty.glb", Scene{}), FileError);
+}
+
+}  // namespace
+}  // namespace ss
