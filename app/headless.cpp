@@ -28,13 +28,18 @@ constexpr int kWarmupFrames = 3;
 
 void configure_view(Studio& studio, const SnapshotRequest& request) {
   studio.set_workspace(request.workspace);
+  studio.capture().image_view = request.image_view;
+  studio.capture().toggles = request.layers;
   if (request.camera >= 0) {
     const Node* rig_node = studio.scene().first_of_kind(NodeKind::CameraRig);
     const auto rig = rig_node ? rig_node->as<CameraRigData>() : nullptr;
     if (!rig || request.camera >= static_cast<int>(rig->cameras.size()))
       throw std::runtime_error("--camera " + std::to_string(request.camera) + ": the scene has " +
                                std::to_string(rig ? rig->cameras.size() : 0) + " cameras");
-    studio.viewport().rig_camera = request.camera;
+    if (request.image_view)
+      studio.capture().camera = request.camera;
+    else
+      studio.viewport().rig_camera = request.camera;
   } else if (request.orbit) {
     OrbitCamera& o = studio.viewport().orbit;
     constexpr float kRad = 3.14159265358979f / 180.f;
@@ -69,20 +74,25 @@ Image8 render_snapshot(const SnapshotRequest& request, SnapshotTimings* timings)
 
   const auto scene_start = Clock::now();
   Studio studio(*engine, StudioOptions{});
-  if (!request.project.empty()) {
+  if (!request.capture.empty()) {
+    std::string error;
+    if (!studio.open_capture_now(request.capture, &error)) throw std::runtime_error(error);
+  } else if (!request.project.empty()) {
     std::string error;
     if (!studio.open_project_now(request.project, &error)) throw std::runtime_error(error);
   } else {
     studio.load_demo_now(request.demo.empty() ? "wavy" : request.demo);
   }
   configure_view(studio, request);
+  if (request.compute_maps) studio.compute_orientation_maps();
+  if (request.fibres) studio.generate_fibres();
   const double scene_ms = ms_since(scene_start);
 
   const auto render_start = Clock::now();
   Image8 image;
   if (request.ui) {
     ImGuiIO& io = ImGui::GetIO();
-    for (int frame = 0; frame < kWarmupFrames; ++frame) {
+    auto frame = [&] {
       io.DisplaySize =
           ImVec2(static_cast<float>(request.width), static_cast<float>(request.height));
       io.DeltaTime = 1.f / 60.f;
@@ -91,9 +101,23 @@ Image8 render_snapshot(const SnapshotRequest& request, SnapshotTimings* timings)
       studio.build_ui();
       ImGui::Render();
       gui_backend_render(ImGui::GetDrawData(), request.width, request.height);
+    };
+    // Jobs the view starts (orientation maps, the camera picture) finish before the picture
+    // is taken, so a snapshot shows their result.
+    for (;;) {
+      frame();
+      studio.tick(0.0, false);
+      if (studio.jobs().idle() && !studio.capture_busy() && !studio.groom_busy()) break;
+      studio.jobs().wait_all();
     }
+    for (int i = 0; i < kWarmupFrames; ++i) frame();
     image = read_default_framebuffer(request.width, request.height);
   } else {
+    for (;;) {
+      studio.tick(0.0, false);
+      if (studio.jobs().idle() && !studio.groom_busy()) break;
+      studio.jobs().wait_all();
+    }
     studio.render_viewport(request.width, request.height);
     image = engine->read_pixels();
   }

@@ -13,11 +13,17 @@ namespace ss {
 struct SnapshotRequest {
   std::string demo;  // preset name, or empty when `project` is set
   std::filesystem::path project;
+  std::filesystem::path capture;  // a capture folder (docs/capture-folder.md)
   Workspace workspace = Workspace::Groom;
   int camera = -1;                       // look through this rig camera
   std::optional<Eigen::Vector3f> orbit;  // azimuth (deg), elevation (deg), distance (m)
   int width = 1280, height = 720;
   bool ui = true;  // false: the viewport picture alone
+  // Capture workspace: show camera `camera`'s picture instead of the 3D view, with these layers.
+  bool image_view = false;
+  CaptureLayerToggles layers;
+  bool compute_maps = false;  // compute orientation maps before the snapshot
+  bool fibres = false;        // grow fibres from the guides before the snapshot (groom)
 };
 
 struct SnapshotTimings {

@@ -4,6 +4,7 @@
 
 #include <stdexcept>
 
+#include "core/io/gltf_export.hpp"
 #include "core/io/project_file.hpp"
 #include "core/synthetic/demo_scene.hpp"
 #include "panels/panels.hpp"
@@ -49,8 +50,8 @@ Studio::~Studio() {
 }
 
 StudioContext Studio::context() {
-  return {scene_,     undo_,     jobs_,        engine_,   *this,
-          workspace_, viewport_, file_dialog_, messages_, keys_};
+  return {scene_,    undo_,        jobs_,    engine_, *this,     workspace_,
+          viewport_, file_dialog_, capture_, groom_,  messages_, keys_};
 }
 
 void Studio::post(Message::Level level, std::string text) {
@@ -68,6 +69,17 @@ void Studio::replace_scene(Scene&& scene, std::filesystem::path path) {
   autosaved_version_ = scene_.version();
   engine_.collect_garbage(scene_);
   viewport_.rig_camera = -1;
+  capture_.picture.reset();
+  capture_.camera = 0;
+  capture_.problems.clear();
+  capture_requested_key_ = 0;
+  groom_.guide = groom_.point = -1;
+  groom_.fibres_node = 0;
+  groom_.fibres_key = 0;
+  groom_.volume.reset();
+  groom_.surfaces.reset();
+  groom_.scalp.reset();
+  fibre_generator_.reset();
   frame_all();
 }
 
@@ -165,6 +177,23 @@ void Studio::save_project(const std::filesystem::path& path) {
                    if (scene_.version() == version) undo_.mark_saved();
                    if (autosave_) autosave_->discard();
                    post(Message::Info, "Saved " + path.string());
+                 };
+               });
+}
+
+void Studio::export_gltf(const std::filesystem::path& path) {
+  auto snapshot = snapshot_of(scene_);
+  file_dialog_.directory = path.parent_path();
+  jobs_.submit("Export " + path.filename().string(),
+               [this, snapshot, path](JobProgress& progress) -> JobCompletion {
+                 progress.set_status("writing");
+                 const GltfExportSummary s = write_gltf(path, *snapshot);
+                 return [this, s, path] {
+                   post(Message::Info, "Exported " + path.string() + ": " +
+                                           std::to_string(s.meshes) + " meshes, " +
+                                           std::to_string(s.strand_sets) + " strand sets, " +
+                                           std::to_string(s.cameras) + " cameras");
+                   for (const std::string& note : s.notes) post(Message::Warning, note);
                  };
                });
 }
@@ -360,12 +389,18 @@ void Studio::tick(double now, bool user_active) {
   for (const JobOutcome& outcome : jobs_.poll()) {
     // A load that failed or was cancelled ran no completion: the studio is no longer loading.
     if (outcome.id == load_job_) busy_loading_ = false;
+    if (outcome.id == compose_job_) capture_.composing = false;
+    if (outcome.id == maps_job_) capture_.computing_maps = false;
+    if (outcome.id == fibre_job_) groom_.regenerating = false;
+    if (outcome.id == volume_job_) groom_.building_volume = false;
     if (outcome.cancelled)
       post(Message::Warning, outcome.name + ": cancelled");
     else if (!outcome.error.empty())
       post(Message::Error, outcome.name + ": " + outcome.error);
   }
   if (user_active) last_input_ = now;
+  update_capture_picture();
+  update_fibres();
   if (!autosave_ || autosave_running_ || !undo_.dirty()) return;
   if (scene_.version() == autosaved_version_) return;
   if (now - last_input_ < settings_.autosave_idle_seconds) return;
@@ -391,8 +426,8 @@ void Studio::tick(double now, bool user_active) {
 }
 
 bool Studio::wants_continuous_frames() const {
-  return !jobs_.idle() || busy_loading_ || viewport_.camera_moving || offer_restore_ ||
-         quit_pending_;
+  return !jobs_.idle() || busy_loading_ || capture_busy() || groom_busy() ||
+         viewport_.camera_moving || offer_restore_ || quit_pending_;
 }
 
 void Studio::shutdown(int window_width, int window_height) {

@@ -8,6 +8,7 @@
 #include <optional>
 
 #include "app/settings.hpp"
+#include "core/groom/groom.hpp"
 #include "core/io/autosave_store.hpp"
 #include "core/jobs/job_runner.hpp"
 #include "core/scene/scene.hpp"
@@ -43,6 +44,12 @@ class Studio final : public StudioCommands {
   // Replaces the scene with a project (synchronously); on error leaves everything as it was and
   // returns false with the reason in `error`.
   bool open_project_now(const std::filesystem::path& path, std::string* error);
+  // Replaces the scene with a capture folder (synchronously); false with the reason in `error`.
+  bool open_capture_now(const std::filesystem::path& folder, std::string* error);
+  CaptureViewState& capture() { return capture_; }
+  const std::deque<Message>& messages() const { return messages_; }
+  // A job is composing the Capture view's camera picture or computing maps.
+  bool capture_busy() const { return capture_.composing || capture_.computing_maps; }
 
   // Lays out and draws every panel; call between ImGui::NewFrame() and ImGui::Render().
   void build_ui();
@@ -68,6 +75,14 @@ class Studio final : public StudioCommands {
   void load_demo(const std::string& preset) override;
   void open_project(const std::filesystem::path& path) override;
   void save_project(const std::filesystem::path& path) override;
+  void open_capture(const std::filesystem::path& folder) override;
+  void export_gltf(const std::filesystem::path& path) override;
+  void generate_fibres() override;
+  void build_hair_surface() override;
+  GroomViewState& groom() { return groom_; }
+  // A job is regrowing fibres or building the hair volume.
+  bool groom_busy() const { return groom_.regenerating || groom_.building_volume; }
+  void compute_orientation_maps() override;
   const std::filesystem::path& project_path() const override { return project_path_; }
   void request_quit() override;
   void frame_selection() override;
@@ -82,6 +97,12 @@ class Studio final : public StudioCommands {
   void install_project(Scene&& scene, const std::filesystem::path& path,
                        const nlohmann::json& state);
   void handle_shortcuts();
+  void install_capture(Scene&& scene, const std::filesystem::path& folder,
+                       std::vector<std::string> problems);
+  // Starts composing the camera picture when what it shows changed.
+  void update_capture_picture();
+  // Regrows the fibres when the guides or the fibre options changed.
+  void update_fibres();
   void draw_modals();
   nlohmann::json studio_state() const;
   void apply_studio_state(const nlohmann::json& state);
@@ -95,6 +116,11 @@ class Studio final : public StudioCommands {
   Workspace workspace_ = Workspace::Groom;
   ViewportState viewport_;
   FileDialogState file_dialog_;
+  CaptureViewState capture_;
+  GroomViewState groom_;
+  std::uint64_t capture_requested_key_ = 0;
+  JobId compose_job_ = 0, maps_job_ = 0, fibre_job_ = 0, volume_job_ = 0;
+  std::shared_ptr<groom::FibreGenerator> fibre_generator_;
   KeyBindings keys_;
   std::deque<Message> messages_;
   std::filesystem::path project_path_;

@@ -37,6 +37,13 @@ KeyBindings glfw_keys() {
   k.o = GLFW_KEY_O;
   k.s = GLFW_KEY_S;
   k.q = GLFW_KEY_Q;
+  k.b = GLFW_KEY_B;
+  k.d = GLFW_KEY_D;
+  k.g = GLFW_KEY_G;
+  k.m = GLFW_KEY_M;
+  k.r = GLFW_KEY_R;
+  k.w = GLFW_KEY_W;
+  k.x = GLFW_KEY_X;
   k.keypad1 = GLFW_KEY_KP_1;
   k.keypad3 = GLFW_KEY_KP_3;
   k.keypad7 = GLFW_KEY_KP_7;
@@ -103,7 +110,9 @@ int run_window(const WindowOptions& options) {
       if (!warning.empty()) studio.post(Message::Warning, warning);
       // The scene loads as a job so the first frame appears at once, with progress in the
       // status bar; a screenshot waits for it.
-      if (!options.project.empty())
+      if (!options.capture.empty())
+        studio.open_capture(options.capture);
+      else if (!options.project.empty())
         studio.open_project(options.project);
       else
         studio.load_demo(options.demo);

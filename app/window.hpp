@@ -11,6 +11,7 @@ namespace ss {
 struct WindowOptions {
   std::string demo = "wavy";
   std::filesystem::path project;
+  std::filesystem::path capture;  // a capture folder, instead of a project or the demo
   std::optional<Workspace> workspace;
   int width = 0, height = 0;  // 0: from settings
   std::filesystem::path

@@ -1,37 +1,88 @@
-// Capture workspace: the camera rigs of the scene, looking through a camera, image layers.
+// Capture workspace: the cameras of the scene's rig, the camera picture and its layers, and the
+// orientation maps.
+#include "core/capture/capture_scene.hpp"
 #include "panels/panels.hpp"
 
 namespace ss {
 
 void draw_capture_view(StudioContext& ctx, const Rect& rect) {
   begin_fixed_window("Capture", rect);
-  const auto rigs = ctx.scene.nodes_of_kind(NodeKind::CameraRig);
-  if (rigs.empty()) ImGui::TextDisabled("No camera rig in the scene.");
-  for (NodeId id : rigs) {
-    const Node& node = *ctx.scene.find(id);
-    const auto rig = node.as<CameraRigData>();
-    if (!rig) continue;
-    ImGui::Text("%s: %zu cameras", node.name.c_str(), rig->cameras.size());
-    if (ImGui::BeginListBox("##cams", ImVec2(-1, std::min(160.f, rect.size.y * 0.45f)))) {
-      if (ImGui::Selectable("Free orbit", ctx.viewport.rig_camera < 0))
-        ctx.viewport.rig_camera = -1;
-      for (int i = 0; i < static_cast<int>(rig->cameras.size()); ++i) {
-        const Camera& c = rig->cameras[static_cast<std::size_t>(i)];
-        char label[96];
-        std::snprintf(label, sizeof(label), "%s  %dx%d  %s", c.name.c_str(), c.width, c.height,
-                      c.image_path.empty() ? "(no image)" : "");
-        if (ImGui::Selectable(label, ctx.viewport.rig_camera == i)) ctx.viewport.rig_camera = i;
-      }
-      ImGui::EndListBox();
-    }
+  CaptureViewState& st = ctx.capture;
+  if (ImGui::Button("Open capture folder..."))
+    open_folder_dialog(
+        ctx.file_dialog, "Open a capture folder (images/, masks/, sparse/0/)",
+        [&cmd = ctx.commands](const std::filesystem::path& p) { cmd.open_capture(p); });
+  const Node* rig_node = ctx.scene.first_of_kind(NodeKind::CameraRig);
+  const auto rig = rig_node ? rig_node->as<CameraRigData>() : nullptr;
+  if (!rig || rig->cameras.empty()) {
+    ImGui::TextDisabled("No camera rig in the scene.");
+    ImGui::End();
+    return;
   }
-  const auto layers = ctx.scene.nodes_of_kind(NodeKind::ImageLayer);
-  ImGui::Text("Image layers: %zu", layers.size());
+  const int count = static_cast<int>(rig->cameras.size());
+  st.camera = std::clamp(st.camera, 0, count - 1);
+  int with_maps = 0;
+  for (int i = 0; i < count; ++i)
+    if (find_camera_layers(ctx.scene, rig_node->id, i).orientation) ++with_maps;
+
+  ImGui::Text("%s: %d cameras, %d with orientation maps", rig_node->name.c_str(), count, with_maps);
+  if (ImGui::BeginListBox("##cameras", ImVec2(-1, std::min(150.f, rect.size.y * 0.3f)))) {
+    for (int i = 0; i < count; ++i) {
+      const Camera& c = rig->cameras[static_cast<std::size_t>(i)];
+      const CameraLayers layers = find_camera_layers(ctx.scene, rig_node->id, i);
+      char label[160];
+      std::snprintf(label, sizeof(label), "%s  %dx%d%s%s%s", c.name.c_str(), c.width, c.height,
+                    c.image_path.empty() ? "  (no image)" : "", layers.hair_mask ? "  mask" : "",
+                    layers.orientation ? "  map" : "");
+      if (ImGui::Selectable(label, st.camera == i, ImGuiSelectableFlags_AllowDoubleClick)) {
+        st.camera = i;
+        if (ImGui::IsMouseDoubleClicked(ImGuiMouseButton_Left)) st.image_view = true;
+      }
+    }
+    ImGui::EndListBox();
+  }
+  if (ImGui::RadioButton("3D view", !st.image_view)) st.image_view = false;
+  ImGui::SameLine();
+  if (ImGui::RadioButton("Camera image", st.image_view)) st.image_view = true;
+  if (ImGui::Button("Look through this camera")) {
+    st.image_view = false;
+    ctx.viewport.rig_camera = st.camera;
+  }
+  ImGui::SameLine();
+  if (ImGui::Button("Fit image")) st.zoom = 0.f, st.centre = {-1.f, -1.f};
+
   ImGui::Separator();
-  ImGui::TextWrapped(
-      "Coming to this workspace: COLMAP and NeuS camera import, images with hair and body masks, "
-      "and 2D orientation maps from 180 Gabor filters with per-pixel variance, inspectable per "
-      "pixel.");
+  ImGui::TextUnformatted("Layers");
+  CaptureLayerToggles& t = st.toggles;
+  ImGui::Checkbox("Photograph", &t.photo);
+  ImGui::SameLine(rect.size.x * 0.5f);
+  ImGui::Checkbox("Hair mask", &t.hair_mask);
+  ImGui::Checkbox("Orientation", &t.orientation);
+  ImGui::SameLine(rect.size.x * 0.5f);
+  ImGui::Checkbox("Variance", &t.variance);
+  ImGui::Checkbox("Strands", &t.strands);
+  ImGui::SameLine(rect.size.x * 0.5f);
+  ImGui::Checkbox("Silhouette", &t.silhouette);
+  ImGui::Checkbox("Orientation error", &t.error);
+  ImGui::SetNextItemWidth(-1);
+  ImGui::SliderFloat("##opacity", &t.opacity, 0.f, 1.f, "layer opacity %.2f");
+  if (st.picture && st.picture->error_pixels > 0 && st.picture->camera == st.camera)
+    ImGui::Text("Mean orientation error: %.1f deg (%zu px)", st.picture->mean_error_degrees,
+                st.picture->error_pixels);
+
+  ImGui::Separator();
+  ImGui::TextUnformatted("Orientation maps");
+  ImGui::TextWrapped("180 Gabor filters per photograph (Neural Haircut), inside the hair mask.");
+  ImGui::BeginDisabled(st.computing_maps);
+  if (ImGui::Button(with_maps ? "Recompute orientation maps" : "Compute orientation maps"))
+    ctx.commands.compute_orientation_maps();
+  ImGui::EndDisabled();
+  if (st.computing_maps) ImGui::TextDisabled("computing (see the status bar)...");
+
+  if (!st.problems.empty() &&
+      ImGui::CollapsingHeader(("Problems (" + std::to_string(st.problems.size()) + ")").c_str())) {
+    for (const std::string& p : st.problems) ImGui::TextWrapped("%s", p.c_str());
+  }
   ImGui::End();
 }
 

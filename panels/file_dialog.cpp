@@ -13,12 +13,20 @@ void open_file_dialog(FileDialogState& state, std::string title, bool saving, st
   state.saving = saving;
   state.title = std::move(title);
   state.extension = std::move(extension);
+  state.pick_folder = false;
   state.on_accept = std::move(on_accept);
   state.error.clear();
   std::error_code ec;
   if (state.directory.empty() || !std::filesystem::is_directory(state.directory, ec))
     state.directory = std::filesystem::current_path(ec);
   if (saving && state.file_name.empty()) state.file_name = "untitled" + state.extension;
+}
+
+void open_folder_dialog(FileDialogState& state, std::string title,
+                        std::function<void(const std::filesystem::path&)> on_accept) {
+  open_file_dialog(state, std::move(title), false, "", std::move(on_accept));
+  state.pick_folder = true;
+  state.file_name.clear();
 }
 
 void draw_file_dialog(StudioContext& ctx) {
@@ -62,7 +70,8 @@ void draw_file_dialog(StudioContext& ctx) {
     if (name.empty() || name[0] == '.') continue;
     std::error_code type_ec;
     const bool folder = it->is_directory(type_ec);
-    if (folder || st.extension.empty() || it->path().extension() == st.extension)
+    if (folder ||
+        (!st.pick_folder && (st.extension.empty() || it->path().extension() == st.extension)))
       entries.push_back({name, folder});
   }
   if (ec) st.error = st.directory.string() + ": " + ec.message();
@@ -89,16 +98,24 @@ void draw_file_dialog(StudioContext& ctx) {
     }
   }
   ImGui::EndChild();
-  char name[512];
-  std::snprintf(name, sizeof(name), "%s", st.file_name.c_str());
-  ImGui::SetNextItemWidth(-1);
-  if (ImGui::InputText("##name", name, sizeof(name))) st.file_name = name;
+  if (st.pick_folder) {
+    ImGui::TextWrapped("Open accepts %s", st.directory.string().c_str());
+  } else {
+    char name[512];
+    std::snprintf(name, sizeof(name), "%s", st.file_name.c_str());
+    ImGui::SetNextItemWidth(-1);
+    if (ImGui::InputText("##name", name, sizeof(name))) st.file_name = name;
+  }
   if (!st.error.empty()) ImGui::TextColored(ImVec4(1, 0.45f, 0.4f, 1), "%s", st.error.c_str());
   const bool accept = ImGui::Button(st.saving ? "Save" : "Open", ImVec2(100, 0));
   ImGui::SameLine();
   const bool cancel = ImGui::Button("Cancel", ImVec2(100, 0)) ||
                       ImGui::IsKeyPressed(ImGui::GetKeyIndex(ImGuiKey_Escape));
-  if (accept && st.open) {
+  if (accept && st.open && st.pick_folder) {
+    st.open = false;
+    ImGui::CloseCurrentPopup();
+    if (st.on_accept) st.on_accept(st.directory);
+  } else if (accept && st.open) {
     std::filesystem::path path = st.directory / st.file_name;
     if (st.file_name.empty()) {
       st.error = "type a file name";

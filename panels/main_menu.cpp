@@ -52,6 +52,10 @@ float draw_main_menu(StudioContext& ctx) {
       open_file_dialog(
           ctx.file_dialog, "Open project", false, ".ssproj",
           [&cmd = ctx.commands](const std::filesystem::path& p) { cmd.open_project(p); });
+    if (ImGui::MenuItem("Open capture..."))
+      open_folder_dialog(
+          ctx.file_dialog, "Open a capture folder (images/, masks/, sparse/0/)",
+          [&cmd = ctx.commands](const std::filesystem::path& p) { cmd.open_capture(p); });
     const bool has_path = !ctx.commands.project_path().empty();
     if (ImGui::MenuItem("Save", "Ctrl+S")) {
       if (has_path)
@@ -65,6 +69,10 @@ float draw_main_menu(StudioContext& ctx) {
       open_file_dialog(
           ctx.file_dialog, "Save project", true, ".ssproj",
           [&cmd = ctx.commands](const std::filesystem::path& p) { cmd.save_project(p); });
+    if (ImGui::MenuItem("Export glTF..."))
+      open_file_dialog(
+          ctx.file_dialog, "Export glTF (.glb)", true, ".glb",
+          [&cmd = ctx.commands](const std::filesystem::path& p) { cmd.export_gltf(p); });
     if (ImGui::BeginMenu("Demo scene")) {
       for (const char* preset : {"straight", "wavy", "curly"})
         if (ImGui::MenuItem(preset)) ctx.commands.load_demo(preset);

@@ -33,6 +33,9 @@ std::uint64_t settings_key(std::uint64_t h, const ViewSettings& s) {
                  s.show_guides})
     h = mix(h, b);
   h = mix(h, s.strand_fraction);
+  h = mix(h, s.highlight_camera);
+  h = mix(h, s.highlight_guide);
+  h = mix(h, s.highlight_point);
   return fnv1a(h, s.background.data(), sizeof(float) * 3);
 }
 
@@ -53,6 +56,11 @@ ViewCamera current_view_camera(const StudioContext& ctx, int width, int height) 
 }
 
 void draw_viewport(StudioContext& ctx, const Rect& rect) {
+  if (ctx.workspace == Workspace::Capture && ctx.capture.image_view) {
+    draw_camera_image(ctx, rect);
+    draw_help_overlay(ctx, rect);
+    return;
+  }
   ImGui::PushStyleVar(ImGuiStyleVar_WindowPadding, ImVec2(0, 0));
   begin_fixed_window("Viewport", rect,
                      ImGuiWindowFlags_NoTitleBar | ImGuiWindowFlags_NoScrollbar |
@@ -63,6 +71,10 @@ void draw_viewport(StudioContext& ctx, const Rect& rect) {
   const int width = std::max(1, static_cast<int>(avail.x));
   const int height = std::max(1, static_cast<int>(avail.y));
   ViewportState& vp = ctx.viewport;
+  vp.screen_x = origin.x;
+  vp.screen_y = origin.y;
+  vp.width = width;
+  vp.height = height;
 
   ImGui::InvisibleButton("##canvas", ImVec2(static_cast<float>(width), static_cast<float>(height)),
                          ImGuiButtonFlags_MouseButtonLeft | ImGuiButtonFlags_MouseButtonRight |
@@ -71,13 +83,19 @@ void draw_viewport(StudioContext& ctx, const Rect& rect) {
   const bool active = ImGui::IsItemActive();
   ImGuiIO& io = ImGui::GetIO();
   vp.camera_moving = false;
+  // A Groom tool owns the left button (Alt gives it back to the camera, as in DCC tools).
+  const bool tool_owns_left =
+      ctx.workspace == Workspace::Groom && ctx.groom.tool != GroomTool::Select && !io.KeyAlt;
+  if (tool_owns_left)
+    handle_groom_tool(ctx, current_view_camera(ctx, width, height), origin, hovered);
   if (active) {
     const ImVec2 d = io.MouseDelta;
     const bool moved = d.x != 0.f || d.y != 0.f;
     const bool pan = ImGui::IsMouseDown(ImGuiMouseButton_Right) ||
                      (ImGui::IsMouseDown(ImGuiMouseButton_Middle) && io.KeyShift);
-    const bool orbit = !pan && (ImGui::IsMouseDragging(ImGuiMouseButton_Left, 2.f) ||
-                                ImGui::IsMouseDown(ImGuiMouseButton_Middle));
+    const bool orbit =
+        !pan && ((!tool_owns_left && ImGui::IsMouseDragging(ImGuiMouseButton_Left, 2.f)) ||
+                 ImGui::IsMouseDown(ImGuiMouseButton_Middle));
     if (moved && (pan || orbit)) {
       vp.rig_camera = -1;
       if (pan)
@@ -95,7 +113,8 @@ void draw_viewport(StudioContext& ctx, const Rect& rect) {
   const ViewCamera camera = current_view_camera(ctx, width, height);
 
   // A click without a drag selects what is under the cursor (nothing: clears the selection).
-  if (ImGui::IsItemDeactivated() && ImGui::IsMouseReleased(ImGuiMouseButton_Left) &&
+  if (!tool_owns_left && ImGui::IsItemDeactivated() &&
+      ImGui::IsMouseReleased(ImGuiMouseButton_Left) &&
       io.MouseDragMaxDistanceSqr[ImGuiMouseButton_Left] < 4.f) {
     const auto hit = pick(ctx.scene, camera, io.MousePos.x - origin.x, io.MousePos.y - origin.y);
     ctx.undo.begin("Select");
@@ -116,6 +135,11 @@ void draw_viewport(StudioContext& ctx, const Rect& rect) {
   }
 
   ViewSettings settings = vp.settings[static_cast<int>(ctx.workspace)];
+  if (ctx.workspace == Workspace::Capture) settings.highlight_camera = ctx.capture.camera;
+  if (ctx.workspace == Workspace::Groom) {
+    settings.highlight_guide = ctx.groom.guide;
+    settings.highlight_point = ctx.groom.point;
+  }
   // Camera moves and continuous edits (a transform drag is an open undo step) draw reduced detail.
   const bool interacting = vp.camera_moving || ctx.undo.in_step();
   settings.strand_fraction = interacting ? vp.moving_strand_fraction : 1.f;
@@ -143,6 +167,7 @@ void draw_viewport(StudioContext& ctx, const Rect& rect) {
                 static_cast<double>(stats.segments_drawn) * 1e-6,
                 settings.strand_fraction < 1.f ? "  (moving: reduced detail)" : "");
   draw->AddText(ImVec2(origin.x + 8, origin.y + 6), IM_COL32(230, 230, 230, 200), overlay);
+  if (ctx.workspace == Workspace::Groom) draw_groom_overlay(ctx, camera, origin, hovered);
   ImGui::End();
   draw_help_overlay(ctx, rect);
 }
@@ -166,6 +191,11 @@ void draw_help_overlay(StudioContext& ctx, const Rect& viewport) {
         {"Ctrl+N / Ctrl+O / Ctrl+S", "New / open / save"},
         {"Delete", "Delete selected nodes"},
         {"Ctrl+1..4", "Capture / Groom / Fit / Animate"},
+        {"Groom: Q / D / G / B", "Select / draw guide / move point / paint scalp"},
+        {"Groom: Alt+drag", "Orbit while a tool is active"},
+        {"Groom: X / M / Shift+M", "Delete / mirror guide / mirror all"},
+        {"Groom: R / W", "Resample / smooth guide"},
+        {"Capture image: wheel / drag / F", "Zoom at cursor / pan / fit"},
         {"F1", "Toggle this help"},
     };
     if (ImGui::BeginTable("keys", 2)) {

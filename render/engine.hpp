@@ -30,7 +30,9 @@ struct ViewSettings {
   bool show_axes = true;
   bool show_cameras = true;
   bool show_guides = true;
-  int highlight_camera = -1;    // camera of the first rig drawn highlighted, -1 = none
+  int highlight_camera = -1;  // camera of the first rig drawn highlighted, -1 = none
+  // Guide of the first guide set drawn with its control points (and one of them marked).
+  int highlight_guide = -1, highlight_point = -1;
   float strand_fraction = 1.f;  // level of detail: fraction of strands drawn, (0, 1]
   Eigen::Vector3f background{0.20f, 0.21f, 0.23f};
 };

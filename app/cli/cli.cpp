@@ -2,10 +2,14 @@
 
 #include <functional>
 #include <iostream>
+#include <sstream>
 #include <system_error>
 
 #include "app/cli/args.hpp"
 #include "app/cli/convert_command.hpp"
+#include "app/cli/groom_command.hpp"
+#include "app/cli/orient_command.hpp"
+#include "app/cli/synth_capture_command.hpp"
 #include "app/headless.hpp"
 #include "app/window.hpp"
 #include "core/io/atomic_file.hpp"
@@ -23,11 +27,15 @@ struct Subcommand {
   std::vector<OptionSpec> options;
   std::function<int(const Args&)> run;
   std::size_t max_positional = 0;
+  // Commands that parse their own words (and print their own help and errors).
+  std::function<int(const std::vector<std::string>&)> run_words = {};
 };
 
 const std::vector<OptionSpec> kStudioOptions = {
     {"demo", "STYLE", "open the demo scene: straight, wavy (default) or curly"},
     {"project", "FILE", "open a project (.ssproj)"},
+    {"capture", "DIR",
+     "open a capture folder (images/, masks/, sparse/0/; docs/capture-folder.md)"},
     {"workspace", "NAME", "start in capture, groom, fit or animate"},
     {"size", "WxH", "window size in pixels"},
     {"screenshot", "FILE",
@@ -41,8 +49,15 @@ const std::vector<OptionSpec> kStudioOptions = {
 const std::vector<OptionSpec> kSnapshotOptions = {
     {"project", "FILE", "render this project (.ssproj)"},
     {"demo", "STYLE", "render the demo scene: straight, wavy or curly"},
+    {"capture", "DIR", "render a capture folder (docs/capture-folder.md)"},
     {"workspace", "NAME", "capture, groom, fit or animate (default groom)"},
     {"camera", "N", "look through camera N of the scene's camera rig"},
+    {"image-view", "", "capture workspace: show camera N's picture instead of the 3D view"},
+    {"layers", "LIST",
+     "picture layers, comma-separated: photo, mask, orientation, variance, strands, silhouette, "
+     "error (default photo)"},
+    {"compute-maps", "", "compute orientation maps first (capture workspace)"},
+    {"fibres", "", "grow fibres from the guides first (groom workspace)"},
     {"orbit", "AZ,EL,DIST", "orbit view: azimuth and elevation in degrees, distance in metres"},
     {"size", "WxH", "image size in pixels (default 1280x720)"},
     {"no-ui", "", "render the viewport alone, without the studio's panels"},
@@ -115,11 +130,35 @@ int run_metrics(const Args& args) {
 
 int run_snapshot(const Args& args) {
   SnapshotRequest request;
-  const bool has_project = args.has("project"), has_demo = args.has("demo");
-  if (has_project == has_demo)
-    throw UsageError("give exactly one of --project FILE or --demo STYLE");
-  if (has_project) request.project = *args.get("project");
-  if (has_demo) request.demo = *args.get("demo");
+  const int sources = args.has("project") + args.has("demo") + args.has("capture");
+  if (sources != 1)
+    throw UsageError("give exactly one of --project FILE, --demo STYLE or --capture DIR");
+  if (auto p = args.get("project")) request.project = *p;
+  if (auto d = args.get("demo")) request.demo = *d;
+  if (auto c = args.get("capture")) request.capture = *c;
+  request.image_view = args.has("image-view");
+  request.compute_maps = args.has("compute-maps");
+  request.fibres = args.has("fibres");
+  if (auto list = args.get("layers")) {
+    if (!request.image_view) throw UsageError("--layers needs --image-view");
+    CaptureLayerToggles& t = request.layers;
+    t = {};
+    t.photo = false;
+    std::stringstream words(*list);
+    for (std::string word; std::getline(words, word, ',');) {
+      bool* flag = word == "photo"         ? &t.photo
+                   : word == "mask"        ? &t.hair_mask
+                   : word == "orientation" ? &t.orientation
+                   : word == "variance"    ? &t.variance
+                   : word == "strands"     ? &t.strands
+                   : word == "silhouette"  ? &t.silhouette
+                   : word == "error"       ? &t.error
+                                           : nullptr;
+      if (!flag) throw UsageError("--layers: unknown layer '" + word + "'");
+      *flag = true;
+    }
+  }
+  if (request.image_view && request.camera < 0 && !args.has("camera")) request.camera = 0;
   request.workspace = workspace_option(args);
   if (args.has("camera") && args.has("orbit"))
     throw UsageError("give --camera or --orbit, not both");
@@ -154,9 +193,10 @@ int run_demo(const Args& args) {
 
 int run_studio(const Args& args) {
   WindowOptions options;
-  if (args.has("project") && args.has("demo"))
-    throw UsageError("give --project or --demo, not both");
+  if (args.has("project") + args.has("demo") + args.has("capture") > 1)
+    throw UsageError("give one of --project, --demo or --capture");
   if (auto p = args.get("project")) options.project = *p;
+  if (auto c = args.get("capture")) options.capture = *c;
   if (auto d = args.get("demo")) options.demo = *d;
   synthetic::HairPreset preset;
   if (!synthetic::parse_hair_preset(options.demo, &preset))
@@ -192,14 +232,16 @@ std::vector<Subcommand> subcommands() {
        kSnapshotOptions, run_snapshot},
       {"demo", "write snapshots of every workspace of the demo and a timing report, headless",
        "strand-studio demo [--out DIR] [--style STYLE] [--size WxH]", kDemoOptions, run_demo},
-      {"convert", kConvertSummary, kConvertUsage, convert_options(),
-       [](const Args& args) {
-         std::vector<std::string> words = args.positional();
-         for (const char* name : {"scale", "up"})
-           if (auto v = args.get(name)) words.insert(words.end(), {std::string("--") + name, *v});
-         return run_convert(words);
-       },
-       2},
+      {"convert", kConvertSummary, kConvertUsage, convert_options(), {}, 2, run_convert},
+      {"orient", kOrientSummary, kOrientUsage, orient_options(), {}, 0, run_orient},
+      {"synth-capture",
+       kSynthCaptureSummary,
+       kSynthCaptureUsage,
+       synth_capture_options(),
+       {},
+       0,
+       run_synth_capture},
+      {"groom", kGroomSummary, kGroomUsage, groom_options(), {}, 0, run_groom},
       {"metrics", "precision, recall and F-score of strands against a ground truth",
        "strand-studio metrics --pred A --gt B [--scale S] [--json FILE]", kMetricsOptions,
        run_metrics},
@@ -212,7 +254,7 @@ void print_main_help() {
                "usage: strand-studio [SUBCOMMAND] [OPTIONS]\n\nsubcommands:\n";
   for (const auto& s : subcommands()) {
     std::string name = "  " + s.name;
-    name.resize(14, ' ');
+    name.resize(16, ' ');
     std::cout << name << s.summary << "\n";
   }
   std::cout << "\n`strand-studio SUBCOMMAND --help` describes each one.\n";
@@ -237,6 +279,7 @@ int run(const std::vector<std::string>& args) {
   }
   for (const auto& s : subcommands()) {
     if (s.name != name) continue;
+    if (s.run_words) return s.run_words(rest);
     try {
       const Args parsed(rest, s.options, s.max_positional);
       if (parsed.has("help")) {

@@ -127,7 +127,8 @@ constexpr CameraModel kModels[] = {CameraModel::SimplePinhole, CameraModel::Pinh
                                    CameraModel::OpenCV};
 constexpr ImageSemantic kSemantics[] = {ImageSemantic::Photo,       ImageSemantic::Mask,
                                         ImageSemantic::Orientation, ImageSemantic::Variance,
-                                        ImageSemantic::Confidence,  ImageSemantic::Other};
+                                        ImageSemantic::Confidence,  ImageSemantic::Other,
+                                        ImageSemantic::BodyMask};
 
 // ---------------------------------------------------------------------------------------------
 // Consistency checks, shared by save (refuse to write what a load would reject) and load.

@@ -16,6 +16,8 @@ const char* image_semantic_name(ImageSemantic semantic) {
       return "confidence";
     case ImageSemantic::Other:
       return "other";
+    case ImageSemantic::BodyMask:
+      return "body_mask";
   }
   return "other";
 }

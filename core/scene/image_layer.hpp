@@ -6,7 +6,8 @@
 
 namespace ss {
 
-enum class ImageSemantic { Photo, Mask, Orientation, Variance, Confidence, Other };
+// Mask is the hair mask (Neural Haircut's), BodyMask the person's silhouette.
+enum class ImageSemantic { Photo, Mask, Orientation, Variance, Confidence, Other, BodyMask };
 const char* image_semantic_name(ImageSemantic semantic);
 
 struct ImageLayerData {

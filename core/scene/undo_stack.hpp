@@ -31,6 +31,20 @@ class UndoStack : public SceneObserver {
   bool can_redo() const { return cursor_ < steps_.size(); }
   bool undo();
   bool redo();
+  // Runs `edit` without recording it: for data derived from recorded edits (fibres regrown from
+  // guides), which undo and redo bring back by deriving it again.
+  template <class Edit>
+  void untracked(Edit&& edit) {
+    const bool was = replaying_;
+    replaying_ = true;
+    try {
+      edit();
+    } catch (...) {
+      replaying_ = was;
+      throw;
+    }
+    replaying_ = was;
+  }
   std::string undo_label() const;
   std::string redo_label() const;
   std::size_t size() const { return steps_.size(); }

@@ -1,5 +1,6 @@
 #include "core/synthetic/head_mesh.hpp"
 
+#include "core/geom/iso_surface.hpp"
 #include "core/synthetic/random.hpp"
 
 #include <tbb/blocked_range.h>
@@ -7,17 +8,13 @@
 #include <Eigen/Geometry>
 
 #include <algorithm>
-#include <array>
 #include <cmath>
 #include <cstdint>
 #include <iterator>
 #include <limits>
-#include <memory>
 #include <stdexcept>
 #include <string>
 #include <vector>
-
-#include "core/memory/huge_pages.hpp"
 
 namespace ss::synthetic {
 
@@ -296,56 +293,27 @@ namespace {
 
 constexpr int kBlock = 4;
 
-struct Grid {
-  Vec3 origin;
-  float h = 0;
-  int nx = 0, ny = 0, nz = 0;
-  std::unique_ptr<float[]> f;  // node values, nx * ny * nz
-  std::size_t nodes = 0;
-  // Blocks of kBlock^3 nodes; a far block's nodes all carry the block-centre value.
-  int bx = 0, by = 0, bz = 0;
-  std::vector<std::uint8_t> block_near;
-  std::vector<float> block_value;
-  std::size_t block(int i, int j, int k) const {
-    return static_cast<std::size_t>(i) +
-           static_cast<std::size_t>(bx) *
-               (static_cast<std::size_t>(j) + static_cast<std::size_t>(by) * k);
-  }
-  std::size_t index(int i, int j, int k) const {
-    return static_cast<std::size_t>(i) +
-           static_cast<std::size_t>(nx) *
-               (static_cast<std::size_t>(j) + static_cast<std::size_t>(ny) * k);
-  }
-  Vec3 position(int i, int j, int k) const { return origin + h * Vec3(i, j, k); }
-};
-
-Grid sample_grid(const HeadShape& shape, float h) {
-  Grid g;
-  g.h = h;
+geom::ScalarGrid sample_grid(const HeadShape& shape, float h) {
   const Vec3 lo = shape.box_min() - Vec3::Constant(2 * h);
   const Vec3 hi = shape.box_max() + Vec3::Constant(2 * h);
-  g.origin = lo;
-  g.nx = static_cast<int>(std::ceil((hi.x() - lo.x()) / h)) + 1;
-  g.ny = static_cast<int>(std::ceil((hi.y() - lo.y()) / h)) + 1;
-  g.nz = static_cast<int>(std::ceil((hi.z() - lo.z()) / h)) + 1;
-  g.nodes = static_cast<std::size_t>(g.nx) * g.ny * g.nz;
-  if (g.nodes > 64'000'000)
-    throw std::invalid_argument("HeadParams: resolution gives " + std::to_string(g.nodes) +
+  const int nx = static_cast<int>(std::ceil((hi.x() - lo.x()) / h)) + 1;
+  const int ny = static_cast<int>(std::ceil((hi.y() - lo.y()) / h)) + 1;
+  const int nz = static_cast<int>(std::ceil((hi.z() - lo.z()) / h)) + 1;
+  const std::size_t nodes = static_cast<std::size_t>(nx) * ny * nz;
+  if (nodes > 64'000'000)
+    throw std::invalid_argument("HeadParams: resolution gives " + std::to_string(nodes) +
                                 " grid nodes (at most 64 million)");
-  g.f.reset(new float[g.nodes]);
-  advise_huge_pages(g.f.get(), sizeof(float) * g.nodes);
+  geom::ScalarGrid g;
+  g.allocate(lo, h, nx, ny, nz);
 
   // Blocks of B^3 nodes far from the surface only need the sign: one evaluation at the block
   // centre settles them. A node of a skipped block is more than h from the surface, so it is
   // never an end of a cell edge the surface crosses (25 % slack for the distance estimate).
   constexpr int B = kBlock;
-  const int bx = g.bx = (g.nx + B - 1) / B, by = g.by = (g.ny + B - 1) / B,
-            bz = g.bz = (g.nz + B - 1) / B;
+  const int bx = (g.nx + B - 1) / B, by = (g.ny + B - 1) / B, bz = (g.nz + B - 1) / B;
   const float reach = 1.25f * (0.5f * (B - 1) * h * std::sqrt(3.0f) + h);
-  std::vector<float>& block_value = g.block_value;
-  std::vector<std::uint8_t>& block_near = g.block_near;
-  block_value.resize(static_cast<std::size_t>(bx) * by * bz);
-  block_near.resize(block_value.size());
+  std::vector<float> block_value(static_cast<std::size_t>(bx) * by * bz);
+  std::vector<std::uint8_t> block_near(block_value.size());
   tbb::parallel_for(tbb::blocked_range<int>(0, bz), [&](const tbb::blocked_range<int>& r) {
     for (int k = r.begin(); k < r.end(); ++k)
       for (int j = 0; j < by; ++j)
@@ -367,7 +335,7 @@ Grid sample_grid(const HeadShape& shape, float h) {
           float v = block_near[b] ? shape.distance(g.position(i, j, k)) : block_value[b];
           // A zero value would let the surface pass through a node and pinch; nudge it outside.
           if (v == 0.0f) v = 1e-9f;
-          g.f[g.index(i, j, k)] = v;
+          g.values[g.index(i, j, k)] = v;
         }
   });
   // The extraction closes the surface only if it stays inside the box: every boundary node must
@@ -376,239 +344,10 @@ Grid sample_grid(const HeadShape& shape, float h) {
     for (int j = 0; j < g.ny; ++j) {
       const bool face = k == 0 || k + 1 == g.nz || j == 0 || j + 1 == g.ny;
       for (int i = 0; i < g.nx; i += face ? 1 : std::max(1, g.nx - 1))
-        if (g.f[g.index(i, j, k)] < 0)
+        if (g.values[g.index(i, j, k)] < 0)
           throw std::logic_error("make_head_bust: the surface leaves the sampling box");
     }
   return g;
-}
-
-// Marching cubes with a table built from one rule applied per cube face: on a face, each inside
-// corner run is cut off by a segment between its two crossing edges (so an ambiguous face keeps
-// its inside corners apart). Neighbouring cubes see the same segments on their shared face, so
-// the patches close up; each cube's segments chain into loops, and every loop becomes a fan whose
-// diagonals join edges that share no cube face, i.e. run strictly inside the cube. The result is
-// a closed, oriented 2-manifold whenever no node value is exactly zero.
-struct CubeCase {
-  std::vector<std::array<std::int8_t, 3>> triangles;  // cube edge ids
-};
-
-struct CubeTable {
-  std::array<std::array<int, 2>, 12> edge_corners{};
-  std::array<CubeCase, 256> cases;
-};
-
-const CubeTable& cube_table() {
-  static const CubeTable table = [] {
-    CubeTable t;
-    int edge_of[8][8];
-    int edge_faces[12] = {};
-    int n = 0;
-    for (int d = 0; d < 3; ++d)
-      for (int a = 0; a < 8; ++a)
-        if (!(a & (1 << d))) {
-          const int b = a | (1 << d);
-          t.edge_corners[n] = {a, b};
-          edge_of[a][b] = edge_of[b][a] = n;
-          ++n;
-        }
-    // Faces: corners listed counter-clockwise seen from outside the cube.
-    std::array<std::array<int, 4>, 6> faces;
-    for (int d = 0; d < 3; ++d)
-      for (int side = 0; side < 2; ++side) {
-        const int u = 1 << ((d + 1) % 3), v = 1 << ((d + 2) % 3), w = side ? 1 << d : 0;
-        std::array<int, 4> q = {w, w | u, w | u | v, w | v};  // CCW around +d
-        if (!side) std::swap(q[1], q[3]);
-        faces[2 * d + side] = q;
-        for (int i = 0; i < 4; ++i)
-          edge_faces[edge_of[q[i]][q[(i + 1) % 4]]] |= 1 << (2 * d + side);
-      }
-    const auto shares_face = [&](int e0, int e1) { return (edge_faces[e0] & edge_faces[e1]) != 0; };
-    const auto corner = [](int c) { return Vec3(c & 1, (c >> 1) & 1, (c >> 2) & 1); };
-    const auto midpoint = [&](int e) -> Vec3 {
-      return 0.5f * (corner(t.edge_corners[e][0]) + corner(t.edge_corners[e][1]));
-    };
-
-    std::array<std::vector<std::vector<int>>, 256> loops;
-    for (int mask = 1; mask < 255; ++mask) {
-      int next[12];
-      std::fill(next, next + 12, -1);
-      for (const auto& q : faces) {
-        const auto inside = [&](int i) { return (mask >> q[(i + 4) % 4]) & 1; };
-        for (int i = 0; i < 4; ++i) {
-          if (!inside(i) || inside(i + 1)) continue;  // e_i is where the CCW walk leaves the inside
-          int k = i;
-          while (inside(k)) k = (k + 3) % 4;  // back over the inside run to its entry crossing
-          next[edge_of[q[i]][q[(i + 1) % 4]]] = edge_of[q[k]][q[(k + 1) % 4]];
-        }
-      }
-      bool seen[12] = {};
-      for (int e = 0; e < 12; ++e) {
-        if (next[e] < 0 || seen[e]) continue;
-        std::vector<int> loop;
-        for (int c = e; !seen[c]; c = next[c]) {
-          seen[c] = true;
-          loop.push_back(c);
-        }
-        loops[mask].push_back(loop);
-      }
-    }
-    // Orientation: with corner 0 alone inside, the triangle must face away from it.
-    bool reverse;
-    {
-      const auto& l = loops[1][0];
-      const Vec3 nrm = (midpoint(l[1]) - midpoint(l[0])).cross(midpoint(l[2]) - midpoint(l[0]));
-      reverse = nrm.dot(Vec3(1, 1, 1)) < 0;
-    }
-    for (int mask = 1; mask < 255; ++mask) {
-      CubeCase& cc = t.cases[mask];
-      for (auto loop : loops[mask]) {
-        if (reverse) std::reverse(loop.begin(), loop.end());
-        const int m = static_cast<int>(loop.size());
-        int start = -1;
-        for (int k = 0; k < m && start < 0; ++k) {
-          bool ok = true;
-          for (int j = 2; j <= m - 2 && ok; ++j) ok = !shares_face(loop[k], loop[(k + j) % m]);
-          if (ok) start = k;
-        }
-        // Every loop of the face rule has a fan start; a loop without one would need an extra
-        // vertex, so refuse to build a table that could break the manifold guarantee.
-        if (start < 0) throw std::logic_error("marching cubes table: loop without an interior fan");
-        for (int j = 1; j + 1 < m; ++j)
-          cc.triangles.push_back({static_cast<std::int8_t>(loop[start]),
-                                  static_cast<std::int8_t>(loop[(start + j) % m]),
-                                  static_cast<std::int8_t>(loop[(start + j + 1) % m])});
-      }
-    }
-    return t;
-  }();
-  return table;
-}
-
-struct Extraction {
-  std::vector<Vec3> points;
-  std::vector<std::array<int, 3>> triangles;
-};
-
-Extraction extract(const Grid& g) {
-  const CubeTable& table = cube_table();
-  constexpr int B = kBlock;
-  const std::size_t stride[3] = {1, static_cast<std::size_t>(g.nx),
-                                 static_cast<std::size_t>(g.nx) * g.ny};
-  std::size_t offsets[8];
-  for (int c = 0; c < 8; ++c)
-    offsets[c] = (c & 1) * stride[0] + ((c >> 1) & 1) * stride[1] + ((c >> 2) & 1) * stride[2];
-  const std::size_t nodes = g.nodes;
-
-  // A block is active unless it and its +x/+y/+z neighbours are all far blocks of one sign: then
-  // every node its edges and cells touch holds the same value and nothing crosses. This follows
-  // from the stored values alone, so skipping cannot change the surface.
-  std::vector<std::uint8_t> active(g.block_near.size(), 0);
-  tbb::parallel_for(tbb::blocked_range<int>(0, g.bz), [&](const tbb::blocked_range<int>& r) {
-    for (int bk = r.begin(); bk < r.end(); ++bk)
-      for (int bj = 0; bj < g.by; ++bj)
-        for (int bi = 0; bi < g.bx; ++bi) {
-          bool uniform = true;
-          const bool negative = g.block_value[g.block(bi, bj, bk)] < 0;
-          for (int c = 0; c < 8 && uniform; ++c) {
-            const int i = std::min(bi + (c & 1), g.bx - 1),
-                      j = std::min(bj + ((c >> 1) & 1), g.by - 1),
-                      k = std::min(bk + ((c >> 2) & 1), g.bz - 1);
-            const std::size_t b = g.block(i, j, k);
-            uniform = !g.block_near[b] && (g.block_value[b] < 0) == negative;
-          }
-          active[g.block(bi, bj, bk)] = !uniform;
-        }
-  });
-
-  // Visits the nodes (and so the cells whose lowest corner they are) of the active blocks of
-  // one block layer, in a fixed order.
-  const auto for_layer_nodes = [&](int bk, auto&& visit) {
-    const int k_end = std::min((bk + 1) * B, g.nz);
-    for (int bj = 0; bj < g.by; ++bj)
-      for (int bi = 0; bi < g.bx; ++bi) {
-        if (!active[g.block(bi, bj, bk)]) continue;
-        const int j_end = std::min((bj + 1) * B, g.ny), i_end = std::min((bi + 1) * B, g.nx);
-        for (int k = bk * B; k < k_end; ++k)
-          for (int j = bj * B; j < j_end; ++j)
-            for (int i = bi * B; i < i_end; ++i) visit(i, j, k);
-      }
-  };
-  const auto crossing = [&](std::size_t n, int d, bool inside_node) {
-    return (g.f[n + stride[d]] < 0) != inside_node;
-  };
-  const auto edge_ok = [&](int i, int j, int k, int d) {
-    return d == 0 ? i + 1 < g.nx : d == 1 ? j + 1 < g.ny : k + 1 < g.nz;
-  };
-
-  // Pass 1: crossing edges per block layer, so vertex ids follow a fixed order on any thread count.
-  std::vector<int> layer_count(g.bz + 1, 0);
-  tbb::parallel_for(tbb::blocked_range<int>(0, g.bz), [&](const tbb::blocked_range<int>& r) {
-    for (int bk = r.begin(); bk < r.end(); ++bk) {
-      int count = 0;
-      for_layer_nodes(bk, [&](int i, int j, int k) {
-        const std::size_t n = g.index(i, j, k);
-        const bool in = g.f[n] < 0;
-        for (int d = 0; d < 3; ++d) count += edge_ok(i, j, k, d) && crossing(n, d, in);
-      });
-      layer_count[bk + 1] = count;
-    }
-  });
-  for (int bk = 0; bk < g.bz; ++bk) layer_count[bk + 1] += layer_count[bk];
-
-  // Pass 2: vertex ids and positions. Only entries of crossing edges are ever written or read,
-  // so the id array is left uninitialised.
-  std::unique_ptr<int[]> vertex_of_edge(new int[3 * nodes]);
-  advise_huge_pages(vertex_of_edge.get(), sizeof(int) * 3 * nodes);
-  Extraction out;
-  out.points.resize(layer_count[g.bz]);
-  tbb::parallel_for(tbb::blocked_range<int>(0, g.bz), [&](const tbb::blocked_range<int>& r) {
-    for (int bk = r.begin(); bk < r.end(); ++bk) {
-      int id = layer_count[bk];
-      for_layer_nodes(bk, [&](int i, int j, int k) {
-        const std::size_t n = g.index(i, j, k);
-        const bool in = g.f[n] < 0;
-        for (int d = 0; d < 3; ++d) {
-          if (!edge_ok(i, j, k, d) || !crossing(n, d, in)) continue;
-          const float fa = g.f[n], fb = g.f[n + stride[d]];
-          const float t = std::clamp(fa / (fa - fb), 1e-3f, 1.0f - 1e-3f);
-          Vec3 p = g.position(i, j, k);
-          p[d] += t * g.h;
-          out.points[id] = p;
-          vertex_of_edge[3 * n + d] = id++;
-        }
-      });
-    }
-  });
-
-  // Pass 3: triangles per block layer, concatenated in layer order.
-  std::vector<std::vector<std::array<int, 3>>> layer_tris(g.bz);
-  tbb::parallel_for(tbb::blocked_range<int>(0, g.bz), [&](const tbb::blocked_range<int>& r) {
-    for (int bk = r.begin(); bk < r.end(); ++bk) {
-      auto& tris = layer_tris[bk];
-      for_layer_nodes(bk, [&](int i, int j, int k) {
-        if (i + 1 >= g.nx || j + 1 >= g.ny || k + 1 >= g.nz) return;
-        const std::size_t base = g.index(i, j, k);
-        int mask = 0;
-        for (int c = 0; c < 8; ++c)
-          if (g.f[base + offsets[c]] < 0) mask |= 1 << c;
-        if (mask == 0 || mask == 255) return;
-        for (const auto& tri : table.cases[mask].triangles) {
-          std::array<int, 3> v;
-          for (int a = 0; a < 3; ++a) {
-            const int ca = table.edge_corners[tri[a]][0], cb = table.edge_corners[tri[a]][1];
-            const int d = (ca ^ cb) == 1 ? 0 : (ca ^ cb) == 2 ? 1 : 2;
-            v[a] = vertex_of_edge[3 * (base + offsets[ca]) + d];
-          }
-          tris.push_back(v);
-        }
-      });
-    }
-  });
-  std::size_t total = 0;
-  for (const auto& t : layer_tris) total += t.size();
-  out.triangles.reserve(total);
-  for (const auto& t : layer_tris) out.triangles.insert(out.triangles.end(), t.begin(), t.end());
-  return out;
 }
 
 // Newton steps onto the zero level set along a fixed normal n (good enough for the small moves
@@ -630,8 +369,9 @@ MeshData make_head_bust(const HeadParams& params) {
   if (params.smoothing_iterations < 0 || params.smoothing_iterations > 100)
     throw std::invalid_argument("HeadParams: smoothing_iterations outside [0, 100]");
   const HeadShape shape(params);
-  const Grid grid = sample_grid(shape, params.head_height / static_cast<float>(params.resolution));
-  Extraction ex = extract(grid);
+  const geom::ScalarGrid grid =
+      sample_grid(shape, params.head_height / static_cast<float>(params.resolution));
+  geom::IsoSurface ex = geom::extract_iso_surface(grid);
   std::vector<Vec3>& pts = ex.points;
   const int nv = static_cast<int>(pts.size());
 

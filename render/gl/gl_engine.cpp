@@ -125,7 +125,7 @@ class GlEngine final : public RenderEngine {
     const Bounds bounds = scene_bounds(scene, /*visible_only=*/true);
     if (settings.show_grid || settings.show_axes) add_grid(bounds, settings);
 
-    bool first_rig = true;
+    bool first_rig = true, first_guides = true;
     for (NodeId id : scene.order()) {
       const Node& node = *scene.find(id);
       if (!effectively_visible(scene, node)) continue;
@@ -136,6 +136,8 @@ class GlEngine final : public RenderEngine {
         draw_strands(node.id, set, set, model, camera, settings, settings.strand_color,
                      settings.strand_fraction, settings.strand_style);
       } else if (auto guides = node.as<GuideSetData>()) {
+        highlight_guide_ = first_guides ? settings.highlight_guide : -1;
+        first_guides = false;
         if (settings.show_guides) draw_guides(node, guides, model, camera, settings);
       } else if (auto rig = node.as<CameraRigData>()) {
         highlight_camera_ = first_rig ? settings.highlight_camera : -1;
@@ -448,6 +450,22 @@ class GlEngine final : public RenderEngine {
       const Eigen::Vector3f r = (model * curves->root(s).homogeneous()).head<3>();
       add_cross(r, 0.004f, {1.f, 0.9f, 0.3f, 1.f});
     }
+    const int h = highlight_guide_;
+    if (h >= 0 && h < static_cast<int>(curves->strand_count())) {
+      const auto first = curves->offsets[static_cast<std::size_t>(h)];
+      const auto last = curves->offsets[static_cast<std::size_t>(h) + 1];
+      for (auto i = first; i < last; ++i) {
+        const Eigen::Vector3f p =
+            (model * curves->positions.row(i).transpose().homogeneous()).head<3>();
+        if (i + 1 < last)
+          add_line(p, (model * curves->positions.row(i + 1).transpose().homogeneous()).head<3>(),
+                   {1.f, 1.f, 1.f, 1.f});
+        const bool marked = static_cast<int>(i - first) == settings.highlight_point;
+        add_cross(
+            p, marked ? 0.004f : 0.0018f,
+            marked ? Eigen::Vector4f(1.f, 0.2f, 0.2f, 1.f) : Eigen::Vector4f(1.f, 1.f, 1.f, 1.f));
+      }
+    }
   }
 
   // ---- overlays ----
@@ -606,7 +624,7 @@ class GlEngine final : public RenderEngine {
     std::uint64_t version = 0;
   };
   std::unordered_map<std::string, SlotTexture> images_;
-  int highlight_camera_ = -1;
+  int highlight_camera_ = -1, highlight_guide_ = -1;
   FrameStats stats_;
 };
 

@@ -4,6 +4,7 @@
 
 #include "app/headless.hpp"
 #include "core/io/image_compare.hpp"
+#include "core/synthetic/synth_capture.hpp"
 #include "support/test_paths.hpp"
 
 namespace ss {
@@ -55,6 +56,64 @@ TEST(GoldenSnapshot, StraightOrbitRibbons) {
   request.height = 480;
   request.ui = false;
   check_golden(request, "straight_orbit_back_no_ui");
+}
+
+// A small synthetic capture, made once per test process.
+const std::filesystem::path& small_capture() {
+  static const std::filesystem::path dir = [] {
+    const auto d = test::output_dir("snapshot_capture") / "capture";
+    std::filesystem::remove_all(d);
+    synthetic::SynthCaptureOptions options;
+    options.out = d;
+    options.views = 4;
+    options.width = options.height = 256;
+    options.strands = 3000;
+    synthetic::write_synthetic_capture(options);
+    return d;
+  }();
+  return dir;
+}
+
+TEST(GoldenSnapshot, CaptureCameraImageWithOrientationMap) {
+  SnapshotRequest request;
+  request.capture = small_capture();
+  request.workspace = Workspace::Capture;
+  request.image_view = true;
+  request.camera = 1;
+  request.compute_maps = true;
+  request.layers.photo = true;
+  request.layers.orientation = true;
+  request.layers.opacity = 0.8f;
+  request.width = kWidth;
+  request.height = kHeight;
+  check_golden(request, "capture_orientation_view1");
+}
+
+TEST(GoldenSnapshot, CaptureOrientationErrorOfTheTruth) {
+  SnapshotRequest request;
+  request.capture = small_capture();
+  request.workspace = Workspace::Capture;
+  request.image_view = true;
+  request.camera = 2;
+  request.compute_maps = true;
+  request.layers = {};
+  request.layers.photo = false;
+  request.layers.error = true;
+  request.layers.silhouette = true;
+  request.width = kWidth;
+  request.height = kHeight;
+  check_golden(request, "capture_error_view2");
+}
+
+TEST(GoldenSnapshot, GroomWithGuidesAndFibres) {
+  SnapshotRequest request;
+  request.demo = "wavy";
+  request.workspace = Workspace::Groom;
+  request.fibres = true;
+  request.orbit = Eigen::Vector3f(35.f, 10.f, 1.1f);
+  request.width = kWidth;
+  request.height = kHeight;
+  check_golden(request, "groom_fibres");
 }
 
 TEST(Snapshot, IsDeterministic) {

@@ -1,0 +1,110 @@
+#include "app/cli/synth_capture_command.hpp"
+
+#include "core/synthetic/synth_capture.hpp"
+
+#include <unistd.h>
+
+#include <charconv>
+#include <cstdio>
+#include <iostream>
+#include <sstream>
+
+namespace ss::cli {
+
+namespace {
+
+constexpr const char* kPrefix = "strand-studio synth-capture: ";
+
+std::uint64_t parse_u64(const std::string& text, const std::string& option) {
+  std::uint64_t v = 0;
+  const auto [p, ec] = std::from_chars(text.data(), text.data() + text.size(), v);
+  if (text.empty() || ec != std::errc() || p != text.data() + text.size())
+    throw UsageError("--" + option + ": '" + text + "' is not a whole number >= 0");
+  return v;
+}
+
+}  // namespace
+
+const std::vector<OptionSpec>& synth_capture_options() {
+  static const std::vector<OptionSpec> options = {
+      {"out", "DIR", "the capture folder to write (created if missing; its files are replaced)"},
+      {"views", "N", "number of cameras, 1..10000 (default 32)"},
+      {"size", "WxH", "image size in pixels (default 1024x1024)"},
+      {"style", "STYLE", "hairstyle: straight (default), wavy or curly"},
+      {"seed", "S", "seed of the head, hairstyle and shading (default 1)"},
+      {"strands", "N", "number of strands (default: the style's 10000)"},
+      {"help", "", "show this help"}};
+  return options;
+}
+
+int run_synth_capture(const std::vector<std::string>& words) {
+  synthetic::SynthCaptureOptions options;
+  try {
+    const Args args(words, synth_capture_options());
+    if (args.has("help")) {
+      std::cout << "usage: " << kSynthCaptureUsage << "\n\n"
+                << kSynthCaptureSummary << "\n\noptions:\n"
+                << options_help(synth_capture_options());
+      return 0;
+    }
+    const auto out = args.get("out");
+    if (!out || out->empty()) throw UsageError("--out DIR is required");
+    options.out = *out;
+    if (auto v = args.get("views")) {
+      options.views = parse_int(*v, "views");
+      if (options.views < 1 || options.views > 10000)
+        throw UsageError("--views: " + *v + " is outside 1..10000");
+    }
+    if (auto s = args.get("size")) {
+      std::tie(options.width, options.height) = parse_size(*s, "size");
+      if (options.width < 1 || options.height < 1 || options.width > 16384 ||
+          options.height > 16384)
+        throw UsageError("--size: " + *s + " is outside 1x1..16384x16384");
+    }
+    if (auto s = args.get("style"); s && !synthetic::parse_hair_preset(*s, &options.style))
+      throw UsageError("--style: unknown style '" + *s + "' (straight, wavy, curly)");
+    if (auto s = args.get("seed")) options.seed = parse_u64(*s, "seed");
+    if (auto s = args.get("strands")) {
+      const std::uint64_t n = parse_u64(*s, "strands");
+      if (n < 1 || n > 10'000'000) throw UsageError("--strands: " + *s + " is outside 1..10000000");
+      options.strands = static_cast<std::size_t>(n);
+    }
+  } catch (const UsageError& e) {
+    std::cerr << kPrefix << e.what() << " (see --help)\n";
+    return 2;
+  }
+
+  const bool live = ::isatty(STDERR_FILENO) == 1;
+  int last_tenth = -1;
+  options.on_progress = [&](double fraction, const std::string& status) {
+    if (live) {
+      char line[96];
+      std::snprintf(line, sizeof line, "\r[%3d%%] %-60.60s", static_cast<int>(fraction * 100),
+                    status.c_str());
+      std::cerr << line << std::flush;
+      return;
+    }
+    const int tenth = static_cast<int>(fraction * 10);
+    if (tenth == last_tenth) return;
+    last_tenth = tenth;
+    std::cerr << kPrefix << static_cast<int>(fraction * 100) << "% " << status << "\n";
+  };
+  try {
+    const synthetic::SynthCaptureResult result = synthetic::write_synthetic_capture(options);
+    if (live) std::cerr << "\r" << std::string(70, ' ') << "\r" << std::flush;
+    std::ostringstream seconds;
+    seconds.precision(1);
+    seconds << std::fixed << result.seconds;
+    std::cout << "wrote " << options.out.string() << " (" << result.views_written << " views of "
+              << options.width << "x" << options.height << ", "
+              << synthetic::hair_preset_name(options.style) << ", seed " << options.seed << ", "
+              << result.strands << " strands) in " << seconds.str() << " s\n";
+    return 0;
+  } catch (const std::exception& e) {
+    if (live) std::cerr << "\n";
+    std::cerr << kPrefix << e.what() << "\n";
+    return 1;
+  }
+}
+
+}  // namespace ss::cli

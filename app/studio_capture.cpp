@@ -1,0 +1,295 @@
+// The Studio's capture work: opening a capture folder, computing orientation maps and composing
+// the Capture view's camera picture, each as a job off the UI thread.
+#include <cmath>
+#include <numbers>
+
+#include "app/studio.hpp"
+#include "core/capture/capture_folder.hpp"
+#include "core/capture/capture_scene.hpp"
+#include "core/io/file_error.hpp"
+#include "core/io/image_file.hpp"
+#include "core/orientation/orientation_error.hpp"
+#include "core/orientation/orientation_map.hpp"
+#include "core/synthetic/capture_render.hpp"
+#include "panels/panels.hpp"
+
+namespace ss {
+
+namespace {
+
+// The scene's visible strands in world coordinates, merged into one set.
+std::shared_ptr<const StrandSetData> visible_strands(const Scene& scene) {
+  std::vector<std::pair<std::shared_ptr<const StrandSetData>, Eigen::Matrix4f>> sets;
+  for (NodeId id : scene.order()) {
+    const Node& node = *scene.find(id);
+    if (node.kind != NodeKind::StrandSet || !node.visible) continue;
+    if (auto s = node.as<StrandSetData>(); s && s->strand_count() > 0)
+      sets.emplace_back(s, scene.world_matrix(id));
+  }
+  if (sets.empty()) return nullptr;
+  if (sets.size() == 1 && sets[0].second.isIdentity()) return sets[0].first;
+  auto merged = std::make_shared<StrandSetData>();
+  std::size_t points = 0;
+  for (const auto& [s, m] : sets) points += s->point_count();
+  merged->positions.resize(static_cast<Eigen::Index>(points), 3);
+  merged->offsets = {0};
+  Eigen::Index row = 0;
+  for (const auto& [s, m] : sets) {
+    for (Eigen::Index i = 0; i < s->positions.rows(); ++i, ++row)
+      merged->positions.row(row) =
+          (m * s->positions.row(i).transpose().homogeneous()).head<3>().transpose();
+    for (std::size_t k = 1; k < s->offsets.size(); ++k)
+      merged->offsets.push_back(static_cast<std::uint32_t>(row - s->point_count()) + s->offsets[k]);
+  }
+  return merged;
+}
+
+// The first visible mesh in world coordinates: what hides strands and draws the silhouette.
+std::shared_ptr<const MeshData> visible_mesh(const Scene& scene) {
+  for (NodeId id : scene.order()) {
+    const Node& node = *scene.find(id);
+    if (node.kind != NodeKind::Mesh || !node.visible) continue;
+    auto mesh = node.as<MeshData>();
+    if (!mesh) continue;
+    const Eigen::Matrix4f m = scene.world_matrix(id);
+    if (m.isIdentity()) return mesh;
+    auto moved = std::make_shared<MeshData>(*mesh);
+    for (auto v : moved->mesh.vertices()) {
+      const auto p = moved->mesh.point(v);
+      const Eigen::Vector3f q = (m * Eigen::Vector4f(p[0], p[1], p[2], 1.f)).head<3>();
+      moved->mesh.set_point(v, TriMesh::Point(q.x(), q.y(), q.z()));
+    }
+    moved->update_normals();
+    return moved;
+  }
+  return nullptr;
+}
+
+Image8 to_image8(const RgbImage& rgb) {
+  Image8 out{rgb.width, rgb.height, 3, std::vector<std::uint8_t>(rgb.pixels.size())};
+  for (std::size_t i = 0; i < rgb.pixels.size(); ++i)
+    out.pixels[i] = static_cast<std::uint8_t>(std::lround(std::clamp(rgb.pixels[i], 0.f, 255.f)));
+  return out;
+}
+
+}  // namespace
+
+bool Studio::open_capture_now(const std::filesystem::path& folder, std::string* error) {
+  try {
+    const CaptureFolder capture = scan_capture_folder(folder);
+    std::vector<std::string> problems = capture.problems;
+    Scene scene;
+    add_capture_to_scene(scene, capture, problems);
+    install_capture(std::move(scene), folder, std::move(problems));
+    return true;
+  } catch (const std::exception& e) {
+    if (error) *error = e.what();
+    return false;
+  }
+}
+
+void Studio::install_capture(Scene&& scene, const std::filesystem::path& folder,
+                             std::vector<std::string> problems) {
+  replace_scene(std::move(scene), {});
+  capture_.folder = folder;
+  capture_.problems = std::move(problems);
+  workspace_ = Workspace::Capture;
+  post(Message::Info,
+       "Opened capture " + folder.string() +
+           (capture_.problems.empty() ? std::string()
+                                      : " (" + std::to_string(capture_.problems.size()) +
+                                            " problems, listed in the Capture panel)"));
+}
+
+void Studio::open_capture(const std::filesystem::path& folder) {
+  if (busy_loading_) return;
+  busy_loading_ = true;
+  load_job_ =
+      jobs_.submit("Open capture " + folder.filename().string(),
+                   [this, folder](JobProgress& progress) -> JobCompletion {
+                     progress.set_status("reading cameras");
+                     const CaptureFolder capture = scan_capture_folder(folder);
+                     auto problems = std::make_shared<std::vector<std::string>>(capture.problems);
+                     auto scene = std::make_shared<Scene>();
+                     progress.set_status("reading masks and maps");
+                     add_capture_to_scene(*scene, capture, *problems, [&progress](double f) {
+                       progress.set_fraction(f);
+                       return !progress.cancelled();
+                     });
+                     return [this, scene, folder, problems] {
+                       busy_loading_ = false;
+                       install_capture(std::move(*scene), folder, std::move(*problems));
+                     };
+                   });
+}
+
+void Studio::compute_orientation_maps() {
+  if (capture_.computing_maps) return;
+  const Node* rig_node = scene_.first_of_kind(NodeKind::CameraRig);
+  auto rig = rig_node ? rig_node->as<CameraRigData>() : nullptr;
+  if (!rig) {
+    post(Message::Warning, "no camera rig: open a capture folder first");
+    return;
+  }
+  const NodeId rig_id = rig_node->id;
+  std::vector<std::shared_ptr<const ImageLayerData>> masks;
+  for (int i = 0; i < static_cast<int>(rig->cameras.size()); ++i)
+    masks.push_back(find_camera_layers(scene_, rig_id, i).hair_mask);
+  capture_.computing_maps = true;
+  maps_job_ = jobs_.submit(
+      "Orientation maps", [this, rig, rig_id, masks](JobProgress& progress) -> JobCompletion {
+        auto layers = std::make_shared<std::vector<ImageLayerData>>();
+        auto problems = std::make_shared<std::vector<std::string>>();
+        const std::size_t n = rig->cameras.size();
+        for (std::size_t i = 0; i < n; ++i) {
+          const Camera& camera = rig->cameras[i];
+          if (camera.image_path.empty()) continue;
+          progress.set_status(camera.name);
+          try {
+            const RgbImage photo = read_rgb_image(camera.image_path);
+            if (photo.width != camera.width || photo.height != camera.height)
+              throw FileError(camera.image_path, "is " + std::to_string(photo.width) + "x" +
+                                                     std::to_string(photo.height) +
+                                                     " but camera '" + camera.name + "' is " +
+                                                     std::to_string(camera.width) + "x" +
+                                                     std::to_string(camera.height));
+            MaskImage mask;
+            OrientationOptions options;
+            if (const auto& m = masks[i];
+                m && m->width == photo.width && m->height == photo.height) {
+              mask = {m->width, m->height, std::vector<std::uint8_t>(m->pixels.size())};
+              for (std::size_t p = 0; p < m->pixels.size(); ++p)
+                mask.pixels[p] = m->pixels[p] > 0.5f ? 255 : 0;
+              options.mask = &mask;
+            }
+            options.progress = [&progress, i, n](double f) {
+              progress.set_fraction((static_cast<double>(i) + f) / static_cast<double>(n));
+              return !progress.cancelled();
+            };
+            const OrientationMap map = compute_orientation_map(photo, options);
+            ImageLayerData bins, variance;
+            for (auto* d : {&bins, &variance}) {
+              d->camera_index = static_cast<int>(i);
+              d->width = map.width;
+              d->height = map.height;
+              d->channels = 1;
+              d->source_path = camera.image_path;
+            }
+            bins.semantic = ImageSemantic::Orientation;
+            variance.semantic = ImageSemantic::Variance;
+            bins.pixels.resize(map.bins.size());
+            for (std::size_t p = 0; p < map.bins.size(); ++p)
+              bins.pixels[p] = static_cast<float>(map.bins[p]) * std::numbers::pi_v<float> / 180.f;
+            variance.pixels = map.variance;
+            layers->push_back(std::move(bins));
+            layers->push_back(std::move(variance));
+          } catch (const OrientationCancelled&) {
+            throw;
+          } catch (const std::exception& e) {
+            problems->push_back(e.what());
+          }
+        }
+        return [this, rig_id, layers, problems] {
+          capture_.computing_maps = false;
+          for (const std::string& p : *problems) post(Message::Error, p);
+          if (!scene_.contains(rig_id) || layers->empty()) return;
+          undo_.begin("Compute orientation maps");
+          for (ImageLayerData& layer : *layers) set_camera_layer(scene_, rig_id, std::move(layer));
+          undo_.commit();
+          post(Message::Info,
+               "Computed " + std::to_string(layers->size() / 2) + " orientation maps");
+        };
+      });
+}
+
+void Studio::update_capture_picture() {
+  if (workspace_ != Workspace::Capture || !capture_.image_view || capture_.composing) return;
+  const std::uint64_t key = capture_picture_key(scene_, capture_);
+  if (key == 0 || key == capture_requested_key_) return;
+  NodeId rig_id = 0;
+  const Camera* camera_ptr = capture_camera(scene_, capture_.camera, &rig_id);
+  if (!camera_ptr) return;
+  capture_requested_key_ = key;
+  capture_.composing = true;
+  const Camera camera = *camera_ptr;
+  const int camera_index = capture_.camera;
+  const CameraLayers layers = find_camera_layers(scene_, rig_id, camera_index);
+  const CaptureLayerToggles toggles = capture_.toggles;
+  const bool project = toggles.strands || toggles.error || toggles.silhouette;
+  auto strands = project ? visible_strands(scene_) : nullptr;
+  auto mesh = project ? visible_mesh(scene_) : nullptr;
+  auto previous = capture_.picture;
+  compose_job_ = jobs_.submit(
+      "Camera picture",
+      [this, key, camera, camera_index, layers, toggles, strands, mesh,
+       previous](JobProgress& progress) -> JobCompletion {
+        auto result = std::make_shared<CapturePicture>();
+        result->key = key;
+        result->camera = camera_index;
+        result->photo_path = camera.image_path;
+        if (previous && previous->photo && previous->photo_path == camera.image_path) {
+          result->photo = previous->photo;
+        } else if (!camera.image_path.empty()) {
+          try {
+            auto photo = std::make_shared<Image8>(to_image8(read_rgb_image(camera.image_path)));
+            if (photo->width != camera.width || photo->height != camera.height)
+              result->problem = camera.image_path + ": is " + std::to_string(photo->width) + "x" +
+                                std::to_string(photo->height) + ", not the camera's " +
+                                std::to_string(camera.width) + "x" + std::to_string(camera.height);
+            else
+              result->photo = photo;
+          } catch (const std::exception& e) {
+            result->problem = e.what();
+          }
+        }
+        if (progress.cancelled()) throw std::runtime_error("cancelled");
+        if ((toggles.strands || toggles.error) && strands) {
+          progress.set_status("projecting strands");
+          synthetic::CaptureRenderOptions options;
+          options.samples = 2;
+          auto pass = synthetic::render_strand_directions(camera, mesh.get(), *strands, options);
+          result->strand_angle = std::move(pass.direction);
+          result->mesh_coverage = std::move(pass.body_mask);
+        } else if (toggles.silhouette && mesh) {
+          auto pass = synthetic::render_strand_directions(camera, mesh.get(), StrandSetData{}, {});
+          result->mesh_coverage = std::move(pass.body_mask);
+        }
+        if (!result->strand_angle.empty() && layers.orientation) {
+          const std::size_t n = result->strand_angle.size();
+          std::vector<std::uint8_t> bins(n), mask;
+          for (std::size_t i = 0; i < n && i < layers.orientation->pixels.size(); ++i)
+            bins[i] = static_cast<std::uint8_t>(
+                std::lround(layers.orientation->pixels[i] * 180.f / std::numbers::pi_v<float>) %
+                180);
+          if (layers.hair_mask) {
+            mask.resize(n);
+            for (std::size_t i = 0; i < n && i < layers.hair_mask->pixels.size(); ++i)
+              mask[i] = layers.hair_mask->pixels[i] > 0.5f ? 255 : 0;
+          }
+          const OrientationError e =
+              orientation_error(result->strand_angle, bins, camera.width, camera.height, mask);
+          result->orientation_error = e.error;
+          result->error_pixels = e.count;
+          result->mean_error_degrees = e.mean * 180.0 / std::numbers::pi;
+        }
+        CaptureViewPlanes planes;
+        planes.width = camera.width;
+        planes.height = camera.height;
+        planes.photo = result->photo.get();
+        planes.hair_mask = layers.hair_mask.get();
+        planes.orientation = layers.orientation.get();
+        planes.variance = layers.variance.get();
+        if (!result->strand_angle.empty()) planes.strand_angle = &result->strand_angle;
+        if (!result->mesh_coverage.empty()) planes.mesh_coverage = &result->mesh_coverage;
+        if (!result->orientation_error.empty())
+          planes.orientation_error = &result->orientation_error;
+        result->picture = compose_capture_view(planes, toggles);
+        return [this, result] {
+          capture_.composing = false;
+          capture_.picture = result;
+          ++capture_.picture_version;
+        };
+      });
+}
+
+}  // namespace ss

@@ -1,0 +1,529 @@
+#include "core/io/mesh_file.hpp"
+
+#include "core/io/atomic_file.hpp"
+#include "core/io/file_error.hpp"
+
+#include <algorithm>
+#include <array>
+#include <bit>
+#include <charconv>
+#include <cmath>
+#include <cstdio>
+#include <cstring>
+#include <limits>
+#include <span>
+#include <string>
+#include <string_view>
+#include <vector>
+
+namespace ss {
+
+static_assert(std::endian::native == std::endian::little, "the PLY reader assumes little endian");
+
+namespace {
+
+namespace fs = std::filesystem;
+
+std::string lower_extension(const fs::path& path) {
+  std::string ext = path.extension().string();
+  std::transform(ext.begin(), ext.end(), ext.begin(),
+                 [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
+  return ext;
+}
+
+std::vector<std::string_view> split_words(std::string_view line) {
+  std::vector<std::string_view> out;
+  std::size_t i = 0;
+  while (i < line.size()) {
+    while (i < line.size() && (line[i] == ' ' || line[i] == '\t' || line[i] == '\r')) ++i;
+    const std::size_t start = i;
+    while (i < line.size() && line[i] != ' ' && line[i] != '\t' && line[i] != '\r') ++i;
+    if (i > start) out.push_back(line.substr(start, i - start));
+  }
+  return out;
+}
+
+bool parse_double(std::string_view s, double* v) {
+  const auto r = std::from_chars(s.data(), s.data() + s.size(), *v);
+  return r.ec == std::errc() && r.ptr == s.data() + s.size();
+}
+
+bool parse_i64(std::string_view s, long long* v) {
+  if (!s.empty() && s[0] == '+') s.remove_prefix(1);
+  const auto r = std::from_chars(s.data(), s.data() + s.size(), *v);
+  return r.ec == std::errc() && r.ptr == s.data() + s.size();
+}
+
+// Collected geometry before it becomes an OpenMesh mesh.
+struct Soup {
+  std::vector<float> xyz;
+  std::vector<long long> labels;  // -1 where a vertex has none
+  std::vector<std::array<std::uint32_t, 3>> triangles;
+  std::vector<std::size_t> triangle_source;  // face number in the file, for errors
+};
+
+// Splits polygon `ids` into a fan; polygons repeating a vertex are dropped (they have no area
+// and OpenMesh cannot hold them).
+void add_polygon(Soup& soup, const std::vector<std::uint32_t>& ids, std::size_t face) {
+  for (std::size_t a = 0; a < ids.size(); ++a)
+    for (std::size_t b = a + 1; b < ids.size(); ++b)
+      if (ids[a] == ids[b]) return;
+  for (std::size_t k = 1; k + 1 < ids.size(); ++k) {
+    soup.triangles.push_back({ids[0], ids[k], ids[k + 1]});
+    soup.triangle_source.push_back(face);
+  }
+}
+
+MeshData to_mesh(const Soup& soup, const fs::path& path) {
+  MeshData data;
+  TriMesh& mesh = data.mesh;
+  const std::size_t nv = soup.xyz.size() / 3;
+  mesh.reserve(nv, nv + soup.triangles.size() + 16, soup.triangles.size());
+  std::vector<TriMesh::VertexHandle> handles(nv);
+  for (std::size_t v = 0; v < nv; ++v)
+    handles[v] =
+        mesh.add_vertex(TriMesh::Point(soup.xyz[3 * v], soup.xyz[3 * v + 1], soup.xyz[3 * v + 2]));
+  for (std::size_t t = 0; t < soup.triangles.size(); ++t) {
+    const auto& tri = soup.triangles[t];
+    if (!mesh.add_face(handles[tri[0]], handles[tri[1]], handles[tri[2]]).is_valid())
+      throw FileError(path, "face " + std::to_string(soup.triangle_source[t]) +
+                                " makes the mesh non-manifold (an edge with more than two faces, "
+                                "or faces of opposite orientation)");
+  }
+  const bool all_labelled = nv > 0 && std::all_of(soup.labels.begin(), soup.labels.end(),
+                                                  [](long long l) { return l >= 0; });
+  if (all_labelled && soup.labels.size() == nv) {
+    data.labels.resize(nv);
+    for (std::size_t v = 0; v < nv; ++v) data.labels[v] = static_cast<std::uint8_t>(soup.labels[v]);
+  }
+  data.source_path = path.string();
+  data.update_normals();
+  return data;
+}
+
+// ---- PLY ----
+
+enum class Type { I8, U8, I16, U16, I32, U32, F32, F64 };
+
+std::size_t size_of(Type t) {
+  switch (t) {
+    case Type::I8:
+    case Type::U8:
+      return 1;
+    case Type::I16:
+    case Type::U16:
+      return 2;
+    case Type::I32:
+    case Type::U32:
+    case Type::F32:
+      return 4;
+    case Type::F64:
+      return 8;
+  }
+  return 0;
+}
+
+bool parse_type(std::string_view s, Type* t) {
+  static const std::pair<std::string_view, Type> kNames[] = {
+      {"char", Type::I8},   {"int8", Type::I8},     {"uchar", Type::U8},   {"uint8", Type::U8},
+      {"short", Type::I16}, {"int16", Type::I16},   {"ushort", Type::U16}, {"uint16", Type::U16},
+      {"int", Type::I32},   {"int32", Type::I32},   {"uint", Type::U32},   {"uint32", Type::U32},
+      {"float", Type::F32}, {"float32", Type::F32}, {"double", Type::F64}, {"float64", Type::F64}};
+  for (const auto& [n, v] : kNames)
+    if (n == s) return *t = v, true;
+  return false;
+}
+
+struct Property {
+  std::string name;
+  Type type = Type::F32;
+  bool list = false;
+  Type count_type = Type::U8;
+};
+
+struct Element {
+  std::string name;
+  std::uint64_t count = 0;
+  std::vector<Property> props;
+};
+
+double read_binary(const std::uint8_t* p, Type t) {
+  switch (t) {
+    case Type::I8:
+      return static_cast<std::int8_t>(*p);
+    case Type::U8:
+      return *p;
+    case Type::I16: {
+      std::int16_t v;
+      std::memcpy(&v, p, 2);
+      return v;
+    }
+    case Type::U16: {
+      std::uint16_t v;
+      std::memcpy(&v, p, 2);
+      return v;
+    }
+    case Type::I32: {
+      std::int32_t v;
+      std::memcpy(&v, p, 4);
+      return v;
+    }
+    case Type::U32: {
+      std::uint32_t v;
+      std::memcpy(&v, p, 4);
+      return v;
+    }
+    case Type::F32: {
+      float v;
+      std::memcpy(&v, p, 4);
+      return v;
+    }
+    case Type::F64: {
+      double v;
+      std::memcpy(&v, p, 8);
+      return v;
+    }
+  }
+  return 0;
+}
+
+// Reads the values of a PLY body one at a time, ASCII or binary, with error locations.
+class PlyBody {
+ public:
+  PlyBody(const std::vector<std::uint8_t>& bytes, std::size_t start, bool binary, std::size_t line,
+          const fs::path& path)
+      : bytes_(bytes), pos_(start), binary_(binary), line_(line), path_(path) {}
+
+  double value(Type t) {
+    if (binary_) {
+      const std::size_t n = size_of(t);
+      if (bytes_.size() - pos_ < n)
+        throw FileError::at_offset(path_, pos_, "file ends inside the body");
+      const double v = read_binary(bytes_.data() + pos_, t);
+      pos_ += n;
+      return v;
+    }
+    const std::string_view word = next_word();
+    double v = 0;
+    if (!parse_double(word, &v))
+      throw FileError::at_line(path_, line_, "'" + std::string(word) + "' is not a number");
+    return v;
+  }
+  std::size_t remaining() const { return bytes_.size() - pos_; }
+  [[noreturn]] void fail(const std::string& msg) const {
+    if (binary_) throw FileError::at_offset(path_, pos_, msg);
+    throw FileError::at_line(path_, line_, msg);
+  }
+
+ private:
+  std::string_view next_word() {
+    while (pos_ < bytes_.size() && (bytes_[pos_] == ' ' || bytes_[pos_] == '\t' ||
+                                    bytes_[pos_] == '\r' || bytes_[pos_] == '\n')) {
+      if (bytes_[pos_] == '\n') ++line_;
+      ++pos_;
+    }
+    if (pos_ >= bytes_.size()) throw FileError::at_line(path_, line_, "file ends inside the body");
+    const std::size_t start = pos_;
+    while (pos_ < bytes_.size() && bytes_[pos_] != ' ' && bytes_[pos_] != '\t' &&
+           bytes_[pos_] != '\r' && bytes_[pos_] != '\n')
+      ++pos_;
+    return std::string_view(reinterpret_cast<const char*>(bytes_.data()) + start, pos_ - start);
+  }
+
+  const std::vector<std::uint8_t>& bytes_;
+  std::size_t pos_;
+  bool binary_;
+  std::size_t line_;
+  const fs::path& path_;
+};
+
+MeshData read_ply(const fs::path& path, const std::vector<std::uint8_t>& bytes) {
+  // Header.
+  std::size_t pos = 0, line = 0;
+  std::vector<Element> elements;
+  int format = -1;  // 0 ascii, 1 binary little endian
+  bool ended = false;
+  while (!ended) {
+    if (pos >= bytes.size()) throw FileError::at_line(path, line + 1, "header without end_header");
+    const std::size_t eol = std::find(bytes.begin() + static_cast<std::ptrdiff_t>(pos), bytes.end(),
+                                      std::uint8_t('\n')) -
+                            bytes.begin();
+    if (eol >= bytes.size()) throw FileError::at_line(path, line + 1, "header without end_header");
+    const std::string_view text(reinterpret_cast<const char*>(bytes.data()) + pos, eol - pos);
+    pos = eol + 1;
+    ++line;
+    const auto w = split_words(text);
+    if (line == 1) {
+      if (w.size() != 1 || w[0] != "ply") throw FileError::at_line(path, 1, "not a PLY file");
+      continue;
+    }
+    if (w.empty() || w[0] == "comment" || w[0] == "obj_info") continue;
+    if (w[0] == "format") {
+      if (w.size() < 2) throw FileError::at_line(path, line, "format without a name");
+      if (w[1] == "ascii")
+        format = 0;
+      else if (w[1] == "binary_little_endian")
+        format = 1;
+      else
+        throw FileError::at_line(path, line, "unsupported PLY format '" + std::string(w[1]) + "'");
+    } else if (w[0] == "element") {
+      long long count = 0;
+      if (w.size() != 3 || !parse_i64(w[2], &count) || count < 0)
+        throw FileError::at_line(path, line, "bad element declaration");
+      elements.push_back({std::string(w[1]), static_cast<std::uint64_t>(count), {}});
+    } else if (w[0] == "property") {
+      if (elements.empty()) throw FileError::at_line(path, line, "property before any element");
+      Property p;
+      if (w.size() == 5 && w[1] == "list") {
+        p.list = true;
+        if (!parse_type(w[2], &p.count_type) || !parse_type(w[3], &p.type) ||
+            p.count_type == Type::F32 || p.count_type == Type::F64)
+          throw FileError::at_line(path, line, "bad list property types");
+        p.name = std::string(w[4]);
+      } else if (w.size() == 3) {
+        if (!parse_type(w[1], &p.type))
+          throw FileError::at_line(path, line, "unknown property type '" + std::string(w[1]) + "'");
+        p.name = std::string(w[2]);
+      } else {
+        throw FileError::at_line(path, line, "bad property declaration");
+      }
+      elements.back().props.push_back(p);
+    } else if (w[0] == "end_header") {
+      ended = true;
+    } else {
+      throw FileError::at_line(path, line, "unknown header line '" + std::string(w[0]) + "'");
+    }
+  }
+  if (format < 0) throw FileError(path, "PLY header has no format line");
+  const bool binary = format == 1;
+
+  // Counts bounded by what the body can hold before anything is allocated.
+  const std::size_t body = bytes.size() - pos;
+  for (const Element& e : elements) {
+    std::size_t min_bytes = 0;
+    for (const Property& p : e.props)
+      min_bytes += binary ? size_of(p.list ? p.count_type : p.type) : 2;
+    if (min_bytes == 0 && e.count > 0)
+      throw FileError::at_line(path, line, "element '" + e.name + "' has no properties");
+    if (e.count > body / std::max<std::size_t>(min_bytes, 1))
+      throw FileError::at_line(path, line,
+                               "element '" + e.name + "' declares " + std::to_string(e.count) +
+                                   " entries, more than the " + std::to_string(body) +
+                                   "-byte body can hold");
+  }
+
+  Soup soup;
+  PlyBody in(bytes, pos, binary, line + 1, path);
+  bool have_vertices = false;
+  std::uint64_t vertex_count = 0;
+  std::vector<std::uint32_t> ids;
+  std::size_t face_number = 0;
+  for (const Element& e : elements) {
+    if (e.name == "vertex") {
+      int ix = -1, iy = -1, iz = -1, il = -1;
+      for (std::size_t i = 0; i < e.props.size(); ++i) {
+        const Property& p = e.props[i];
+        if (p.list) continue;
+        if (p.name == "x") ix = static_cast<int>(i);
+        if (p.name == "y") iy = static_cast<int>(i);
+        if (p.name == "z") iz = static_cast<int>(i);
+        if (p.name == "label" && p.type != Type::F32 && p.type != Type::F64)
+          il = static_cast<int>(i);
+      }
+      if (ix < 0 || iy < 0 || iz < 0) throw FileError(path, "vertex element without x, y and z");
+      have_vertices = true;
+      vertex_count = e.count;
+      soup.xyz.resize(3 * e.count);
+      soup.labels.assign(e.count, il >= 0 ? 0 : -1);
+      for (std::uint64_t v = 0; v < e.count; ++v)
+        for (std::size_t i = 0; i < e.props.size(); ++i) {
+          const Property& p = e.props[i];
+          if (p.list) {
+            const double n = in.value(p.count_type);
+            if (n < 0 || n > static_cast<double>(in.remaining())) in.fail("bad list length");
+            for (std::size_t k = 0; k < static_cast<std::size_t>(n); ++k) in.value(p.type);
+            continue;
+          }
+          const double x = in.value(p.type);
+          const int at = static_cast<int>(i);
+          if (at == ix || at == iy || at == iz) {
+            if (!std::isfinite(x) || std::abs(x) > 3.0e38)
+              in.fail("vertex " + std::to_string(v) + " has a non-finite coordinate");
+            soup.xyz[3 * v + (at == ix ? 0 : at == iy ? 1 : 2)] = static_cast<float>(x);
+          } else if (at == il) {
+            if (x < 0 || x > 255 || x != std::floor(x))
+              in.fail("vertex " + std::to_string(v) + " has label " + std::to_string(x) +
+                      " outside [0, 255]");
+            soup.labels[v] = static_cast<long long>(x);
+          }
+        }
+    } else if (e.name == "face") {
+      int il = -1;
+      for (std::size_t i = 0; i < e.props.size(); ++i)
+        if (e.props[i].list &&
+            (e.props[i].name == "vertex_indices" || e.props[i].name == "vertex_index"))
+          il = static_cast<int>(i);
+      if (il < 0) throw FileError(path, "face element without a vertex_indices list");
+      if (!have_vertices) throw FileError(path, "face element before the vertex element");
+      for (std::uint64_t f = 0; f < e.count; ++f, ++face_number)
+        for (std::size_t i = 0; i < e.props.size(); ++i) {
+          const Property& p = e.props[i];
+          if (!p.list) {
+            in.value(p.type);
+            continue;
+          }
+          const double n = in.value(p.count_type);
+          if (n < 0 || n > static_cast<double>(in.remaining())) in.fail("bad list length");
+          const auto count = static_cast<std::size_t>(n);
+          if (static_cast<int>(i) != il) {
+            for (std::size_t k = 0; k < count; ++k) in.value(p.type);
+            continue;
+          }
+          if (count < 3) in.fail("face " + std::to_string(f) + " has fewer than 3 vertices");
+          ids.resize(count);
+          for (std::size_t k = 0; k < count; ++k) {
+            const double id = in.value(p.type);
+            if (id < 0 || id >= static_cast<double>(vertex_count) || id != std::floor(id))
+              in.fail("face " + std::to_string(f) + " refers to vertex " + std::to_string(id) +
+                      " of " + std::to_string(vertex_count));
+            ids[k] = static_cast<std::uint32_t>(id);
+          }
+          add_polygon(soup, ids, f);
+        }
+    } else {
+      for (std::uint64_t r = 0; r < e.count; ++r)
+        for (const Property& p : e.props) {
+          if (!p.list) {
+            in.value(p.type);
+            continue;
+          }
+          const double n = in.value(p.count_type);
+          if (n < 0 || n > static_cast<double>(in.remaining())) in.fail("bad list length");
+          for (std::size_t k = 0; k < static_cast<std::size_t>(n); ++k) in.value(p.type);
+        }
+    }
+  }
+  if (!have_vertices) throw FileError(path, "no vertex element");
+  return to_mesh(soup, path);
+}
+
+// ---- OBJ ----
+
+MeshData read_obj(const fs::path& path, const std::vector<std::uint8_t>& bytes) {
+  Soup soup;
+  std::vector<std::uint32_t> ids;
+  std::size_t pos = 0, line = 0, face = 0;
+  while (pos < bytes.size()) {
+    std::size_t eol = std::find(bytes.begin() + static_cast<std::ptrdiff_t>(pos), bytes.end(),
+                                std::uint8_t('\n')) -
+                      bytes.begin();
+    const std::string_view text(reinterpret_cast<const char*>(bytes.data()) + pos, eol - pos);
+    pos = eol + 1;
+    ++line;
+    const auto w = split_words(text);
+    if (w.empty() || w[0][0] == '#') continue;
+    if (w[0] == "v") {
+      if (w.size() < 4)
+        throw FileError::at_line(path, line, "vertex with fewer than 3 coordinates");
+      for (int d = 0; d < 3; ++d) {
+        double x = 0;
+        if (!parse_double(w[1 + d], &x) || !std::isfinite(x) || std::abs(x) > 3.0e38)
+          throw FileError::at_line(path, line,
+                                   "bad vertex coordinate '" + std::string(w[1 + d]) + "'");
+        soup.xyz.push_back(static_cast<float>(x));
+      }
+      soup.labels.push_back(-1);
+    } else if (w[0] == "f") {
+      if (w.size() < 4) throw FileError::at_line(path, line, "face with fewer than 3 vertices");
+      const long long nv = static_cast<long long>(soup.xyz.size() / 3);
+      ids.clear();
+      for (std::size_t k = 1; k < w.size(); ++k) {
+        const std::string_view ref = w[k].substr(0, w[k].find('/'));
+        long long id = 0;
+        if (!parse_i64(ref, &id) || id == 0)
+          throw FileError::at_line(path, line, "bad face vertex '" + std::string(w[k]) + "'");
+        const long long index = id > 0 ? id - 1 : nv + id;
+        if (index < 0 || index >= nv)
+          throw FileError::at_line(path, line,
+                                   "face vertex " + std::to_string(id) + " out of range (" +
+                                       std::to_string(nv) + " vertices so far)");
+        ids.push_back(static_cast<std::uint32_t>(index));
+      }
+      add_polygon(soup, ids, face++);
+    }
+  }
+  return to_mesh(soup, path);
+}
+
+}  // namespace
+
+bool is_mesh_file(const fs::path& path) {
+  const std::string ext = lower_extension(path);
+  return ext == ".ply" || ext == ".obj";
+}
+
+MeshData read_mesh_file(const fs::path& path) {
+  const std::string ext = lower_extension(path);
+  if (ext != ".ply" && ext != ".obj")
+    throw FileError(path, "unknown mesh file extension '" + ext + "' (.ply, .obj)");
+  const std::vector<std::uint8_t> bytes = read_file_bytes(path);
+  return ext == ".ply" ? read_ply(path, bytes) : read_obj(path, bytes);
+}
+
+void write_mesh_file(const fs::path& path, const MeshData& data) {
+  const std::string ext = lower_extension(path);
+  if (ext != ".ply" && ext != ".obj")
+    throw FileError(path, "unknown mesh file extension '" + ext + "' (.ply, .obj)");
+  const TriMesh& mesh = data.mesh;
+  for (const auto vh : mesh.vertices()) {
+    const auto& q = mesh.point(vh);
+    if (!std::isfinite(q[0]) || !std::isfinite(q[1]) || !std::isfinite(q[2]))
+      throw FileError(path, "vertex " + std::to_string(vh.idx()) + " is not finite");
+  }
+  const bool labels = data.has_labels();
+  if (ext == ".obj") {
+    std::string text = "# Strand Studio mesh, metres\n";
+    char buf[128];
+    for (const auto vh : mesh.vertices()) {
+      const auto& q = mesh.point(vh);
+      std::snprintf(buf, sizeof(buf), "v %.9g %.9g %.9g\n", q[0], q[1], q[2]);
+      text += buf;
+    }
+    for (const auto fh : mesh.faces()) {
+      text += "f";
+      for (const auto vh : mesh.fv_range(fh)) text += " " + std::to_string(vh.idx() + 1);
+      text += "\n";
+    }
+    write_file_atomic(path, text);
+    return;
+  }
+  std::string header = "ply\nformat binary_little_endian 1.0\ncomment Strand Studio mesh, metres\n";
+  header += "element vertex " + std::to_string(mesh.n_vertices()) +
+            "\nproperty float x\nproperty float y\nproperty float z\n";
+  if (labels) header += "property uchar label\n";
+  header += "element face " + std::to_string(mesh.n_faces()) +
+            "\nproperty list uchar int vertex_indices\nend_header\n";
+  std::vector<std::uint8_t> out(header.begin(), header.end());
+  out.reserve(out.size() + mesh.n_vertices() * 13 + mesh.n_faces() * 13);
+  const auto put = [&](const void* p, std::size_t n) {
+    const auto* b = static_cast<const std::uint8_t*>(p);
+    out.insert(out.end(), b, b + n);
+  };
+  for (const auto vh : mesh.vertices()) {
+    const auto& q = mesh.point(vh);
+    const float xyz[3] = {q[0], q[1], q[2]};
+    put(xyz, sizeof(xyz));
+    if (labels) out.push_back(data.labels[static_cast<std::size_t>(vh.idx())]);
+  }
+  for (const auto fh : mesh.faces()) {
+    std::int32_t ids[3] = {0, 0, 0};
+    int a = 0;
+    for (const auto vh : mesh.fv_range(fh))
+      if (a < 3) ids[a++] = vh.idx();
+    out.push_back(3);
+    put(ids, sizeof(ids));
+  }
+  write_file_atomic(path, std::span<const std::uint8_t>(out));
+}
+
+}  // namespace ss

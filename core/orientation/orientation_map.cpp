@@ -1,0 +1,542 @@
+#include "core/orientation/orientation_map.hpp"
+
+#include "core/memory/huge_pages.hpp"
+#include "core/orientation/band_pass.hpp"
+
+#include <immintrin.h>
+#include <tbb/blocked_range.h>
+#include <tbb/enumerable_thread_specific.h>
+#include <tbb/parallel_for.h>
+#include <tbb/task_arena.h>
+
+#include <algorithm>
+#include <atomic>
+#include <cmath>
+#include <cstddef>
+#include <limits>
+#include <mutex>
+#include <string>
+#include <thread>
+
+namespace ss {
+
+namespace {
+
+constexpr int kHalo = kGaborMaxHalfSize;  // 8: every kernel fits in 17x17
+constexpr int kBlock = 64;                // pixels of a tile row handled together
+constexpr int kBlockRows = 6;             // matrix rows per register block; 180 = 30 x 6
+
+// The bank's symmetries. Every kernel is point-symmetric, and the lattice maps M: (x, y) ->
+// (-x, y) and T: (x, y) -> (y, x) permute the bank: g_b o M = g_{180-b}, g_b o T = g_{90-b},
+// g_b o MT = g_{90+b}. For a character chi = (chi(M), chi(T)) of the group {1, M, T, MT} let
+// g_b^chi = 1/4 sum_h chi(h) g_b o h; then g_{h.b} = sum_chi chi(h) g_b^chi, so the four bins
+// b, 180-b, 90-b, 90+b follow from four correlations with the g_b^chi (b = 0..45). Each g_b^chi
+// transforms like chi, so its correlation only needs, per orbit of offsets under the group and
+// point reflection, the chi-signed sum of the samples of the orbit: one coefficient per orbit.
+// Characters are numbered 0 (+,+), 1 (+,-), 2 (-,+), 3 (-,-) as (chi(M), chi(T)).
+constexpr int kCharacters = 4;
+constexpr int kRepBins = 46;  // b = 0..45
+
+// One orbit of offsets, represented by (x, y) with 0 <= x <= y: type 0 is the origin, 1 an axis
+// point (x = 0: (0, ±y), (±y, 0)), 2 a diagonal point (x = y: (±x, ±x)), 3 a generic one (eight
+// points). row[k] is the sum row of character k, -1 where the character vanishes on the orbit.
+struct Orbit {
+  int x = 0, y = 0, type = 0;
+  int row[kCharacters] = {-1, -1, -1, -1};
+};
+
+// Six consecutive matrix rows and the sum rows their kernels touch.
+struct RowBlock {
+  int first_row = 0;
+  std::vector<int> col_offsets;  // sum row * kBlock, for every sum any of the six rows uses
+  std::vector<float> coef;       // col_offsets.size() x kBlockRows
+};
+
+// Matrix row q_row[k][b] (-1 if absent) holds g_b^chi_k over the sums. Absent: characters with
+// chi(M) = -1 for b = 0 (g_0 o M = g_0) and with chi(T) = -1 for b = 45 (g_45 o T = g_45), which
+// leaves exactly 180 rows.
+struct Plan {
+  std::vector<Orbit> orbits;
+  int sum_rows = 0;
+  int q_row[kCharacters][kRepBins];
+  std::vector<RowBlock> blocks;
+  double max_kernel_norm = 0.0;  // max_b ||g_b||_2
+};
+
+constexpr bool character_present(int k, int b) {
+  const bool flips_m = k >= 2, flips_t = k % 2 == 1;
+  return !(b == 0 && flips_m) && !(b == 45 && flips_t);
+}
+
+const Plan& plan() {
+  static const Plan p = [] {
+    Plan plan;
+    const auto& bank = gabor_bank();
+    auto covered = [&](int x, int y) {
+      for (const GaborKernel& k : bank)
+        if (k.at(x, y) != 0.0 || k.at(y, x) != 0.0) return true;
+      return false;
+    };
+    for (int y = 0; y <= kHalo; ++y)
+      for (int x = 0; x <= y; ++x) {
+        if (!covered(x, y)) continue;
+        Orbit o;
+        o.x = x;
+        o.y = y;
+        o.type = x == 0 && y == 0 ? 0 : x == 0 ? 1 : x == y ? 2 : 3;
+        for (int k = 0; k < kCharacters; ++k) {
+          const bool flips_m = k >= 2, flips_t = k % 2 == 1;
+          // A character that is -1 on an element fixing the orbit's points has no sum.
+          const bool vanishes =
+              (o.type == 0 && k != 0) || (o.type == 1 && flips_m) || (o.type == 2 && flips_t);
+          if (!vanishes) o.row[k] = plan.sum_rows++;
+        }
+        plan.orbits.push_back(o);
+      }
+
+    // Coefficients g_b^chi at each orbit's representative, in double first.
+    int rows = 0;
+    std::vector<std::vector<double>> a;
+    for (int k = 0; k < kCharacters; ++k)
+      for (int b = 0; b < kRepBins; ++b) {
+        plan.q_row[k][b] = -1;
+        if (!character_present(k, b)) continue;
+        plan.q_row[k][b] = rows++;
+        const double sm = k >= 2 ? -1.0 : 1.0, st = k % 2 == 1 ? -1.0 : 1.0;
+        const GaborKernel& g = bank[b];
+        std::vector<double> row(plan.sum_rows, 0.0);
+        for (const Orbit& o : plan.orbits)
+          if (o.row[k] >= 0)
+            row[o.row[k]] = 0.25 * (g.at(o.x, o.y) + sm * g.at(-o.x, o.y) + st * g.at(o.y, o.x) +
+                                    sm * st * g.at(-o.y, o.x));
+        a.push_back(std::move(row));
+      }
+    for (int first = 0; first < rows; first += kBlockRows) {
+      RowBlock rb;
+      rb.first_row = first;
+      for (int c = 0; c < plan.sum_rows; ++c) {
+        bool used = false;
+        for (int r = 0; r < kBlockRows; ++r) used = used || a[first + r][c] != 0.0;
+        if (!used) continue;
+        rb.col_offsets.push_back(c * kBlock);
+        for (int r = 0; r < kBlockRows; ++r) rb.coef.push_back(static_cast<float>(a[first + r][c]));
+      }
+      plan.blocks.push_back(std::move(rb));
+    }
+    for (const GaborKernel& k : bank) {
+      double n2 = 0.0;
+      for (double v : k.values) n2 += v * v;
+      plan.max_kernel_norm = std::max(plan.max_kernel_norm, std::sqrt(n2));
+    }
+    return plan;
+  }();
+  return p;
+}
+
+// Per pixel of a block, as floats so the vector code stores them directly.
+struct BlockResult {
+  alignas(64) float bin[kBlock];
+  alignas(64) float peak[kBlock];
+  alignas(64) float sum[kBlock];
+  alignas(64) float weighted[kBlock];  // sum_b F_b d^2, d in bins (degrees)
+  alignas(64) float close[kBlock];
+};
+
+}  // namespace
+
+// ---- the vector kernels, once per instruction set ----
+
+#pragma GCC push_options
+#pragma GCC target("avx512f,avx512dq,avx512vl,avx512bw,avx2,fma")
+namespace simd_avx512 {
+namespace {
+using V = __m512;
+constexpr int kLanes = 16;
+constexpr int kRegisterBlock = 4;  // 6 x 4 accumulators of 32 registers
+inline V load(const float* p) {
+  return _mm512_loadu_ps(p);
+}
+inline void store(float* p, V v) {
+  _mm512_storeu_ps(p, v);
+}
+inline V set1(float x) {
+  return _mm512_set1_ps(x);
+}
+inline V zero() {
+  return _mm512_setzero_ps();
+}
+inline V add(V a, V b) {
+  return _mm512_add_ps(a, b);
+}
+inline V sub(V a, V b) {
+  return _mm512_sub_ps(a, b);
+}
+inline V mul(V a, V b) {
+  return _mm512_mul_ps(a, b);
+}
+inline V fma(V a, V b, V c) {
+  return _mm512_fmadd_ps(a, b, c);
+}
+inline V abs(V a) {
+  return _mm512_abs_ps(a);
+}
+// maskz forms: GCC 12 warns about the undefined pass-through of _mm512_min_ps / _max_ps.
+inline V min(V a, V b) {
+  return _mm512_maskz_min_ps(0xFFFF, a, b);
+}
+inline V max(V a, V b) {
+  return _mm512_maskz_max_ps(0xFFFF, a, b);
+}
+inline V select_gt(V a, V b, V x, V y) {
+  return _mm512_mask_blend_ps(_mm512_cmp_ps_mask(a, b, _CMP_GT_OQ), y, x);
+}
+inline V select_ge(V a, V b, V x, V y) {
+  return _mm512_mask_blend_ps(_mm512_cmp_ps_mask(a, b, _CMP_GE_OQ), y, x);
+}
+#include "core/orientation/orientation_kernels.inl"
+}  // namespace
+}  // namespace simd_avx512
+#pragma GCC pop_options
+
+#pragma GCC push_options
+#pragma GCC target("avx2,fma")
+namespace simd_avx2 {
+namespace {
+using V = __m256;
+constexpr int kLanes = 8;
+constexpr int kRegisterBlock = 2;  // 6 x 2 accumulators of 16 registers
+inline V load(const float* p) {
+  return _mm256_loadu_ps(p);
+}
+inline void store(float* p, V v) {
+  _mm256_storeu_ps(p, v);
+}
+inline V set1(float x) {
+  return _mm256_set1_ps(x);
+}
+inline V zero() {
+  return _mm256_setzero_ps();
+}
+inline V add(V a, V b) {
+  return _mm256_add_ps(a, b);
+}
+inline V sub(V a, V b) {
+  return _mm256_sub_ps(a, b);
+}
+inline V mul(V a, V b) {
+  return _mm256_mul_ps(a, b);
+}
+inline V fma(V a, V b, V c) {
+  return _mm256_fmadd_ps(a, b, c);
+}
+inline V abs(V a) {
+  return _mm256_andnot_ps(_mm256_set1_ps(-0.0f), a);
+}
+inline V min(V a, V b) {
+  return _mm256_min_ps(a, b);
+}
+inline V max(V a, V b) {
+  return _mm256_max_ps(a, b);
+}
+inline V select_gt(V a, V b, V x, V y) {
+  return _mm256_blendv_ps(y, x, _mm256_cmp_ps(a, b, _CMP_GT_OQ));
+}
+inline V select_ge(V a, V b, V x, V y) {
+  return _mm256_blendv_ps(y, x, _mm256_cmp_ps(a, b, _CMP_GE_OQ));
+}
+#include "core/orientation/orientation_kernels.inl"
+}  // namespace
+}  // namespace simd_avx2
+#pragma GCC pop_options
+
+namespace simd_sse2 {
+namespace {
+using V = __m128;
+constexpr int kLanes = 4;
+constexpr int kRegisterBlock = 2;
+inline V load(const float* p) {
+  return _mm_loadu_ps(p);
+}
+inline void store(float* p, V v) {
+  _mm_storeu_ps(p, v);
+}
+inline V set1(float x) {
+  return _mm_set1_ps(x);
+}
+inline V zero() {
+  return _mm_setzero_ps();
+}
+inline V add(V a, V b) {
+  return _mm_add_ps(a, b);
+}
+inline V sub(V a, V b) {
+  return _mm_sub_ps(a, b);
+}
+inline V mul(V a, V b) {
+  return _mm_mul_ps(a, b);
+}
+inline V fma(V a, V b, V c) {
+  return _mm_add_ps(_mm_mul_ps(a, b), c);
+}
+inline V abs(V a) {
+  return _mm_andnot_ps(_mm_set1_ps(-0.0f), a);
+}
+inline V min(V a, V b) {
+  return _mm_min_ps(a, b);
+}
+inline V max(V a, V b) {
+  return _mm_max_ps(a, b);
+}
+inline V blend(V mask, V x, V y) {
+  return _mm_or_ps(_mm_and_ps(mask, x), _mm_andnot_ps(mask, y));
+}
+inline V select_gt(V a, V b, V x, V y) {
+  return blend(_mm_cmpgt_ps(a, b), x, y);
+}
+inline V select_ge(V a, V b, V x, V y) {
+  return blend(_mm_cmpge_ps(a, b), x, y);
+}
+#include "core/orientation/orientation_kernels.inl"
+}  // namespace
+}  // namespace simd_sse2
+
+namespace {
+
+struct Kernels {
+  void (*build_sums)(const Plan&, const float*, int, int, int, float*);
+  void (*multiply)(const Plan&, const float*, float*);
+  void (*reduce)(const Plan&, const float*, const float*, float*, BlockResult&);
+  void (*column_energy)(const float*, int, int, float*);
+  void (*block_margin)(const float*, int, float, float*);
+};
+
+Kernels kernels_for(SimdLevel level) {
+  switch (effective_simd_level(level)) {
+    case SimdLevel::Avx512:
+      return {simd_avx512::build_sums, simd_avx512::multiply, simd_avx512::reduce,
+              simd_avx512::column_energy, simd_avx512::block_margin};
+    case SimdLevel::Avx2:
+      return {simd_avx2::build_sums, simd_avx2::multiply, simd_avx2::reduce,
+              simd_avx2::column_energy, simd_avx2::block_margin};
+    default:
+      return {simd_sse2::build_sums, simd_sse2::multiply, simd_sse2::reduce,
+              simd_sse2::column_energy, simd_sse2::block_margin};
+  }
+}
+
+// Rounding of the float path, relative to max_b ||g_b|| * ||patch||_2 (u = 2^-24). The worst case
+// of the analysis (signed sums of up to eight samples, rows of up to 63 products, two levels of
+// sums and differences between the characters, Cauchy-Schwarz on the rest) is about 150 u, but
+// rounding errors do not all align: measured over noise, line and aliased test images with all
+// three instruction sets the largest error is 2.2 u and the mean 0.2 u. 16 u keeps a factor of
+// seven over the measurement; test_orientation_map checks the measured error stays below half.
+constexpr double kFloatErrorBound = 16.0 * std::numeric_limits<float>::epsilon() / 2.0;
+
+// n copies of value, the pages advised to be huge before they are first touched (see
+// band_pass.cpp).
+template <class T>
+void fresh(std::vector<T>& v, std::size_t n, T value) {
+  v.clear();
+  v.reserve(n);
+  advise_huge_pages(v.data(), n * sizeof(T));
+  v.assign(n, value);
+}
+
+int wrap(int i, int n) {
+  const int m = i % n;
+  return m < 0 ? m + n : m;
+}
+
+// Exact response of bin b at tile pixel (x, y), in double, from the haloed tile.
+double exact_response(const float* T, int ts, int x, int y, int b) {
+  const GaborKernel& k = gabor_bank()[b];
+  double sum = 0.0;
+  std::size_t i = 0;
+  for (int dy = -k.half_height; dy <= k.half_height; ++dy) {
+    const float* row = T + static_cast<std::ptrdiff_t>(y + kHalo + dy) * ts + x + kHalo;
+    for (int dx = -k.half_width; dx <= k.half_width; ++dx) sum += k.values[i++] * row[dx];
+  }
+  return sum;
+}
+
+struct TileScratch {
+  std::vector<float> tile, energy, sums, q, f;
+  std::vector<int> columns;
+  alignas(64) float margin[kBlock];
+  BlockResult result;
+};
+
+}  // namespace
+
+double orientation_float_error_bound() {
+  return kFloatErrorBound;
+}
+
+OrientationMap orientation_map_from_band(const FloatImage& band,
+                                         const OrientationOptions& options) {
+  if (band.width <= 0 || band.height <= 0)
+    throw std::invalid_argument("orientation map: empty image");
+  if (band.pixels.size() != band.pixel_count())
+    throw std::invalid_argument("orientation map: " + std::to_string(band.pixels.size()) +
+                                " samples for a " + std::to_string(band.width) + "x" +
+                                std::to_string(band.height) + " image");
+  const MaskImage* mask = options.mask;
+  if (mask && (mask->width != band.width || mask->height != band.height ||
+               mask->pixels.size() != mask->pixel_count()))
+    throw std::invalid_argument("orientation map: the mask is " + std::to_string(mask->width) +
+                                "x" + std::to_string(mask->height) + ", the image " +
+                                std::to_string(band.width) + "x" + std::to_string(band.height));
+  if (options.tile_size < 16 || options.tile_size > 4096)
+    throw std::invalid_argument("orientation map: tile size " + std::to_string(options.tile_size) +
+                                " is not in 16..4096");
+  for (float v : band.pixels)
+    if (!std::isfinite(v)) throw std::invalid_argument("orientation map: non-finite sample");
+
+  const Plan& p = plan();
+  const Kernels kern = kernels_for(options.simd);
+  const int W = band.width, H = band.height, tile = options.tile_size;
+  const int tiles_x = (W + tile - 1) / tile, tiles_y = (H + tile - 1) / tile;
+  const std::size_t tile_count = static_cast<std::size_t>(tiles_x) * tiles_y;
+  const float margin_scale = static_cast<float>(2.0 * kFloatErrorBound * p.max_kernel_norm);
+  constexpr double kDegToRad2 = (std::numbers::pi / 180.0) * (std::numbers::pi / 180.0);
+
+  OrientationMap map;
+  map.width = W;
+  map.height = H;
+  fresh(map.bins, map.pixel_count(), std::uint8_t{0});
+  fresh(map.variance, map.pixel_count(), kMaskedVariance);
+  if (options.keep_peak) fresh(map.peak, map.pixel_count(), 0.0f);
+
+  std::atomic<std::size_t> done{0};
+  std::atomic<bool> cancelled{false};
+  std::mutex progress_mutex;
+  const std::thread::id caller = std::this_thread::get_id();
+
+  auto process_tile = [&](std::size_t index, TileScratch& s) {
+    const int tx0 = static_cast<int>(index % tiles_x) * tile;
+    const int ty0 = static_cast<int>(index / tiles_x) * tile;
+    const int tw = std::min(tile, W - tx0), th = std::min(tile, H - ty0);
+    const int blocks = (tw + kBlock - 1) / kBlock;
+    const int ts = blocks * kBlock + 2 * kHalo;
+    const int rows = th + 2 * kHalo;
+
+    // Skip tiles entirely outside the mask.
+    if (mask) {
+      bool any = false;
+      for (int y = ty0; y < ty0 + th && !any; ++y)
+        for (int x = tx0; x < tx0 + tw && !any; ++x) any = mask->inside(x, y);
+      if (!any) return;
+    }
+    // The tile with its halo, read periodically over the whole image (the reference's border).
+    s.tile.resize(static_cast<std::size_t>(rows) * ts);
+    s.columns.resize(ts);
+    for (int c = 0; c < ts; ++c) s.columns[c] = wrap(tx0 - kHalo + c, W);
+    for (int r = 0; r < rows; ++r) {
+      const float* src =
+          band.pixels.data() + static_cast<std::size_t>(wrap(ty0 - kHalo + r, H)) * W;
+      float* dst = s.tile.data() + static_cast<std::size_t>(r) * ts;
+      for (int c = 0; c < ts; ++c) dst[c] = src[s.columns[c]];
+    }
+    s.energy.resize(static_cast<std::size_t>(th) * ts);
+    kern.column_energy(s.tile.data(), ts, th, s.energy.data());
+    s.sums.resize(static_cast<std::size_t>(p.sum_rows) * kBlock);
+    s.q.resize(static_cast<std::size_t>(kOrientationBins) * kBlock);
+    s.f.resize(static_cast<std::size_t>(kOrientationBins) * kBlock);
+
+    for (int y = 0; y < th; ++y) {
+      for (int bx = 0; bx < blocks; ++bx) {
+        const int xb = bx * kBlock;
+        const int n = std::min(kBlock, tw - xb);
+        const std::size_t row0 = static_cast<std::size_t>(ty0 + y) * W + tx0 + xb;
+        if (mask) {
+          bool any = false;
+          for (int i = 0; i < n && !any; ++i) any = mask->pixels[row0 + i] > 127;
+          if (!any) continue;
+        }
+        kern.build_sums(p, s.tile.data(), ts, y, xb, s.sums.data());
+        kern.multiply(p, s.sums.data(), s.q.data());
+        kern.block_margin(s.energy.data() + static_cast<std::size_t>(y) * ts, xb, margin_scale,
+                          s.margin);
+        kern.reduce(p, s.q.data(), s.margin, s.f.data(), s.result);
+        const BlockResult& r = s.result;
+        for (int i = 0; i < n; ++i) {
+          const std::size_t o = row0 + i;
+          if (mask && mask->pixels[o] <= 127) continue;
+          int bin = static_cast<int>(r.bin[i]);
+          float peak = r.peak[i];
+          double weighted = r.weighted[i], sum = r.sum[i];
+          // Another bin within twice the rounding bound of the maximum may be the true maximum.
+          // When twice the bound is below tie_tolerance times the (lower bound of the) true
+          // maximum, any such bin is a near-tie the float path may resolve either way; otherwise
+          // the candidates are evaluated exactly, the lowest bin winning a tie like the direct
+          // method's first-maximum rule.
+          const double margin = s.margin[i];
+          if (options.settle_ties && r.close[i] > 1.5f &&
+              margin > options.tie_tolerance * (r.peak[i] - 0.5 * margin)) {
+            const float threshold = r.peak[i] - s.margin[i];
+            double best = -1.0;
+            std::vector<std::pair<int, double>> exact;
+            for (int b = 0; b < kOrientationBins; ++b)
+              if (s.f[b * kBlock + i] >= threshold) {
+                const double v = std::abs(exact_response(s.tile.data(), ts, xb + i, y, b));
+                exact.emplace_back(b, v);
+                if (v > best) best = v, bin = b;
+              }
+            peak = static_cast<float>(best);
+            sum = 0.0;
+            weighted = 0.0;
+            std::size_t e = 0;
+            for (int b = 0; b < kOrientationBins; ++b) {
+              double f = s.f[b * kBlock + i];
+              if (e < exact.size() && exact[e].first == b) f = exact[e++].second;
+              int d = std::abs(bin - b);
+              d = std::min(d, kOrientationBins - d);
+              sum += f;
+              weighted += f * d * d;
+            }
+          }
+          map.bins[o] = static_cast<std::uint8_t>(bin);
+          map.variance[o] =
+              sum > 0.0 ? static_cast<float>(weighted / sum * kDegToRad2) : kMaskedVariance;
+          if (options.keep_peak) map.peak[o] = peak;
+        }
+      }
+    }
+  };
+
+  // Buffers are reused by every tile a thread processes: fresh ones per tile would cost page
+  // faults and zero-filling comparable to a tenth of the work.
+  tbb::enumerable_thread_specific<TileScratch> scratches;
+  auto run = [&] {
+    tbb::parallel_for(tbb::blocked_range<std::size_t>(0, tile_count, 1),
+                      [&](const tbb::blocked_range<std::size_t>& range) {
+                        TileScratch& scratch = scratches.local();
+                        for (std::size_t t = range.begin(); t < range.end(); ++t) {
+                          if (cancelled.load(std::memory_order_relaxed)) return;
+                          process_tile(t, scratch);
+                          const std::size_t n = done.fetch_add(1) + 1;
+                          if (options.progress && std::this_thread::get_id() == caller) {
+                            std::lock_guard<std::mutex> lock(progress_mutex);
+                            if (!options.progress(static_cast<double>(n) / tile_count))
+                              cancelled.store(true);
+                          }
+                        }
+                      });
+  };
+  if (options.threads > 0) {
+    tbb::task_arena arena(options.threads);
+    arena.execute(run);
+  } else {
+    run();
+  }
+  if (cancelled.load()) throw OrientationCancelled();
+  if (options.progress) options.progress(1.0);
+  return map;
+}
+
+OrientationMap compute_orientation_map(const RgbImage& image, const OrientationOptions& options) {
+  const FloatImage band = band_pass(grey_image(image), options.threads);
+  return orientation_map_from_band(band, options);
+}
+
+}  // namespace ss

@@ -1,0 +1,265 @@
+#include "core/synthetic/synth_capture.hpp"
+
+#include "core/io/atomic_file.hpp"
+#include "core/io/colmap_model.hpp"
+#include "core/io/file_error.hpp"
+#include "core/io/hair_file.hpp"
+#include "core/io/mesh_file.hpp"
+#include "core/io/png_image.hpp"
+#include "core/synthetic/head_mesh.hpp"
+
+#include <tbb/blocked_range.h>
+#include <tbb/parallel_for.h>
+#include <tbb/task_arena.h>
+#include <Eigen/Geometry>
+#include <nlohmann/json.hpp>
+
+#include <algorithm>
+#include <atomic>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <mutex>
+#include <stdexcept>
+#include <string>
+#include <system_error>
+
+namespace ss::synthetic {
+
+namespace fs = std::filesystem;
+
+namespace {
+
+[[noreturn]] void fail(const std::string& what) {
+  throw std::invalid_argument(what);
+}
+
+void check_size(const char* who, int width, int height) {
+  if (width < 1 || height < 1 || width > kMaxPngSide || height > kMaxPngSide)
+    fail(std::string(who) + ": image size " + std::to_string(width) + " x " +
+         std::to_string(height) + " outside [1, " + std::to_string(kMaxPngSide) + "]");
+}
+
+void make_folder(const fs::path& dir) {
+  std::error_code ec;
+  fs::create_directories(dir, ec);
+  if (ec || !fs::is_directory(dir, ec))
+    throw FileError(dir, "cannot create the folder" + (ec ? ": " + ec.message() : std::string()));
+}
+
+// Reports progress one call at a time.
+class Reporter {
+ public:
+  explicit Reporter(const SynthCaptureOptions& o) : o_(o) {}
+  void operator()(double fraction, const std::string& status) {
+    std::lock_guard<std::mutex> lock(mutex_);
+    report(fraction, status);
+  }
+  // Counts a finished view and reports it; the fractions reported never decrease.
+  int view_done(double from, int total) {
+    std::lock_guard<std::mutex> lock(mutex_);
+    const int n = ++views_;
+    report(from + (1 - from) * n / total,
+           "view " + std::to_string(n) + " of " + std::to_string(total));
+    return n;
+  }
+  bool cancelled() const { return o_.progress && o_.progress->cancelled(); }
+
+ private:
+  void report(double fraction, const std::string& status) {
+    if (o_.progress) {
+      o_.progress->set_fraction(fraction);
+      o_.progress->set_status(status);
+    }
+    if (o_.on_progress) o_.on_progress(fraction, status);
+  }
+
+  const SynthCaptureOptions& o_;
+  std::mutex mutex_;
+  int views_ = 0;
+};
+
+}  // namespace
+
+CameraRigData make_capture_cameras(int views, int width, int height, const Eigen::Vector3d& target,
+                                   double radius, double fov, double fill, double lowest) {
+  const char* who = "make_capture_cameras";
+  if (views < 1 || views > 10000)
+    fail(std::string(who) + ": views " + std::to_string(views) + " outside [1, 10000]");
+  check_size(who, width, height);
+  if (!target.allFinite()) fail(std::string(who) + ": target must be finite");
+  if (!(std::isfinite(radius) && radius > 0)) fail(std::string(who) + ": radius must be > 0");
+  if (!(std::isfinite(fov) && fov > 0 && fov < M_PI))
+    fail(std::string(who) + ": fov must be in (0, pi) radians");
+  if (!(std::isfinite(fill) && fill > 0 && fill <= 1))
+    fail(std::string(who) + ": fill must be in (0, 1]");
+  if (!(std::isfinite(lowest) && lowest >= -1 && lowest < 1))
+    fail(std::string(who) + ": lowest must be in [-1, 1)");
+
+  const double half_side = 0.5 * std::min(width, height);
+  const double f = half_side / std::tan(0.5 * fov);
+  // A sphere at angular radius a projects to a disc of radius f tan(a) about the image centre.
+  const double angle = std::atan(fill * std::tan(0.5 * fov));
+  const double distance = radius / std::sin(angle);
+  const double golden = M_PI * (3.0 - std::sqrt(5.0));
+  const int digits = std::max(3, static_cast<int>(std::to_string(views - 1).size()));
+
+  CameraRigData rig;
+  rig.cameras.reserve(static_cast<std::size_t>(views));
+  for (int i = 0; i < views; ++i) {
+    const double y = 1.0 - (1.0 - lowest) * (i + 0.5) / views;
+    const double ring = std::sqrt(std::max(0.0, 1.0 - y * y));
+    const double phi = golden * i;
+    const Eigen::Vector3d dir(ring * std::sin(phi), y, ring * std::cos(phi));
+    const Eigen::Vector3d centre = target + distance * dir;
+    // Camera axes in world coordinates: z forward, x right, y down in the image.
+    const Eigen::Vector3d z = -dir;
+    const Eigen::Vector3d x = z.cross(Eigen::Vector3d::UnitY()).normalized();
+    const Eigen::Vector3d yy = z.cross(x);
+    Eigen::Matrix3d r;
+    r.row(0) = x.transpose();
+    r.row(1) = yy.transpose();
+    r.row(2) = z.transpose();
+
+    Camera cam;
+    std::string number = std::to_string(i);
+    number.insert(
+        0, static_cast<std::size_t>(digits) - std::min<std::size_t>(digits, number.size()), '0');
+    cam.name = "view_" + number + ".png";
+    cam.model = CameraModel::Pinhole;
+    cam.width = width;
+    cam.height = height;
+    cam.fx = cam.fy = f;
+    cam.cx = 0.5 * width;
+    cam.cy = 0.5 * height;
+    cam.rotation = Eigen::Quaterniond(r).normalized();
+    cam.translation = -(r * centre);
+    rig.cameras.push_back(std::move(cam));
+  }
+  return rig;
+}
+
+SynthCaptureResult write_synthetic_capture(const SynthCaptureOptions& o) {
+  const auto start = std::chrono::steady_clock::now();
+  const char* who = "write_synthetic_capture";
+  if (o.out.empty()) fail(std::string(who) + ": no output folder given");
+  if (o.views < 1 || o.views > 10000)
+    fail(std::string(who) + ": views " + std::to_string(o.views) + " outside [1, 10000]");
+  check_size(who, o.width, o.height);
+  if (o.strands > 10'000'000) fail(std::string(who) + ": more than 10,000,000 strands");
+  std::error_code ec;
+  if (fs::exists(o.out, ec) && !fs::is_directory(o.out, ec))
+    throw FileError(o.out, "exists and is not a folder");
+
+  // capture.json marks a finished capture: a stale one must not vouch for a folder this call leaves
+  // unfinished.
+  if (fs::exists(o.out / "capture.json", ec) && !fs::remove(o.out / "capture.json", ec))
+    throw FileError(o.out / "capture.json",
+                    "cannot remove the previous capture's metadata: " + ec.message());
+
+  Reporter report(o);
+  SynthCaptureResult result;
+  report(0.0, "building the head and hairstyle");
+
+  // The demo scene's head and hair (build_demo_scene).
+  HeadParams head_params;
+  head_params.seed = o.seed;
+  const MeshData head = make_head_bust(head_params);
+  HairParams hair_params_ = hair_params(o.style);
+  hair_params_.seed = o.seed;
+  hair_params_.head = head_params;
+  if (o.strands > 0) hair_params_.strands = o.strands;
+  const StrandSetData hair = grow_hairstyle(head, hair_params_);
+  result.strands = hair.strand_count();
+  result.points = hair.point_count();
+
+  // Frame the head (without neck and bust) and the hair.
+  Eigen::Vector3d lo = Eigen::Vector3d::Constant(INFINITY), hi = -lo;
+  const auto grow = [&](const Eigen::Vector3d& p) { lo = lo.cwiseMin(p), hi = hi.cwiseMax(p); };
+  for (std::size_t v = 0; v < head.mesh.n_vertices(); ++v) {
+    const auto label = static_cast<RegionLabel>(head.labels[v]);
+    if (label != RegionLabel::Scalp && label != RegionLabel::Face) continue;
+    const auto& p = head.mesh.point(TriMesh::VertexHandle(static_cast<int>(v)));
+    grow(Eigen::Vector3d(p[0], p[1], p[2]));
+  }
+  for (Eigen::Index i = 0; i < hair.positions.rows(); ++i)
+    grow(hair.positions.row(i).transpose().cast<double>());
+  const Eigen::Vector3d target = 0.5 * (lo + hi);
+  double radius = 0;
+  for (std::size_t v = 0; v < head.mesh.n_vertices(); ++v) {
+    const auto label = static_cast<RegionLabel>(head.labels[v]);
+    if (label != RegionLabel::Scalp && label != RegionLabel::Face) continue;
+    const auto& p = head.mesh.point(TriMesh::VertexHandle(static_cast<int>(v)));
+    radius = std::max(radius, (Eigen::Vector3d(p[0], p[1], p[2]) - target).norm());
+  }
+  for (Eigen::Index i = 0; i < hair.positions.rows(); ++i)
+    radius = std::max(radius, (hair.positions.row(i).transpose().cast<double>() - target).norm());
+
+  CameraRigData rig =
+      make_capture_cameras(o.views, o.width, o.height, target, radius, o.fov, o.fill, o.lowest);
+  const fs::path images = o.out / "images", hair_masks = o.out / "masks" / "hair",
+                 body_masks = o.out / "masks" / "body", model = o.out / "sparse" / "0";
+  for (const fs::path& dir : {images, hair_masks, body_masks, model}) make_folder(dir);
+
+  report(0.04, "writing cameras, strands and mesh");
+  write_colmap_text(rig, model);
+  char info[88];
+  std::snprintf(info, sizeof info, "strand-studio synth-capture %s seed %llu; metres, y up",
+                hair_preset_name(o.style), static_cast<unsigned long long>(o.seed));
+  write_hair_file(o.out / "strands.hair", hair_from_strands(hair, info));
+  write_mesh_file(o.out / "head.obj", head);
+  for (Camera& cam : rig.cameras) {
+    cam.image_path = (images / cam.name).string();
+    cam.mask_path = (hair_masks / cam.name).string();
+  }
+
+  CaptureRenderOptions render = o.render;
+  render.seed = o.seed;
+  std::atomic<bool> stopped{false};
+  std::atomic<int> written{0};
+  report(0.05, "rendering " + std::to_string(o.views) + " views");
+  tbb::parallel_for(tbb::blocked_range<int>(0, o.views, 1), [&](const auto& range) {
+    for (int v = range.begin(); v != range.end(); ++v) {
+      if (stopped.load() || report.cancelled()) {
+        stopped = true;
+        return;
+      }
+      const Camera& cam = rig.cameras[static_cast<std::size_t>(v)];
+      // Isolated, so a thread waiting for this view's tiles does not pick up another whole view
+      // and hold two sets of buffers.
+      CaptureImage image;
+      tbb::this_task_arena::isolate([&] { image = render_capture(cam, &head, hair, render); });
+      write_png(images / cam.name, Image8{image.width, image.height, 3, std::move(image.rgb)});
+      write_png(hair_masks / cam.name,
+                Image8{image.width, image.height, 1, std::move(image.hair_mask)});
+      write_png(body_masks / cam.name,
+                Image8{image.width, image.height, 1, std::move(image.body_mask)});
+      written.fetch_add(1);
+      report.view_done(0.05, o.views);
+    }
+  });
+  result.views_written = written.load();
+  result.rig = std::move(rig);
+  if (stopped.load() || result.views_written < o.views) {
+    result.cancelled = true;
+    report(0.05 + 0.95 * result.views_written / o.views, "cancelled");
+  } else {
+    const nlohmann::json meta = {{"format", "strand-studio-capture"},
+                                 {"version", 1},
+                                 {"units", "m"},
+                                 {"up", "y"},
+                                 {"source", "synth-capture"},
+                                 {"style", hair_preset_name(o.style)},
+                                 {"seed", o.seed},
+                                 {"views", o.views},
+                                 {"size", {o.width, o.height}},
+                                 {"strands", result.strands},
+                                 {"fov_deg", std::round(o.fov * 180 / M_PI * 1e9) / 1e9}};
+    write_file_atomic(o.out / "capture.json", meta.dump(2) + "\n");
+    report(1.0, "done");
+  }
+  result.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  return result;
+}
+
+}  // namespace ss::synthetic
