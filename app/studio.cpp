@@ -229,12 +229,25 @@ void Studio::delete_selection() {
 
 nlohmann::json Studio::studio_state() const {
   const OrbitCamera& o = viewport_.orbit;
+  const GroomViewState& g = groom_;
   return {{"workspace", workspace_id(workspace_)},
           {"orbit",
            {{"target", {o.target.x(), o.target.y(), o.target.z()}},
             {"azimuth", o.azimuth},
             {"elevation", o.elevation},
-            {"distance", o.distance}}}};
+            {"distance", o.distance}}},
+          {"groom",
+           {{"fibre_count", g.fibre_count},
+            {"live", g.fibres_live},
+            {"root_seed", g.root_seed},
+            {"weighting", groom::fibre_weighting_name(g.binding.weighting)},
+            {"neighbours", g.binding.neighbours},
+            {"clump", g.fibres.clump},
+            {"clump_profile", g.fibres.clump_profile},
+            {"frizz", g.fibres.frizz},
+            {"frizz_wavelength", g.fibres.frizz_wavelength},
+            {"length_variation", g.fibres.length_variation},
+            {"seed", g.fibres.seed}}}};
 }
 
 void Studio::apply_studio_state(const nlohmann::json& state) {
@@ -254,9 +267,34 @@ void Studio::apply_studio_state(const nlohmann::json& state) {
           std::isfinite(cam.distance) && cam.distance > 0)
         viewport_.orbit = cam;
     }
+    if (state.contains("groom")) apply_groom_state(state["groom"]);
   } catch (const std::exception&) {
     post(Message::Warning, "the project's view state was unreadable; using the default view");
   }
+}
+
+void Studio::apply_groom_state(const nlohmann::json& j) {
+  // Options are validated one by one so a project from a newer version keeps what it can.
+  GroomViewState g = groom_;
+  auto number = [&](const char* key, auto& out, double lo, double hi) {
+    if (!j.contains(key) || !j[key].is_number()) return;
+    const double v = j[key].get<double>();
+    if (std::isfinite(v) && v >= lo && v <= hi)
+      out = static_cast<std::remove_reference_t<decltype(out)>>(v);
+  };
+  number("fibre_count", g.fibre_count, 1, 4'000'000);
+  number("root_seed", g.root_seed, 0, 1e18);
+  number("neighbours", g.binding.neighbours, 1, 4);
+  number("clump", g.fibres.clump, 0, 1);
+  number("clump_profile", g.fibres.clump_profile, 1e-3, 100);
+  number("frizz", g.fibres.frizz, 0, 1);
+  number("frizz_wavelength", g.fibres.frizz_wavelength, 1e-4, 10);
+  number("length_variation", g.fibres.length_variation, 0, 0.99);
+  number("seed", g.fibres.seed, 0, 1e18);
+  if (j.contains("live") && j["live"].is_boolean()) g.fibres_live = j["live"].get<bool>();
+  if (j.contains("weighting") && j["weighting"].is_string())
+    groom::parse_fibre_weighting(j["weighting"].get<std::string>(), &g.binding.weighting);
+  groom_ = std::move(g);
 }
 
 void Studio::handle_shortcuts() {

@@ -106,6 +106,7 @@ class Studio final : public StudioCommands {
   void draw_modals();
   nlohmann::json studio_state() const;
   void apply_studio_state(const nlohmann::json& state);
+  void apply_groom_state(const nlohmann::json& groom);
 
   RenderEngine& engine_;
   StudioOptions options_;

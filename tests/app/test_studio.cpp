@@ -123,3 +123,43 @@ TEST_F(StudioTest, AutosavesWhenIdleAndOffersRestoreAfterACrash) {
 
 }  // namespace
 }  // namespace ss
+
+namespace ss {
+namespace {
+
+TEST_F(StudioTest, GroomOptionsAndFibresTravelWithTheProject) {
+  const auto path = test::output_dir("studio_groom") / "groom.ssproj";
+  std::filesystem::remove(path);
+  Studio studio(*engine_, {});
+  studio.load_demo_now("straight");
+  studio.groom().fibre_count = 2000;
+  studio.groom().fibres.clump = 0.4f;
+  studio.groom().binding.weighting = groom::FibreWeighting::Barycentric;
+  studio.generate_fibres();
+  studio.tick(0.0, false);
+  EXPECT_TRUE(studio.groom_busy());
+  finish_jobs(studio);
+  const Node* fibres = studio.scene().find(studio.groom().fibres_node);
+  ASSERT_NE(fibres, nullptr);
+  EXPECT_EQ(fibres->as<StrandSetData>()->strand_count(), 2000u);
+  EXPECT_EQ(studio.undo().undo_label(), "Generate fibres");  // regrowing is not a step
+  studio.save_project(path);
+  finish_jobs(studio);
+
+  Studio other(*engine_, {});
+  std::string error;
+  ASSERT_TRUE(other.open_project_now(path, &error)) << error;
+  EXPECT_EQ(other.groom().fibre_count, 2000);
+  EXPECT_FLOAT_EQ(other.groom().fibres.clump, 0.4f);
+  EXPECT_EQ(other.groom().binding.weighting, groom::FibreWeighting::Barycentric);
+  // The reopened fibres are adopted and regrown from the same guides and options.
+  other.tick(0.0, false);
+  finish_jobs(other);
+  const Node* again = other.scene().find(other.groom().fibres_node);
+  ASSERT_NE(again, nullptr);
+  EXPECT_EQ(again->name, "Fibres");
+  EXPECT_EQ(again->as<StrandSetData>()->positions, fibres->as<StrandSetData>()->positions);
+}
+
+}  // namespace
+}  // namespace ss
