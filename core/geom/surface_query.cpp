@@ -1,5 +1,7 @@
 #include "core/geom/surface_query.hpp"
 
+#include "core/geom/closest_point.hpp"
+
 #include <embree3/rtcore.h>
 #include <Eigen/Geometry>
 
@@ -39,40 +41,6 @@ void check_device(RTCDevice device, const char* what) {
   if (error != RTC_ERROR_NONE)
     throw std::runtime_error(std::string("SurfaceQuery: Embree error ") +
                              std::to_string(static_cast<int>(error)) + " in " + what);
-}
-
-// Closest point to p on triangle (a, b, c) (Ericson, Real-Time Collision Detection 5.1.5), as
-// the barycentric weights of a, b, c.
-Vec3 closest_on_triangle(const Vec3& p, const Vec3& a, const Vec3& b, const Vec3& c) {
-  const Vec3 ab = b - a, ac = c - a, ap = p - a;
-  const float d1 = ab.dot(ap), d2 = ac.dot(ap);
-  if (d1 <= 0 && d2 <= 0) return {1, 0, 0};
-  const Vec3 bp = p - b;
-  const float d3 = ab.dot(bp), d4 = ac.dot(bp);
-  if (d3 >= 0 && d4 <= d3) return {0, 1, 0};
-  const float vc = d1 * d4 - d3 * d2;
-  if (vc <= 0 && d1 >= 0 && d3 <= 0) {
-    const float v = d1 / (d1 - d3);
-    return {1 - v, v, 0};
-  }
-  const Vec3 cp = p - c;
-  const float d5 = ab.dot(cp), d6 = ac.dot(cp);
-  if (d6 >= 0 && d5 <= d6) return {0, 0, 1};
-  const float vb = d5 * d2 - d1 * d6;
-  if (vb <= 0 && d2 >= 0 && d6 <= 0) {
-    const float w = d2 / (d2 - d6);
-    return {1 - w, 0, w};
-  }
-  const float va = d3 * d6 - d5 * d4;
-  if (va <= 0 && (d4 - d3) >= 0 && (d5 - d6) >= 0) {
-    const float w = (d4 - d3) / ((d4 - d3) + (d5 - d6));
-    return {0, 1 - w, w};
-  }
-  const float sum = va + vb + vc;
-  if (!(sum > 0)) return {1, 0, 0};  // degenerate triangle: its first corner
-  const float denom = 1.0f / sum;
-  const float v = vb * denom, w = vc * denom;
-  return {1 - v - w, v, w};
 }
 
 // Three well-separated directions, none along an axis or a grid diagonal, so that meshes made
@@ -365,7 +333,7 @@ bool closest_point_callback(RTCPointQueryFunctionArguments* args) {
   if (!e) return false;
   const Vec3 a = e->corner(args->primID, 0), b = e->corner(args->primID, 1),
              c = e->corner(args->primID, 2);
-  const Vec3 w = closest_on_triangle(state->p, a, b, c);
+  const Vec3 w = closest_point_barycentric(state->p, a, b, c);
   const float d2 = (w.x() * a + w.y() * b + w.z() * c - state->p).squaredNorm();
   // Ties keep the lower (geometry, primitive), so results do not depend on traversal order.
   const bool better =

@@ -1,5 +1,7 @@
 #include "core/synthetic/demo_scene.hpp"
 
+#include "core/geom/closest_point.hpp"
+
 #include "core/synthetic/camera_ring.hpp"
 #include "core/synthetic/head_mesh.hpp"
 
@@ -20,38 +22,6 @@ namespace ss::synthetic {
 namespace {
 
 using Vec3 = Eigen::Vector3f;
-
-// Closest point to p on triangle (a, b, c) (Ericson, Real-Time Collision Detection 5.1.5);
-// returns the barycentric weights of a, b, c.
-Vec3 closest_barycentric(const Vec3& p, const Vec3& a, const Vec3& b, const Vec3& c) {
-  const Vec3 ab = b - a, ac = c - a, ap = p - a;
-  const float d1 = ab.dot(ap), d2 = ac.dot(ap);
-  if (d1 <= 0 && d2 <= 0) return {1, 0, 0};
-  const Vec3 bp = p - b;
-  const float d3 = ab.dot(bp), d4 = ac.dot(bp);
-  if (d3 >= 0 && d4 <= d3) return {0, 1, 0};
-  const float vc = d1 * d4 - d3 * d2;
-  if (vc <= 0 && d1 >= 0 && d3 <= 0) {
-    const float v = d1 / (d1 - d3);
-    return {1 - v, v, 0};
-  }
-  const Vec3 cp = p - c;
-  const float d5 = ab.dot(cp), d6 = ac.dot(cp);
-  if (d6 >= 0 && d5 <= d6) return {0, 0, 1};
-  const float vb = d5 * d2 - d1 * d6;
-  if (vb <= 0 && d2 >= 0 && d6 <= 0) {
-    const float w = d2 / (d2 - d6);
-    return {1 - w, 0, w};
-  }
-  const float va = d3 * d6 - d5 * d4;
-  if (va <= 0 && (d4 - d3) >= 0 && (d5 - d6) >= 0) {
-    const float w = (d4 - d3) / ((d4 - d3) + (d5 - d6));
-    return {0, 1 - w, w};
-  }
-  const float denom = 1.0f / (va + vb + vc);
-  const float v = vb * denom, w = vc * denom;
-  return {1 - v - w, v, w};
-}
 
 // Hue in [0, 1) to a saturated display colour.
 Vec3 hue_color(float h) {
@@ -150,7 +120,7 @@ GuideSetData pick_guides(const StrandSetData& hair, const MeshData& head, NodeId
         const Vec3& a = corners[3 * f];
         const Vec3& b = corners[3 * f + 1];
         const Vec3& c = corners[3 * f + 2];
-        const Vec3 w = closest_barycentric(p, a, b, c);
+        const Vec3 w = geom::closest_point_barycentric(p, a, b, c);
         const float d = (w.x() * a + w.y() * b + w.z() * c - p).squaredNorm();
         if (d < best) {
           best = d;
