@@ -88,7 +88,7 @@ TEST(OrientCommand, FolderWithMasksAndBadFiles) {
   write_png(masks / "e.png", Image8{21, 20, 1, std::vector<std::uint8_t>(420, 255)});
 
   const Outcome r = orient({"--images", images.string(), "--masks", masks.string(), "--out",
-                        out.string(), "--threads", "2"});
+                            out.string(), "--threads", "2"});
   EXPECT_EQ(r.code, 1) << r.err;
   // One error line per bad input, naming it; b has no mask and says so.
   EXPECT_NE(r.err.find((images / "c.txt").string() + ": not an image file"), std::string::npos)
@@ -190,7 +190,8 @@ TEST(OrientCommand, UsageErrors) {
   EXPECT_NE(help.out.find("--masks"), std::string::npos);
   // An empty folder is fine.
   fs::create_directories(dir / "empty");
-  const Outcome empty = orient({"--images", (dir / "empty").string(), "--out", (dir / "o").string()});
+  const Outcome empty =
+      orient({"--images", (dir / "empty").string(), "--out", (dir / "o").string()});
   EXPECT_EQ(empty.code, 0);
 }
 
