@@ -6,6 +6,7 @@
 #include "app/studio.hpp"
 #include "core/capture/capture_folder.hpp"
 #include "core/capture/capture_scene.hpp"
+#include "core/capture/undistort.hpp"
 #include "core/io/file_error.hpp"
 #include "core/io/image_file.hpp"
 #include "core/orientation/orientation_error.hpp"
@@ -146,13 +147,18 @@ void Studio::compute_orientation_maps() {
           if (camera.image_path.empty()) continue;
           progress.set_status(camera.name);
           try {
-            const RgbImage photo = read_rgb_image(camera.image_path);
+            RgbImage photo = read_rgb_image(camera.image_path);
             if (photo.width != camera.width || photo.height != camera.height)
               throw FileError(camera.image_path, "is " + std::to_string(photo.width) + "x" +
                                                      std::to_string(photo.height) +
                                                      " but camera '" + camera.name + "' is " +
                                                      std::to_string(camera.width) + "x" +
                                                      std::to_string(camera.height));
+            if (has_distortion(camera)) {
+              // Maps live in the ideal pinhole image, as masks and projections do.
+              const Image8 straight = undistort_image(camera, to_image8(photo));
+              photo.pixels.assign(straight.pixels.begin(), straight.pixels.end());
+            }
             MaskImage mask;
             OrientationOptions options;
             if (const auto& m = masks[i];
@@ -232,6 +238,9 @@ void Studio::update_capture_picture() {
         } else if (!camera.image_path.empty()) {
           try {
             auto photo = std::make_shared<Image8>(to_image8(read_rgb_image(camera.image_path)));
+            if (has_distortion(camera) && photo->width == camera.width &&
+                photo->height == camera.height)
+              *photo = undistort_image(camera, *photo);
             if (photo->width != camera.width || photo->height != camera.height)
               result->problem = camera.image_path + ": is " + std::to_string(photo->width) + "x" +
                                 std::to_string(photo->height) + ", not the camera's " +
@@ -247,11 +256,14 @@ void Studio::update_capture_picture() {
           progress.set_status("projecting strands");
           synthetic::CaptureRenderOptions options;
           options.samples = 2;
-          auto pass = synthetic::render_strand_directions(camera, mesh.get(), *strands, options);
+          // The photograph and planes are undistorted: project through the ideal pinhole.
+          auto pass = synthetic::render_strand_directions(undistorted_camera(camera), mesh.get(),
+                                                          *strands, options);
           result->strand_angle = std::move(pass.direction);
           result->mesh_coverage = std::move(pass.body_mask);
         } else if (toggles.silhouette && mesh) {
-          auto pass = synthetic::render_strand_directions(camera, mesh.get(), StrandSetData{}, {});
+          auto pass = synthetic::render_strand_directions(undistorted_camera(camera), mesh.get(),
+                                                          StrandSetData{}, {});
           result->mesh_coverage = std::move(pass.body_mask);
         }
         if (!result->strand_angle.empty() && layers.orientation) {

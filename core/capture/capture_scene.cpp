@@ -1,5 +1,6 @@
 #include "core/capture/capture_scene.hpp"
 
+#include "core/capture/undistort.hpp"
 #include "core/io/file_error.hpp"
 #include "core/io/image_file.hpp"
 #include "core/io/mesh_file.hpp"
@@ -108,6 +109,7 @@ ImageLayerData read_mask_plane(const fs::path& file, ImageSemantic semantic, int
   check_size(file, mask.width, mask.height, camera);
   ImageLayerData d = plane(semantic, index, mask.width, mask.height, file);
   for (std::size_t i = 0; i < d.pixels.size(); ++i) d.pixels[i] = mask.pixels[i] > 127 ? 1.f : 0.f;
+  d.pixels = undistort_plane(camera, d.pixels, ResampleFilter::Nearest);
   return d;
 }
 
@@ -151,6 +153,7 @@ CaptureViewPlaneFiles read_capture_view_planes(const CaptureFolder& folder, std:
                                                ", above the largest bin 179");
       d.pixels[i] = static_cast<float>(bins.pixels[i]) * std::numbers::pi_v<float> / 180.f;
     }
+    d.pixels = undistort_plane(camera, d.pixels, ResampleFilter::Nearest);
     out.orientation = std::move(d);
   });
   attempt(files.variance, [&] {
@@ -164,6 +167,7 @@ CaptureViewPlaneFiles read_capture_view_planes(const CaptureFolder& folder, std:
                                             " is not a finite, non-negative variance");
       d.pixels[i] = var.pixels[i];
     }
+    d.pixels = undistort_plane(camera, d.pixels, ResampleFilter::Nearest);
     out.variance = std::move(d);
   });
   return out;

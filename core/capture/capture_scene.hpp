@@ -27,7 +27,9 @@ CameraLayers find_camera_layers(const Scene& scene, NodeId rig, int camera);
 NodeId set_camera_layer(Scene& scene, NodeId rig, ImageLayerData layer);
 
 // Planes of one view read from a capture folder. Orientation becomes radians (bin · π / 180),
-// masks 0..1 (value > 127 is 1), variance stays radians squared.
+// masks 0..1 (value > 127 is 1), variance stays radians squared. Planes of cameras with lens
+// distortion are undistorted (nearest neighbour), so every plane in the scene is the image of the
+// camera's ideal pinhole, the one Camera::project describes.
 struct CaptureViewPlaneFiles {
   std::optional<ImageLayerData> hair_mask, body_mask, orientation, variance;
 };

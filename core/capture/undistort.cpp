@@ -64,6 +64,35 @@ Eigen::Vector2d distort_normalized(const Camera& camera, const Eigen::Vector2d& 
           v + v * radial + 2 * p2 * u * v + p1 * (r2 + 2 * v * v)};
 }
 
+namespace {
+
+void remap_with_camera(const Camera& camera, const cv::Mat& source, cv::Mat& target,
+                       ResampleFilter filter) {
+  const cv::Matx33d k = opencv_matrix(camera);
+  cv::Mat map_x, map_y;
+  cv::initUndistortRectifyMap(k, opencv_coefficients(camera), cv::noArray(), k, source.size(),
+                              CV_32FC1, map_x, map_y);
+  cv::remap(source, target, map_x, map_y,
+            filter == ResampleFilter::Nearest ? cv::INTER_NEAREST : cv::INTER_LINEAR,
+            cv::BORDER_CONSTANT, cv::Scalar::all(0));
+}
+
+}  // namespace
+
+std::vector<float> undistort_plane(const Camera& camera, const std::vector<float>& plane,
+                                   ResampleFilter filter) {
+  if (plane.size() != static_cast<std::size_t>(camera.width) * camera.height)
+    throw std::invalid_argument("plane has " + std::to_string(plane.size()) +
+                                " values but camera '" + camera.name + "' is " +
+                                std::to_string(camera.width) + "x" + std::to_string(camera.height));
+  if (!has_distortion(camera)) return plane;
+  std::vector<float> out(plane.size(), 0.f);
+  const cv::Mat source(camera.height, camera.width, CV_32FC1, const_cast<float*>(plane.data()));
+  cv::Mat target(camera.height, camera.width, CV_32FC1, out.data());
+  remap_with_camera(camera, source, target, filter);
+  return out;
+}
+
 Image8 undistort_image(const Camera& camera, const Image8& image, ResampleFilter filter) {
   if (image.width != camera.width || image.height != camera.height)
     throw std::invalid_argument("image is " + std::to_string(image.width) + "x" +
@@ -72,10 +101,6 @@ Image8 undistort_image(const Camera& camera, const Image8& image, ResampleFilter
                                 std::to_string(camera.height));
   if (!has_distortion(camera) || image.channels <= 0 || image.channels > 4) return image;
   const cv::Size size(image.width, image.height);
-  const cv::Matx33d k = opencv_matrix(camera);
-  cv::Mat map_x, map_y;
-  cv::initUndistortRectifyMap(k, opencv_coefficients(camera), cv::noArray(), k, size, CV_32FC1,
-                              map_x, map_y);
   const cv::Mat source(size, CV_8UC(image.channels),
                        const_cast<std::uint8_t*>(image.pixels.data()));
   Image8 out;
@@ -84,9 +109,7 @@ Image8 undistort_image(const Camera& camera, const Image8& image, ResampleFilter
   out.channels = image.channels;
   out.pixels.assign(image.expected_size(), 0);
   cv::Mat target(size, CV_8UC(image.channels), out.pixels.data());
-  cv::remap(source, target, map_x, map_y,
-            filter == ResampleFilter::Nearest ? cv::INTER_NEAREST : cv::INTER_LINEAR,
-            cv::BORDER_CONSTANT, cv::Scalar::all(0));
+  remap_with_camera(camera, source, target, filter);
   return out;
 }
 

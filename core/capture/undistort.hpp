@@ -7,6 +7,8 @@
 
 #include <Eigen/Core>
 
+#include <vector>
+
 namespace ss {
 
 // True when the camera's model has distortion coefficients and any of them is non-zero.
@@ -31,5 +33,9 @@ enum class ResampleFilter { Nearest, Linear };
 // differs from the camera's.
 Image8 undistort_image(const Camera& camera, const Image8& image,
                        ResampleFilter filter = ResampleFilter::Linear);
+
+// The same for a single-channel float plane of the camera's size (variance, masks as 0..1).
+std::vector<float> undistort_plane(const Camera& camera, const std::vector<float>& plane,
+                                   ResampleFilter filter = ResampleFilter::Linear);
 
 }  // namespace ss

@@ -98,6 +98,22 @@ TEST(Undistort, NearestKeepsMaskValuesAndNoDistortionIsIdentity) {
   EXPECT_EQ(undistort_image(c, mask).pixels, mask.pixels);
 }
 
+TEST(Undistort, FloatPlanesFollowTheSameMap) {
+  const Camera c = opencv_camera();
+  std::vector<float> plane(static_cast<std::size_t>(c.width) * c.height);
+  for (int y = 0; y < c.height; ++y)
+    for (int x = 0; x < c.width; ++x) plane[static_cast<std::size_t>(y) * c.width + x] = 0.5f * x;
+  const std::vector<float> out = undistort_plane(c, plane);
+  for (int y = 10; y < c.height - 10; y += 9)
+    for (int x = 10; x < c.width - 10; x += 9) {
+      const Eigen::Vector2d n((x + 0.5 - c.cx) / c.fx, (y + 0.5 - c.cy) / c.fy);
+      const double sx = distort_normalized(c, n).x() * c.fx + c.cx - 0.5;
+      // remap quantises source positions to 1/32 pixel.
+      EXPECT_NEAR(out[static_cast<std::size_t>(y) * c.width + x], 0.5 * sx, 0.5 / 32 + 1e-4);
+    }
+  EXPECT_THROW(undistort_plane(c, std::vector<float>(10)), std::invalid_argument);
+}
+
 TEST(Undistort, WrongSizeIsRejected) {
   const Camera c = opencv_camera();
   Image8 small{10, 10, 3, std::vector<std::uint8_t>(300, 0)};
