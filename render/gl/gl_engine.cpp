@@ -4,6 +4,7 @@
 #include <stdexcept>
 #include <unordered_map>
 
+#include "core/io/image_file.hpp"
 #include "render/engine.hpp"
 #include "render/gl/gl_loader.hpp"
 #include "render/gl/gl_program.hpp"
@@ -544,7 +545,12 @@ class GlEngine final : public RenderEngine {
     if (it == thumbnails_.end()) {
       GpuTexture tex;
       try {
-        Image8 image = read_png8(path);
+        // Any photo format the capture reads (JPEG, TIFF, 16-bit PNG), as 8-bit RGB.
+        const RgbImage photo = read_rgb_image(path);
+        Image8 image{photo.width, photo.height, 3, std::vector<std::uint8_t>(photo.pixels.size())};
+        for (std::size_t i = 0; i < photo.pixels.size(); ++i)
+          image.pixels[i] =
+              static_cast<std::uint8_t>(std::clamp(photo.pixels[i], 0.f, 255.f) + 0.5f);
         tex = upload_thumbnail(image);
       } catch (const std::exception&) {
         // A missing or unreadable image leaves the frustum without a thumbnail; the capture view
