@@ -1,0 +1,24 @@
+#pragma once
+// `strand-studio compare A.png B.png [--mask M] [--luminance] [--json FILE]`: PSNR and SSIM of
+// image B against image A (core/metrics/image_metrics).
+#include "app/cli/args.hpp"
+
+#include <string>
+#include <vector>
+
+namespace ss::cli {
+
+// The options of compare (for help text and for the subcommand table).
+const std::vector<OptionSpec>& compare_options();
+inline constexpr const char* kCompareUsage =
+    "strand-studio compare A.png B.png [--mask M] [--luminance] [--json FILE]";
+inline constexpr const char* kCompareSummary =
+    "PSNR and SSIM of image B against image A, optionally inside a mask";
+
+// Runs compare on its words (without the program and subcommand names). Prints the PSNR (dB,
+// "inf" for identical images) and the SSIM, with the pixels and channels compared. Returns 0 on
+// success, 1 when an image cannot be read or the images cannot be compared (a one-line error
+// naming the file on stderr) and 2 on usage errors.
+int run_compare(const std::vector<std::string>& args);
+
+}  // namespace ss::cli

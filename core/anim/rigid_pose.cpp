@@ -1,0 +1,50 @@
+#include "core/anim/rigid_pose.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+namespace ss::anim {
+
+Eigen::Vector3f RigidPose::apply(const Eigen::Vector3f& p) const {
+  return transform_point(matrix(), translation, p);
+}
+
+RigidPose RigidPose::inverse() const {
+  RigidPose r;
+  r.rotation = rotation.conjugate();
+  r.translation = -(r.rotation.toRotationMatrix() * translation);
+  return r;
+}
+
+RigidPose sample_pose(const PoseTrackData& track, double frame) {
+  RigidPose pose;
+  const std::size_t n = std::min(track.rotations.size(), track.translations.size());
+  if (n == 0) return pose;
+  if (!(frame > 0)) frame = 0;  // also catches NaN
+  const double last = static_cast<double>(n - 1);
+  if (frame >= last) {
+    pose.rotation = track.rotations[n - 1];
+    pose.translation = track.translations[n - 1];
+    return pose;
+  }
+  const std::size_t i = static_cast<std::size_t>(std::floor(frame));
+  const float f = static_cast<float>(frame - static_cast<double>(i));
+  if (f == 0.0f) {
+    pose.rotation = track.rotations[i];
+    pose.translation = track.translations[i];
+    return pose;
+  }
+  pose.rotation = track.rotations[i].slerp(f, track.rotations[i + 1]).normalized();
+  pose.translation = (1.0f - f) * track.translations[i] + f * track.translations[i + 1];
+  return pose;
+}
+
+RigidPose sample_pose_at_time(const PoseTrackData& track, double seconds) {
+  return sample_pose(track, seconds * track.frames_per_second);
+}
+
+float rotation_angle_between(const RigidPose& a, const RigidPose& b) {
+  return a.rotation.angularDistance(b.rotation);
+}
+
+}  // namespace ss::anim

@@ -1,0 +1,273 @@
+// The follower's kernels, included by follow_strands.cpp once per instruction set inside a
+// namespace, after simd_lanes.inl. No include guard.
+
+// Segment rotations of the kWidth guides of a block from their current points (head
+// coordinates, rows in the layout of the guide rest curves), written to the table.
+void rotate_block(GuideBlock& b, const PointMatrix& guide_positions, const StrandSetData& gr,
+                  const RotationTable& table) {
+  const int n = b.n;
+  const std::size_t segs = static_cast<std::size_t>(n - 1);
+  float* px = b.pos.data();
+  float* py = px + static_cast<std::size_t>(n) * kWidth;
+  float* pz = py + static_cast<std::size_t>(n) * kWidth;
+  for (int l = 0; l < kWidth; ++l) {
+    const int g = b.guide[l] >= 0 ? b.guide[l] : b.guide[0];
+    const int count = b.count[l];
+    const std::uint32_t begin = gr.offsets[static_cast<std::size_t>(g)];
+    for (int i = 0; i < n; ++i) {
+      const std::uint32_t row =
+          begin + static_cast<std::uint32_t>(std::clamp(i, 0, std::max(count - 1, 0)));
+      const std::size_t at = static_cast<std::size_t>(i) * kWidth + static_cast<std::size_t>(l);
+      if (count == 0) {
+        px[at] = py[at] = pz[at] = 0.0f;
+        continue;
+      }
+      px[at] = guide_positions(row, 0);
+      py[at] = guide_positions(row, 1);
+      pz[at] = guide_positions(row, 2);
+    }
+  }
+  // Carried frame: L_0 = rot(u_0 -> v_0), L_j = rot(v_{j-1} -> v_j) L_{j-1} rot(u_{j-1} -> u_j)^-1.
+  const auto R = [&](const FloatVector& v, std::size_t r) { return load(v.data() + r * kWidth); };
+  const V F[9] = {R(b.ft, 0), R(b.ft, 1), R(b.ft, 2), R(b.ft, 3), R(b.ft, 4),
+                  R(b.ft, 5), R(b.ft, 6), R(b.ft, 7), R(b.ft, 8)};
+  const V zero = splat(0.0f), one = splat(1.0f);
+  V vx = zero, vy = zero, vz = one;
+  V qw = one, qx = zero, qy = zero, qz = zero;
+  for (std::size_t j = 0; j < segs; ++j) {
+    const V hx = load(px + (j + 1) * kWidth) - load(px + j * kWidth);
+    const V hy = load(py + (j + 1) * kWidth) - load(py + j * kWidth);
+    const V hz = load(pz + (j + 1) * kWidth) - load(pz + j * kWidth);
+    V cx = F[0] * hx + F[1] * hy + F[2] * hz;
+    V cy = F[3] * hx + F[4] * hy + F[5] * hz;
+    V cz = F[6] * hx + F[7] * hy + F[8] * hz;
+    const V n2 = cx * cx + cy * cy + cz * cz;
+    const auto ok = n2 > 1e-24f;
+    const V inv = 1.0f / vsqrt(vmax(n2, splat(1e-24f)));
+    const V ux = R(b.ul, 0 * segs + j), uy = R(b.ul, 1 * segs + j), uz = R(b.ul, 2 * segs + j);
+    // From the rest direction at the root, else from the previous current direction; a
+    // zero-length segment keeps that direction.
+    const V ax = j == 0 ? ux : vx, ay = j == 0 ? uy : vy, az = j == 0 ? uz : vz;
+    cx = select(ok, cx * inv, ax);
+    cy = select(ok, cy * inv, ay);
+    cz = select(ok, cz * inv, az);
+    const V dot = ax * cx + ay * cy + az * cz;
+    // Opposite directions: half a turn about an axis perpendicular to a.
+    const auto use_x = vabs(ax) < 0.9f;
+    const V ox = select(use_x, zero, -az), oy = select(use_x, az, zero),
+            oz = select(use_x, -ay, ax);
+    const auto flip = (1.0f + dot) < 1e-6f;
+    V rw = select(flip, zero, 1.0f + dot);
+    V rx = select(flip, ox, ay * cz - az * cy);
+    V ry = select(flip, oy, az * cx - ax * cz);
+    V rz = select(flip, oz, ax * cy - ay * cx);
+    const V rn = 1.0f / vsqrt(vmax(rw * rw + rx * rx + ry * ry + rz * rz, splat(1e-30f)));
+    rw *= rn;
+    rx *= rn;
+    ry *= rn;
+    rz *= rn;
+    if (j == 0) {
+      qw = rw;
+      qx = rx;
+      qy = ry;
+      qz = rz;
+    } else {
+      // (r L) c
+      const V aw = rw * qw - rx * qx - ry * qy - rz * qz;
+      const V a1 = rw * qx + rx * qw + ry * qz - rz * qy;
+      const V a2 = rw * qy - rx * qz + ry * qw + rz * qx;
+      const V a3 = rw * qz + rx * qy - ry * qx + rz * qw;
+      const V bw = R(b.ci, 0 * segs + j), bx = R(b.ci, 1 * segs + j), by = R(b.ci, 2 * segs + j),
+              bz = R(b.ci, 3 * segs + j);
+      qw = aw * bw - a1 * bx - a2 * by - a3 * bz;
+      qx = aw * bx + a1 * bw + a2 * bz - a3 * by;
+      qy = aw * by - a1 * bz + a2 * bw + a3 * bx;
+      qz = aw * bz + a1 * by - a2 * bx + a3 * bw;
+      const V ln = 1.0f / vsqrt(vmax(qw * qw + qx * qx + qy * qy + qz * qz, splat(1e-30f)));
+      qw *= ln;
+      qx *= ln;
+      qy *= ln;
+      qz *= ln;
+    }
+    vx = cx;
+    vy = cy;
+    vz = cz;
+    for (int l = 0; l < kWidth; ++l) {
+      if (b.guide[l] < 0 || static_cast<int>(j) + 1 >= b.count[l]) continue;
+      const std::uint32_t g = static_cast<std::uint32_t>(b.guide[l]);
+      const float sign = qw[l] < 0 ? -1.0f : 1.0f;  // w >= 0: the short way round
+      table.at(g, 0)[j] = sign * qw[l];
+      table.at(g, 1)[j] = sign * qx[l];
+      table.at(g, 2)[j] = sign * qy[l];
+      table.at(g, 3)[j] = sign * qz[l];
+    }
+  }
+}
+
+// Strands [begin_strand, end_strand) in world coordinates into m.dst.
+void follow_range(const FollowContext& m, std::size_t begin_strand, std::size_t end_strand) {
+  const StrandSetData& rest = *m.rest;
+  const Mat3& R = m.R;
+  const Vec3& t = m.t;
+  float* const dst = m.dst;
+  const BodyCollider* body = m.body;
+  const geom::ScalarGrid* grid = body ? &body->distance : nullptr;
+  const float margin = m.margin;
+  const std::size_t cap = padded(m.max_segments);
+  // Per thread, kept between calls: no allocation per range of strands.
+  thread_local FloatVector scratch;
+  if (scratch.size() < 19 * cap) scratch.resize(19 * cap);
+  float* hx = scratch.data();
+  float* hy = hx + cap;
+  float* hz = hy + cap;
+  float* mapped = hz + cap;  // 4 guides x 4 components x cap, for guides of other lengths
+  for (std::size_t s = begin_strand; s < end_strand; ++s) {
+    const std::uint32_t begin = rest.offsets[s];
+    const std::uint32_t n = rest.strand_size(s);
+    if (n == 0) continue;
+    float* o = dst + 3 * static_cast<std::size_t>(begin);
+    if (m.self[s] >= 0) {
+      const std::uint32_t g = static_cast<std::uint32_t>(m.self[s]);
+      const std::uint32_t gb = m.guide_rest->offsets[g];
+      for (std::uint32_t k = 0; k < n; ++k) {
+        const Vec3 p = anim::transform_point(R, t, m.guide_positions->row(gb + k).transpose());
+        o[3 * k] = p.x();
+        o[3 * k + 1] = p.y();
+        o[3 * k + 2] = p.z();
+      }
+      continue;
+    }
+    const Vec3 root = m.roots_world->row(static_cast<Eigen::Index>(s)).transpose();
+    o[0] = root.x();
+    o[1] = root.y();
+    o[2] = root.z();
+    const std::uint32_t segs = n - 1;
+    if (segs == 0) continue;
+    const std::uint32_t rows = padded(segs);
+    const auto& nb = m.nb[s];
+    const auto& w = m.weight[s];
+    const float* q[4][4];
+    for (int i = 0; i < 4; ++i) {
+      const std::uint32_t g = nb[static_cast<std::size_t>(i)];
+      const std::uint32_t gs = m.guide_segments[g];
+      if (gs == segs) {
+        for (int c = 0; c < 4; ++c) q[i][c] = m.table.at(g, c);
+        continue;
+      }
+      // Another point count: the guide segment at the same arc parameter.
+      float* dst4 = mapped + static_cast<std::size_t>(i) * 4 * cap;
+      for (std::uint32_t j = 0; j < rows; ++j) {
+        float v[4] = {1, 0, 0, 0};
+        if (gs > 0 && j < segs) {
+          const double u = (static_cast<double>(j) + 0.5) / static_cast<double>(segs);
+          const std::uint32_t jg =
+              std::min<std::uint32_t>(gs - 1, static_cast<std::uint32_t>(u * gs));
+          for (int c = 0; c < 4; ++c) v[c] = m.table.at(g, c)[jg];
+        }
+        for (int c = 0; c < 4; ++c) dst4[static_cast<std::size_t>(c) * cap + j] = v[c];
+      }
+      for (int c = 0; c < 4; ++c) q[i][c] = dst4 + static_cast<std::size_t>(c) * cap;
+    }
+    const float* ex = m.ex + m.seg_offset[s];
+    const float* ey = m.ey + m.seg_offset[s];
+    const float* ez = m.ez + m.seg_offset[s];
+    const Mat3& F = grid ? m.frame[s] : m.world_frame[s];  // to head or straight to world
+    const float w0 = w[0], w1 = w[1], w2 = w[2], w3 = w[3];
+    const float F00 = F(0, 0), F01 = F(0, 1), F02 = F(0, 2), F10 = F(1, 0), F11 = F(1, 1),
+                F12 = F(1, 2), F20 = F(2, 0), F21 = F(2, 1), F22 = F(2, 2);
+    V cx0 = splat(root.x()), cy0 = splat(root.y()), cz0 = splat(root.z());
+    for (std::uint32_t j = 0; j < rows; j += kWidth) {
+      const auto at = [&](const float* p) { return load(p + j); };
+      const V aw = at(q[0][0]), ax = at(q[0][1]), ay = at(q[0][2]), az = at(q[0][3]);
+      const V bw = at(q[1][0]), bx = at(q[1][1]), by = at(q[1][2]), bz = at(q[1][3]);
+      const V cw = at(q[2][0]), cx = at(q[2][1]), cy = at(q[2][2]), cz = at(q[2][3]);
+      const V dw = at(q[3][0]), dx = at(q[3][1]), dy = at(q[3][2]), dz = at(q[3][3]);
+      // Signs aligned with the first guide's quaternion, so q and -q do not cancel. Stored
+      // quaternions have w >= 0; two of them with w above cos(45 deg) (turns under 90 degrees)
+      // are less than 180 degrees apart and cannot disagree, so the check is skipped then.
+      V sb = splat(w1), sc = splat(w2), sd = splat(w3);
+      if (any((aw < 0.7072f) | (bw < 0.7072f) | (cw < 0.7072f) | (dw < 0.7072f))) {
+        sb = select(aw * bw + ax * bx + ay * by + az * bz < 0.0f, -sb, sb);
+        sc = select(aw * cw + ax * cx + ay * cy + az * cz < 0.0f, -sc, sc);
+        sd = select(aw * dw + ax * dx + ay * dy + az * dz < 0.0f, -sd, sd);
+      }
+      V Qw = w0 * aw + sb * bw + sc * cw + sd * dw;
+      V Qx = w0 * ax + sb * bx + sc * cx + sd * dx;
+      V Qy = w0 * ay + sb * by + sc * cy + sd * dy;
+      V Qz = w0 * az + sb * bz + sc * cz + sd * dz;
+      // Rotation by the blended quaternion without normalising it first:
+      // e' = ((w^2 - u.u) e + 2 (u.e) u + 2 w (u x e)) / (w^2 + u.u).
+      const V n2 = Qw * Qw + Qx * Qx + Qy * Qy + Qz * Qz;
+      const auto ok = n2 > 1e-12f;
+      const V inv = 1.0f / vmax(n2, splat(1e-12f));
+      const V Ex = at(ex), Ey = at(ey), Ez = at(ez);
+      const V a = select(ok, (Qw * Qw - Qx * Qx - Qy * Qy - Qz * Qz) * inv, splat(1.0f));
+      const V b2 = select(ok, 2.0f * inv, splat(0.0f));
+      const V ue = (Qx * Ex + Qy * Ey + Qz * Ez) * b2;
+      const V wb = Qw * b2;
+      const V rx = a * Ex + ue * Qx + wb * (Qy * Ez - Qz * Ey);
+      const V ry = a * Ey + ue * Qy + wb * (Qz * Ex - Qx * Ez);
+      const V rz = a * Ez + ue * Qz + wb * (Qx * Ey - Qy * Ex);
+      const V sx = F00 * rx + F01 * ry + F02 * rz;
+      const V sy = F10 * rx + F11 * ry + F12 * rz;
+      const V sz = F20 * rx + F21 * ry + F22 * rz;
+      if (grid) {
+        store(hx + j, sx);
+        store(hy + j, sy);
+        store(hz + j, sz);
+        continue;
+      }
+      // Points from the root on: prefix sums of the segments within the row, plus the carry.
+      const V px = prefix_sum(sx) + cx0, py = prefix_sum(sy) + cy0, pz = prefix_sum(sz) + cz0;
+      cx0 = broadcast_last(px);
+      cy0 = broadcast_last(py);
+      cz0 = broadcast_last(pz);
+      float* dst = o + 3 * (j + 1);
+      if (j + kWidth <= segs) {
+        store_interleaved(dst, px, py, pz);
+      } else {
+        for (std::uint32_t k = 0; j + k < segs; ++k) {
+          dst[3 * k] = px[k];
+          dst[3 * k + 1] = py[k];
+          dst[3 * k + 2] = pz[k];
+        }
+      }
+    }
+    if (!grid) continue;
+    // Head coordinates first, so the body's distance field can be read, then to the world.
+    const Vec3 r0 = rest.root(s);
+    float px = r0.x(), py = r0.y(), pz = r0.z();
+    for (std::uint32_t j = 0; j < segs; ++j) {
+      float qx = px + hx[j], qy = py + hy[j], qz = pz + hz[j];
+      // Pushed out along the field's gradient and brought back to the segment's length; the
+      // second round catches what the length took back inside on a steep approach.
+      for (int round = 0; round < 3; ++round) {
+        float d, gx, gy, gz;
+        if (!may_touch(*body, qx, qy, qz, margin) ||
+            !sample_distance(*grid, qx, qy, qz, &d, &gx, &gy, &gz) || d >= margin)
+          break;
+        const float gn = std::sqrt(gx * gx + gy * gy + gz * gz);
+        if (!(gn > 1e-12f)) break;
+        const float push = (margin - d) / gn;
+        qx += push * gx;
+        qy += push * gy;
+        qz += push * gz;
+        const float L = std::sqrt(hx[j] * hx[j] + hy[j] * hy[j] + hz[j] * hz[j]);
+        const float ex2 = qx - px, ey2 = qy - py, ez2 = qz - pz;
+        const float l2 = std::sqrt(ex2 * ex2 + ey2 * ey2 + ez2 * ez2);
+        if (l2 > 1e-12f) {
+          qx = px + ex2 * (L / l2);
+          qy = py + ey2 * (L / l2);
+          qz = pz + ez2 * (L / l2);
+        }
+      }
+      px = qx;
+      py = qy;
+      pz = qz;
+      const Vec3 p = anim::transform_point(R, t, Vec3(px, py, pz));
+      o[3 * j + 3] = p.x();
+      o[3 * j + 4] = p.y();
+      o[3 * j + 5] = p.z();
+    }
+  }
+}

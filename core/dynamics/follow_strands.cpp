@@ -1,0 +1,492 @@
+#include "core/dynamics/follow_strands.hpp"
+
+#include "core/groom/fibre_interpolation.hpp"
+#include "core/groom/scalp_sampling.hpp"
+#include "core/orientation/simd_level.hpp"
+
+#include <immintrin.h>
+#include <tbb/blocked_range.h>
+#include <tbb/parallel_for.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdint>
+#include <cstring>
+#include <limits>
+#include <stdexcept>
+
+namespace ss::dynamics {
+
+namespace {
+
+using Vec3 = Eigen::Vector3f;
+using Mat3 = Eigen::Matrix3f;
+
+constexpr int kMaxLanes = 8;
+
+// Quaternions as (w, x, y, z) arrays.
+struct Quat {
+  float w = 1, x = 0, y = 0, z = 0;
+};
+
+Quat normalized(const Quat& q) {
+  const float n = std::sqrt(q.w * q.w + q.x * q.x + q.y * q.y + q.z * q.z);
+  if (!(n > 0)) return {};
+  return {q.w / n, q.x / n, q.y / n, q.z / n};
+}
+
+// Smallest rotation taking unit a onto unit b.
+Quat between(const Vec3& a, const Vec3& b) {
+  const float c = a.dot(b);
+  if (c < -1.0f + 1e-6f) {
+    Vec3 axis = a.cross(std::abs(a.x()) < 0.9f ? Vec3::UnitX() : Vec3::UnitY()).normalized();
+    return {0, axis.x(), axis.y(), axis.z()};
+  }
+  const Vec3 k = a.cross(b);
+  return normalized({1.0f + c, k.x(), k.y(), k.z()});
+}
+
+using FloatVector = std::vector<float, Eigen::aligned_allocator<float>>;  // 16-byte aligned
+// Segment counts are padded to whole rows of the widest SIMD value, so the per-strand loops
+// read whole rows.
+inline std::uint32_t padded(std::uint32_t n) {
+  return (n + kMaxLanes - 1) / kMaxLanes * kMaxLanes;
+}
+
+// Rotation data of w guides (the SIMD width) for the per-frame pass, lane-minor like the
+// simulator's: value (c, j) of lane l at (c * segs + j) * w + l.
+struct GuideBlock {
+  int n = 0;                  // points per lane
+  int w = 4;                  // lanes
+  int guide[kMaxLanes] = {};  // -1 for padding
+  int count[kMaxLanes] = {};
+  FloatVector ft;   // 9 rows: the root frame transposed (head to root frame), row-major
+  FloatVector ul;   // 3 x (n - 1) rows: rest directions in the root frame
+  FloatVector ci;   // 4 x (n - 1) rows: inverse rest rotation between consecutive segments
+  FloatVector pos;  // 3 x n rows: scratch for the current points
+};
+
+// Per guide, 4 x padded(segments) floats: component-major segment rotations (w, x, y, z).
+struct RotationTable {
+  float* rot = nullptr;
+  const std::uint32_t* seg_offset = nullptr;
+  const std::uint32_t* segments = nullptr;
+  float* at(std::uint32_t g, int c) const {
+    return rot + 4 * static_cast<std::size_t>(seg_offset[g]) +
+           static_cast<std::size_t>(c) * padded(segments[g]);
+  }
+};
+
+// Everything the interpolation of a strand reads.
+struct FollowContext {
+  const StrandSetData* rest = nullptr;
+  const std::int32_t* self = nullptr;
+  const StrandSetData* guide_rest = nullptr;
+  const PointMatrix* guide_positions = nullptr;
+  const PointMatrix* roots_world = nullptr;
+  const std::array<std::uint32_t, 4>* nb = nullptr;
+  const std::array<float, 4>* weight = nullptr;
+  const std::uint32_t* guide_segments = nullptr;
+  RotationTable table;
+  const float *ex = nullptr, *ey = nullptr, *ez = nullptr;
+  const std::uint32_t* seg_offset = nullptr;
+  const Mat3* frame = nullptr;
+  const Mat3* world_frame = nullptr;
+  std::uint32_t max_segments = 0;
+  Mat3 R = Mat3::Identity();
+  Vec3 t = Vec3::Zero();
+  float* dst = nullptr;
+  const BodyCollider* body = nullptr;  // null: no collisions
+  float margin = 0;
+};
+
+}  // namespace
+
+// The kernels, once for SSE2 (4 lanes) and once for AVX2 (8 lanes), chosen from the CPU.
+namespace lanes4 {
+namespace {
+#define SS_LANES 4
+#include "core/dynamics/simd_lanes.inl"
+// (the kernels use the lanes above)
+#include "core/dynamics/follow_kernels.inl"
+#undef SS_LANES
+}  // namespace
+}  // namespace lanes4
+
+#pragma GCC push_options
+#pragma GCC target("avx2")
+namespace lanes8 {
+namespace {
+#define SS_LANES 8
+#include "core/dynamics/simd_lanes.inl"
+// (the kernels use the lanes above)
+#include "core/dynamics/follow_kernels.inl"
+#undef SS_LANES
+}  // namespace
+}  // namespace lanes8
+#pragma GCC pop_options
+
+namespace {
+
+struct Kernels {
+  int lanes = 4;
+  void (*rotate)(GuideBlock&, const PointMatrix&, const StrandSetData&,
+                 const RotationTable&) = lanes4::rotate_block;
+  void (*follow)(const FollowContext&, std::size_t, std::size_t) = lanes4::follow_range;
+};
+
+// Eight lanes where the CPU has AVX2, four otherwise. FMA is left out on purpose: without it
+// no multiply-add is fused, so both paths round every lane alike (and like the scalar code).
+Kernels kernels_for(SimdLevel wanted) {
+  Kernels k;
+  if (effective_simd_level(wanted) >= SimdLevel::Avx2) {
+    k.lanes = 8;
+    k.rotate = lanes8::rotate_block;
+    k.follow = lanes8::follow_range;
+  }
+  return k;
+}
+
+}  // namespace
+
+struct StrandFollower::Impl {
+  Kernels kernels;
+  FollowOptions options;
+  std::shared_ptr<const BodyCollider> collider;
+  StrandSetData rest;
+  std::vector<std::uint32_t> guides;
+  StrandSetData guide_rest;
+  std::vector<std::string> warnings;
+
+  // Per strand.
+  std::vector<std::array<std::uint32_t, 4>> nb;
+  std::vector<std::array<float, 4>> weight;
+  std::vector<std::int32_t> self;         // guide index of a strand that is a guide, else -1
+  std::vector<Mat3> frame;                // rest root frame (columns in head coordinates)
+  std::vector<std::uint32_t> seg_offset;  // padded per strand
+  FloatVector ex, ey, ez;                 // rest segments in the root frame, zero padding
+  PointMatrix normals;                    // unit rest root normals
+  std::uint32_t max_segments = 0;
+
+  // Per guide.
+  std::vector<std::uint32_t> guide_seg_offset, guide_segments;
+  std::vector<GuideBlock> blocks;
+  // Per guide 4 x padded(segments): component-major segment rotations, identity padding.
+  FloatVector rot;
+  PointMatrix guide_positions;
+
+  // Pose.
+  Mat3 R = Mat3::Identity();
+  Vec3 t = Vec3::Zero();
+  std::vector<Mat3> world_frame;
+  PointMatrix roots_world, normals_world;
+};
+
+StrandFollower::StrandFollower(const StrandSetData& rest, const std::vector<std::uint32_t>& guides,
+                               const FollowOptions& options,
+                               std::shared_ptr<const BodyCollider> collider)
+    : impl_(std::make_unique<Impl>()) {
+  const std::string problem = rest.validate();
+  if (!problem.empty()) throw std::invalid_argument("StrandFollower: " + problem);
+  const std::size_t S = rest.strand_count();
+  if (S == 0) throw std::invalid_argument("StrandFollower: no strands");
+  if (guides.empty()) throw std::invalid_argument("StrandFollower: no guides");
+  if (options.neighbours < 1 || options.neighbours > 4)
+    throw std::invalid_argument("StrandFollower: neighbours must be in [1, 4]");
+  if (!std::isfinite(options.collision_margin) || options.collision_margin < 0)
+    throw std::invalid_argument("StrandFollower: collision_margin must be finite and >= 0");
+  Impl& m = *impl_;
+  m.kernels = kernels_for(options.simd);
+  m.options = options;
+  m.collider = collider && !collider->empty() ? std::move(collider) : nullptr;
+  m.rest = rest;
+  m.guides = guides;
+  const std::size_t G = guides.size();
+  m.self.assign(S, -1);
+  for (std::size_t g = 0; g < G; ++g) {
+    if (guides[g] >= S)
+      throw std::invalid_argument("StrandFollower: guide " + std::to_string(g) + " is strand " +
+                                  std::to_string(guides[g]) + ", beyond the " + std::to_string(S) +
+                                  " strands");
+    if (m.self[guides[g]] >= 0)
+      throw std::invalid_argument("StrandFollower: strand " + std::to_string(guides[g]) +
+                                  " is listed as a guide twice");
+    m.self[guides[g]] = static_cast<std::int32_t>(g);
+  }
+
+  // Root normals, with stand-ins where the set has none.
+  Vec3 centroid = Vec3::Zero();
+  std::size_t rooted = 0;
+  for (std::size_t s = 0; s < S; ++s)
+    if (rest.strand_size(s) > 0) {
+      centroid += rest.root(s);
+      ++rooted;
+    }
+  if (rooted == 0) throw std::invalid_argument("StrandFollower: every strand is empty");
+  centroid /= static_cast<float>(rooted);
+  const bool have_normals = rest.root_normals.rows() == static_cast<Eigen::Index>(S);
+  std::size_t stand_ins = 0;
+  m.normals.resize(static_cast<Eigen::Index>(S), 3);
+  PointMatrix roots(static_cast<Eigen::Index>(S), 3);
+  for (std::size_t s = 0; s < S; ++s) {
+    const Eigen::Index si = static_cast<Eigen::Index>(s);
+    const Vec3 root = rest.strand_size(s) > 0 ? rest.root(s) : centroid;
+    roots.row(si) = root.transpose();
+    Vec3 n = have_normals ? Vec3(rest.root_normals.row(si).transpose()) : Vec3::Zero();
+    if (!n.allFinite() || !(n.norm() > 1e-6f)) {
+      ++stand_ins;
+      n = Vec3::Zero();
+      const std::uint32_t begin = rest.offsets[s], end = rest.offsets[s + 1];
+      for (std::uint32_t i = begin + 1; i < end && !(n.norm() > 1e-6f); ++i)
+        n = rest.positions.row(i).transpose() - root;
+      if (!(n.norm() > 1e-6f)) n = root - centroid;
+      if (!(n.norm() > 1e-6f)) n = Vec3::UnitY();
+    }
+    m.normals.row(si) = n.normalized().transpose();
+  }
+  if (stand_ins)
+    m.warnings.push_back(std::to_string(stand_ins) +
+                         (have_normals ? " strands have a zero or non-finite root normal"
+                                       : " strands have no root normal (no scalp)") +
+                         ": the direction of the first segment stands in");
+
+  // Guide rest curves.
+  StrandSetData& gr = m.guide_rest;
+  gr.offsets.assign(1, 0);
+  for (std::uint32_t s : guides) gr.offsets.push_back(gr.offsets.back() + rest.strand_size(s));
+  gr.positions.resize(gr.offsets.back(), 3);
+  gr.root_normals.resize(static_cast<Eigen::Index>(G), 3);
+  for (std::size_t g = 0; g < G; ++g) {
+    const std::uint32_t s = guides[g];
+    gr.positions.middleRows(gr.offsets[g], rest.strand_size(s)) =
+        rest.positions.middleRows(rest.offsets[s], rest.strand_size(s));
+    gr.root_normals.row(static_cast<Eigen::Index>(g)) = m.normals.row(s);
+  }
+  m.guide_positions = gr.positions;
+
+  // Neighbours, weights and root frames.
+  const groom::ScalpFrameField field = groom::fit_scalp_frame_field(roots);
+  groom::ScalpSamples samples;
+  samples.positions = roots;
+  samples.normals = m.normals;
+  samples.faces.assign(S, -1);
+  samples.barycentric = PointMatrix::Zero(static_cast<Eigen::Index>(S), 3);
+  PointMatrix guide_roots(static_cast<Eigen::Index>(G), 3);
+  for (std::size_t g = 0; g < G; ++g)
+    guide_roots.row(static_cast<Eigen::Index>(g)) = roots.row(guides[g]);
+  groom::BindingOptions bo;
+  bo.weighting = groom::FibreWeighting::InverseSquaredDistance;
+  bo.neighbours = options.neighbours;
+  const groom::FibreBinding binding = groom::bind_fibres(samples, guide_roots, field, bo);
+  m.nb = binding.guides;
+  m.weight = binding.weights;
+  m.frame = binding.frames;
+  for (std::size_t s = 0; s < S; ++s)
+    if (m.self[s] >= 0) {  // a guide follows itself alone
+      m.nb[s].fill(static_cast<std::uint32_t>(m.self[s]));
+      m.weight[s] = {1.0f, 0.0f, 0.0f, 0.0f};
+    }
+
+  // Rest segments of every strand in its root frame.
+  m.seg_offset.resize(S + 1);
+  std::uint32_t total = 0;
+  for (std::size_t s = 0; s < S; ++s) {
+    m.seg_offset[s] = total;
+    const std::uint32_t n = rest.strand_size(s);
+    const std::uint32_t segs = n > 0 ? n - 1 : 0;
+    total += padded(segs);
+    m.max_segments = std::max(m.max_segments, segs);
+  }
+  m.seg_offset[S] = total;
+  m.ex.assign(total, 0.0f);
+  m.ey.assign(total, 0.0f);
+  m.ez.assign(total, 0.0f);
+  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, S, 256), [&](const auto& r) {
+    for (std::size_t s = r.begin(); s < r.end(); ++s) {
+      const Mat3 ft = m.frame[s].transpose();
+      const std::uint32_t begin = rest.offsets[s];
+      const std::uint32_t n = rest.strand_size(s);
+      for (std::uint32_t j = 0; j + 1 < n; ++j) {
+        const Vec3 e =
+            ft * (rest.positions.row(begin + j + 1) - rest.positions.row(begin + j)).transpose();
+        m.ex[m.seg_offset[s] + j] = e.x();
+        m.ey[m.seg_offset[s] + j] = e.y();
+        m.ez[m.seg_offset[s] + j] = e.z();
+      }
+    }
+  });
+
+  // Guide blocks for the rotation pass, and the rest rotations between segments.
+  m.guide_seg_offset.resize(G + 1);
+  m.guide_segments.resize(G);
+  std::uint32_t gtotal = 0;
+  for (std::size_t g = 0; g < G; ++g) {
+    m.guide_seg_offset[g] = gtotal;
+    const std::uint32_t n = rest.strand_size(guides[g]);
+    m.guide_segments[g] = n > 0 ? n - 1 : 0;
+    gtotal += padded(m.guide_segments[g]);
+  }
+  m.guide_seg_offset[G] = gtotal;
+  m.rot.assign(4 * static_cast<std::size_t>(gtotal), 0.0f);
+  for (std::size_t g = 0; g < G; ++g) {  // identity until the first update, and in the padding
+    float* w = m.rot.data() + 4 * static_cast<std::size_t>(m.guide_seg_offset[g]);
+    std::fill(w, w + padded(m.guide_segments[g]), 1.0f);
+  }
+  const int W = m.kernels.lanes;
+  for (std::size_t start = 0; start < G; start += static_cast<std::size_t>(W)) {
+    GuideBlock b;
+    b.w = W;
+    const std::size_t end = std::min(G, start + static_cast<std::size_t>(W));
+    for (std::size_t g = start; g < end; ++g)
+      b.n = std::max(b.n, static_cast<int>(rest.strand_size(guides[g])));
+    b.n = std::max(b.n, 2);
+    const std::size_t segs = static_cast<std::size_t>(b.n - 1);
+    const std::size_t w = static_cast<std::size_t>(W);
+    b.ft.assign(9 * w, 0.0f);
+    b.ul.assign(3 * segs * w, 0.0f);
+    b.ci.assign(4 * segs * w, 0.0f);
+    b.pos.assign(3 * static_cast<std::size_t>(b.n) * w, 0.0f);
+    for (int l = 0; l < W; ++l) {
+      const std::size_t gi = start + static_cast<std::size_t>(l);
+      const bool real = gi < end;
+      const std::size_t g = real ? gi : start;
+      b.guide[l] = real ? static_cast<int>(g) : -1;
+      const std::uint32_t s = guides[g];
+      const int count = static_cast<int>(rest.strand_size(s));
+      b.count[l] = count;
+      const Mat3 ft = m.frame[s].transpose();
+      for (int r = 0; r < 3; ++r)
+        for (int c = 0; c < 3; ++c) b.ft[static_cast<std::size_t>((3 * r + c) * W + l)] = ft(r, c);
+      Vec3 prev_dir = Vec3::UnitZ();  // the scalp normal, in the root frame
+      for (std::size_t j = 0; j < segs; ++j) {
+        Vec3 d = Vec3::Zero();
+        if (static_cast<int>(j) + 1 < count) {
+          const std::uint32_t at = rest.offsets[s] + static_cast<std::uint32_t>(j);
+          d = ft * (rest.positions.row(at + 1) - rest.positions.row(at)).transpose();
+        }
+        const float dn = d.norm();
+        const Vec3 u = dn > 1e-9f ? Vec3(d / dn) : prev_dir;
+        Quat inv;
+        if (j > 0) {
+          const Quat q = between(prev_dir, u);
+          inv = {q.w, -q.x, -q.y, -q.z};
+        }
+        for (int c = 0; c < 3; ++c)
+          b.ul[(static_cast<std::size_t>(c) * segs + j) * w + static_cast<std::size_t>(l)] = u[c];
+        const float qc[4] = {inv.w, inv.x, inv.y, inv.z};
+        for (int c = 0; c < 4; ++c)
+          b.ci[(static_cast<std::size_t>(c) * segs + j) * w + static_cast<std::size_t>(l)] = qc[c];
+        prev_dir = u;
+      }
+    }
+    m.blocks.push_back(std::move(b));
+  }
+  m.world_frame = m.frame;
+  m.roots_world = roots;
+  m.normals_world = m.normals;
+  set_pose({});
+}
+
+StrandFollower::~StrandFollower() = default;
+StrandFollower::StrandFollower(StrandFollower&&) noexcept = default;
+StrandFollower& StrandFollower::operator=(StrandFollower&&) noexcept = default;
+
+std::size_t StrandFollower::strand_count() const {
+  return impl_->rest.strand_count();
+}
+std::size_t StrandFollower::guide_count() const {
+  return impl_->guides.size();
+}
+const std::vector<std::uint32_t>& StrandFollower::guides() const {
+  return impl_->guides;
+}
+const StrandSetData& StrandFollower::guide_rest() const {
+  return impl_->guide_rest;
+}
+const std::vector<std::string>& StrandFollower::warnings() const {
+  return impl_->warnings;
+}
+const std::array<std::uint32_t, 4>& StrandFollower::strand_guides(std::size_t s) const {
+  return impl_->nb.at(s);
+}
+const std::array<float, 4>& StrandFollower::strand_weights(std::size_t s) const {
+  return impl_->weight.at(s);
+}
+
+void StrandFollower::set_pose(const anim::RigidPose& pose) {
+  if (!pose.rotation.coeffs().allFinite() || !pose.translation.allFinite())
+    throw std::invalid_argument("StrandFollower::set_pose: non-finite pose");
+  Impl& m = *impl_;
+  m.R = pose.matrix();
+  m.t = pose.translation;
+  const std::size_t S = m.rest.strand_count();
+  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, S, 1024), [&](const auto& r) {
+    for (std::size_t s = r.begin(); s < r.end(); ++s) {
+      const Eigen::Index si = static_cast<Eigen::Index>(s);
+      m.world_frame[s] = m.R * m.frame[s];
+      if (m.rest.strand_size(s) > 0)
+        m.roots_world.row(si) = anim::transform_point(m.R, m.t, m.rest.root(s)).transpose();
+      m.normals_world.row(si) = (m.R * m.normals.row(si).transpose()).transpose();
+    }
+  });
+}
+
+void StrandFollower::update_guides(const PointMatrix& guide_positions) {
+  Impl& m = *impl_;
+  if (guide_positions.rows() != m.guide_rest.positions.rows())
+    throw std::invalid_argument(
+        "StrandFollower::update_guides: " + std::to_string(guide_positions.rows()) +
+        " points for guides of " + std::to_string(m.guide_rest.positions.rows()));
+  m.guide_positions = guide_positions;
+  const StrandSetData& gr = m.guide_rest;
+  const RotationTable table{m.rot.data(), m.guide_seg_offset.data(), m.guide_segments.data()};
+  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, m.blocks.size(), 1), [&](const auto& r) {
+    for (std::size_t bi = r.begin(); bi < r.end(); ++bi)
+      m.kernels.rotate(m.blocks[bi], guide_positions, gr, table);
+  });
+}
+
+void StrandFollower::interpolate(StrandSetData& out) const {
+  const Impl& m = *impl_;
+  const StrandSetData& rest = m.rest;
+  const std::size_t S = rest.strand_count();
+  if (out.offsets != rest.offsets || out.positions.rows() != rest.positions.rows()) {
+    out.offsets = rest.offsets;
+    out.positions.resize(rest.positions.rows(), 3);
+    out.colors = rest.colors;
+    out.thickness = rest.thickness;
+  }
+  out.root_normals = m.normals_world;
+  const geom::ScalarGrid* grid = m.options.collide && m.collider ? &m.collider->distance : nullptr;
+  const float margin = m.options.collision_margin;
+  const Mat3& R = m.R;
+  const Vec3& t = m.t;
+  float* const dst = out.positions.data();
+  FollowContext ctx;
+  ctx.rest = &rest;
+  ctx.self = m.self.data();
+  ctx.guide_rest = &m.guide_rest;
+  ctx.guide_positions = &m.guide_positions;
+  ctx.roots_world = &m.roots_world;
+  ctx.nb = m.nb.data();
+  ctx.weight = m.weight.data();
+  ctx.guide_segments = m.guide_segments.data();
+  ctx.table = RotationTable{const_cast<float*>(m.rot.data()), m.guide_seg_offset.data(),
+                            m.guide_segments.data()};
+  ctx.ex = m.ex.data();
+  ctx.ey = m.ey.data();
+  ctx.ez = m.ez.data();
+  ctx.seg_offset = m.seg_offset.data();
+  ctx.frame = m.frame.data();
+  ctx.world_frame = m.world_frame.data();
+  ctx.max_segments = m.max_segments;
+  ctx.R = R;
+  ctx.t = t;
+  ctx.dst = dst;
+  ctx.body = grid ? m.collider.get() : nullptr;
+  ctx.margin = margin;
+  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, S, 64),
+                    [&](const auto& r) { m.kernels.follow(ctx, r.begin(), r.end()); });
+}
+
+}  // namespace ss::dynamics

@@ -1,0 +1,279 @@
+// The guide simulator's kernels for one block of kWidth guides, included by guide_dynamics.cpp
+// once per instruction set inside a namespace, after simd_lanes.inl. No include guard.
+
+// Row i of a field: the block's lanes at point i.
+inline V get(Block& b, int field, int i) {
+  return load(b.f(field) + i * kWidth);
+}
+inline void put(Block& b, int field, int i, V v) {
+  store(b.f(field) + i * kWidth, v);
+}
+
+// 1. prediction and global shape, 2. local shape and follow-the-leader, root to tip.
+void predict_and_constrain(Block& b, const Substep& s, const Constants& c) {
+  const int n = b.n;
+  const float* R = s.R;
+  const V zero = splat(0.0f);
+  for (int i = 0; i < n; ++i) {
+    const V x0 = get(b, kX, i), y0 = get(b, kY, i), z0 = get(b, kZ, i);
+    put(b, kOX, i, x0);
+    put(b, kOY, i, y0);
+    put(b, kOZ, i, z0);
+    const V BX = R[0] * x0 + R[1] * y0 + R[2] * z0 + s.T[0];
+    const V BY = R[3] * x0 + R[4] * y0 + R[5] * z0 + s.T[1];
+    const V BZ = R[6] * x0 + R[7] * y0 + R[8] * z0 + s.T[2];
+    put(b, kBX, i, BX);
+    put(b, kBY, i, BY);
+    put(b, kBZ, i, BZ);
+    const V VX = get(b, kWX, i), VY = get(b, kWY, i), VZ = get(b, kWZ, i);
+    // The step of the substep, clamped to max_speed dt (the clamp on the velocity alone would
+    // let a strong force move a point arbitrarily far within one substep).
+    V sx = c.carry * (R[0] * VX + R[1] * VY + R[2] * VZ) + s.G[0];
+    V sy = c.carry * (R[3] * VX + R[4] * VY + R[5] * VZ) + s.G[1];
+    V sz = c.carry * (R[6] * VX + R[7] * VY + R[8] * VZ) + s.G[2];
+    const V s2 = sx * sx + sy * sy + sz * sz;
+    const V limit = select(s2 > c.max_step * c.max_step,
+                           c.max_step / vsqrt(vmax(s2, splat(1e-30f))), splat(1.0f));
+    V px = BX + sx * limit, py = BY + sy * limit, pz = BZ + sz * limit;
+    const V kg = get(b, kKG, i);
+    const V rx = get(b, kRX, i), ry = get(b, kRY, i), rz = get(b, kRZ, i);
+    px += kg * (rx - px);
+    py += kg * (ry - py);
+    pz += kg * (rz - pz);
+    const auto pinned = get(b, kFixed, i) != 0.0f;
+    put(b, kX, i, select(pinned, rx, px));
+    put(b, kY, i, select(pinned, ry, py));
+    put(b, kZ, i, select(pinned, rz, pz));
+    put(b, kDX, i, zero);
+    put(b, kDY, i, zero);
+    put(b, kDZ, i, zero);
+  }
+  // Rest (a) and current (c) direction of the last segment of non-zero length. Before the first
+  // segment both are the same vector: the first segment's target is its rest direction.
+  V ax = zero, ay = splat(1.0f), az = zero;
+  V cx = ax, cy = ay, cz = az;
+  V Px = get(b, kX, 0), Py = get(b, kY, 0), Pz = get(b, kZ, 0);
+  for (int i = 1; i < n; ++i) {
+    const V Ox = get(b, kX, i), Oy = get(b, kY, i), Oz = get(b, kZ, i);
+    // u_i turned by the smallest rotation taking a onto c (Rodrigues with k = a x c).
+    const V kx = ay * cz - az * cy, ky = az * cx - ax * cz, kz = ax * cy - ay * cx;
+    const V cs = ax * cx + ay * cy + az * cz;
+    const V Ux = get(b, kUX, i), Uy = get(b, kUY, i), Uz = get(b, kUZ, i);
+    const V kdu = (kx * Ux + ky * Uy + kz * Uz) / vmax(1.0f + cs, splat(1e-6f));
+    const V L = get(b, kLen, i);
+    const V Tx = Px + L * (Ux * cs + (ky * Uz - kz * Uy) + kx * kdu);
+    const V Ty = Py + L * (Uy * cs + (kz * Ux - kx * Uz) + ky * kdu);
+    const V Tz = Pz + L * (Uz * cs + (kx * Uy - ky * Ux) + kz * kdu);
+    const V s_l = get(b, kKL, i);
+    const V Qx = Ox + s_l * (Tx - Ox), Qy = Oy + s_l * (Ty - Oy), Qz = Oz + s_l * (Tz - Oz);
+    // The shape correction moves the point without giving it speed (its base moves along): a
+    // correction that turned into velocity would make every segment a resonator driven by its
+    // parent, with a gain above 1 at resonance, and strands of many segments would ring up.
+    put(b, kBX, i, get(b, kBX, i) + (Qx - Ox));
+    put(b, kBY, i, get(b, kBY, i) + (Qy - Oy));
+    put(b, kBZ, i, get(b, kBZ, i) + (Qz - Oz));
+    // Follow the leader: back to the rest length along the current direction.
+    const V Ex = Qx - Px, Ey = Qy - Py, Ez = Qz - Pz;
+    const V L2 = Ex * Ex + Ey * Ey + Ez * Ez;
+    const auto ok = L2 > 1e-24f;
+    const V scale = L / vsqrt(vmax(L2, splat(1e-24f)));
+    const auto pinned = get(b, kFixed, i) != 0.0f;
+    const V Nx = select(pinned, Ox, select(ok, Px + Ex * scale, Tx));
+    const V Ny = select(pinned, Oy, select(ok, Py + Ey * scale, Ty));
+    const V Nz = select(pinned, Oz, select(ok, Pz + Ez * scale, Tz));
+    put(b, kDX, i, select(pinned, zero, Nx - Qx));
+    put(b, kDY, i, select(pinned, zero, Ny - Qy));
+    put(b, kDZ, i, select(pinned, zero, Nz - Qz));
+    put(b, kX, i, Nx);
+    put(b, kY, i, Ny);
+    put(b, kZ, i, Nz);
+    const auto has = L > 0.0f;
+    const V il = get(b, kInvLen, i);
+    ax = select(has, Ux, ax);
+    ay = select(has, Uy, ay);
+    az = select(has, Uz, az);
+    cx = select(has, (Nx - Px) * il, cx);
+    cy = select(has, (Ny - Py) * il, cy);
+    cz = select(has, (Nz - Pz) * il, cz);
+    Px = Nx;
+    Py = Ny;
+    Pz = Nz;
+  }
+}
+
+// 3. collisions with the body and the length sweep after them. The body is still in head
+// coordinates, so a point whose distance to the body was d moves at least d towards it before it
+// can touch it: each point keeps a lower bound of its clearance, lowered by how far it moved, and
+// is only looked up in the field when the bound runs out (most hanging hair is far from the
+// body). The trilinear field's slope is at most sqrt(3) times that of the distance it samples,
+// so a sampled distance d gives a bound of (d - margin) / sqrt(3).
+void collide(Block& b, const BodyCollider& body, const Constants& c) {
+  const geom::ScalarGrid& grid = body.distance;
+  constexpr float kInvSlope = 0.57735027f;
+  const int n = b.n;
+  float* x = b.f(kX);
+  float* y = b.f(kY);
+  float* z = b.f(kZ);
+  const float* ox = b.f(kOX);
+  const float* oy = b.f(kOY);
+  const float* oz = b.f(kOZ);
+  float* clear = b.f(kClear);
+  const float* len = b.f(kLen);
+  const float* fixed = b.f(kFixed);
+  float* dx = b.f(kDX);
+  float* dy = b.f(kDY);
+  float* dz = b.f(kDZ);
+  float* nx = b.f(kCX);
+  float* ny = b.f(kCY);
+  float* nz = b.f(kCZ);
+  const Vec3 lo = grid.origin, hi = grid.box_max();
+  bool moved[kWidth] = {};  // the previous point of the lane was moved by this sweep
+  std::fill(nx, nx + kWidth, 0.0f);
+  std::fill(ny, ny + kWidth, 0.0f);
+  std::fill(nz, nz + kWidth, 0.0f);
+  bool any_moved = false;
+  const V zero = splat(0.0f);
+  for (int i = 1; i < n; ++i) {
+    const int o = i * kWidth, p = o - kWidth;
+    store(nx + o, zero);
+    store(ny + o, zero);
+    store(nz + o, zero);
+    // Every lane's bound at once; a row where all lanes are clear and no parent moved needs
+    // nothing more.
+    const V mx = load(x + o) - load(ox + o), my = load(y + o) - load(oy + o),
+            mz = load(z + o) - load(oz + o);
+    const V bounds = load(clear + o) - vsqrt(mx * mx + my * my + mz * mz);
+    if (!any_moved && !any((bounds <= 0.0f) & (load(fixed + o) == 0.0f))) {
+      store(clear + o, bounds);
+      continue;
+    }
+    any_moved = false;
+    for (int l = 0; l < kWidth; ++l) {
+      const int k = o + l;
+      if (fixed[k] != 0.0f) {
+        moved[l] = false;
+        continue;
+      }
+      float Qx = x[k], Qy = y[k], Qz = z[k];
+      float bound = bounds[l];
+      bool pushed = false;
+      if (!(bound > 0.0f)) {
+        float d, gx, gy, gz;
+        if (!may_touch(body, Qx, Qy, Qz, c.margin)) {
+          // Clear of the body here; outside the grid's box by the distance to it.
+          const Vec3 q(Qx, Qy, Qz);
+          bound = (q - q.cwiseMax(lo).cwiseMin(hi)).norm();
+        } else if (sample_distance(grid, Qx, Qy, Qz, &d, &gx, &gy, &gz)) {
+          bound = (d - c.margin) * kInvSlope;
+          const float gn = std::sqrt(gx * gx + gy * gy + gz * gz);
+          if (d < c.margin && gn > 1e-12f) {
+            const float push = (c.margin - d) / gn;
+            Qx += push * gx;
+            Qy += push * gy;
+            Qz += push * gz;
+            nx[k] = gx / gn;
+            ny[k] = gy / gn;
+            nz[k] = gz / gn;
+            pushed = true;
+            bound = 0.0f;
+          }
+        } else {  // outside the grid: nothing to touch until the point reaches its box
+          const Vec3 q(Qx, Qy, Qz);
+          bound = (q - q.cwiseMax(lo).cwiseMin(hi)).norm();
+        }
+      }
+      if (pushed || moved[l]) {
+        const float Px = x[p + l], Py = y[p + l], Pz = z[p + l];
+        const float Ex = Qx - Px, Ey = Qy - Py, Ez = Qz - Pz;
+        const float L2 = Ex * Ex + Ey * Ey + Ez * Ez;
+        const float L = len[k];
+        float Nx = Px, Ny = Py, Nz = Pz;
+        if (L2 > 1e-24f) {
+          const float scale = L / std::sqrt(L2);
+          Nx = Px + Ex * scale;
+          Ny = Py + Ey * scale;
+          Nz = Pz + Ez * scale;
+        } else if (L > 0.0f) {
+          Nx = Qx;
+          Ny = Qy;
+          Nz = Qz;
+        }
+        const float cx = Nx - x[k], cy = Ny - y[k], cz = Nz - z[k];  // all this sweep moved it
+        const float fx = Nx - Qx, fy = Ny - Qy, fz = Nz - Qz;        // the length part
+        dx[k] += fx;
+        dy[k] += fy;
+        dz[k] += fz;
+        x[k] = Nx;
+        y[k] = Ny;
+        z[k] = Nz;
+        bound -= std::sqrt(fx * fx + fy * fy + fz * fz);
+        moved[l] = cx != 0.0f || cy != 0.0f || cz != 0.0f;
+      } else {
+        moved[l] = false;
+      }
+      any_moved = any_moved || moved[l];
+      clear[k] = bound;
+    }
+  }
+}
+
+// 4. velocities from the positions, with the follow-the-leader damping term, friction and the
+// speed clamp. Row i reads the correction (ex, ey, ez) of row i + 1, zero past the tip.
+template <bool kContacts>
+inline void velocity_row(Block& b, int i, V ex, V ey, V ez, const Constants& c) {
+  const V rvx = (get(b, kX, i) - get(b, kBX, i)) * c.inv_dt;
+  const V rvy = (get(b, kY, i) - get(b, kBY, i)) * c.inv_dt;
+  const V rvz = (get(b, kZ, i) - get(b, kBZ, i)) * c.inv_dt;
+  const float k_damp = c.ftl * c.inv_dt;
+  V vx = rvx - k_damp * ex, vy = rvy - k_damp * ey, vz = rvz - k_damp * ez;
+  if (kContacts) {
+    const V Nx = get(b, kCX, i), Ny = get(b, kCY, i), Nz = get(b, kCZ, i);
+    const V vn = vx * Nx + vy * Ny + vz * Nz;
+    const auto touching = (Nx * Nx + Ny * Ny + Nz * Nz) > 0.5f;
+    const V out = vmax(vn, splat(0.0f));
+    const float keep = 1.0f - c.friction;
+    vx = select(touching, (vx - vn * Nx) * keep + out * Nx, vx);
+    vy = select(touching, (vy - vn * Ny) * keep + out * Ny, vy);
+    vz = select(touching, (vz - vn * Nz) * keep + out * Nz, vz);
+  }
+  const V v2 = vx * vx + vy * vy + vz * vz;
+  const V limit = c.max_speed / vsqrt(vmax(v2, splat(1e-30f)));
+  const V clamp = select(v2 > c.max_speed * c.max_speed, limit, splat(1.0f));
+  const auto pinned = get(b, kFixed, i) != 0.0f;
+  put(b, kWX, i, select(pinned, rvx, vx * clamp));
+  put(b, kWY, i, select(pinned, rvy, vy * clamp));
+  put(b, kWZ, i, select(pinned, rvz, vz * clamp));
+}
+
+template <bool kContacts>
+void update_velocities(Block& b, const Constants& c) {
+  const int n = b.n;
+  for (int i = 0; i + 1 < n; ++i)
+    velocity_row<kContacts>(b, i, get(b, kDX, i + 1), get(b, kDY, i + 1), get(b, kDZ, i + 1), c);
+  const V zero = splat(0.0f);
+  velocity_row<kContacts>(b, n - 1, zero, zero, zero, c);
+}
+
+// All substeps of a frame for one block; the CPU time of the collision sweeps and of the rest
+// is added to *sim_ms and *col_ms.
+void simulate_block(Block& b, const Substep* subs, int substeps, const Constants& c,
+                    const BodyCollider* grid, double* sim_ms, double* col_ms) {
+  using Clock = std::chrono::steady_clock;
+  Clock::duration sim{}, col{};
+  for (int s = 0; s < substeps; ++s) {
+    const auto a = Clock::now();
+    predict_and_constrain(b, subs[s], c);
+    const auto bt = Clock::now();
+    if (grid) collide(b, *grid, c);
+    const auto ct = Clock::now();
+    if (grid)
+      update_velocities<true>(b, c);
+    else
+      update_velocities<false>(b, c);
+    const auto d = Clock::now();
+    sim += (bt - a) + (d - ct);
+    col += ct - bt;
+  }
+  *sim_ms = std::chrono::duration<double, std::milli>(sim).count();
+  *col_ms = std::chrono::duration<double, std::milli>(col).count();
+}
