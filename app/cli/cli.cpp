@@ -6,9 +6,11 @@
 #include <system_error>
 
 #include "app/cli/args.hpp"
+#include "app/cli/compare_command.hpp"
 #include "app/cli/convert_command.hpp"
 #include "app/cli/groom_command.hpp"
 #include "app/cli/orient_command.hpp"
+#include "app/cli/simulate_command.hpp"
 #include "app/cli/synth_capture_command.hpp"
 #include "app/headless.hpp"
 #include "app/window.hpp"
@@ -242,6 +244,8 @@ std::vector<Subcommand> subcommands() {
        0,
        run_synth_capture},
       {"groom", kGroomSummary, kGroomUsage, groom_options(), {}, 0, run_groom},
+      {"simulate", kSimulateSummary, kSimulateUsage, simulate_options(), {}, 0, run_simulate},
+      {"compare", kCompareSummary, kCompareUsage, compare_options(), {}, 2, run_compare},
       {"metrics", "precision, recall and F-score of strands against a ground truth",
        "strand-studio metrics --pred A --gt B [--scale S] [--json FILE]", kMetricsOptions,
        run_metrics},
