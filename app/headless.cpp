@@ -51,6 +51,40 @@ void configure_view(Studio& studio, const SnapshotRequest& request) {
   }
 }
 
+void start_bake(Studio& studio, const SnapshotRequest& request) {
+  AnimateViewState& st = studio.animate();
+  anim::MotionPreset preset;
+  if (anim::parse_motion_preset(request.track, &preset)) {
+    const std::size_t frames = st.preset.frames;
+    st.preset = anim::motion_preset_params(preset);
+    st.preset.frames = std::max(frames, static_cast<std::size_t>(*request.animate_frame) + 1);
+    st.use_scene_track = false;
+  } else {
+    const std::size_t before = studio.messages().size();
+    studio.import_pose_track(request.track);
+    for (std::size_t i = before; i < studio.messages().size(); ++i)
+      if (studio.messages()[i].level == Message::Error)
+        throw std::runtime_error("--track " + request.track + ": " + studio.messages()[i].text +
+                                 " (or give a preset: nod, shake, turn, walk)");
+  }
+  studio.bake_animation();
+}
+
+void show_baked_frame(Studio& studio, const SnapshotRequest& request) {
+  AnimateViewState& st = studio.animate();
+  if (!st.cache) {
+    for (const Message& m : studio.messages())
+      if (m.level == Message::Error) throw std::runtime_error(m.text);
+    throw std::runtime_error("the animation could not be baked");
+  }
+  if (request.trails) {
+    const int guides = static_cast<int>(st.cache->guide_offsets.size()) - 1;
+    st.trail_guides.clear();
+    for (int i = 0; i < std::min(12, guides); ++i) st.trail_guides.push_back(i * guides / 12);
+  }
+  studio.show_animation_frame(*request.animate_frame);
+}
+
 }  // namespace
 
 Image8 render_snapshot(const SnapshotRequest& request, SnapshotTimings* timings) {
@@ -86,6 +120,7 @@ Image8 render_snapshot(const SnapshotRequest& request, SnapshotTimings* timings)
   configure_view(studio, request);
   if (request.compute_maps) studio.compute_orientation_maps();
   if (request.fibres) studio.generate_fibres();
+  if (request.animate_frame) start_bake(studio, request);
   const double scene_ms = ms_since(scene_start);
 
   const auto render_start = Clock::now();
@@ -107,17 +142,21 @@ Image8 render_snapshot(const SnapshotRequest& request, SnapshotTimings* timings)
     for (;;) {
       frame();
       studio.tick(0.0, false);
-      if (studio.jobs().idle() && !studio.capture_busy() && !studio.groom_busy()) break;
+      if (studio.jobs().idle() && !studio.capture_busy() && !studio.groom_busy() &&
+          !studio.animate_busy())
+        break;
       studio.jobs().wait_all();
     }
+    if (request.animate_frame) show_baked_frame(studio, request);
     for (int i = 0; i < kWarmupFrames; ++i) frame();
     image = read_default_framebuffer(request.width, request.height);
   } else {
     for (;;) {
       studio.tick(0.0, false);
-      if (studio.jobs().idle() && !studio.groom_busy()) break;
+      if (studio.jobs().idle() && !studio.groom_busy() && !studio.animate_busy()) break;
       studio.jobs().wait_all();
     }
+    if (request.animate_frame) show_baked_frame(studio, request);
     studio.render_viewport(request.width, request.height);
     image = engine->read_pixels();
   }
@@ -146,6 +185,10 @@ int run_headless_demo(const std::filesystem::path& out_dir, const std::string& p
       request.workspace = w;
       request.width = width;
       request.height = height;
+      if (w == Workspace::Animate) {
+        request.animate_frame = 45;
+        request.trails = true;
+      }
       SnapshotTimings t;
       const Image8 image = render_snapshot(request, &t);
       const auto file = out_dir / (std::string(workspace_id(w)) + ".png");

@@ -24,6 +24,11 @@ struct SnapshotRequest {
   CaptureLayerToggles layers;
   bool compute_maps = false;  // compute orientation maps before the snapshot
   bool fibres = false;        // grow fibres from the guides before the snapshot (groom)
+  // Animate workspace: bake the hair under `track` (a motion preset, or a pose-track file added
+  // to the scene) and show this frame, with the tips of 12 spread guides trailed when `trails`.
+  std::optional<double> animate_frame;
+  std::string track = "shake";
+  bool trails = false;
 };
 
 struct SnapshotTimings {

@@ -50,8 +50,8 @@ Studio::~Studio() {
 }
 
 StudioContext Studio::context() {
-  return {scene_,    undo_,        jobs_,    engine_, *this,     workspace_,
-          viewport_, file_dialog_, capture_, groom_,  messages_, keys_};
+  return {scene_,       undo_,    jobs_,  engine_,  *this,     workspace_, viewport_,
+          file_dialog_, capture_, groom_, animate_, messages_, keys_};
 }
 
 void Studio::post(Message::Level level, std::string text) {
@@ -80,6 +80,14 @@ void Studio::replace_scene(Scene&& scene, std::filesystem::path path) {
   groom_.surfaces.reset();
   groom_.scalp.reset();
   fibre_generator_.reset();
+  animate_.cache.reset();
+  animate_.display.reset();
+  animate_.shown_strands.reset();
+  animate_.shown_frame = -1;
+  animate_.playing = false;
+  animate_.frame = 0;
+  animate_.trail_guides.clear();
+  ++animate_.display_version;
   frame_all();
 }
 
@@ -420,7 +428,9 @@ void Studio::build_ui() {
 void Studio::render_viewport(int width, int height) {
   StudioContext ctx = context();
   const ViewCamera camera = current_view_camera(ctx, width, height);
-  engine_.render(scene_, camera, viewport_.settings[static_cast<int>(workspace_)]);
+  const bool animated = workspace_ == Workspace::Animate && animate_.display;
+  engine_.render(animated ? *animate_.display : scene_, camera,
+                 viewport_.settings[static_cast<int>(workspace_)]);
 }
 
 void Studio::tick(double now, bool user_active) {
@@ -431,6 +441,8 @@ void Studio::tick(double now, bool user_active) {
     if (outcome.id == maps_job_) capture_.computing_maps = false;
     if (outcome.id == fibre_job_) groom_.regenerating = false;
     if (outcome.id == volume_job_) groom_.building_volume = false;
+    if (outcome.id == bake_job_) animate_.baking = false;
+    if (outcome.id == export_job_) animate_.exporting = false;
     if (outcome.cancelled)
       post(Message::Warning, outcome.name + ": cancelled");
     else if (!outcome.error.empty())
@@ -439,6 +451,7 @@ void Studio::tick(double now, bool user_active) {
   if (user_active) last_input_ = now;
   update_capture_picture();
   update_fibres();
+  update_animation(now);
   if (!autosave_ || autosave_running_ || !undo_.dirty()) return;
   if (scene_.version() == autosaved_version_) return;
   if (now - last_input_ < settings_.autosave_idle_seconds) return;
@@ -465,7 +478,8 @@ void Studio::tick(double now, bool user_active) {
 
 bool Studio::wants_continuous_frames() const {
   return !jobs_.idle() || busy_loading_ || capture_busy() || groom_busy() ||
-         viewport_.camera_moving || offer_restore_ || quit_pending_;
+         viewport_.camera_moving || offer_restore_ || quit_pending_ || animate_busy() ||
+         (animate_.playing && workspace_ == Workspace::Animate);
 }
 
 void Studio::shutdown(int window_width, int window_height) {

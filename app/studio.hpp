@@ -5,6 +5,7 @@
 #include <deque>
 #include <filesystem>
 #include <memory>
+#include <mutex>
 #include <optional>
 
 #include "app/settings.hpp"
@@ -83,6 +84,13 @@ class Studio final : public StudioCommands {
   // A job is regrowing fibres or building the hair volume.
   bool groom_busy() const { return groom_.regenerating || groom_.building_volume; }
   void compute_orientation_maps() override;
+  void bake_animation() override;
+  void export_animation(const std::filesystem::path& path, const std::string& format) override;
+  void import_pose_track(const std::filesystem::path& path) override;
+  AnimateViewState& animate() { return animate_; }
+  bool animate_busy() const { return animate_.baking || animate_.exporting; }
+  // Shows frame `frame` of the bake (clamped) in the Animate workspace.
+  void show_animation_frame(double frame);
   const std::filesystem::path& project_path() const override { return project_path_; }
   void request_quit() override;
   void frame_selection() override;
@@ -103,6 +111,13 @@ class Studio final : public StudioCommands {
   void update_capture_picture();
   // Regrows the fibres when the guides or the fibre options changed.
   void update_fibres();
+  // The track the bake follows: the preset, or the scene's first pose track.
+  PoseTrackData animation_track(std::string* error) const;
+  // Frame f of the bake in full (rebuilt from its guides when beyond the budget).
+  std::shared_ptr<const StrandSetData> animation_frame(const AnimationCache& cache, std::size_t f);
+  // Advances playback to `now` (seconds) and keeps the scene as drawn in step.
+  void update_animation(double now);
+  void update_animation_display();
   void draw_modals();
   nlohmann::json studio_state() const;
   void apply_studio_state(const nlohmann::json& state);
@@ -119,8 +134,11 @@ class Studio final : public StudioCommands {
   FileDialogState file_dialog_;
   CaptureViewState capture_;
   GroomViewState groom_;
+  AnimateViewState animate_;
+  std::mutex follower_mutex_;
   std::uint64_t capture_requested_key_ = 0;
-  JobId compose_job_ = 0, maps_job_ = 0, fibre_job_ = 0, volume_job_ = 0;
+  JobId compose_job_ = 0, maps_job_ = 0, fibre_job_ = 0, volume_job_ = 0, bake_job_ = 0,
+        export_job_ = 0;
   std::shared_ptr<groom::FibreGenerator> fibre_generator_;
   KeyBindings keys_;
   std::deque<Message> messages_;

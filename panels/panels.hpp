@@ -39,6 +39,8 @@ std::uint64_t capture_picture_key(const Scene& scene, const CaptureViewState& st
 // Groom tools in the viewport: returns true when the tool handled the mouse this frame.
 bool handle_groom_tool(StudioContext& ctx, const ViewCamera& camera, ImVec2 origin, bool hovered);
 void draw_groom_overlay(StudioContext& ctx, const ViewCamera& camera, ImVec2 origin, bool hovered);
+// Motion trails of the Animate workspace's trailed guides over the viewport picture.
+void draw_animate_overlay(StudioContext& ctx, const ViewCamera& camera, ImVec2 origin);
 // Brings the Groom tools' surface queries and scalp in step with the scene.
 void sync_groom_surfaces(StudioContext& ctx);
 // The mesh roots snap to: the guide set's mesh when it has a scalp, else the first with one.

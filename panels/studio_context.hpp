@@ -2,7 +2,9 @@
 // What every panel sees: the scene, the undo stack, jobs, the engine, and the studio's commands.
 // Panels read from here and issue edits or commands; they keep no data of their own beyond view
 // state (ViewportState, FileDialogState) that the studio owns on their behalf.
+#include "core/anim/motion_presets.hpp"
 #include "core/capture/capture_composite.hpp"
+#include "core/dynamics/hair_animation.hpp"
 #include "core/geom/hair_volume.hpp"
 #include "core/geom/surface_query.hpp"
 #include "core/groom/fibre_interpolation.hpp"
@@ -118,6 +120,61 @@ struct GroomViewState {
   std::shared_ptr<groom::RegionSurface> scalp;
 };
 
+// A baked animation: per frame the head pose and the simulated guides (head coordinates), and
+// the full strands of as many frames as the memory budget holds; the other frames are derived
+// again from their guides by `follower` when shown.
+struct AnimationCache {
+  NodeId hair_node = 0;                       // the strand set animated
+  std::shared_ptr<const StrandSetData> rest;  // its payload when baked (stale when it changes)
+  std::vector<NodeId> head_meshes;            // meshes carried by the head pose
+  double frames_per_second = 30.0;
+  std::vector<anim::RigidPose> poses;
+  std::vector<PointMatrix> guides;           // GuideSimulator::positions()
+  std::vector<std::uint32_t> guide_offsets;  // strand offsets of the rows of `guides`
+  std::vector<std::uint32_t> guide_strands;  // strand of the animated set each guide is
+  std::vector<std::shared_ptr<const StrandSetData>> frames;  // null beyond the budget
+  std::shared_ptr<dynamics::StrandFollower> follower;        // rebuilds frames beyond the budget
+  std::size_t budget_bytes = 0, cached_bytes = 0;
+  std::size_t cached_frames = 0;  // frames held in full
+  double ms_per_frame = 0, setup_ms = 0;
+  dynamics::StageTimes mean_times;
+  dynamics::FrameMeasures measures;  // worst over the bake
+  std::string source_note;           // what was animated, what it collides with, the track
+  std::vector<std::string> warnings;
+
+  std::size_t frame_count() const { return poses.size(); }
+};
+
+// What the Animate workspace plays; the studio owns it on the panels' behalf.
+struct AnimateViewState {
+  // Track: the preset below, or the scene's first pose track.
+  bool use_scene_track = false;
+  anim::MotionPresetParams preset = anim::motion_preset_params(anim::MotionPreset::Shake);
+  dynamics::HairAnimationOptions options;
+  int budget_mib = 1024;  // memory the full frames of the cache may take
+  std::shared_ptr<const AnimationCache> cache;
+  bool baking = false;
+  bool stale = false;  // the hairstyle or the track changed since the bake
+  // Playback.
+  bool playing = false, loop = true;
+  float playback_fps = 0.f;  // 0: the track's rate
+  double frame = 0;          // current (fractional while playing)
+  double last_tick = -1;
+  int shown_frame = -1;
+  // The scene as drawn at shown_frame: the animated strands and the moved head meshes, same node
+  // ids as the scene, so the engine keeps its uploads of everything else.
+  std::shared_ptr<const Scene> display;
+  std::shared_ptr<const StrandSetData> shown_strands;
+  std::uint64_t display_version = 0;
+  std::uint64_t display_scene_version = 0;
+  // Motion trails: tips of these guides (indices into the cache's guides) over past frames.
+  bool show_trails = true;
+  std::vector<int> trail_guides;
+  int trail_frames = 30;
+  int trail_pick = 0;  // the guide index typed in the trails row
+  bool exporting = false;
+};
+
 struct FileDialogState {
   bool open = false;
   bool saving = false;
@@ -151,6 +208,13 @@ class StudioCommands {
   // Builds the hair volume of the visible strands around the scalp mesh, as a job, and adds its
   // closed outer surface as the "Hair surface" mesh guides are drawn on.
   virtual void build_hair_surface() = 0;
+  // Bakes the animated strand set under the Animate workspace's track, as a job with progress.
+  virtual void bake_animation() = 0;
+  // Writes the baked frames to `folder` as frame_0000.hair ... (format "hair") or .ply ("ply"),
+  // or one glTF file with the head and guide motion animated ("gltf"), as a job.
+  virtual void export_animation(const std::filesystem::path& path, const std::string& format) = 0;
+  // Adds a pose track read from JSON, CSV or glTF to the scene (one undo step).
+  virtual void import_pose_track(const std::filesystem::path& path) = 0;
   // Replaces the scene with a capture folder (docs/capture-folder.md), as a job.
   virtual void open_capture(const std::filesystem::path& folder) = 0;
   // Computes orientation maps for every camera with a photograph, as a job; replaces existing
@@ -186,6 +250,7 @@ struct StudioContext {
   FileDialogState& file_dialog;
   CaptureViewState& capture;
   GroomViewState& groom;
+  AnimateViewState& animate;
   const std::deque<Message>& messages;
   const KeyBindings& keys;
 };

@@ -150,8 +150,11 @@ void draw_viewport(StudioContext& ctx, const Rect& rect) {
   key = mix(key, width);
   key = mix(key, height);
   key = settings_key(key, settings);
+  // The Animate workspace draws the current frame of its bake in place of the rest groom.
+  const bool animated = ctx.workspace == Workspace::Animate && ctx.animate.display;
+  key = mix(key, animated ? ctx.animate.display_version : 0);
   if (key != vp.rendered_key) {
-    ctx.engine.render(ctx.scene, camera, settings);
+    ctx.engine.render(animated ? *ctx.animate.display : ctx.scene, camera, settings);
     vp.rendered_key = key;
     vp.last_render_ms = ctx.engine.stats().cpu_ms;
   }
@@ -168,6 +171,7 @@ void draw_viewport(StudioContext& ctx, const Rect& rect) {
                 settings.strand_fraction < 1.f ? "  (moving: reduced detail)" : "");
   draw->AddText(ImVec2(origin.x + 8, origin.y + 6), IM_COL32(230, 230, 230, 200), overlay);
   if (ctx.workspace == Workspace::Groom) draw_groom_overlay(ctx, camera, origin, hovered);
+  if (ctx.workspace == Workspace::Animate) draw_animate_overlay(ctx, camera, origin);
   ImGui::End();
   draw_help_overlay(ctx, rect);
 }

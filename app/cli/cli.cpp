@@ -60,6 +60,9 @@ const std::vector<OptionSpec> kSnapshotOptions = {
      "error (default photo)"},
     {"compute-maps", "", "compute orientation maps first (capture workspace)"},
     {"fibres", "", "grow fibres from the guides first (groom workspace)"},
+    {"frame", "N", "animate workspace: bake the hair under --track and show frame N"},
+    {"track", "T", "with --frame: nod, shake (default), turn, walk, or a JSON/CSV/glTF pose track"},
+    {"trails", "", "with --frame: trail the tips of 12 guides spread over the scalp"},
     {"orbit", "AZ,EL,DIST", "orbit view: azimuth and elevation in degrees, distance in metres"},
     {"size", "WxH", "image size in pixels (default 1280x720)"},
     {"no-ui", "", "render the viewport alone, without the studio's panels"},
@@ -175,6 +178,17 @@ int run_snapshot(const Args& args) {
   }
   if (auto s = args.get("size")) std::tie(request.width, request.height) = parse_size(*s, "size");
   request.ui = !args.has("no-ui");
+  if (auto f = args.get("frame")) {
+    if (request.workspace != Workspace::Animate)
+      throw UsageError("--frame needs --workspace animate");
+    const int frame = parse_int(*f, "frame");
+    if (frame < 0 || frame > 100000) throw UsageError("--frame: must be in [0, 100000]");
+    request.animate_frame = frame;
+    if (auto t = args.get("track")) request.track = *t;
+    request.trails = args.has("trails");
+  } else if (args.has("track") || args.has("trails")) {
+    throw UsageError("--track and --trails need --frame N");
+  }
   const auto out = args.get("out");
   if (!out) throw UsageError("--out FILE.png is required");
   check_output_path(*out);

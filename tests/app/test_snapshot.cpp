@@ -58,6 +58,18 @@ TEST(GoldenSnapshot, StraightOrbitRibbons) {
   check_golden(request, "straight_orbit_back_no_ui");
 }
 
+TEST(GoldenSnapshot, AnimateShakeFrameWithTrails) {
+  SnapshotRequest request;
+  request.demo = "wavy";
+  request.workspace = Workspace::Animate;
+  request.animate_frame = 40;
+  request.track = "shake";
+  request.trails = true;
+  request.width = kWidth;
+  request.height = kHeight;
+  check_golden(request, "animate_shake_frame40");
+}
+
 // A small synthetic capture, made once per test process.
 const std::filesystem::path& small_capture() {
   static const std::filesystem::path dir = [] {

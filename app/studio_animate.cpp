@@ -1,0 +1,288 @@
+// The Studio's Animate work: the bake of the hairstyle under the head-pose track (a job with
+// progress and cancel), playback at display rate from the bake's cache, the scene as drawn at the
+// current frame, the import of pose tracks and the export of the baked frames.
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+
+#include "app/studio.hpp"
+#include "core/anim/pose_track_io.hpp"
+#include "core/dynamics/animation_source.hpp"
+#include "core/io/atomic_file.hpp"
+#include "core/io/strand_file.hpp"
+#include "panels/panels.hpp"
+
+namespace ss {
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+double ms_since(Clock::time_point t) {
+  return std::chrono::duration<double, std::milli>(Clock::now() - t).count();
+}
+
+std::size_t strand_bytes(const StrandSetData& s) {
+  return static_cast<std::size_t>(s.positions.size()) * sizeof(float) +
+         static_cast<std::size_t>(s.root_normals.size()) * sizeof(float);
+}
+
+// The head pose applied on top of a node's own placement: world' = pose * world.
+Transform moved_by(const anim::RigidPose& pose, const Transform& local) {
+  Transform out = local;
+  out.rotation = (pose.rotation * local.rotation).normalized();
+  out.translation = pose.rotation * local.translation + pose.translation;
+  return out;
+}
+
+}  // namespace
+
+PoseTrackData Studio::animation_track(std::string* error) const {
+  if (animate_.use_scene_track) {
+    const Node* t = scene_.first_of_kind(NodeKind::PoseTrack);
+    const auto d = t ? t->as<PoseTrackData>() : nullptr;
+    if (!d || d->frame_count() == 0) {
+      if (error) *error = "the scene has no pose track with frames (import one, or use a preset)";
+      return {};
+    }
+    return *d;
+  }
+  return anim::make_motion_track(animate_.preset);
+}
+
+void Studio::bake_animation() {
+  if (animate_.baking) return;
+  std::string error;
+  PoseTrackData track = animation_track(&error);
+  if (!error.empty()) {
+    post(Message::Warning, "Bake: " + error);
+    return;
+  }
+  const NodeId hair = dynamics::pick_animated_strands(scene_);
+  if (!hair) {
+    post(Message::Warning, "Bake: the scene has no strand set with strands to animate");
+    return;
+  }
+  auto snapshot = std::make_shared<Scene>(scene_);
+  snapshot->set_observer(nullptr);
+  const auto rest = scene_.find(hair)->as<StrandSetData>();
+  const dynamics::HairAnimationOptions options = animate_.options;
+  const std::size_t budget = static_cast<std::size_t>(std::max(0, animate_.budget_mib)) << 20;
+  const std::string track_name =
+      animate_.use_scene_track ? std::string("the scene's pose track")
+                               : std::string(anim::motion_preset_name(animate_.preset.preset));
+  animate_.baking = true;
+  animate_.playing = false;
+  bake_job_ = jobs_.submit(
+      "Bake animation",
+      [this, snapshot, hair, rest, track, options, budget,
+       track_name](JobProgress& progress) -> JobCompletion {
+        const auto start = Clock::now();
+        progress.set_status("building the collider");
+        dynamics::AnimationSource src = dynamics::animation_source(*snapshot, hair);
+        auto cache = std::make_shared<AnimationCache>();
+        cache->hair_node = hair;
+        cache->rest = rest;
+        cache->head_meshes = src.head_meshes;
+        cache->frames_per_second = track.frames_per_second;
+        cache->budget_bytes = budget;
+        cache->warnings = src.notes;
+        dynamics::HairAnimation animation(src.hair, src.collider, options);
+        cache->setup_ms = ms_since(start);
+        cache->guide_offsets = animation.follower().guide_rest().offsets;
+        cache->guide_strands = animation.follower().guides();
+        const std::size_t frames = track.frame_count();
+        cache->poses.reserve(frames);
+        cache->guides.reserve(frames);
+        cache->frames.reserve(frames);
+        const std::size_t frame_bytes = strand_bytes(src.hair);
+        double sim_ms = 0;
+        dynamics::StageTimes sum;
+        progress.set_status("simulating");
+        dynamics::animate_track(
+            animation, track, frames, [&](std::size_t f, const dynamics::HairAnimation& a) {
+              if (progress.cancelled()) throw std::runtime_error("cancelled");
+              const dynamics::StageTimes& t = a.last_times();
+              if (f > 0) {
+                sum += t;
+                sim_ms += t.total_ms();
+              }
+              cache->poses.push_back(a.pose());
+              cache->guides.push_back(a.simulator().positions());
+              if (cache->cached_bytes + frame_bytes <= budget) {
+                cache->frames.push_back(std::make_shared<const StrandSetData>(a.strands()));
+                cache->cached_bytes += frame_bytes;
+                ++cache->cached_frames;
+              } else {
+                cache->frames.push_back(nullptr);
+              }
+              cache->measures.merge(a.measure());
+              progress.set_fraction(static_cast<double>(f + 1) / static_cast<double>(frames));
+            });
+        const double steps = static_cast<double>(std::max<std::size_t>(1, frames - 1));
+        cache->ms_per_frame = sim_ms / steps;
+        cache->mean_times.root_transform_ms = sum.root_transform_ms / steps;
+        cache->mean_times.guide_sim_ms = sum.guide_sim_ms / steps;
+        cache->mean_times.collisions_ms = sum.collisions_ms / steps;
+        cache->mean_times.follow_ms = sum.follow_ms / steps;
+        if (cache->cached_frames < frames)
+          cache->follower = std::make_shared<dynamics::StrandFollower>(
+              src.hair, animation.follower().guides(), options.follow, src.collider);
+        for (const std::string& w : animation.warnings()) cache->warnings.push_back(w);
+        char note[256];
+        std::snprintf(note, sizeof(note), "%zu strands, %zu guides, %s; collides with %s",
+                      src.hair.strand_count(), animation.follower().guide_count(),
+                      track_name.c_str(), src.collider_note.c_str());
+        cache->source_note = note;
+        return [this, cache] {
+          animate_.baking = false;
+          animate_.cache = cache;
+          animate_.stale = false;
+          animate_.shown_frame = -1;
+          animate_.frame = std::min(animate_.frame, static_cast<double>(cache->frame_count() - 1));
+          for (const std::string& w : cache->warnings) post(Message::Warning, "Bake: " + w);
+          char text[200];
+          std::snprintf(text, sizeof(text),
+                        "Baked %zu frames: %.2f ms per frame, %zu held in full (%.0f MiB)",
+                        cache->frame_count(), cache->ms_per_frame, cache->cached_frames,
+                        static_cast<double>(cache->cached_bytes) / (1 << 20));
+          post(Message::Info, text);
+        };
+      });
+}
+
+std::shared_ptr<const StrandSetData> Studio::animation_frame(const AnimationCache& cache,
+                                                             std::size_t f) {
+  if (f >= cache.frame_count()) return nullptr;
+  if (cache.frames[f]) return cache.frames[f];
+  auto out = std::make_shared<StrandSetData>();
+  std::lock_guard<std::mutex> lock(follower_mutex_);
+  cache.follower->set_pose(cache.poses[f]);
+  cache.follower->update_guides(cache.guides[f]);
+  cache.follower->interpolate(*out);
+  return out;
+}
+
+void Studio::show_animation_frame(double frame) {
+  animate_.frame = frame;
+  update_animation_display();
+}
+
+void Studio::update_animation_display() {
+  const auto& cache = animate_.cache;
+  if (!cache || cache->frame_count() == 0) {
+    if (animate_.display) animate_.display.reset(), ++animate_.display_version;
+    return;
+  }
+  const Node* hair = scene_.find(cache->hair_node);
+  animate_.stale = !hair || hair->as<StrandSetData>() != cache->rest;
+  if (animate_.stale) {
+    if (animate_.display) animate_.display.reset(), ++animate_.display_version;
+    return;
+  }
+  const int last = static_cast<int>(cache->frame_count()) - 1;
+  const int f = std::clamp(static_cast<int>(std::floor(animate_.frame)), 0, last);
+  if (f == animate_.shown_frame && animate_.display &&
+      animate_.display_scene_version == scene_.version())
+    return;
+  if (f != animate_.shown_frame || !animate_.shown_strands)
+    animate_.shown_strands = animation_frame(*cache, static_cast<std::size_t>(f));
+  auto display = std::make_shared<Scene>(scene_);
+  display->set_observer(nullptr);
+  display->set_payload(cache->hair_node, animate_.shown_strands);
+  // The frame is in world coordinates already.
+  display->set_transform(cache->hair_node, Transform{});
+  display->set_parent(cache->hair_node, 0);
+  const anim::RigidPose& pose = cache->poses[static_cast<std::size_t>(f)];
+  for (NodeId id : cache->head_meshes)
+    if (const Node* n = display->find(id)) display->set_transform(id, moved_by(pose, n->local));
+  animate_.display = std::move(display);
+  animate_.shown_frame = f;
+  animate_.display_scene_version = scene_.version();
+  ++animate_.display_version;
+}
+
+void Studio::update_animation(double now) {
+  const auto& cache = animate_.cache;
+  const bool playing =
+      animate_.playing && cache && cache->frame_count() > 0 && workspace_ == Workspace::Animate;
+  // The clock starts when playback does, so a pause does not jump ahead on resume.
+  const double dt = playing && animate_.last_tick >= 0 ? now - animate_.last_tick : 0.0;
+  animate_.last_tick = playing ? now : -1.0;
+  if (playing) {
+    const double fps = animate_.playback_fps > 0 ? animate_.playback_fps : cache->frames_per_second;
+    const double count = static_cast<double>(cache->frame_count());
+    animate_.frame += std::clamp(dt, 0.0, 0.25) * fps;
+    if (animate_.frame >= count) {
+      if (animate_.loop)
+        animate_.frame = std::fmod(animate_.frame, count);
+      else
+        animate_.frame = count - 1, animate_.playing = false;
+    }
+  }
+  if (workspace_ == Workspace::Animate)
+    update_animation_display();
+  else if (animate_.display)
+    animate_.display.reset(), ++animate_.display_version;
+}
+
+void Studio::import_pose_track(const std::filesystem::path& path) {
+  anim::PoseTrackFile file;
+  try {
+    file = anim::read_pose_track(path);
+  } catch (const std::exception& e) {
+    post(Message::Error, e.what());
+    return;
+  }
+  for (const std::string& w : file.warnings) post(Message::Warning, w);
+  undo_.begin("Import pose track");
+  scene_.add(path.stem().string(), std::make_shared<const PoseTrackData>(std::move(file.track)));
+  undo_.commit();
+  animate_.use_scene_track = true;
+  post(Message::Info, "Imported pose track " + path.filename().string() + "; bake to see it");
+}
+
+void Studio::export_animation(const std::filesystem::path& path, const std::string& format) {
+  const auto cache = animate_.cache;
+  if (!cache || animate_.stale) {
+    post(Message::Warning, "Export: bake the animation first");
+    return;
+  }
+  if (animate_.exporting) return;
+  if (format != "hair" && format != "ply") {
+    post(Message::Error, "Export: unknown format '" + format + "' (hair or ply)");
+    return;
+  }
+  animate_.exporting = true;
+  export_job_ = jobs_.submit(
+      "Export animation", [this, cache, path, format](JobProgress& progress) -> JobCompletion {
+        std::error_code ec;
+        std::filesystem::create_directories(path, ec);
+        if (!std::filesystem::is_directory(path))
+          throw std::runtime_error(path.string() + ": cannot create the folder");
+        // Frames beyond the budget are rebuilt through the cache's follower, shared with the
+        // UI's playback under follower_mutex_.
+        const std::size_t n = cache->frame_count();
+        for (std::size_t f = 0; f < n; ++f) {
+          if (progress.cancelled()) throw std::runtime_error("cancelled");
+          char name[64];
+          std::snprintf(name, sizeof(name), "frame_%04zu.%s", f, format.c_str());
+          std::shared_ptr<const StrandSetData> strands = cache->frames[f];
+          if (!strands) {
+            auto s = std::make_shared<StrandSetData>();
+            std::lock_guard<std::mutex> lock(follower_mutex_);
+            cache->follower->set_pose(cache->poses[f]);
+            cache->follower->update_guides(cache->guides[f]);
+            cache->follower->interpolate(*s);
+            strands = s;
+          }
+          write_strands(path / name, *strands);
+          progress.set_fraction(static_cast<double>(f + 1) / static_cast<double>(n));
+        }
+        return [this, path, n] {
+          animate_.exporting = false;
+          post(Message::Info, "Exported " + std::to_string(n) + " frames to " + path.string());
+        };
+      });
+}
+
+}  // namespace ss
