@@ -28,6 +28,9 @@ constexpr int kWarmupFrames = 3;
 
 void configure_view(Studio& studio, const SnapshotRequest& request) {
   studio.set_workspace(request.workspace);
+  ViewSettings& settings = studio.viewport().settings[static_cast<int>(request.workspace)];
+  if (request.strand_style) settings.strand_style = *request.strand_style;
+  settings.mip_filter = request.mip_filter;
   studio.capture().image_view = request.image_view;
   studio.capture().toggles = request.layers;
   if (request.camera >= 0) {

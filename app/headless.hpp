@@ -27,6 +27,10 @@ struct SnapshotRequest {
   // Animate workspace: bake the hair under `track` (a motion preset, or a pose-track file added
   // to the scene) and show this frame, with the tips of 12 spread guides trailed when `trails`.
   std::optional<double> animate_frame;
+  // How strands are drawn (default: the workspace's own style); Gaussians with or without the
+  // 2D Mip filter.
+  std::optional<StrandStyle> strand_style;
+  bool mip_filter = true;
   std::string track = "shake";
   bool trails = false;
 };

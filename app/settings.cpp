@@ -14,6 +14,9 @@ nlohmann::json view_to_json(const ViewSettings& s) {
   return {{"strand_style", strand_style_name(s.strand_style)},
           {"strand_color", strand_color_mode_name(s.strand_color)},
           {"ribbon_width", s.ribbon_width},
+          {"gaussian_radius_m", s.gaussian_radius_m},
+          {"mip_filter", s.mip_filter},
+          {"mip_filter_px2", s.mip_filter_px2},
           {"mesh_wireframe", s.mesh_wireframe},
           {"mesh_label_colors", s.mesh_label_colors},
           {"show_grid", s.show_grid},
@@ -29,6 +32,10 @@ void view_from_json(const nlohmann::json& j, ViewSettings* s) {
   if (j.contains("strand_color"))
     parse_strand_color_mode(j["strand_color"].get<std::string>(), &s->strand_color);
   s->ribbon_width = std::clamp(j.value("ribbon_width", s->ribbon_width), 1e-5f, 1e-2f);
+  s->gaussian_radius_m =
+      std::clamp(j.value("gaussian_radius_m", s->gaussian_radius_m), 1e-6f, 1e-2f);
+  s->mip_filter = j.value("mip_filter", s->mip_filter);
+  s->mip_filter_px2 = std::clamp(j.value("mip_filter_px2", s->mip_filter_px2), 0.f, 4.f);
   s->mesh_wireframe = j.value("mesh_wireframe", s->mesh_wireframe);
   s->mesh_label_colors = j.value("mesh_label_colors", s->mesh_label_colors);
   s->show_grid = j.value("show_grid", s->show_grid);

@@ -8,9 +8,12 @@ namespace {
 void view_menu(StudioContext& ctx) {
   ViewSettings& s = ctx.viewport.settings[static_cast<int>(ctx.workspace)];
   if (ImGui::BeginMenu("Strands")) {
-    for (StrandStyle style : {StrandStyle::Lines, StrandStyle::Ribbons, StrandStyle::Points})
+    for (StrandStyle style :
+         {StrandStyle::Lines, StrandStyle::Ribbons, StrandStyle::Points, StrandStyle::Gaussians})
       if (ImGui::MenuItem(strand_style_name(style), nullptr, s.strand_style == style))
         s.strand_style = style;
+    // Only the Gaussians style splats, so the filter means nothing for the others.
+    ImGui::MenuItem("Mip filter", nullptr, &s.mip_filter, s.strand_style == StrandStyle::Gaussians);
     ImGui::Separator();
     for (StrandColorMode mode : {StrandColorMode::Uniform, StrandColorMode::RootToTip,
                                  StrandColorMode::Direction, StrandColorMode::Stored})

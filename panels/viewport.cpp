@@ -29,8 +29,10 @@ std::uint64_t settings_key(std::uint64_t h, const ViewSettings& s) {
   h = fnv1a(h, s.uniform_color.data(), sizeof(float) * 3);
   h = mix(h, s.ribbon_width);
   h = mix(h, s.point_size);
-  for (bool b : {s.mesh_wireframe, s.mesh_label_colors, s.show_grid, s.show_axes, s.show_cameras,
-                 s.show_guides})
+  h = mix(h, s.gaussian_radius_m);
+  h = mix(h, s.mip_filter_px2);
+  for (bool b : {s.mip_filter, s.mesh_wireframe, s.mesh_label_colors, s.show_grid, s.show_axes,
+                 s.show_cameras, s.show_guides})
     h = mix(h, b);
   h = mix(h, s.strand_fraction);
   h = mix(h, s.highlight_camera);

@@ -3,7 +3,7 @@
 namespace ss {
 
 namespace {
-constexpr const char* kStyleNames[] = {"lines", "ribbons", "points"};
+constexpr const char* kStyleNames[] = {"lines", "ribbons", "points", "gaussians"};
 constexpr const char* kColorNames[] = {"uniform", "root-to-tip", "direction", "stored"};
 }  // namespace
 
@@ -15,7 +15,7 @@ const char* strand_color_mode_name(StrandColorMode mode) {
 }
 
 bool parse_strand_style(const std::string& name, StrandStyle* style) {
-  for (int i = 0; i < 3; ++i)
+  for (int i = 0; i < 4; ++i)
     if (name == kStyleNames[i]) return *style = static_cast<StrandStyle>(i), true;
   return false;
 }

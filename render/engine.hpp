@@ -11,7 +11,9 @@
 
 namespace ss {
 
-enum class StrandStyle { Lines, Ribbons, Points };
+// Gaussians: one strand-bound 3D Gaussian per segment, splatted (seed 001 eq. 5 and eq. 9;
+// render/gaussian_splats.hpp).
+enum class StrandStyle { Lines, Ribbons, Points, Gaussians };
 enum class StrandColorMode { Uniform, RootToTip, Direction, Stored };
 const char* strand_style_name(StrandStyle style);
 const char* strand_color_mode_name(StrandColorMode mode);
@@ -34,14 +36,20 @@ struct ViewSettings {
   // Guide of the first guide set drawn with its control points (and one of them marked).
   int highlight_guide = -1, highlight_point = -1;
   float strand_fraction = 1.f;  // level of detail: fraction of strands drawn, (0, 1]
+  // Gaussians style: hair radius r of the strand-bound Gaussians (metres), and the 2D Mip filter
+  // (Σ2D + s·I with opacity compensation, s in pixels²); off draws the raw projected Gaussians.
+  float gaussian_radius_m = 5e-4f;
+  bool mip_filter = true;
+  float mip_filter_px2 = 0.1f;
   Eigen::Vector3f background{0.20f, 0.21f, 0.23f};
 };
 
 struct FrameStats {
-  double cpu_ms = 0;  // time spent in render() including GPU finish when requested
-  std::size_t segments_drawn = 0;
+  double cpu_ms = 0;               // time spent in render() including GPU finish when requested
+  std::size_t segments_drawn = 0;  // for the Gaussians style: splats drawn
   std::size_t triangles_drawn = 0;
-  std::size_t uploads = 0;  // payloads uploaded during this frame
+  std::size_t uploads = 0;      // payloads uploaded during this frame
+  std::size_t splat_sorts = 0;  // depth sorts of Gaussian splats done during this frame
 };
 
 class RenderEngine {

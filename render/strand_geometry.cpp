@@ -14,6 +14,24 @@ std::size_t StrandGeometry::strands_for(float fraction) const {
   return std::clamp<std::size_t>(k, 1, strands);
 }
 
+std::vector<std::uint32_t> strand_draw_order(const StrandSetData& strands, std::uint64_t seed) {
+  const std::size_t n_strands = strands.strand_count();
+  // A fixed pseudo-random permutation (splitmix64 keys) spreads every prefix over the whole head.
+  std::vector<std::pair<std::uint64_t, std::uint32_t>> keyed(n_strands);
+  for (std::size_t s = 0; s < n_strands; ++s) {
+    std::uint64_t z = seed + 0x9E3779B97F4A7C15ull * (s + 1);
+    z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ull;
+    z = (z ^ (z >> 27)) * 0x94D049BB133111EBull;
+    keyed[s] = {z ^ (z >> 31), static_cast<std::uint32_t>(s)};
+  }
+  std::sort(keyed.begin(), keyed.end());
+  std::vector<std::uint32_t> order;
+  order.reserve(n_strands);
+  for (const auto& [key, s] : keyed)
+    if (strands.offsets[s + 1] - strands.offsets[s] >= 2) order.push_back(s);
+  return order;
+}
+
 StrandGeometry build_strand_geometry(const StrandSetData& strands, const float default_color[3],
                                      std::uint64_t seed) {
   StrandGeometry g;
@@ -40,24 +58,14 @@ StrandGeometry build_strand_geometry(const StrandSetData& strands, const float d
       for (int c = 0; c < 3; ++c) v.color[c] = has_colors ? strands.colors(i, c) : default_color[c];
     }
   }
-  // A fixed pseudo-random permutation (splitmix64 keys) spreads every prefix over the whole head.
-  std::vector<std::pair<std::uint64_t, std::uint32_t>> keyed(n_strands);
-  for (std::size_t s = 0; s < n_strands; ++s) {
-    std::uint64_t z = seed + 0x9E3779B97F4A7C15ull * (s + 1);
-    z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ull;
-    z = (z ^ (z >> 27)) * 0x94D049BB133111EBull;
-    keyed[s] = {z ^ (z >> 31), static_cast<std::uint32_t>(s)};
-  }
-  std::sort(keyed.begin(), keyed.end());
   g.strip_indices.reserve(n_points + n_strands);
   g.index_prefix.reserve(n_strands + 1);
   g.segment_prefix.reserve(n_strands + 1);
   g.index_prefix.push_back(0);
   g.segment_prefix.push_back(0);
   std::uint32_t segments = 0;
-  for (const auto& [key, s] : keyed) {
+  for (const std::uint32_t s : strand_draw_order(strands, seed)) {
     const std::uint32_t begin = strands.offsets[s], end = strands.offsets[s + 1];
-    if (end - begin < 2) continue;
     for (std::uint32_t i = begin; i < end; ++i) g.strip_indices.push_back(i);
     g.strip_indices.push_back(kStripRestart);
     segments += end - begin - 1;

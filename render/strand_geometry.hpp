@@ -37,6 +37,12 @@ struct StrandGeometry {
   }
 };
 
+// The strands with at least two points, in the fixed pseudo-random draw order that level of detail
+// takes prefixes of (`seed` picks the permutation). Every strand style uses this order, so a given
+// fraction shows the same strands in each style.
+std::vector<std::uint32_t> strand_draw_order(const StrandSetData& strands,
+                                             std::uint64_t seed = 0x5eed);
+
 // Builds the drawing data. `default_color` is used where the set has no colours. `draw_order_seed`
 // fixes the strand permutation so level of detail picks the same strands every time.
 StrandGeometry build_strand_geometry(const StrandSetData& strands, const float default_color[3],

@@ -63,6 +63,8 @@ const std::vector<OptionSpec> kSnapshotOptions = {
     {"frame", "N", "animate workspace: bake the hair under --track and show frame N"},
     {"track", "T", "with --frame: nod, shake (default), turn, walk, or a JSON/CSV/glTF pose track"},
     {"trails", "", "with --frame: trail the tips of 12 guides spread over the scalp"},
+    {"strands", "STYLE", "draw strands as lines, ribbons, points or gaussians"},
+    {"no-mip", "", "gaussians without the 2D Mip filter (to see the aliasing it removes)"},
     {"orbit", "AZ,EL,DIST", "orbit view: azimuth and elevation in degrees, distance in metres"},
     {"size", "WxH", "image size in pixels (default 1280x720)"},
     {"no-ui", "", "render the viewport alone, without the studio's panels"},
@@ -178,6 +180,14 @@ int run_snapshot(const Args& args) {
   }
   if (auto s = args.get("size")) std::tie(request.width, request.height) = parse_size(*s, "size");
   request.ui = !args.has("no-ui");
+  if (auto style = args.get("strands")) {
+    StrandStyle st;
+    if (!parse_strand_style(*style, &st))
+      throw UsageError("--strands: unknown style '" + *style +
+                       "' (lines, ribbons, points, gaussians)");
+    request.strand_style = st;
+  }
+  request.mip_filter = !args.has("no-mip");
   if (auto f = args.get("frame")) {
     if (request.workspace != Workspace::Animate)
       throw UsageError("--frame needs --workspace animate");

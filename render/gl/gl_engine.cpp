@@ -1,11 +1,15 @@
 // GL 3.3 core implementation of RenderEngine.
+#include <algorithm>
+#include <bit>
 #include <chrono>
 #include <cmath>
+#include <limits>
 #include <stdexcept>
 #include <unordered_map>
 
 #include "core/io/image_file.hpp"
 #include "render/engine.hpp"
+#include "render/gaussian_splats.hpp"
 #include "render/gl/gl_loader.hpp"
 #include "render/gl/gl_program.hpp"
 #include "render/scene_bounds.hpp"
@@ -53,6 +57,39 @@ struct GpuStrands {
   StrandGeometry geometry;  // keeps the LOD prefix table; vertex data is dropped after upload
 };
 
+// Strands as splats: the segment data in a buffer texture (two RGBA32UI texels per Gaussian) and
+// the back-to-front order in another (one R32UI texel per splat). The centres stay on the CPU for
+// sorting, which is redone only when the payload, the model-view matrix or the level of detail
+// changes.
+struct GpuGaussians {
+  PayloadKey key;
+  GLuint data_buffer = 0, data_texture = 0, order_buffer = 0, order_texture = 0;
+  StrandGaussians kept;      // centres and strand_prefix only
+  std::size_t capacity = 0;  // Gaussians the buffer texture holds
+  Eigen::Vector3f centroid = Eigen::Vector3f::Zero();
+  bool sorted = false;
+  Eigen::Matrix4f sorted_model_view = Eigen::Matrix4f::Zero();
+  std::size_t sorted_count = 0;
+
+  std::size_t count_for(float fraction) const {
+    return std::min(kept.count_for(fraction), capacity);
+  }
+  void release() {
+    if (data_texture) glDeleteTextures(1, &data_texture);
+    if (order_texture) glDeleteTextures(1, &order_texture);
+    if (data_buffer) glDeleteBuffers(1, &data_buffer);
+    if (order_buffer) glDeleteBuffers(1, &order_buffer);
+    data_buffer = data_texture = order_buffer = order_texture = 0;
+    sorted = false;
+  }
+};
+
+struct PendingSplats {
+  NodeId id;
+  std::shared_ptr<const StrandSetData> data;
+  Eigen::Matrix4f model;
+};
+
 struct GpuTexture {
   GLuint id = 0;
   int width = 0, height = 0;
@@ -70,7 +107,8 @@ class GlEngine final : public RenderEngine {
         strand_ribbons_(dir / "strand.vert", dir / "strand.frag", dir / "strand_ribbon.geom",
                         "#define RIBBON 1"),
         lines_(dir / "lines.vert", dir / "lines.frag"),
-        textured_(dir / "textured.vert", dir / "textured.frag") {
+        textured_(dir / "textured.vert", dir / "textured.frag"),
+        gaussians_(dir / "gaussian.vert", dir / "gaussian.frag") {
     glGenVertexArrays(1, &line_vao_);
     glGenBuffers(1, &line_vbo_);
     glBindVertexArray(line_vao_);
@@ -89,12 +127,16 @@ class GlEngine final : public RenderEngine {
     glEnableVertexAttribArray(1);
     glVertexAttribPointer(1, 2, GL_FLOAT, GL_FALSE, 5 * sizeof(float),
                           reinterpret_cast<void*>(3 * sizeof(float)));
+    // Splats read everything from buffer textures: a vertex array with only the quad indices.
+    glGenVertexArrays(1, &splat_vao_);
+    glGenBuffers(1, &quad_ibo_);
     glBindVertexArray(0);
   }
 
   ~GlEngine() override {
     for (auto& [id, m] : meshes_) m.release();
     for (auto& [id, s] : strands_) s.buffers.release();
+    for (auto& [id, g] : splats_) g.release();
     for (auto& [key, t] : thumbnails_)
       if (t.id) glDeleteTextures(1, &t.id);
     for (auto& [key, t] : images_)
@@ -104,6 +146,8 @@ class GlEngine final : public RenderEngine {
     glDeleteVertexArrays(1, &line_vao_);
     glDeleteBuffers(1, &quad_vbo_);
     glDeleteVertexArrays(1, &quad_vao_);
+    glDeleteBuffers(1, &quad_ibo_);
+    glDeleteVertexArrays(1, &splat_vao_);
   }
 
   void render(const Scene& scene, const ViewCamera& camera, const ViewSettings& settings) override {
@@ -123,6 +167,7 @@ class GlEngine final : public RenderEngine {
     const Eigen::Matrix4f view_proj = camera.projection * camera.view;
 
     line_batch_.clear();
+    pending_splats_.clear();
     const Bounds bounds = scene_bounds(scene, /*visible_only=*/true);
     if (settings.show_grid || settings.show_axes) add_grid(bounds, settings);
 
@@ -133,7 +178,11 @@ class GlEngine final : public RenderEngine {
       const Eigen::Matrix4f model = scene.world_matrix(id);
       if (auto mesh = node.as<MeshData>()) {
         draw_mesh(node, mesh, model, view_proj, camera, settings);
-      } else if (auto set = node.as<StrandSetData>()) {
+      } else if (auto set = node.as<StrandSetData>();
+                 set && settings.strand_style == StrandStyle::Gaussians) {
+        // Blended without depth writes, so they go after everything opaque.
+        pending_splats_.push_back({node.id, set, model});
+      } else if (set) {
         draw_strands(node.id, set, set, model, camera, settings, settings.strand_color,
                      settings.strand_fraction, settings.strand_style);
       } else if (auto guides = node.as<GuideSetData>()) {
@@ -147,6 +196,7 @@ class GlEngine final : public RenderEngine {
       }
     }
     flush_lines(view_proj);
+    draw_pending_splats(camera, settings);
     glBindFramebuffer(GL_FRAMEBUFFER, 0);
     stats_.cpu_ms =
         std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
@@ -215,6 +265,13 @@ class GlEngine final : public RenderEngine {
       if (!scene.contains(it->first)) {
         it->second.buffers.release();
         it = strands_.erase(it);
+      } else {
+        ++it;
+      }
+    for (auto it = splats_.begin(); it != splats_.end();)
+      if (!scene.contains(it->first)) {
+        it->second.release();
+        it = splats_.erase(it);
       } else {
         ++it;
       }
@@ -422,6 +479,157 @@ class GlEngine final : public RenderEngine {
     stats_.segments_drawn += gpu.geometry.segment_count_for(fraction);
   }
 
+  // ---- strands as Gaussians ----
+  GpuGaussians& upload_splats(NodeId id, const std::shared_ptr<const StrandSetData>& data,
+                              const Eigen::Vector3f& default_color) {
+    GpuGaussians& gpu = splats_[id];
+    if (gpu.key.matches(data)) return gpu;
+    gpu.release();
+    gpu.key.set(data);
+    ++stats_.uploads;
+    StrandGaussians g;
+    try {
+      g = strand_gaussians(*data, kUnitRadius, default_color, strand_draw_order(*data));
+    } catch (const std::invalid_argument&) {
+      // A malformed set (the importers reject these) draws nothing rather than reading out of
+      // bounds; the key is set, so it is not retried every frame.
+      gpu.kept = {};
+      gpu.capacity = 0;
+      return gpu;
+    }
+    GLint max_texels = 0;
+    glGetIntegerv(GL_MAX_TEXTURE_BUFFER_SIZE, &max_texels);
+    // Six indices per splat must stay within a GLsizei draw count too.
+    gpu.capacity = std::min({g.size(), static_cast<std::size_t>(std::max(max_texels, 0)) / 2,
+                             static_cast<std::size_t>(std::numeric_limits<GLsizei>::max() / 6)});
+    std::vector<std::uint32_t> packed(gpu.capacity * 8);
+    for (std::size_t i = 0; i < gpu.capacity; ++i) {
+      const auto row = static_cast<Eigen::Index>(i);
+      const Eigen::Vector3f axis = g.half_axis(i);
+      std::uint32_t* t = &packed[i * 8];
+      for (int c = 0; c < 3; ++c) {
+        t[c] = std::bit_cast<std::uint32_t>(g.centres(row, c));
+        t[4 + c] = std::bit_cast<std::uint32_t>(axis[c]);
+      }
+      t[3] = std::bit_cast<std::uint32_t>(g.params(row));
+      std::uint32_t rgba = 0;
+      if (g.has_colours) {
+        for (int c = 0; c < 3; ++c)
+          rgba |= static_cast<std::uint32_t>(
+                      std::lround(std::clamp(g.colours(row, c), 0.f, 1.f) * 255.f))
+                  << (8 * c);
+        rgba |= 0xFF000000u;
+      }
+      t[7] = rgba;
+    }
+    glGenBuffers(1, &gpu.data_buffer);
+    glBindBuffer(GL_TEXTURE_BUFFER, gpu.data_buffer);
+    glBufferData(GL_TEXTURE_BUFFER, packed.size() * sizeof(std::uint32_t), packed.data(),
+                 GL_STATIC_DRAW);
+    glGenTextures(1, &gpu.data_texture);
+    glBindTexture(GL_TEXTURE_BUFFER, gpu.data_texture);
+    glTexBuffer(GL_TEXTURE_BUFFER, GL_RGBA32UI, gpu.data_buffer);
+    glBindTexture(GL_TEXTURE_BUFFER, 0);
+    glBindBuffer(GL_TEXTURE_BUFFER, 0);
+    glGenBuffers(1, &gpu.order_buffer);
+    glGenTextures(1, &gpu.order_texture);
+    gpu.kept.centres = std::move(g.centres);
+    gpu.kept.strand_prefix = std::move(g.strand_prefix);
+    if (gpu.capacity > 0)
+      gpu.centroid = gpu.kept.centres.topRows(static_cast<Eigen::Index>(gpu.capacity))
+                         .colwise()
+                         .mean()
+                         .transpose();
+    return gpu;
+  }
+
+  void draw_pending_splats(const ViewCamera& camera, const ViewSettings& settings) {
+    if (pending_splats_.empty()) return;
+    const Eigen::Vector3f default_color = settings.uniform_color;
+    std::vector<std::pair<float, std::size_t>> sets;
+    for (std::size_t k = 0; k < pending_splats_.size(); ++k) {
+      const PendingSplats& p = pending_splats_[k];
+      const GpuGaussians& gpu = upload_splats(p.id, p.data, default_color);
+      const Eigen::Vector4f c = camera.view * p.model * gpu.centroid.homogeneous();
+      sets.emplace_back(c.z(), k);  // eye-space z: most negative is farthest
+    }
+    // Each set is sorted within itself; sets go back to front by their centroids.
+    std::stable_sort(sets.begin(), sets.end());
+    glEnable(GL_BLEND);
+    glBlendFuncSeparate(GL_ONE, GL_ONE_MINUS_SRC_ALPHA, GL_ZERO, GL_ONE);
+    glDepthMask(GL_FALSE);
+    gl::Program& p = gaussians_;
+    p.use();
+    set_matrix(p, "u_view_proj", camera.projection * camera.view);
+    glUniform2f(p.uniform("u_viewport"), static_cast<float>(width_), static_cast<float>(height_));
+    glUniform1f(p.uniform("u_radius"), settings.gaussian_radius_m);
+    glUniform1i(p.uniform("u_mip"), settings.mip_filter ? 1 : 0);
+    glUniform1f(p.uniform("u_mip_s"), settings.mip_filter_px2);
+    glUniform1i(p.uniform("u_color_mode"), static_cast<int>(settings.strand_color));
+    glUniform3f(p.uniform("u_uniform_color"), default_color.x(), default_color.y(),
+                default_color.z());
+    glUniform3f(p.uniform("u_eye"), camera.eye.x(), camera.eye.y(), camera.eye.z());
+    glUniform1i(p.uniform("u_lit"), settings.strand_color == StrandColorMode::Direction ? 0 : 1);
+    glUniform1i(p.uniform("u_segments"), 0);
+    glUniform1i(p.uniform("u_order"), 1);
+    for (const auto& [z, k] : sets) {
+      const PendingSplats& pending = pending_splats_[k];
+      GpuGaussians& gpu = splats_[pending.id];
+      const std::size_t count = gpu.count_for(settings.strand_fraction);
+      if (count == 0) continue;
+      const Eigen::Matrix4f model_view = camera.view * pending.model;
+      if (!gpu.sorted || gpu.sorted_count != count || gpu.sorted_model_view != model_view) {
+        const std::vector<std::uint32_t> order =
+            back_to_front_order(view_depths(gpu.kept.centres, count, model_view));
+        glBindBuffer(GL_TEXTURE_BUFFER, gpu.order_buffer);
+        glBufferData(GL_TEXTURE_BUFFER, order.size() * sizeof(std::uint32_t), order.data(),
+                     GL_STREAM_DRAW);
+        glBindBuffer(GL_TEXTURE_BUFFER, 0);
+        // Re-attach: the buffer's storage was re-specified.
+        glBindTexture(GL_TEXTURE_BUFFER, gpu.order_texture);
+        glTexBuffer(GL_TEXTURE_BUFFER, GL_R32UI, gpu.order_buffer);
+        gpu.sorted = true;
+        gpu.sorted_count = count;
+        gpu.sorted_model_view = model_view;
+        ++stats_.splat_sorts;
+      }
+      set_matrix(p, "u_model", pending.model);
+      glActiveTexture(GL_TEXTURE1);
+      glBindTexture(GL_TEXTURE_BUFFER, gpu.order_texture);
+      glActiveTexture(GL_TEXTURE0);
+      glBindTexture(GL_TEXTURE_BUFFER, gpu.data_texture);
+      ensure_quad_indices(count);
+      glBindVertexArray(splat_vao_);
+      glDrawElements(GL_TRIANGLES, static_cast<GLsizei>(count * 6), GL_UNSIGNED_INT, nullptr);
+      stats_.segments_drawn += count;
+    }
+    glBindVertexArray(0);
+    glActiveTexture(GL_TEXTURE1);
+    glBindTexture(GL_TEXTURE_BUFFER, 0);
+    glActiveTexture(GL_TEXTURE0);
+    glBindTexture(GL_TEXTURE_BUFFER, 0);
+    glDepthMask(GL_TRUE);
+    glDisable(GL_BLEND);
+  }
+
+  // Two triangles per splat over vertices 4k .. 4k+3 (corners (-1,-1), (1,-1), (-1,1), (1,1)),
+  // shared by every strand set; indexed so each corner is shaded once.
+  void ensure_quad_indices(std::size_t quads) {
+    if (quads <= quad_index_quads_) return;
+    std::vector<std::uint32_t> indices(quads * 6);
+    for (std::size_t k = 0; k < quads; ++k) {
+      const auto v = static_cast<std::uint32_t>(4 * k);
+      const std::uint32_t quad[6] = {v, v + 1, v + 2, v + 2, v + 1, v + 3};
+      std::copy(quad, quad + 6, &indices[6 * k]);
+    }
+    glBindVertexArray(splat_vao_);
+    glBindBuffer(GL_ELEMENT_ARRAY_BUFFER, quad_ibo_);
+    glBufferData(GL_ELEMENT_ARRAY_BUFFER, indices.size() * sizeof(std::uint32_t), indices.data(),
+                 GL_STATIC_DRAW);
+    glBindVertexArray(0);
+    quad_index_quads_ = quads;
+  }
+
   void draw_guides(const Node& node, const std::shared_ptr<const GuideSetData>& guides,
                    const Eigen::Matrix4f& model, const ViewCamera& camera,
                    const ViewSettings& settings) {
@@ -617,13 +825,20 @@ class GlEngine final : public RenderEngine {
     glDisable(GL_BLEND);
   }
 
-  gl::Program mesh_, strand_lines_, strand_ribbons_, lines_, textured_;
+  // The radius is a uniform, so the uploaded Gaussians are built with a placeholder one.
+  static constexpr float kUnitRadius = 1.f;
+
+  gl::Program mesh_, strand_lines_, strand_ribbons_, lines_, textured_, gaussians_;
   GLuint fbo_ = 0, color_ = 0, depth_ = 0;
   int width_ = 0, height_ = 0;
   GLuint line_vao_ = 0, line_vbo_ = 0, quad_vao_ = 0, quad_vbo_ = 0;
+  GLuint splat_vao_ = 0, quad_ibo_ = 0;
+  std::size_t quad_index_quads_ = 0;
   std::vector<LineVertex> line_batch_;
   std::unordered_map<NodeId, GpuBuffers> meshes_;
   std::unordered_map<NodeId, GpuStrands> strands_;
+  std::unordered_map<NodeId, GpuGaussians> splats_;
+  std::vector<PendingSplats> pending_splats_;
   std::unordered_map<std::string, GpuTexture> thumbnails_;
   struct SlotTexture {
     GpuTexture texture;

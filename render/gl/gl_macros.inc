@@ -72,6 +72,7 @@
 #define glRenderbufferStorage ::ss::gl::ss_glRenderbufferStorage
 #define glScissor ::ss::gl::ss_glScissor
 #define glShaderSource ::ss::gl::ss_glShaderSource
+#define glTexBuffer ::ss::gl::ss_glTexBuffer
 #define glTexImage2D ::ss::gl::ss_glTexImage2D
 #define glTexParameteri ::ss::gl::ss_glTexParameteri
 #define glTexParameteriv ::ss::gl::ss_glTexParameteriv

@@ -70,6 +70,18 @@ TEST(GoldenSnapshot, AnimateShakeFrameWithTrails) {
   check_golden(request, "animate_shake_frame40");
 }
 
+TEST(GoldenSnapshot, StraightAsGaussiansWithMipFilter) {
+  SnapshotRequest request;
+  request.demo = "straight";
+  request.workspace = Workspace::Groom;
+  request.orbit = Eigen::Vector3f(30.f, 10.f, 2.5f);  // zoomed out: strands well under a pixel
+  request.strand_style = StrandStyle::Gaussians;
+  request.width = 480;
+  request.height = 360;
+  request.ui = false;
+  check_golden(request, "straight_gaussians_mip");
+}
+
 // A small synthetic capture, made once per test process.
 const std::filesystem::path& small_capture() {
   static const std::filesystem::path dir = [] {
