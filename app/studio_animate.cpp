@@ -9,6 +9,7 @@
 #include "core/anim/pose_track_io.hpp"
 #include "core/dynamics/animation_source.hpp"
 #include "core/io/atomic_file.hpp"
+#include "core/io/gltf_export.hpp"
 #include "core/io/strand_file.hpp"
 #include "panels/panels.hpp"
 
@@ -248,11 +249,68 @@ void Studio::export_animation(const std::filesystem::path& path, const std::stri
     return;
   }
   if (animate_.exporting) return;
-  if (format != "hair" && format != "ply") {
-    post(Message::Error, "Export: unknown format '" + format + "' (hair or ply)");
+  if (format != "hair" && format != "ply" && format != "gltf" && format != "gltf-all") {
+    post(Message::Error, "Export: unknown format '" + format + "' (hair, ply, gltf or gltf-all)");
     return;
   }
   animate_.exporting = true;
+  if (format == "gltf" || format == "gltf-all") {
+    auto snapshot = std::make_shared<Scene>(scene_);
+    snapshot->set_observer(nullptr);
+    const bool all = format == "gltf-all";
+    export_job_ = jobs_.submit(
+        "Export animation",
+        [this, cache, path, snapshot, all](JobProgress& progress) -> JobCompletion {
+          GltfAnimation a;
+          a.frames_per_second = cache->frames_per_second;
+          a.rigid_nodes = cache->head_meshes;
+          a.replaces = cache->hair_node;
+          a.strands_name = all ? "Hair" : "Guides";
+          const std::size_t n = cache->frame_count();
+          // Guide colours from the rest groom, so the flipbook looks like the hair it drives.
+          PointMatrix guide_colors;
+          if (!all && cache->rest->colors.rows() == cache->rest->positions.rows()) {
+            guide_colors.resize(cache->guide_offsets.back(), 3);
+            for (std::size_t g = 0; g + 1 < cache->guide_offsets.size(); ++g) {
+              const std::uint32_t from = cache->rest->offsets[cache->guide_strands[g]];
+              const std::uint32_t count = cache->guide_offsets[g + 1] - cache->guide_offsets[g];
+              guide_colors.middleRows(cache->guide_offsets[g], count) =
+                  cache->rest->colors.middleRows(from, count);
+            }
+          }
+          for (std::size_t f = 0; f < n; ++f) {
+            if (progress.cancelled()) throw std::runtime_error("cancelled");
+            const anim::RigidPose& pose = cache->poses[f];
+            a.rotations.push_back(pose.rotation);
+            a.translations.push_back(pose.translation);
+            if (all) {
+              a.strand_frames.push_back(animation_frame(*cache, f));
+            } else {
+              auto guides = std::make_shared<StrandSetData>();
+              guides->offsets = cache->guide_offsets;
+              guides->positions.resize(cache->guides[f].rows(), 3);
+              const Eigen::Matrix3f r = pose.matrix();
+              for (Eigen::Index i = 0; i < guides->positions.rows(); ++i)
+                guides->positions.row(i) =
+                    (r * cache->guides[f].row(i).transpose() + pose.translation).transpose();
+              guides->colors = guide_colors;
+              a.strand_frames.push_back(std::move(guides));
+            }
+            progress.set_fraction(0.5 * static_cast<double>(f + 1) / static_cast<double>(n));
+          }
+          progress.set_status("writing");
+          GltfExportOptions options;
+          options.guides = false;
+          options.cameras = false;
+          const GltfExportSummary summary = write_gltf(path, *snapshot, options, &a);
+          return [this, path, summary] {
+            animate_.exporting = false;
+            post(Message::Info, "Exported " + std::to_string(summary.animated_frames) +
+                                    " animated frames to " + path.string());
+          };
+        });
+    return;
+  }
   export_job_ = jobs_.submit(
       "Export animation", [this, cache, path, format](JobProgress& progress) -> JobCompletion {
         std::error_code ec;

@@ -186,6 +186,16 @@ void export_section(StudioContext& ctx) {
     ImGui::SameLine();
   }
   ImGui::NewLine();
+  for (const char* format : {"gltf", "gltf-all"}) {
+    const bool all = std::string(format) == "gltf-all";
+    if (ImGui::Button(all ? "Export glTF, all strands..." : "Export glTF, guides...")) {
+      const std::string f = format;
+      open_file_dialog(
+          ctx.file_dialog, "Export the animation as glTF", true, ".glb",
+          [&commands, f](const std::filesystem::path& p) { commands.export_animation(p, f); });
+    }
+  }
+  ImGui::TextDisabled("glTF: head motion animated, strands as one node per frame.");
   if (!ready) ImGui::EndDisabled();
 }
 

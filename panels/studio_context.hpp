@@ -210,8 +210,9 @@ class StudioCommands {
   virtual void build_hair_surface() = 0;
   // Bakes the animated strand set under the Animate workspace's track, as a job with progress.
   virtual void bake_animation() = 0;
-  // Writes the baked frames to `folder` as frame_0000.hair ... (format "hair") or .ply ("ply"),
-  // or one glTF file with the head and guide motion animated ("gltf"), as a job.
+  // Writes the baked frames to the folder `path` as frame_0000.hair ... (format "hair") or .ply
+  // ("ply"), or to the glTF file `path` with the head motion animated and the guides ("gltf") or
+  // every strand ("gltf-all") as one node per frame, as a job.
   virtual void export_animation(const std::filesystem::path& path, const std::string& format) = 0;
   // Adds a pose track read from JSON, CSV or glTF to the scene (one undo step).
   virtual void import_pose_track(const std::filesystem::path& path) = 0;

@@ -5,10 +5,13 @@
 
 #include <tiny_gltf.h>
 
+#include <algorithm>
 #include <cctype>
 #include <cmath>
+#include <cstdio>
 #include <cstring>
 #include <sstream>
+#include <stdexcept>
 
 namespace fs = std::filesystem;
 
@@ -47,6 +50,23 @@ class BufferWriter {
     return static_cast<int>(model_.accessors.size() - 1);
   }
 
+  // Float data of `type` (TINYGLTF_TYPE_SCALAR, VEC3, VEC4) outside any vertex buffer target, as
+  // animation samplers need; min and max are written for scalar inputs.
+  int floats(const std::vector<float>& values, int type, int components, bool with_bounds) {
+    const int view = add_view(values.data(), values.size() * sizeof(float), 0);
+    tinygltf::Accessor a;
+    a.bufferView = view;
+    a.componentType = TINYGLTF_COMPONENT_TYPE_FLOAT;
+    a.type = type;
+    a.count = values.size() / static_cast<std::size_t>(components);
+    if (with_bounds && !values.empty()) {
+      a.minValues = {*std::min_element(values.begin(), values.end())};
+      a.maxValues = {*std::max_element(values.begin(), values.end())};
+    }
+    model_.accessors.push_back(a);
+    return static_cast<int>(model_.accessors.size() - 1);
+  }
+
   int indices(const std::vector<std::uint32_t>& index) {
     const int view = add_view(index.data(), index.size() * sizeof(std::uint32_t),
                               TINYGLTF_TARGET_ELEMENT_ARRAY_BUFFER);
@@ -67,7 +87,7 @@ class BufferWriter {
     v.buffer = 0;
     v.byteOffset = buffer.size();
     v.byteLength = bytes;
-    v.target = target;
+    if (target) v.target = target;
     buffer.resize(buffer.size() + bytes);
     std::memcpy(buffer.data() + v.byteOffset, data, bytes);
     model_.bufferViews.push_back(v);
@@ -90,17 +110,21 @@ int add_node(tinygltf::Model& model, const std::string& name, const Eigen::Matri
   return static_cast<int>(model.nodes.size() - 1);
 }
 
-void add_lines(tinygltf::Model& model, BufferWriter& buffers, const std::string& name,
-               const StrandSetData& strands, const Eigen::Matrix4d& world,
-               GltfExportSummary& summary) {
-  std::vector<float> xyz(strands.positions.data(),
-                         strands.positions.data() + strands.positions.size());
+std::vector<std::uint32_t> segment_indices(const StrandSetData& strands) {
   std::vector<std::uint32_t> index;
   index.reserve(strands.segment_count() * 2);
   for (std::size_t s = 0; s < strands.strand_count(); ++s)
     for (std::uint32_t i = strands.offsets[s]; i + 1 < strands.offsets[s + 1]; ++i)
       index.insert(index.end(), {i, i + 1});
-  if (index.empty()) return;
+  return index;
+}
+
+// One LINES mesh of the strands; `indices` is the accessor of their segment indices (shared by
+// the frames of an animation). Returns the mesh index.
+int add_lines_mesh(tinygltf::Model& model, BufferWriter& buffers, const std::string& name,
+                   const StrandSetData& strands, int indices) {
+  std::vector<float> xyz(strands.positions.data(),
+                         strands.positions.data() + strands.positions.size());
   tinygltf::Primitive p;
   p.mode = TINYGLTF_MODE_LINE;
   p.attributes["POSITION"] = buffers.vec3(xyz, true);
@@ -108,12 +132,21 @@ void add_lines(tinygltf::Model& model, BufferWriter& buffers, const std::string&
     std::vector<float> rgb(strands.colors.data(), strands.colors.data() + strands.colors.size());
     p.attributes["COLOR_0"] = buffers.vec3(rgb, false);
   }
-  p.indices = buffers.indices(index);
+  p.indices = indices;
   tinygltf::Mesh mesh;
   mesh.name = name;
   mesh.primitives.push_back(p);
   model.meshes.push_back(mesh);
-  model.nodes[add_node(model, name, world)].mesh = static_cast<int>(model.meshes.size() - 1);
+  return static_cast<int>(model.meshes.size() - 1);
+}
+
+void add_lines(tinygltf::Model& model, BufferWriter& buffers, const std::string& name,
+               const StrandSetData& strands, const Eigen::Matrix4d& world,
+               GltfExportSummary& summary) {
+  const std::vector<std::uint32_t> index = segment_indices(strands);
+  if (index.empty()) return;
+  const int mesh = add_lines_mesh(model, buffers, name, strands, buffers.indices(index));
+  model.nodes[add_node(model, name, world)].mesh = mesh;
   ++summary.strand_sets;
   summary.segments += index.size() / 2;
 }
@@ -187,10 +220,134 @@ void add_cameras(tinygltf::Model& model, const CameraRigData& rig, const Eigen::
   }
 }
 
+// Moves a root node of the scene under `parent`.
+void reparent(tinygltf::Model& model, int node, int parent) {
+  auto& roots = model.scenes[0].nodes;
+  roots.erase(std::remove(roots.begin(), roots.end(), node), roots.end());
+  model.nodes[parent].children.push_back(node);
+}
+
+int add_sampler(tinygltf::Model& model, tinygltf::Animation& animation, BufferWriter& buffers,
+                int times, const std::vector<float>& values, int type, int components,
+                const char* interpolation) {
+  tinygltf::AnimationSampler sampler;
+  sampler.input = times;
+  sampler.output = buffers.floats(values, type, components, false);
+  sampler.interpolation = interpolation;
+  animation.samplers.push_back(sampler);
+  (void)model;
+  return static_cast<int>(animation.samplers.size() - 1);
+}
+
+void add_channel(tinygltf::Animation& animation, int sampler, int node, const char* path) {
+  tinygltf::AnimationChannel channel;
+  channel.sampler = sampler;
+  channel.target_node = node;
+  channel.target_path = path;
+  animation.channels.push_back(channel);
+}
+
+void check_animation(const GltfAnimation& a) {
+  const std::size_t frames = a.rotations.size();
+  if (frames == 0) throw std::invalid_argument("glTF animation: no frames");
+  if (a.translations.size() != frames)
+    throw std::invalid_argument("glTF animation: rotations and translations differ in length");
+  if (!a.strand_frames.empty() && a.strand_frames.size() != frames)
+    throw std::invalid_argument("glTF animation: strand frames and poses differ in length");
+  if (!std::isfinite(a.frames_per_second) || a.frames_per_second <= 0)
+    throw std::invalid_argument("glTF animation: the frame rate must be positive");
+  for (std::size_t f = 0; f < frames; ++f)
+    if (!a.rotations[f].coeffs().allFinite() || !a.translations[f].allFinite())
+      throw std::invalid_argument("glTF animation: frame " + std::to_string(f) +
+                                  " has a non-finite pose");
+  for (std::size_t f = 0; f < a.strand_frames.size(); ++f) {
+    const auto& s = a.strand_frames[f];
+    if (!s || s->offsets != a.strand_frames[0]->offsets || !s->positions.allFinite())
+      throw std::invalid_argument("glTF animation: strand frame " + std::to_string(f) +
+                                  " is missing, has another layout or non-finite points");
+  }
+}
+
+void add_animation(tinygltf::Model& model, BufferWriter& buffers, const GltfAnimation& a,
+                   const std::vector<int>& rigid, GltfExportSummary& summary) {
+  const std::size_t frames = a.rotations.size();
+  std::vector<float> time(frames);
+  for (std::size_t f = 0; f < frames; ++f)
+    time[f] = static_cast<float>(static_cast<double>(f) / a.frames_per_second);
+  const int times = buffers.floats(time, TINYGLTF_TYPE_SCALAR, 1, true);
+  tinygltf::Animation animation;
+  animation.name = "Baked";
+
+  if (!rigid.empty()) {
+    tinygltf::Node head;
+    head.name = "Head motion";
+    head.rotation = {a.rotations[0].x(), a.rotations[0].y(), a.rotations[0].z(),
+                     a.rotations[0].w()};
+    head.translation = {a.translations[0].x(), a.translations[0].y(), a.translations[0].z()};
+    model.nodes.push_back(head);
+    const int head_node = static_cast<int>(model.nodes.size() - 1);
+    model.scenes[0].nodes.push_back(head_node);
+    for (int n : rigid) reparent(model, n, head_node);
+    std::vector<float> q, t;
+    for (std::size_t f = 0; f < frames; ++f) {
+      const Eigen::Quaternionf r = a.rotations[f].normalized();
+      q.insert(q.end(), {r.x(), r.y(), r.z(), r.w()});
+      t.insert(t.end(), {a.translations[f].x(), a.translations[f].y(), a.translations[f].z()});
+    }
+    add_channel(animation,
+                add_sampler(model, animation, buffers, times, q, TINYGLTF_TYPE_VEC4, 4, "LINEAR"),
+                head_node, "rotation");
+    add_channel(animation,
+                add_sampler(model, animation, buffers, times, t, TINYGLTF_TYPE_VEC3, 3, "LINEAR"),
+                head_node, "translation");
+  }
+
+  if (!a.strand_frames.empty()) {
+    const std::vector<std::uint32_t> index = segment_indices(*a.strand_frames[0]);
+    if (!index.empty()) {
+      const int indices = buffers.indices(index);
+      tinygltf::Node group;
+      group.name = a.strands_name + " frames";
+      model.nodes.push_back(group);
+      const int group_node = static_cast<int>(model.nodes.size() - 1);
+      model.scenes[0].nodes.push_back(group_node);
+      for (std::size_t f = 0; f < frames; ++f) {
+        char name[96];
+        std::snprintf(name, sizeof(name), "%s frame %04zu", a.strands_name.c_str(), f);
+        tinygltf::Node node;
+        node.name = name;
+        node.mesh = add_lines_mesh(model, buffers, name, *a.strand_frames[f], indices);
+        // Visible in frame f only; at rest (no animation playing) frame 0 shows.
+        if (f > 0) node.scale = {0, 0, 0};
+        model.nodes.push_back(node);
+        const int n = static_cast<int>(model.nodes.size() - 1);
+        model.nodes[group_node].children.push_back(n);
+        std::vector<float> key_times, scales;
+        auto key = [&](std::size_t frame, float s) {
+          key_times.push_back(time[frame]);
+          scales.insert(scales.end(), {s, s, s});
+        };
+        if (f > 0) key(0, 0.f);
+        key(f, 1.f);
+        if (f + 1 < frames) key(f + 1, 0.f);
+        const int input = buffers.floats(key_times, TINYGLTF_TYPE_SCALAR, 1, true);
+        add_channel(
+            animation,
+            add_sampler(model, animation, buffers, input, scales, TINYGLTF_TYPE_VEC3, 3, "STEP"), n,
+            "scale");
+      }
+      ++summary.strand_sets;
+      summary.segments += index.size() / 2;
+    }
+  }
+  model.animations.push_back(animation);
+  summary.animated_frames = frames;
+}
+
 }  // namespace
 
 GltfExportSummary write_gltf(const fs::path& path, const Scene& scene,
-                             const GltfExportOptions& options) {
+                             const GltfExportOptions& options, const GltfAnimation* animation) {
   std::string ext = path.extension().string();
   for (char& c : ext) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
   if (ext != ".glb" && ext != ".gltf")
@@ -202,19 +359,28 @@ GltfExportSummary write_gltf(const fs::path& path, const Scene& scene,
   model.defaultScene = 0;
   BufferWriter buffers(model);
   GltfExportSummary summary;
+  if (animation) check_animation(*animation);
+  std::vector<int> rigid;  // glTF nodes of the animation's rigid scene nodes
   for (NodeId id : scene.order()) {
     const Node& node = *scene.find(id);
     if (options.only_visible && !visible_in_scene(scene, node)) continue;
+    if (animation && id == animation->replaces && !animation->strand_frames.empty()) continue;
     const Eigen::Matrix4d world = scene.world_matrix(id).cast<double>();
-    if (auto mesh = node.as<MeshData>(); mesh && options.meshes)
+    const std::size_t nodes_before = model.nodes.size();
+    if (auto mesh = node.as<MeshData>(); mesh && options.meshes) {
       add_mesh(model, buffers, node.name, *mesh, world, summary);
-    else if (auto strands = node.as<StrandSetData>(); strands && options.strands)
+      if (animation && model.nodes.size() > nodes_before &&
+          std::find(animation->rigid_nodes.begin(), animation->rigid_nodes.end(), id) !=
+              animation->rigid_nodes.end())
+        rigid.push_back(static_cast<int>(nodes_before));
+    } else if (auto strands = node.as<StrandSetData>(); strands && options.strands)
       add_lines(model, buffers, node.name, *strands, world, summary);
     else if (auto guides = node.as<GuideSetData>(); guides && options.guides)
       add_lines(model, buffers, node.name, guides->curves, world, summary);
     else if (auto rig = node.as<CameraRigData>(); rig && options.cameras)
       add_cameras(model, *rig, world, summary);
   }
+  if (animation) add_animation(model, buffers, *animation, rigid, summary);
   if (model.nodes.empty())
     throw FileError(path, "nothing to export: no visible mesh, strands or camera");
   if (model.buffers[0].data.empty()) model.buffers.clear();

@@ -200,6 +200,13 @@ TEST_F(AnimateWorkspace, ExportWritesEveryBakedFrame) {
     EXPECT_LT((read.positions - expected->positions).cwiseAbs().maxCoeff(), 1e-6f);
   }
   EXPECT_FALSE(fs::exists(out / "frame_0016.hair"));
+  const fs::path glb = test::output_dir("animate_workspace") / "baked.glb";
+  studio_->export_animation(glb, "gltf");
+  settle();
+  EXPECT_TRUE(fs::exists(glb));
+  EXPECT_GT(fs::file_size(glb), 100000u);
+  EXPECT_NE(studio_->messages().back().text.find("16 animated frames"), std::string::npos)
+      << studio_->messages().back().text;
   studio_->export_animation(out, "fbx");
   EXPECT_EQ(studio_->messages().back().level, Message::Error);
 }

@@ -5,7 +5,9 @@
 #include <gtest/gtest.h>
 #include <tiny_gltf.h>
 
+#include <algorithm>
 #include <cmath>
+#include <cstring>
 #include <fstream>
 
 namespace fs = std::filesystem;
@@ -146,6 +148,103 @@ TEST(GltfExport, GlbHeaderAndErrors) {
   EXPECT_EQ(header[2], fs::file_size(path));
   EXPECT_THROW(write_gltf(test::output_dir("gltf_export") / "x.obj", make_scene()), FileError);
   EXPECT_THROW(write_gltf(test::output_dir("gltf_export") / "empty.glb", Scene{}), FileError);
+}
+
+std::vector<float> read_floats(const tinygltf::Model& m, int accessor) {
+  const auto& a = m.accessors[static_cast<std::size_t>(accessor)];
+  const auto& view = m.bufferViews[static_cast<std::size_t>(a.bufferView)];
+  const std::size_t n =
+      a.count * static_cast<std::size_t>(tinygltf::GetNumComponentsInType(a.type));
+  std::vector<float> out(n);
+  std::memcpy(out.data(), m.buffers[0].data.data() + view.byteOffset + a.byteOffset,
+              n * sizeof(float));
+  return out;
+}
+
+int node_named(const tinygltf::Model& m, const std::string& name) {
+  for (std::size_t i = 0; i < m.nodes.size(); ++i)
+    if (m.nodes[i].name == name) return static_cast<int>(i);
+  return -1;
+}
+
+TEST(GltfExport, BakedAnimationMovesTheHeadAndFlipsThroughStrandFrames) {
+  const Scene scene = make_scene();
+  GltfAnimation a;
+  a.frames_per_second = 30;
+  NodeId hair = 0;
+  for (NodeId id : scene.order()) {
+    if (scene.find(id)->name == "Tetra") a.rigid_nodes.push_back(id);
+    if (scene.find(id)->name == "Hair") hair = id;
+  }
+  a.replaces = hair;
+  const auto rest = scene.find(hair)->as<StrandSetData>();
+  for (int f = 0; f < 3; ++f) {
+    a.rotations.push_back(
+        Eigen::Quaternionf(Eigen::AngleAxisf(0.2f * f, Eigen::Vector3f::UnitY())));
+    a.translations.push_back(Eigen::Vector3f(0, 0.01f * f, 0));
+    auto frame = std::make_shared<StrandSetData>(*rest);
+    frame->positions.array() += 0.05f * f;
+    a.strand_frames.push_back(frame);
+  }
+  const fs::path path = test::output_dir("gltf_export") / "animated.glb";
+  const GltfExportSummary summary = write_gltf(path, scene, {}, &a);
+  EXPECT_EQ(summary.animated_frames, 3u);
+  const tinygltf::Model m = load(path);
+  expect_valid(m);
+  ASSERT_EQ(m.animations.size(), 1u);
+  const tinygltf::Animation& anim = m.animations[0];
+  EXPECT_EQ(anim.channels.size(), 2u + 3u);  // head rotation, translation; one scale per frame
+
+  // The mesh hangs under the animated head node with its rest placement; the rest hair is
+  // replaced by the frames.
+  const int head = node_named(m, "Head motion"), tetra = node_named(m, "Tetra");
+  ASSERT_GE(head, 0);
+  ASSERT_GE(tetra, 0);
+  EXPECT_EQ(m.nodes[static_cast<std::size_t>(head)].children, std::vector<int>{tetra});
+  const auto& roots = m.scenes[0].nodes;
+  EXPECT_EQ(std::count(roots.begin(), roots.end(), tetra), 0);
+  EXPECT_EQ(node_named(m, "Hair"), -1);
+  for (const auto& c : anim.channels) {
+    const auto& sampler = anim.samplers[static_cast<std::size_t>(c.sampler)];
+    const std::vector<float> t = read_floats(m, sampler.input);
+    const std::vector<float> v = read_floats(m, sampler.output);
+    for (std::size_t i = 1; i < t.size(); ++i) EXPECT_GT(t[i], t[i - 1]);
+    const auto& input = m.accessors[static_cast<std::size_t>(sampler.input)];
+    ASSERT_EQ(input.minValues.size(), 1u);  // required for sampler inputs
+    EXPECT_FLOAT_EQ(static_cast<float>(input.minValues[0]), t.front());
+    EXPECT_FLOAT_EQ(static_cast<float>(input.maxValues[0]), t.back());
+    if (c.target_node == head && c.target_path == "rotation") {
+      ASSERT_EQ(v.size(), 12u);
+      const Eigen::Quaternionf q1(v[7], v[4], v[5], v[6]);  // x y z w in glTF
+      EXPECT_LT(q1.angularDistance(a.rotations[1]), 1e-6f);
+      EXPECT_EQ(sampler.interpolation, "LINEAR");
+    } else if (c.target_node == head) {
+      EXPECT_EQ(c.target_path, "translation");
+      ASSERT_EQ(v.size(), 9u);
+      EXPECT_FLOAT_EQ(v[7], 0.02f);
+    } else {
+      // Flipbook: the node of frame f is scaled 1 from f / fps to (f + 1) / fps, else 0.
+      EXPECT_EQ(c.target_path, "scale");
+      EXPECT_EQ(sampler.interpolation, "STEP");
+      const std::string& name = m.nodes[static_cast<std::size_t>(c.target_node)].name;
+      const int f = std::stoi(name.substr(name.size() - 4));
+      for (std::size_t k = 0; k < t.size(); ++k) {
+        const int key_frame = static_cast<int>(std::lround(t[k] * 30));
+        EXPECT_FLOAT_EQ(v[3 * k], key_frame == f ? 1.f : 0.f) << name << " key " << k;
+      }
+      const auto& mesh =
+          m.meshes[static_cast<std::size_t>(m.nodes[static_cast<std::size_t>(c.target_node)].mesh)];
+      const std::vector<float> xyz = read_floats(m, mesh.primitives[0].attributes.at("POSITION"));
+      EXPECT_NEAR(xyz[0], rest->positions(0, 0) + 0.05f * f, 1e-6f);
+    }
+  }
+
+  GltfAnimation bad = a;
+  bad.translations.pop_back();
+  EXPECT_THROW(write_gltf(path, scene, {}, &bad), std::invalid_argument);
+  bad = a;
+  bad.rotations[1].w() = std::nanf("");
+  EXPECT_THROW(write_gltf(path, scene, {}, &bad), std::invalid_argument);
 }
 
 }  // namespace
