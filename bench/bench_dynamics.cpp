@@ -2,8 +2,9 @@
 // collisions with the analytic demo bust) driving the demo's 10,000 x 100 wavy strands under a
 // shake, on 2 threads. Counters are milliseconds per frame: wall time per stage (root transform,
 // guide sim, collisions, follow interpolation), their total, and the process CPU time of a frame
-// (all threads). Arg 0: only the guides collide (the interpolated strands do not); arg 1: the
-// strands are pushed out of the bust too.
+// (all threads). First arg 0: only the guides collide (the interpolated strands do not); 1: the
+// strands are pushed out of the bust too. Second arg 1: between frames, 64 MB are written (as
+// baking a frame to disk and measuring it do), so every frame starts with cold caches.
 #include <benchmark/benchmark.h>
 
 #include "core/anim/motion_presets.hpp"
@@ -15,6 +16,7 @@
 
 #include <ctime>
 #include <memory>
+#include <vector>
 
 namespace ss {
 namespace {
@@ -62,7 +64,14 @@ void BM_HairDynamicsFrame(benchmark::State& state) {
   for (; frame < 30; ++frame) anim.step(anim::sample_pose(s.track, static_cast<double>(frame)), dt);
   dynamics::StageTimes sum;
   double cpu = 0;
+  std::vector<float> flush(state.range(1) != 0 ? 16u << 20 : 0);
+  float salt = 0;
   for (auto _ : state) {
+    if (!flush.empty()) {
+      for (float& f : flush) f += salt;
+      salt += 1.0f;
+      benchmark::DoNotOptimize(flush.data());
+    }
     const double c0 = process_cpu_ms();
     anim.step(anim::sample_pose(s.track, static_cast<double>(frame)), dt);
     cpu += process_cpu_ms() - c0;
@@ -81,8 +90,9 @@ void BM_HairDynamicsFrame(benchmark::State& state) {
   state.counters["pen_mm"] = 1e3 * m.max_penetration_m;
 }
 BENCHMARK(BM_HairDynamicsFrame)
-    ->Arg(0)
-    ->Arg(1)
+    ->Args({0, 0})
+    ->Args({1, 0})
+    ->Args({1, 1})
     ->Unit(benchmark::kMillisecond)
     ->UseRealTime()
     ->Iterations(120);

@@ -12,6 +12,7 @@
 #include "app/cli/orient_command.hpp"
 #include "app/cli/simulate_command.hpp"
 #include "app/cli/synth_capture_command.hpp"
+#include "app/cli/train_dynamics_command.hpp"
 #include "app/headless.hpp"
 #include "app/window.hpp"
 #include "core/io/atomic_file.hpp"
@@ -269,6 +270,13 @@ std::vector<Subcommand> subcommands() {
        run_synth_capture},
       {"groom", kGroomSummary, kGroomUsage, groom_options(), {}, 0, run_groom},
       {"simulate", kSimulateSummary, kSimulateUsage, simulate_options(), {}, 0, run_simulate},
+      {"train-dynamics",
+       kTrainDynamicsSummary,
+       kTrainDynamicsUsage,
+       train_dynamics_options(),
+       {},
+       0,
+       run_train_dynamics},
       {"compare", kCompareSummary, kCompareUsage, compare_options(), {}, 2, run_compare},
       {"metrics", "precision, recall and F-score of strands against a ground truth",
        "strand-studio metrics --pred A --gt B [--scale S] [--json FILE]", kMetricsOptions,

@@ -59,22 +59,15 @@ std::uint64_t parse_count(const std::string& text, const std::string& option, st
   return v;
 }
 
-// The hairstyle at rest in head coordinates, what it collides with, and where it came from.
-struct Source {
-  std::string name;
-  StrandSetData hair;
-  std::shared_ptr<const dynamics::BodyCollider> collider;
-  std::string collider_note;
-  std::optional<PoseTrackData> project_track;
-};
+}  // namespace
 
-Source demo_source(const std::string& style, std::uint64_t seed) {
+AnimationSource demo_animation_source(const std::string& style, std::uint64_t seed) {
   synthetic::HairPreset preset;
   if (!synthetic::parse_hair_preset(style, &preset))
     throw UsageError("--demo: unknown style '" + style + "' (straight, wavy, curly)");
   Scene scene;
   const synthetic::DemoNodes nodes = synthetic::build_demo_scene(scene, preset, seed);
-  Source s;
+  AnimationSource s;
   s.name = "demo " + style;
   s.hair = *scene.find(nodes.hair)->as<StrandSetData>();
   synthetic::HeadParams head;
@@ -87,10 +80,10 @@ Source demo_source(const std::string& style, std::uint64_t seed) {
   return s;
 }
 
-Source project_source(const fs::path& path) {
+AnimationSource project_animation_source(const fs::path& path) {
   Scene scene;
   load_project(path, scene);
-  Source s;
+  AnimationSource s;
   s.name = path.string();
   const Node* hair = nullptr;
   for (NodeId id : scene.nodes_of_kind(NodeKind::StrandSet)) {
@@ -155,8 +148,6 @@ Source project_source(const fs::path& path) {
   return s;
 }
 
-}  // namespace
-
 const std::vector<OptionSpec>& simulate_options() {
   static const std::vector<OptionSpec> options = {
       {"project", "P", "animate the first strand set of this project (.ssproj)"},
@@ -175,6 +166,9 @@ const std::vector<OptionSpec>& simulate_options() {
       {"guides", "G", "simulated guides (default 1000)"},
       {"substeps", "S", "simulation substeps per frame (default 2)"},
       {"guide-collisions-only", "", "collide only the guides, not the strands that follow them"},
+      {"driver", "D",
+       "what moves the guides: simulate (default), learned (needs --model) or rigid (no dynamics)"},
+      {"model", "FILE", "learned inertial model written by train-dynamics (with --driver learned)"},
       {"format", "EXT", "frame file format: hair (default), ply, data, bin or obj"},
       {"seed", "S", "demo seed (default 1)"},
       {"threads", "T", "worker threads (default: all cores)"},
@@ -194,6 +188,7 @@ int run_simulate(const std::vector<std::string>& words) {
   dynamics::HairAnimationOptions options;
   options.follow.collide = true;
   std::optional<int> threads;
+  std::optional<std::string> model_file;
   try {
     const Args args(words, simulate_options(), 0);
     if (args.has("help")) {
@@ -252,6 +247,14 @@ int run_simulate(const std::vector<std::string>& words) {
         throw UsageError("--format: unknown strand format '" + *v +
                          "' (hair, ply, data, bin, obj)");
     }
+    if (auto v = args.get("driver"))
+      if (!dynamics::parse_guide_driver(*v, &options.driver))
+        throw UsageError("--driver: unknown driver '" + *v + "' (simulate, learned, rigid)");
+    model_file = args.get("model");
+    if (options.driver == dynamics::GuideDriver::Learned && !model_file)
+      throw UsageError("--driver learned needs --model FILE");
+    if (model_file && options.driver != dynamics::GuideDriver::Learned)
+      throw UsageError("--model goes with --driver learned");
     if (auto v = args.get("seed")) seed = parse_count(*v, "seed", 0, ~0ull);
     if (auto v = args.get("threads"))
       threads = static_cast<int>(parse_count(*v, "threads", 1, 1024));
@@ -272,7 +275,12 @@ int run_simulate(const std::vector<std::string>& words) {
     const bool is_preset = anim::parse_motion_preset(track_name, &preset);
     if (!is_preset && track_name != "project")
       track_file = anim::read_pose_track(track_name, read_options);
-    Source src = demo ? demo_source(*demo, seed) : project_source(*project);
+    // So is the model.
+    if (model_file)
+      options.model = std::make_shared<const dynamics::InertialModel>(
+          dynamics::load_inertial_model(*model_file));
+    AnimationSource src =
+        demo ? demo_animation_source(*demo, seed) : project_animation_source(*project);
     std::cout << src.name << ": " << src.hair.strand_count() << " strands, "
               << src.hair.point_count() << " points; collides with " << src.collider_note << "\n";
 
@@ -300,6 +308,12 @@ int run_simulate(const std::vector<std::string>& words) {
     if (track.frame_count() < frames)
       warnings.push_back(track_name + ": " + std::to_string(track.frame_count()) + " frames for " +
                          std::to_string(frames) + " asked; the last pose is held");
+    if (options.model &&
+        std::abs(options.model->frame_seconds * track.frames_per_second - 1.0) > 1e-3)
+      warnings.push_back(*model_file + ": trained at " +
+                         std::to_string(1.0 / options.model->frame_seconds) +
+                         " fps, the track runs at " + std::to_string(track.frames_per_second) +
+                         " fps; the learned motion will be off");
     for (const auto& w : warnings) std::cout << "warning: " << w << "\n";
 
     dynamics::HairAnimation animation(src.hair, src.collider, options);
@@ -335,10 +349,10 @@ int run_simulate(const std::vector<std::string>& words) {
     const double stepped = frames > 1 ? static_cast<double>(frames - 1) : 1.0;
     char line[512];
     std::snprintf(line, sizeof(line),
-                  "%zu frames at %.4g fps, %zu guides, %d substeps, %zu threads: %.2f ms per frame "
-                  "(root transform %.2f, guide sim %.2f, collisions %.2f, follow %.2f)\n",
+                  "%zu frames at %.4g fps, %zu guides (%s), %d substeps, %zu threads: %.2f ms per "
+                  "frame (root transform %.2f, guide sim %.2f, collisions %.2f, follow %.2f)\n",
                   frames, track.frames_per_second, animation.simulator().guide_count(),
-                  options.dynamics.substeps,
+                  dynamics::guide_driver_name(options.driver), options.dynamics.substeps,
                   static_cast<std::size_t>(tbb::global_control::active_value(
                       tbb::global_control::max_allowed_parallelism)),
                   sum.total_ms() / stepped, sum.root_transform_ms / stepped,
@@ -368,6 +382,8 @@ int run_simulate(const std::vector<std::string>& words) {
                           {"points", src.hair.point_count()},
                           {"guides", animation.simulator().guide_count()},
                           {"substeps", options.dynamics.substeps},
+                          {"driver", dynamics::guide_driver_name(options.driver)},
+                          {"model", model_file ? *model_file : std::string()},
                           {"strand_collisions", options.follow.collide},
                           {"threads", tbb::global_control::active_value(
                                           tbb::global_control::max_allowed_parallelism)},

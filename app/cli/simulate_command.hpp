@@ -1,19 +1,43 @@
 #pragma once
 // `strand-studio simulate (--project P | --demo STYLE) --track PRESET|FILE --frames N --out DIR
-// [--report FILE.json]`: animates a hairstyle under a head motion (guides simulated, every
-// strand following its nearest guides) and bakes one strand file per frame.
+// [--report FILE.json] [--driver simulate|learned|rigid] [--model FILE]`: animates a hairstyle
+// under a head motion (guides simulated, or driven by a learned inertial model, or carried
+// rigidly; every strand following its nearest guides) and bakes one strand file per frame.
 #include "app/cli/args.hpp"
+#include "core/dynamics/body_collider.hpp"
+#include "core/scene/pose_track.hpp"
+#include "core/scene/strand_set.hpp"
 
+#include <cstdint>
+#include <filesystem>
+#include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
 namespace ss::cli {
 
+// A hairstyle to animate, at rest in head coordinates, what it collides with, and where it came
+// from (shared by simulate and train-dynamics).
+struct AnimationSource {
+  std::string name;
+  StrandSetData hair;
+  std::shared_ptr<const dynamics::BodyCollider> collider;
+  std::string collider_note;
+  std::optional<PoseTrackData> project_track;
+};
+// The demo hairstyle `style` (straight, wavy, curly; UsageError otherwise) with the analytic bust
+// as collider.
+AnimationSource demo_animation_source(const std::string& style, std::uint64_t seed);
+// The first strand set with strands of a project (node transforms applied), its first closed
+// mesh (a labelled scalp first) as collider, and its first pose track. Throws on a bad project.
+AnimationSource project_animation_source(const std::filesystem::path& path);
+
 // The options of simulate (for help text and for the subcommand table).
 const std::vector<OptionSpec>& simulate_options();
 inline constexpr const char* kSimulateUsage =
     "strand-studio simulate (--project P | --demo STYLE) --track PRESET|FILE --frames N --out DIR "
-    "[--report FILE.json]";
+    "[--report FILE.json] [--driver simulate|learned|rigid] [--model FILE]";
 inline constexpr const char* kSimulateSummary =
     "bake hair dynamics under a head motion (nod, shake, turn, walk, or a JSON/CSV/glTF track) "
     "to one strand file per frame";
@@ -23,7 +47,9 @@ inline constexpr const char* kSimulateSummary =
 // project (its first closed mesh, a labelled scalp preferred, is the collider; without one the
 // hair collides with nothing, which is said). The track is a preset (--fps, --amplitude,
 // --frequency, --pivot), a pose track file (.json, .csv, .gltf, .glb) or "project" (the
-// project's first pose track); a track shorter than --frames holds its last pose. Writes
+// project's first pose track); a track shorter than --frames holds its last pose. The guides are
+// simulated (--driver simulate, the default), moved by a learned inertial model (--driver
+// learned --model FILE, a file of train-dynamics) or carried rigidly (--driver rigid). Writes
 // DIR/frame_0000.hair ... and, with --report, a JSON report: ms_per_frame (mean wall time of a
 // frame, the settled first frame excluded), ms_per_frame_by_stage (root_transform, guide_sim,
 // collisions, follow), max_segment_length_error (relative), max_penetration_m (deepest point

@@ -104,6 +104,59 @@ void rotate_block(GuideBlock& b, const PointMatrix& guide_positions, const Stran
   }
 }
 
+// Per lane of the first `valid`: whether its point may lie within `margin` of the body (the
+// decision of may_touch, with the same rounding).
+inline M may_touch_lanes(const BodyCollider& c, V x, V y, V z, float margin, int valid) {
+  const geom::ScalarGrid& g = c.distance;
+  const float inv = 0.5f / g.spacing;
+  const V u = (x - g.origin.x()) * inv, v = (y - g.origin.y()) * inv, w = (z - g.origin.z()) * inv;
+  const float mx = 0.5f * static_cast<float>(g.nx - 1), my = 0.5f * static_cast<float>(g.ny - 1),
+              mz = 0.5f * static_cast<float>(g.nz - 1);
+  M in = (u >= 0.0f) & (u <= mx) & (v >= 0.0f) & (v <= my) & (w >= 0.0f) & (w <= mz);
+  for (int l = valid; l < kWidth; ++l) in[l] = 0;
+  if (!any(in) || c.bounds.empty()) return in;
+  // Truncation as static_cast<int> does; lanes outside the box are zeroed first and not read.
+  const V zero = splat(0.0f);
+  const M i = __builtin_convertvector(select(in, u, zero), M);
+  const M j = __builtin_convertvector(select(in, v, zero), M);
+  const M k = __builtin_convertvector(select(in, w, zero), M);
+  const M ic = select_int(i > c.bounds_nx - 1, M{} + (c.bounds_nx - 1), i);
+  const M jc = select_int(j > c.bounds_ny - 1, M{} + (c.bounds_ny - 1), j);
+  const M kc = select_int(k > c.bounds_nz - 1, M{} + (c.bounds_nz - 1), k);
+  const M at = ic + c.bounds_nx * (jc + c.bounds_ny * kc);
+  const V b = gather(c.bounds.data(), select_int(in, at, M{} + 0));
+  return in & (b < margin);
+}
+
+// Trilinear distance (as sample_distance) at the lanes of `want`; +infinity in the other lanes
+// and outside the grid's box.
+inline V distance_lanes(const geom::ScalarGrid& g, V x, V y, V z, M want) {
+  const float inv = 1.0f / g.spacing;
+  const V u = (x - g.origin.x()) * inv, v = (y - g.origin.y()) * inv, w = (z - g.origin.z()) * inv;
+  const float mx = static_cast<float>(g.nx - 1), my = static_cast<float>(g.ny - 1),
+              mz = static_cast<float>(g.nz - 1);
+  const M in = want & (u >= 0.0f) & (u <= mx) & (v >= 0.0f) & (v <= my) & (w >= 0.0f) & (w <= mz);
+  const V zero = splat(0.0f);
+  const V uu = select(in, u, zero), vv = select(in, v, zero), ww = select(in, w, zero);
+  M i = __builtin_convertvector(uu, M), j = __builtin_convertvector(vv, M),
+    k = __builtin_convertvector(ww, M);
+  i = select_int(i > g.nx - 2, M{} + (g.nx - 2), i);
+  j = select_int(j > g.ny - 2, M{} + (g.ny - 2), j);
+  k = select_int(k > g.nz - 2, M{} + (g.nz - 2), k);
+  const V fx = uu - __builtin_convertvector(i, V), fy = vv - __builtin_convertvector(j, V),
+          fz = ww - __builtin_convertvector(k, V);
+  const int sy = g.nx, sz = g.nx * g.ny;
+  const M at = select_int(in, i + sy * j + sz * k, M{} + 0);
+  const float* p = g.values.get();
+  const V v000 = gather(p, at), v100 = gather(p + 1, at), v010 = gather(p + sy, at),
+          v110 = gather(p + sy + 1, at), v001 = gather(p + sz, at), v101 = gather(p + sz + 1, at),
+          v011 = gather(p + sz + sy, at), v111 = gather(p + sz + sy + 1, at);
+  const V c00 = v000 + fx * (v100 - v000), c10 = v010 + fx * (v110 - v010);
+  const V c01 = v001 + fx * (v101 - v001), c11 = v011 + fx * (v111 - v011);
+  const V c0 = c00 + fy * (c10 - c00), c1 = c01 + fy * (c11 - c01);
+  return select(in, c0 + fz * (c1 - c0), splat(std::numeric_limits<float>::infinity()));
+}
+
 // Strands [begin_strand, end_strand) in world coordinates into m.dst.
 void follow_range(const FollowContext& m, std::size_t begin_strand, std::size_t end_strand) {
   const StrandSetData& rest = *m.rest;
@@ -116,11 +169,8 @@ void follow_range(const FollowContext& m, std::size_t begin_strand, std::size_t 
   const std::size_t cap = padded(m.max_segments);
   // Per thread, kept between calls: no allocation per range of strands.
   thread_local FloatVector scratch;
-  if (scratch.size() < 19 * cap) scratch.resize(19 * cap);
-  float* hx = scratch.data();
-  float* hy = hx + cap;
-  float* hz = hy + cap;
-  float* mapped = hz + cap;  // 4 guides x 4 components x cap, for guides of other lengths
+  if (scratch.size() < 16 * cap) scratch.resize(16 * cap);
+  float* mapped = scratch.data();  // 4 guides x 4 components x cap, for guides of other lengths
   for (std::size_t s = begin_strand; s < end_strand; ++s) {
     const std::uint32_t begin = rest.offsets[s];
     const std::uint32_t n = rest.strand_size(s);
@@ -175,8 +225,11 @@ void follow_range(const FollowContext& m, std::size_t begin_strand, std::size_t 
     const float w0 = w[0], w1 = w[1], w2 = w[2], w3 = w[3];
     const float F00 = F(0, 0), F01 = F(0, 1), F02 = F(0, 2), F10 = F(1, 0), F11 = F(1, 1),
                 F12 = F(1, 2), F20 = F(2, 0), F21 = F(2, 1), F22 = F(2, 2);
-    V cx0 = splat(root.x()), cy0 = splat(root.y()), cz0 = splat(root.z());
-    for (std::uint32_t j = 0; j < rows; j += kWidth) {
+    // The carry: the last point placed, in the world, or in head coordinates with collisions.
+    const Vec3 start = grid ? Vec3(rest.root(s)) : root;
+    V cx0 = splat(start.x()), cy0 = splat(start.y()), cz0 = splat(start.z());
+    // Rows of kWidth segments; the padding past the last segment is read, never written.
+    for (std::uint32_t j = 0; j < segs; j += kWidth) {
       const auto at = [&](const float* p) { return load(p + j); };
       const V aw = at(q[0][0]), ax = at(q[0][1]), ay = at(q[0][2]), az = at(q[0][3]);
       const V bw = at(q[1][0]), bx = at(q[1][1]), by = at(q[1][2]), bz = at(q[1][3]);
@@ -211,63 +264,81 @@ void follow_range(const FollowContext& m, std::size_t begin_strand, std::size_t 
       const V sx = F00 * rx + F01 * ry + F02 * rz;
       const V sy = F10 * rx + F11 * ry + F12 * rz;
       const V sz = F20 * rx + F21 * ry + F22 * rz;
-      if (grid) {
-        store(hx + j, sx);
-        store(hy + j, sy);
-        store(hz + j, sz);
-        continue;
-      }
       // Points from the root on: prefix sums of the segments within the row, plus the carry.
       const V px = prefix_sum(sx) + cx0, py = prefix_sum(sy) + cy0, pz = prefix_sum(sz) + cz0;
-      cx0 = broadcast_last(px);
-      cy0 = broadcast_last(py);
-      cz0 = broadcast_last(pz);
       float* dst = o + 3 * (j + 1);
-      if (j + kWidth <= segs) {
-        store_interleaved(dst, px, py, pz);
-      } else {
-        for (std::uint32_t k = 0; j + k < segs; ++k) {
-          dst[3 * k] = px[k];
-          dst[3 * k + 1] = py[k];
-          dst[3 * k + 2] = pz[k];
-        }
+      const int valid = static_cast<int>(std::min<std::uint32_t>(kWidth, segs - j));
+      if (!grid) {
+        cx0 = broadcast_last(px);
+        cy0 = broadcast_last(py);
+        cz0 = broadcast_last(pz);
+        store_row(dst, px, py, pz, valid);
+        continue;
       }
-    }
-    if (!grid) continue;
-    // Head coordinates first, so the body's distance field can be read, then to the world.
-    const Vec3 r0 = rest.root(s);
-    float px = r0.x(), py = r0.y(), pz = r0.z();
-    for (std::uint32_t j = 0; j < segs; ++j) {
-      float qx = px + hx[j], qy = py + hy[j], qz = pz + hz[j];
-      // Pushed out along the field's gradient and brought back to the segment's length; the
-      // second round catches what the length took back inside on a steep approach.
-      for (int round = 0; round < 3; ++round) {
-        float d, gx, gy, gz;
-        if (!may_touch(*body, qx, qy, qz, margin) ||
-            !sample_distance(*grid, qx, qy, qz, &d, &gx, &gy, &gz) || d >= margin)
-          break;
-        const float gn = std::sqrt(gx * gx + gy * gy + gz * gz);
-        if (!(gn > 1e-12f)) break;
-        const float push = (margin - d) / gn;
-        qx += push * gx;
-        qy += push * gy;
-        qz += push * gz;
-        const float L = std::sqrt(hx[j] * hx[j] + hy[j] * hy[j] + hz[j] * hz[j]);
-        const float ex2 = qx - px, ey2 = qy - py, ez2 = qz - pz;
-        const float l2 = std::sqrt(ex2 * ex2 + ey2 * ey2 + ez2 * ez2);
-        if (l2 > 1e-12f) {
-          qx = px + ex2 * (L / l2);
-          qy = py + ey2 * (L / l2);
-          qz = pz + ez2 * (L / l2);
-        }
+      // Head coordinates, so the body's distance field can be read. Rows clear of the body (most
+      // of them) go to the world at once; otherwise the points before the first one inside the
+      // margin do, and the rest of the row is resolved point by point.
+      int first = valid;
+      const M near = may_touch_lanes(*body, px, py, pz, margin, valid);
+      if (any(near)) {
+        const M hit = distance_lanes(*grid, px, py, pz, near) < margin;
+        for (int l = 0; l < valid; ++l)
+          if (hit[l]) {
+            first = l;
+            break;
+          }
       }
-      px = qx;
-      py = qy;
-      pz = qz;
-      const Vec3 p = anim::transform_point(R, t, Vec3(px, py, pz));
-      o[3 * j + 3] = p.x();
-      o[3 * j + 4] = p.y();
-      o[3 * j + 5] = p.z();
+      {
+        const V wx = R(0, 0) * px + R(0, 1) * py + R(0, 2) * pz + t.x();
+        const V wy = R(1, 0) * px + R(1, 1) * py + R(1, 2) * pz + t.y();
+        const V wz = R(2, 0) * px + R(2, 1) * py + R(2, 2) * pz + t.z();
+        if (first > 0) store_row(dst, wx, wy, wz, first);
+      }
+      if (first == valid) {
+        cx0 = broadcast_last(px);
+        cy0 = broadcast_last(py);
+        cz0 = broadcast_last(pz);
+        continue;
+      }
+      // Near the body: point by point from the last one placed. A point inside the margin is
+      // pushed out along the field's gradient and brought back to its segment's length; the
+      // later rounds catch what the length took back inside on a steep approach.
+      float qx0 = first > 0 ? px[first - 1] : cx0[0], qy0 = first > 0 ? py[first - 1] : cy0[0],
+            qz0 = first > 0 ? pz[first - 1] : cz0[0];
+      for (int k = first; k < valid; ++k) {
+        const float hx = sx[k], hy = sy[k], hz = sz[k];
+        float qx = qx0 + hx, qy = qy0 + hy, qz = qz0 + hz;
+        for (int round = 0; round < 3; ++round) {
+          float d, gx, gy, gz;
+          if (!may_touch(*body, qx, qy, qz, margin) ||
+              !sample_distance(*grid, qx, qy, qz, &d, &gx, &gy, &gz) || d >= margin)
+            break;
+          const float gn = std::sqrt(gx * gx + gy * gy + gz * gz);
+          if (!(gn > 1e-12f)) break;
+          const float push = (margin - d) / gn;
+          qx += push * gx;
+          qy += push * gy;
+          qz += push * gz;
+          const float L = std::sqrt(hx * hx + hy * hy + hz * hz);
+          const float ex2 = qx - qx0, ey2 = qy - qy0, ez2 = qz - qz0;
+          const float l2 = std::sqrt(ex2 * ex2 + ey2 * ey2 + ez2 * ez2);
+          if (l2 > 1e-12f) {
+            qx = qx0 + ex2 * (L / l2);
+            qy = qy0 + ey2 * (L / l2);
+            qz = qz0 + ez2 * (L / l2);
+          }
+        }
+        qx0 = qx;
+        qy0 = qy;
+        qz0 = qz;
+        const Vec3 p = anim::transform_point(R, t, Vec3(qx, qy, qz));
+        dst[3 * k] = p.x();
+        dst[3 * k + 1] = p.y();
+        dst[3 * k + 2] = p.z();
+      }
+      cx0 = splat(qx0);
+      cy0 = splat(qy0);
+      cz0 = splat(qz0);
     }
   }
 }

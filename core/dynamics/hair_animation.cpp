@@ -31,7 +31,36 @@ std::vector<std::uint32_t> guides_for(const StrandSetData& rest, const HairAnima
   return g;
 }
 
+std::shared_ptr<const InertialModel> model_for(const HairAnimationOptions& o) {
+  if (o.driver != GuideDriver::Learned) return nullptr;
+  if (!o.model) throw std::invalid_argument("HairAnimation: the learned driver needs a model");
+  const std::string problem = o.model->validate();
+  if (!problem.empty()) throw std::invalid_argument("HairAnimation: model: " + problem);
+  return o.model;
+}
+
 }  // namespace
+
+const char* guide_driver_name(GuideDriver driver) {
+  switch (driver) {
+    case GuideDriver::Simulate:
+      return "simulate";
+    case GuideDriver::Learned:
+      return "learned";
+    case GuideDriver::Rigid:
+      return "rigid";
+  }
+  return "simulate";
+}
+
+bool parse_guide_driver(const std::string& name, GuideDriver* driver) {
+  for (GuideDriver d : {GuideDriver::Simulate, GuideDriver::Learned, GuideDriver::Rigid})
+    if (name == guide_driver_name(d)) {
+      *driver = d;
+      return true;
+    }
+  return false;
+}
 
 FrameMeasures& FrameMeasures::merge(const FrameMeasures& o) {
   max_segment_length_error = std::max(max_segment_length_error, o.max_segment_length_error);
@@ -89,7 +118,18 @@ HairAnimation::HairAnimation(const StrandSetData& rest,
       options_(options),
       follower_(rest_, guides_for(rest_, options_), options_.follow, collider_),
       sim_(follower_.guide_rest(), options_.dynamics, collider_) {
+  if (auto model = model_for(options_))
+    learned_ = std::make_unique<InertialDriver>(follower_.guide_rest(), std::move(model),
+                                                options_.dynamics, collider_);
   reset({});
+}
+
+const anim::RigidPose& HairAnimation::pose() const {
+  return learned_ ? learned_->pose() : sim_.pose();
+}
+
+const PointMatrix& HairAnimation::guide_positions() const {
+  return learned_ ? learned_->positions() : sim_.positions();
 }
 
 std::vector<std::string> HairAnimation::warnings() const {
@@ -100,9 +140,9 @@ std::vector<std::string> HairAnimation::warnings() const {
 
 void HairAnimation::follow(StageTimes& times) {
   const auto a = Clock::now();
-  follower_.set_pose(sim_.pose());
+  follower_.set_pose(pose());
   const auto b = Clock::now();
-  follower_.update_guides(sim_.positions());
+  follower_.update_guides(guide_positions());
   follower_.interpolate(frame_);
   const auto c = Clock::now();
   times.root_transform_ms += ms(b - a);
@@ -117,13 +157,31 @@ void HairAnimation::reset(const anim::RigidPose& pose, double frame_seconds) {
   for (int f = 0; f < settle; ++f) sim_.step(pose, frame_seconds);
   // The settled state is the start: nothing moved before it.
   sim_.freeze();
+  if (learned_) learned_->reset(pose, &sim_.positions());
   times_ = StageTimes{};
   follow(times_);
 }
 
 bool HairAnimation::step(const anim::RigidPose& pose, double dt) {
   times_ = StageTimes{};
-  const bool teleported = sim_.step(pose, dt, &times_);
+  bool teleported = false;
+  switch (options_.driver) {
+    case GuideDriver::Simulate:
+      teleported = sim_.step(pose, dt, &times_);
+      break;
+    case GuideDriver::Learned:
+      teleported = learned_->step(pose, dt, &times_);
+      break;
+    case GuideDriver::Rigid: {
+      if (!std::isfinite(dt) || dt <= 0)
+        throw std::invalid_argument("HairAnimation::step: dt must be finite and positive");
+      // The settled shape carried by the head: no dynamics.
+      const auto t0 = Clock::now();
+      sim_.teleport(pose);
+      times_.guide_sim_ms += ms(Clock::now() - t0);
+      break;
+    }
+  }
   follow(times_);
   return teleported;
 }

@@ -6,6 +6,8 @@
 #include "core/dynamics/body_collider.hpp"
 #include "core/dynamics/follow_strands.hpp"
 #include "core/dynamics/guide_dynamics.hpp"
+#include "core/dynamics/inertial_driver.hpp"
+#include "core/dynamics/inertial_model.hpp"
 #include "core/scene/pose_track.hpp"
 #include "core/scene/strand_set.hpp"
 
@@ -16,8 +18,18 @@
 
 namespace ss::dynamics {
 
+// What moves the guides: the simulator, the learned inertial model (InertialDriver), or nothing
+// (rigid hair: the settled groom carried by the head, no dynamics).
+enum class GuideDriver { Simulate, Learned, Rigid };
+// "simulate", "learned", "rigid".
+const char* guide_driver_name(GuideDriver driver);
+// Parses a name of guide_driver_name; false (and *driver untouched) for unknown names.
+bool parse_guide_driver(const std::string& name, GuideDriver* driver);
+
 struct HairAnimationOptions {
   std::size_t guide_count = 1000;  // simulated strands, chosen by select_guides
+  GuideDriver driver = GuideDriver::Simulate;
+  std::shared_ptr<const InertialModel> model;  // required by GuideDriver::Learned
   DynamicsParams dynamics;
   FollowOptions follow;
   // Simulated at the first pose, before the first frame, so the hair starts at rest under
@@ -42,7 +54,8 @@ class HairAnimation {
  public:
   // `rest`: the hairstyle at rest in head coordinates (the world at the identity pose). The
   // collider may be null. Throws std::invalid_argument for an invalid or empty set, a set
-  // without a strand of two points, or bad options.
+  // without a strand of two points, or bad options (the learned driver without a valid model).
+  // Every driver starts from the simulator's settled groom.
   HairAnimation(const StrandSetData& rest, std::shared_ptr<const BodyCollider> collider,
                 const HairAnimationOptions& options = {});
 
@@ -53,7 +66,10 @@ class HairAnimation {
   bool step(const anim::RigidPose& pose, double dt);
 
   const StrandSetData& strands() const { return frame_; }
-  const anim::RigidPose& pose() const { return sim_.pose(); }
+  const anim::RigidPose& pose() const;
+  GuideDriver driver() const { return options_.driver; }
+  // Guide points in head coordinates (layout of follower().guide_rest()) of the driver in use.
+  const PointMatrix& guide_positions() const;
   const StageTimes& last_times() const { return times_; }
   const GuideSimulator& simulator() const { return sim_; }
   const StrandFollower& follower() const { return follower_; }
@@ -71,6 +87,7 @@ class HairAnimation {
   HairAnimationOptions options_;
   StrandFollower follower_;
   GuideSimulator sim_;
+  std::unique_ptr<InertialDriver> learned_;  // GuideDriver::Learned only
   StrandSetData frame_;
   StageTimes times_;
 };

@@ -25,6 +25,20 @@ inline void store(float* p, V v) {
 inline V select(M m, V a, V b) {
   return m ? a : b;
 }
+inline M select_int(M m, M a, M b) {
+  return m ? a : b;
+}
+
+// p[idx[l]] per lane.
+#if SS_LANES == 8
+inline V gather(const float* p, M idx) {
+  return _mm256_i32gather_ps(p, reinterpret_cast<__m256i>(idx), 4);
+}
+#else
+inline V gather(const float* p, M idx) {
+  return V{p[idx[0]], p[idx[1]], p[idx[2]], p[idx[3]]};
+}
+#endif
 
 #if SS_LANES == 8
 inline V vsqrt(V v) {
@@ -102,4 +116,16 @@ inline void store_interleaved(float* p, V x, V y, V z) {
 #else
   store_interleaved4(p, x, y, z);
 #endif
+}
+// The first `valid` (1..kWidth) points of a row, interleaved.
+inline void store_row(float* p, V x, V y, V z, int valid) {
+  if (valid == kWidth) {
+    store_interleaved(p, x, y, z);
+    return;
+  }
+  for (int k = 0; k < valid; ++k) {
+    p[3 * k] = x[k];
+    p[3 * k + 1] = y[k];
+    p[3 * k + 2] = z[k];
+  }
 }

@@ -1,7 +1,9 @@
 // Tests of `strand-studio simulate` through run_simulate: the demo under a preset with a
 // report, a project with a CSV track and no mesh, the project's own pose track, and exit codes
-// and messages for bad usage and bad input.
+// and messages for bad usage and bad input; train-dynamics writing a model that simulate
+// --driver learned bakes with, the rigid driver, and a bad model file.
 #include "app/cli/simulate_command.hpp"
+#include "app/cli/train_dynamics_command.hpp"
 
 #include "core/anim/motion_presets.hpp"
 #include "core/anim/pose_track_io.hpp"
@@ -120,7 +122,10 @@ TEST(SimulateCommand, UsageErrorsExitTwo) {
       {"--demo", "wavy", "--track", "shake", "--frames", "2", "--out", out, "--format", "txt"},
       {"--demo", "wavy", "--track", "shake", "--frames", "2", "--out", out, "--pivot", "1,2"},
       {"--demo", "wavy", "--track", "shake", "--frames", "2", "--out", out, "--substeps", "0"},
-      {"--demo", "wavy", "--track", "shake", "--frames", "2", "--out", out, "--bogus"}};
+      {"--demo", "wavy", "--track", "shake", "--frames", "2", "--out", out, "--bogus"},
+      {"--demo", "wavy", "--track", "shake", "--frames", "2", "--out", out, "--driver", "magic"},
+      {"--demo", "wavy", "--track", "shake", "--frames", "2", "--out", out, "--driver", "learned"},
+      {"--demo", "wavy", "--track", "shake", "--frames", "2", "--out", out, "--model", "m.bin"}};
   for (const auto& args : bad) {
     const Outcome r = simulate(args);
     EXPECT_EQ(r.code, 2) << args[1] << " " << args[3] << ": " << r.err;
@@ -151,6 +156,95 @@ TEST(SimulateCommand, BadFilesExitOneNamingTheFile) {
   EXPECT_EQ(r.code, 1);
   EXPECT_NE(r.err.find("no strand set with strands"), std::string::npos) << r.err;
   EXPECT_FALSE(fs::exists(out));
+}
+
+Outcome train(const std::vector<std::string>& args) {
+  testing::internal::CaptureStdout();
+  testing::internal::CaptureStderr();
+  Outcome r;
+  r.code = run_train_dynamics(args);
+  r.out = testing::internal::GetCapturedStdout();
+  r.err = testing::internal::GetCapturedStderr();
+  return r;
+}
+
+TEST(SimulateCommand, TrainDynamicsThenLearnedAndRigidDrivers) {
+  const fs::path dir = test::output_dir("simulate_command") / "learned";
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  const fs::path model = dir / "model.ssinertial";
+  const fs::path train_report = dir / "train.json";
+  Outcome r = train({"--demo",
+                     "straight",
+                     "--out",
+                     model.string(),
+                     "--report",
+                     train_report.string(),
+                     "--guides",
+                     "100",
+                     "--training-guides",
+                     "12",
+                     "--tracks",
+                     "1",
+                     "--frames",
+                     "20",
+                     "--epochs",
+                     "3",
+                     "--batches",
+                     "20",
+                     "--hidden",
+                     "16,16"});
+  ASSERT_EQ(r.code, 0) << r.err << r.out;
+  EXPECT_NE(r.out.find("held-out error against the simulator"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("learned driver"), std::string::npos) << r.out;
+  ASSERT_TRUE(fs::exists(model));
+  const nlohmann::json t = read_json(train_report);
+  EXPECT_EQ(t["guides"], 100);
+  EXPECT_EQ(t["training_guides"], 12);
+  EXPECT_EQ(t["steps"], 60);
+  EXPECT_EQ(t["held_out_frames"], 4 * 19);
+  EXPECT_GT(t["rigid_mean_error_m"].get<double>(), 0.0);
+  EXPECT_GT(t["learned_ms_per_frame"].get<double>(), 0.0);
+
+  for (const char* driver : {"learned", "rigid"}) {
+    SCOPED_TRACE(driver);
+    const fs::path out = dir / driver;
+    const fs::path report = dir / (std::string(driver) + ".json");
+    std::vector<std::string> args = {"--demo",   "straight", "--track",  "nod",
+                                     "--frames", "3",        "--out",    out.string(),
+                                     "--guides", "100",      "--report", report.string(),
+                                     "--driver", driver,     "--format", "data"};
+    if (std::string(driver) == "learned") {
+      args.push_back("--model");
+      args.push_back(model.string());
+    }
+    r = simulate(args);
+    ASSERT_EQ(r.code, 0) << r.err << r.out;
+    EXPECT_NE(r.out.find(std::string("(") + driver + ")"), std::string::npos) << r.out;
+    EXPECT_TRUE(fs::exists(out / "frame_0002.data"));
+    const nlohmann::json j = read_json(report);
+    EXPECT_EQ(j["driver"], driver);
+    EXPECT_EQ(j["max_root_error_m"].get<double>(), 0.0);
+    EXPECT_LT(j["max_segment_length_error"].get<double>(), 1e-3);
+  }
+
+  // A model file cut short is refused, naming the file.
+  const fs::path cut = dir / "cut.ssinertial";
+  {
+    std::ifstream in(model, std::ios::binary);
+    const std::string bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+    std::ofstream(cut, std::ios::binary) << bytes.substr(0, bytes.size() / 2);
+  }
+  r = simulate({"--demo", "straight", "--track", "nod", "--frames", "2", "--out",
+                (dir / "never").string(), "--driver", "learned", "--model", cut.string()});
+  EXPECT_EQ(r.code, 1);
+  EXPECT_NE(r.err.find(cut.string()), std::string::npos) << r.err;
+  EXPECT_FALSE(fs::exists(dir / "never"));
+  // Usage errors of train-dynamics.
+  EXPECT_EQ(train({"--demo", "straight"}).code, 2);
+  EXPECT_EQ(train({"--demo", "straight", "--out", model.string(), "--hidden", "0"}).code, 2);
+  EXPECT_EQ(train({"--demo", "straight", "--out", model.string(), "--track-files", "a.csv"}).code,
+            2);
 }
 
 }  // namespace
