@@ -1,0 +1,114 @@
+// Fit figures: one iteration (every term with its gradient, the chain to the offsets and the
+// Adam step) for 10k strands x 100 points against 32 views at 1024², all views per iteration
+// and batches of 8, and each image term alone. The views are rendered from the straight demo
+// hairstyle (render_fit_views) and the strands are the generic groom, as a fit starts. The CPU
+// time of the whole process per iteration is reported as a counter: on a machine shared with
+// other work, wall time overstates the cost and cpu_ms / 2 is what two free cores take.
+#include <benchmark/benchmark.h>
+
+#include "core/fit/fit_init.hpp"
+#include "core/fit/fit_solver.hpp"
+#include "core/fit/fit_synthetic.hpp"
+
+#include <ctime>
+
+namespace ss::fit {
+namespace {
+
+struct Setup {
+  SyntheticFitScene scene;
+  FitProblem problem;
+  StrandParam initial;
+  Points points;
+  Setup() {
+    SyntheticFitSceneOptions o;
+    o.strands = 10000;
+    o.views = 32;
+    o.size = 1024;
+    o.head_resolution = 48;
+    scene = make_synthetic_fit_scene(o);
+    problem = build_fit_problem(scene.views, scene.head);
+    InitOptions io;
+    io.strands = 10000;
+    initial = init_groom(scene.head, io);
+    param_points(initial, &points);
+  }
+};
+
+const Setup& setup() {
+  static const Setup s;
+  return s;
+}
+
+double process_cpu_ms() {
+  timespec ts{};
+  clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &ts);
+  return 1e3 * static_cast<double>(ts.tv_sec) + 1e-6 * static_cast<double>(ts.tv_nsec);
+}
+
+template <class F>
+void timed(benchmark::State& state, F&& body) {
+  double cpu = 0;
+  for (auto _ : state) {
+    const double c0 = process_cpu_ms();
+    body();
+    cpu += process_cpu_ms() - c0;
+  }
+  state.counters["cpu_ms"] = cpu / static_cast<double>(state.iterations());
+}
+
+// One Adam iteration; range(0) = views per iteration (0 = all 32).
+void BM_FitIteration(benchmark::State& state) {
+  const Setup& s = setup();
+  FitOptions o;
+  o.iterations = 1;
+  o.views_per_iteration = static_cast<int>(state.range(0));
+  o.snapshot_every = 0;
+  const std::vector<double> rest(s.initial.strand_count(), mean_segment_length(s.initial));
+  StrandParam param = s.initial;
+  Points grad(param.offsets.rows(), 3);
+  int it = 0;
+  timed(state, [&] {
+    const std::vector<int> views =
+        iteration_views(s.problem.views.size(), o.views_per_iteration, it++);
+    grad.setZero();
+    const FitTerms t = evaluate_fit(s.problem, param, rest, o, &grad, views);
+    benchmark::DoNotOptimize(t.total);
+    // The Adam step's cost is one pass over the offsets; a plain step stands in for it.
+    param.offsets -= 1e-6 * grad;
+  });
+  state.counters["strands"] = static_cast<double>(s.initial.strand_count());
+  state.counters["views"] = o.views_per_iteration > 0 ? o.views_per_iteration
+                                                      : static_cast<double>(s.problem.views.size());
+}
+
+void BM_OrientationTerm(benchmark::State& state) {
+  const Setup& s = setup();
+  Points g = Points::Zero(s.points.rows(), 3);
+  timed(state,
+        [&] { benchmark::DoNotOptimize(orientation_term(s.problem, s.points, 100, {}, 1, &g)); });
+}
+
+void BM_MaskTerm(benchmark::State& state) {
+  const Setup& s = setup();
+  Points g = Points::Zero(s.points.rows(), 3);
+  timed(state,
+        [&] { benchmark::DoNotOptimize(mask_term(s.problem, s.points, 100, 0.01, {}, 1, &g)); });
+}
+
+void BM_ChamferTerm(benchmark::State& state) {
+  const Setup& s = setup();
+  Points g = Points::Zero(s.points.rows(), 3);
+  timed(state,
+        [&] { benchmark::DoNotOptimize(chamfer_term(s.problem, s.points, 100, 0.01, 1, &g)); });
+}
+
+BENCHMARK(BM_FitIteration)->Arg(0)->Arg(8)->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK(BM_OrientationTerm)->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK(BM_MaskTerm)->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK(BM_ChamferTerm)->Unit(benchmark::kMillisecond)->UseRealTime();
+
+}  // namespace
+}  // namespace ss::fit
+
+BENCHMARK_MAIN();

@@ -1,0 +1,190 @@
+#include "core/fit/fit_solver.hpp"
+
+#include <tbb/parallel_for.h>
+
+#include <chrono>
+#include <cmath>
+#include <numeric>
+#include <stdexcept>
+
+namespace ss::fit {
+
+namespace {
+
+std::vector<double> rest_lengths(const StrandParam& param) {
+  const std::size_t S = param.strand_count();
+  const int G = param.segments();
+  std::vector<double> rest(S);
+  for (std::size_t s = 0; s < S; ++s) {
+    double sum = 0;
+    for (int j = 0; j < G; ++j)
+      sum += param.offsets.row(static_cast<Eigen::Index>(s) * G + j).norm();
+    rest[s] = std::max(sum / G, 1e-6);
+  }
+  return rest;
+}
+
+void check_options(const FitOptions& o, const StrandParam& param) {
+  const auto bad = [](const std::string& what) {
+    return std::invalid_argument("run_fit: " + what);
+  };
+  if (o.iterations < 0) throw bad("negative iteration count");
+  if (!(o.learning_rate > 0) || !std::isfinite(o.learning_rate))
+    throw bad("learning rate must be positive");
+  if (!(o.length_scale > 0)) throw bad("length scale must be positive");
+  if (!(o.chamfer_reach > 0)) throw bad("chamfer reach must be positive");
+  if (!(o.gamma > 0) || !(o.beta1 >= 0 && o.beta1 < 1) || !(o.beta2 >= 0 && o.beta2 < 1) ||
+      !(o.epsilon > 0))
+    throw bad("bad Adam or schedule constants");
+  for (double w :
+       {o.w_orientation, o.w_mask, o.w_chamfer, o.w_volume, o.w_length, o.w_curvature, o.w_pca})
+    if (!(w >= 0) || !std::isfinite(w)) throw bad("term weights must be finite and >= 0");
+  if (o.parametrisation == FitParametrisation::Pca && !o.prior)
+    throw bad("the PCA parametrisation needs a prior");
+  if (o.prior && (o.prior->points != param.points))
+    throw bad("the prior was fitted for another number of points per strand");
+  if (param.strand_count() == 0) throw bad("no strands to fit");
+}
+
+}  // namespace
+
+std::vector<int> iteration_views(std::size_t view_count, int views_per_iteration, int iteration) {
+  std::vector<int> views;
+  const int V = static_cast<int>(view_count);
+  if (views_per_iteration <= 0 || views_per_iteration >= V) return views;
+  // A stride near V / golden ratio, coprime with V, so consecutive batches spread over the rig.
+  int stride = std::max(1, static_cast<int>(std::lround(V * 0.6180339887)));
+  while (std::gcd(stride, V) != 1) ++stride;
+  for (int k = 0; k < views_per_iteration; ++k) {
+    const long long slot = static_cast<long long>(iteration) * views_per_iteration + k;
+    views.push_back(static_cast<int>((slot % V) * stride % V));
+  }
+  return views;
+}
+
+FitTerms evaluate_fit(const FitProblem& problem, const StrandParam& param,
+                      const std::vector<double>& rest_length, const FitOptions& options,
+                      Points* offset_gradient, ViewSubset views) {
+  Points points;
+  param_points(param, &points);
+  Points point_grad;
+  Points* pg = nullptr;
+  if (offset_gradient) {
+    point_grad = Points::Zero(points.rows(), 3);
+    pg = &point_grad;
+  }
+  const int L = param.points;
+  FitTerms t;
+  if (options.w_orientation > 0)
+    t.orientation =
+        orientation_term(problem, points, L, options.visibility, options.w_orientation, pg, views);
+  if (options.w_mask > 0)
+    t.mask = mask_term(problem, points, L, options.length_scale, options.visibility, options.w_mask,
+                       pg, views);
+  if (options.w_chamfer > 0)
+    t.chamfer = chamfer_term(problem, points, L, options.length_scale, options.w_chamfer, pg,
+                             options.chamfer_reach);
+  if (options.w_volume > 0)
+    t.volume = volume_term(problem, points, L, options.length_scale, options.w_volume, pg);
+  if (offset_gradient) param_offset_gradient(param, point_grad, offset_gradient);
+  if (options.w_length > 0)
+    t.length = length_term(param, rest_length, options.w_length, offset_gradient);
+  if (options.w_curvature > 0)
+    t.curvature = curvature_term(param, rest_length, options.w_curvature, offset_gradient);
+  if (options.prior && options.w_pca > 0)
+    t.pca = strand_pca_prior(*options.prior, param, options.w_pca, offset_gradient);
+  t.total = options.w_orientation * t.orientation + options.w_mask * t.mask +
+            options.w_chamfer * t.chamfer + options.w_volume * t.volume +
+            options.w_length * t.length + options.w_curvature * t.curvature + options.w_pca * t.pca;
+  return t;
+}
+
+FitResult run_fit(const FitProblem& problem, const StrandParam& initial, const FitOptions& options,
+                  const FitCallback& callback) {
+  check_options(options, initial);
+  FitResult result;
+  result.param = initial;
+  StrandParam& param = result.param;
+  const std::vector<double> rest = rest_lengths(initial);
+  const double unit = std::max(mean_segment_length(initial), 1e-6);
+  const bool pca = options.parametrisation == FitParametrisation::Pca;
+  const Eigen::Index S = static_cast<Eigen::Index>(param.strand_count());
+  const Eigen::Index D = 3 * param.segments();
+
+  // The optimised vector: offsets or coefficients, divided by the unit length.
+  Eigen::MatrixXd coeff;
+  if (pca) {
+    coeff = pca_encode(*options.prior, param);
+    pca_decode(*options.prior, coeff, &param);
+  }
+  const Eigen::Index K = pca ? options.prior->rank() : 0;
+  const Eigen::Index n = pca ? S * K : S * D;
+  Eigen::VectorXd m = Eigen::VectorXd::Zero(n), v = Eigen::VectorXd::Zero(n);
+  Points grad(param.offsets.rows(), 3);
+  Eigen::VectorXd gtheta(n);
+  StrandSetData snapshot;
+
+  for (int it = 0; it < options.iterations; ++it) {
+    const auto t0 = std::chrono::steady_clock::now();
+    double lr = options.learning_rate;
+    for (double f : options.milestones)
+      if (it >= static_cast<int>(std::lround(f * options.iterations))) lr *= options.gamma;
+    grad.setZero();
+    const std::vector<int> views =
+        iteration_views(problem.views.size(), options.views_per_iteration, it);
+    const FitTerms terms = evaluate_fit(problem, param, rest, options, &grad, views);
+    // Gradient wrt the scaled parameters θ = x / unit: dE/dθ = unit dE/dx.
+    if (pca) {
+      const Eigen::MatrixXd& B = options.prior->basis;
+      tbb::parallel_for(Eigen::Index(0), S, [&](Eigen::Index s) {
+        gtheta.segment(s * K, K) =
+            unit * (B.transpose() * Eigen::Map<const Eigen::VectorXd>(grad.data() + s * D, D));
+      });
+    } else {
+      gtheta = unit * Eigen::Map<const Eigen::VectorXd>(grad.data(), n);
+    }
+    const double b1t = 1 - std::pow(options.beta1, it + 1),
+                 b2t = 1 - std::pow(options.beta2, it + 1);
+    const double step = lr * unit;
+    double* x = pca ? coeff.data() : param.offsets.data();
+    // coeff is column-major S x K: element (s, k) at s + k S; gtheta holds (s, k) at s K + k.
+    tbb::parallel_for(Eigen::Index(0), S, [&](Eigen::Index s) {
+      for (Eigen::Index e = s * (pca ? K : D); e < (s + 1) * (pca ? K : D); ++e) {
+        const double g = gtheta[e];
+        m[e] = options.beta1 * m[e] + (1 - options.beta1) * g;
+        v[e] = options.beta2 * v[e] + (1 - options.beta2) * g * g;
+        const double delta = step * (m[e] / b1t) / (std::sqrt(v[e] / b2t) + options.epsilon);
+        if (pca)
+          x[s + (e - s * K) * S] -= delta;
+        else
+          x[e] -= delta;
+      }
+    });
+    if (pca) pca_decode(*options.prior, coeff, &param);
+    const double seconds =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    result.history.push_back(terms);
+    result.seconds.push_back(seconds);
+    if (callback) {
+      FitProgress p;
+      p.iteration = it + 1;
+      p.iterations = options.iterations;
+      p.terms = terms;
+      p.seconds = seconds;
+      p.learning_rate = lr;
+      if (options.snapshot_every > 0 &&
+          ((it + 1) % options.snapshot_every == 0 || it + 1 == options.iterations)) {
+        snapshot = param_to_strands(param);
+        p.strands = &snapshot;
+      }
+      if (!callback(p)) {
+        result.cancelled = true;
+        break;
+      }
+    }
+  }
+  result.final_terms = evaluate_fit(problem, param, rest, options, nullptr);
+  return result;
+}
+
+}  // namespace ss::fit
