@@ -5,6 +5,7 @@
 #include <fstream>
 #include <iostream>
 #include <nlohmann/json.hpp>
+#include <thread>
 
 #include "app/gui_frame.hpp"
 #include "app/resources.hpp"
@@ -88,6 +89,26 @@ void show_baked_frame(Studio& studio, const SnapshotRequest& request) {
   studio.show_animation_frame(*request.animate_frame);
 }
 
+// Draws frames until the fit job waits in the pause after request.fit_iteration (or ends), so
+// the snapshot shows the run mid-way: plots, table and strands of that iteration. The other
+// jobs (none in a fit snapshot) are left to the caller's loop.
+template <class Frame>
+void wait_for_fit_pause(Studio& studio, const Frame& frame) {
+  const auto run = studio.fit().run;
+  while (studio.fit_busy() && !(run && run->at_pause.load())) {
+    frame();
+    studio.tick(0.0, false);
+    std::this_thread::sleep_for(std::chrono::milliseconds(5));
+  }
+  studio.tick(0.0, false);
+  if (!run || run->latest_iteration != run->pause_at.load()) {
+    for (const Message& m : studio.messages())
+      if (m.level == Message::Error) throw std::runtime_error(m.text);
+    throw std::runtime_error("the fit stopped before iteration " +
+                             std::to_string(run ? run->pause_at.load() : 0));
+  }
+}
+
 }  // namespace
 
 Image8 render_snapshot(const SnapshotRequest& request, SnapshotTimings* timings) {
@@ -124,6 +145,16 @@ Image8 render_snapshot(const SnapshotRequest& request, SnapshotTimings* timings)
   if (request.compute_maps) studio.compute_orientation_maps();
   if (request.fibres) studio.generate_fibres();
   if (request.animate_frame) start_bake(studio, request);
+  if (request.fit_iteration) {
+    FitViewState& fit = studio.fit();
+    fit.options.iterations = 2 * *request.fit_iteration;
+    fit.init.strands = request.fit_strands;
+    fit.options.snapshot_every = 1;
+    studio.start_fit();
+    if (!fit.run)
+      throw std::runtime_error("--fit-iteration needs a capture folder (--capture DIR)");
+    fit.run->pause_at = *request.fit_iteration;
+  }
   const double scene_ms = ms_since(scene_start);
 
   const auto render_start = Clock::now();
@@ -142,7 +173,9 @@ Image8 render_snapshot(const SnapshotRequest& request, SnapshotTimings* timings)
     };
     // Jobs the view starts (orientation maps, the camera picture) finish before the picture
     // is taken, so a snapshot shows their result.
-    for (;;) {
+    if (request.fit_iteration) wait_for_fit_pause(studio, frame);
+    // A paused fit keeps its job: it is the only job of a fit snapshot.
+    while (!request.fit_iteration) {
       frame();
       studio.tick(0.0, false);
       if (studio.jobs().idle() && !studio.capture_busy() && !studio.groom_busy() &&
@@ -153,8 +186,10 @@ Image8 render_snapshot(const SnapshotRequest& request, SnapshotTimings* timings)
     if (request.animate_frame) show_baked_frame(studio, request);
     for (int i = 0; i < kWarmupFrames; ++i) frame();
     image = read_default_framebuffer(request.width, request.height);
+    if (request.fit_iteration) studio.cancel_fit();
   } else {
-    for (;;) {
+    if (request.fit_iteration) wait_for_fit_pause(studio, [] {});
+    while (!request.fit_iteration) {
       studio.tick(0.0, false);
       if (studio.jobs().idle() && !studio.groom_busy() && !studio.animate_busy()) break;
       studio.jobs().wait_all();

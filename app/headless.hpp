@@ -30,6 +30,10 @@ struct SnapshotRequest {
   // How strands are drawn (default: the workspace's own style); Gaussians with or without the
   // 2D Mip filter.
   std::optional<StrandStyle> strand_style;
+  // Fit workspace (a capture): fit `fit_strands` strands for 2 x fit_iteration iterations and
+  // take the snapshot while the run is paused after iteration fit_iteration.
+  std::optional<int> fit_iteration;
+  std::size_t fit_strands = 1000;
   bool mip_filter = true;
   std::string track = "shake";
   bool trails = false;

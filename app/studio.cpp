@@ -50,8 +50,8 @@ Studio::~Studio() {
 }
 
 StudioContext Studio::context() {
-  return {scene_,       undo_,    jobs_,  engine_,  *this,     workspace_, viewport_,
-          file_dialog_, capture_, groom_, animate_, messages_, keys_};
+  return {scene_,       undo_,    jobs_,  engine_,  *this, workspace_, viewport_,
+          file_dialog_, capture_, groom_, animate_, fit_,  messages_,  keys_};
 }
 
 void Studio::post(Message::Level level, std::string text) {
@@ -88,6 +88,10 @@ void Studio::replace_scene(Scene&& scene, std::filesystem::path path) {
   animate_.frame = 0;
   animate_.trail_guides.clear();
   ++animate_.display_version;
+  fit_.run.reset();
+  fit_.fit_node = 0;
+  fit_.initial.reset();
+  fit_.shown_version = 0;
   frame_all();
 }
 
@@ -443,6 +447,13 @@ void Studio::tick(double now, bool user_active) {
     if (outcome.id == volume_job_) groom_.building_volume = false;
     if (outcome.id == bake_job_) animate_.baking = false;
     if (outcome.id == export_job_) animate_.exporting = false;
+    if (outcome.id == train_job_) animate_.training = false;
+    if (outcome.id == fit_job_ && fit_.running) {
+      // Cancelled or failed: the strands stay at the last snapshot, as one undo step.
+      fit_.running = false;
+      fit_.preparing = false;
+      if (fit_.run) finish_fit(*fit_.run);
+    }
     if (outcome.cancelled)
       post(Message::Warning, outcome.name + ": cancelled");
     else if (!outcome.error.empty())
@@ -452,6 +463,7 @@ void Studio::tick(double now, bool user_active) {
   update_capture_picture();
   update_fibres();
   update_animation(now);
+  update_fit_strands();
   if (!autosave_ || autosave_running_ || !undo_.dirty()) return;
   if (scene_.version() == autosaved_version_) return;
   if (now - last_input_ < settings_.autosave_idle_seconds) return;
@@ -479,7 +491,7 @@ void Studio::tick(double now, bool user_active) {
 bool Studio::wants_continuous_frames() const {
   return !jobs_.idle() || busy_loading_ || capture_busy() || groom_busy() ||
          viewport_.camera_moving || offer_restore_ || quit_pending_ || animate_busy() ||
-         (animate_.playing && workspace_ == Workspace::Animate);
+         fit_busy() || (animate_.playing && workspace_ == Workspace::Animate);
 }
 
 void Studio::shutdown(int window_width, int window_height) {

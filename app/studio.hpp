@@ -87,8 +87,16 @@ class Studio final : public StudioCommands {
   void bake_animation() override;
   void export_animation(const std::filesystem::path& path, const std::string& format) override;
   void import_pose_track(const std::filesystem::path& path) override;
+  void train_inertial_model() override;
+  void load_inertial_model(const std::filesystem::path& path) override;
+  void save_inertial_model(const std::filesystem::path& path) override;
+  void start_fit() override;
+  void set_fit_paused(bool paused) override;
+  void cancel_fit() override;
+  FitViewState& fit() { return fit_; }
+  bool fit_busy() const { return fit_.running; }
   AnimateViewState& animate() { return animate_; }
-  bool animate_busy() const { return animate_.baking || animate_.exporting; }
+  bool animate_busy() const { return animate_.baking || animate_.exporting || animate_.training; }
   // Shows frame `frame` of the bake (clamped) in the Animate workspace.
   void show_animation_frame(double frame);
   const std::filesystem::path& project_path() const override { return project_path_; }
@@ -118,6 +126,9 @@ class Studio final : public StudioCommands {
   // Advances playback to `now` (seconds) and keeps the scene as drawn in step.
   void update_animation(double now);
   void update_animation_display();
+  // Shows the fit's latest snapshot (or the initialisation) in the "Fit" strand set.
+  void update_fit_strands();
+  void finish_fit(const FitRun& run);
   void draw_modals();
   nlohmann::json studio_state() const;
   void apply_studio_state(const nlohmann::json& state);
@@ -135,10 +146,11 @@ class Studio final : public StudioCommands {
   CaptureViewState capture_;
   GroomViewState groom_;
   AnimateViewState animate_;
+  FitViewState fit_;
   std::mutex follower_mutex_;
   std::uint64_t capture_requested_key_ = 0;
   JobId compose_job_ = 0, maps_job_ = 0, fibre_job_ = 0, volume_job_ = 0, bake_job_ = 0,
-        export_job_ = 0;
+        export_job_ = 0, fit_job_ = 0, train_job_ = 0;
   std::shared_ptr<groom::FibreGenerator> fibre_generator_;
   KeyBindings keys_;
   std::deque<Message> messages_;

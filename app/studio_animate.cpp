@@ -108,7 +108,7 @@ void Studio::bake_animation() {
                 sim_ms += t.total_ms();
               }
               cache->poses.push_back(a.pose());
-              cache->guides.push_back(a.simulator().positions());
+              cache->guides.push_back(a.guide_positions());
               if (cache->cached_bytes + frame_bytes <= budget) {
                 cache->frames.push_back(std::make_shared<const StrandSetData>(a.strands()));
                 cache->cached_bytes += frame_bytes;
@@ -224,6 +224,90 @@ void Studio::update_animation(double now) {
     update_animation_display();
   else if (animate_.display)
     animate_.display.reset(), ++animate_.display_version;
+}
+
+void Studio::train_inertial_model() {
+  if (animate_.training) return;
+  if (!dynamics::pick_animated_strands(scene_)) {
+    post(Message::Warning, "Train: the scene has no strand set with strands to animate");
+    return;
+  }
+  auto snapshot = std::make_shared<Scene>(scene_);
+  snapshot->set_observer(nullptr);
+  const dynamics::HairAnimationOptions options = animate_.options;
+  dynamics::InertialTrainOptions train = animate_.train_options;
+  train.dynamics = options.dynamics;
+  train.settle_seconds = options.settle_seconds;
+  animate_.training = true;
+  train_job_ = jobs_.submit(
+      "Train inertial model",
+      [this, snapshot, options, train](JobProgress& progress) -> JobCompletion {
+        progress.set_status("building the collider");
+        const dynamics::AnimationSource src = dynamics::animation_source(*snapshot);
+        const dynamics::StrandFollower guides(
+            src.hair, dynamics::select_guides(src.hair, options.guide_count));
+        // Three motions per preset, amplitude and frequency varied around the defaults; the
+        // last of them held out.
+        const std::vector<PoseTrackData> tracks = dynamics::make_training_tracks(3, 90, 30.0, 1);
+        const char* stages[] = {"recording", "training", "evaluating"};
+        dynamics::InertialTrainResult result =
+            dynamics::train_inertial_model(guides.guide_rest(), src.collider, tracks, train,
+                                           [&](const dynamics::InertialTrainProgress& p) {
+                                             int stage = 0;
+                                             while (stage < 2 && p.stage != stages[stage]) ++stage;
+                                             progress.set_status(p.stage);
+                                             progress.set_fraction((stage + p.fraction) / 3.0);
+                                             return !progress.cancelled();
+                                           });
+        if (result.report.cancelled) throw std::runtime_error("cancelled");
+        auto model = std::make_shared<const dynamics::InertialModel>(std::move(result.model));
+        const dynamics::InertialReport report = result.report;
+        const std::string source = "trained on " + std::to_string(tracks.size()) +
+                                   " simulated motions of " + std::to_string(guides.guide_count()) +
+                                   " guides";
+        return [this, model, report, source] {
+          animate_.training = false;
+          animate_.model = model;
+          animate_.model_report = report;
+          animate_.model_source = source;
+          animate_.options.model = model;
+          animate_.options.driver = dynamics::GuideDriver::Learned;
+          char text[200];
+          std::snprintf(text, sizeof(text),
+                        "Trained the inertial model: held-out error %.1f mm (rigid hair %.1f mm); "
+                        "bake to see it",
+                        report.held_out.learned_mean_m * 1e3, report.held_out.rigid_mean_m * 1e3);
+          post(Message::Info, text);
+        };
+      });
+}
+
+void Studio::load_inertial_model(const std::filesystem::path& path) {
+  try {
+    auto model =
+        std::make_shared<const dynamics::InertialModel>(dynamics::load_inertial_model(path));
+    animate_.model = model;
+    animate_.model_report.reset();
+    animate_.model_source = path.filename().string();
+    animate_.options.model = model;
+    animate_.options.driver = dynamics::GuideDriver::Learned;
+    post(Message::Info, "Loaded the inertial model " + path.filename().string());
+  } catch (const std::exception& e) {
+    post(Message::Error, e.what());
+  }
+}
+
+void Studio::save_inertial_model(const std::filesystem::path& path) {
+  if (!animate_.model) {
+    post(Message::Warning, "Save model: train or load a model first");
+    return;
+  }
+  try {
+    dynamics::save_inertial_model(path, *animate_.model);
+    post(Message::Info, "Saved the inertial model to " + path.string());
+  } catch (const std::exception& e) {
+    post(Message::Error, e.what());
+  }
 }
 
 void Studio::import_pose_track(const std::filesystem::path& path) {

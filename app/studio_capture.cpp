@@ -96,7 +96,7 @@ void Studio::install_capture(Scene&& scene, const std::filesystem::path& folder,
   capture_.problems = std::move(problems);
   workspace_ = Workspace::Capture;
   post(Message::Info,
-       "Opened capture " + folder.string() +
+       "Opened capture " + folder.filename().string() +
            (capture_.problems.empty() ? std::string()
                                       : " (" + std::to_string(capture_.problems.size()) +
                                             " problems, listed in the Capture panel)"));

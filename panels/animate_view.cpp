@@ -65,6 +65,46 @@ void motion_section(StudioContext& ctx) {
   ImGui::SliderFloat("Ease in (s)", &p.ease_in, 0.f, 2.f, "%.2f");
 }
 
+void driver_section(StudioContext& ctx) {
+  AnimateViewState& st = ctx.animate;
+  dynamics::HairAnimationOptions& o = st.options;
+  int driver = static_cast<int>(o.driver);
+  const char* drivers[] = {"simulate", "learned", "rigid"};
+  if (ImGui::Combo("Guides", &driver, drivers, 3)) {
+    const auto chosen = static_cast<dynamics::GuideDriver>(driver);
+    if (chosen != dynamics::GuideDriver::Learned || st.model) o.driver = chosen;
+  }
+  if (st.training) ImGui::BeginDisabled();
+  if (ImGui::Button("Train model")) ctx.commands.train_inertial_model();
+  if (st.training) ImGui::EndDisabled();
+  ImGui::SameLine();
+  StudioCommands& commands = ctx.commands;
+  if (ImGui::Button("Load..."))
+    open_file_dialog(
+        ctx.file_dialog, "Load an inertial model", false, "",
+        [&commands](const std::filesystem::path& p) { commands.load_inertial_model(p); });
+  ImGui::SameLine();
+  if (!st.model) ImGui::BeginDisabled();
+  if (ImGui::Button("Save..."))
+    open_file_dialog(
+        ctx.file_dialog, "Save the inertial model", true, ".ssnn",
+        [&commands](const std::filesystem::path& p) { commands.save_inertial_model(p); });
+  if (!st.model) ImGui::EndDisabled();
+  for (const JobInfo& job : ctx.jobs.active())
+    if (job.name == "Train inertial model") {
+      ImGui::ProgressBar(static_cast<float>(job.fraction), ImVec2(-1, 0),
+                         job.status.empty() ? nullptr : job.status.c_str());
+      if (ImGui::SmallButton("Cancel##train")) ctx.jobs.cancel(job.id);
+    }
+  if (st.model) ImGui::TextWrapped("Model: %s", st.model_source.c_str());
+  if (st.model_report) {
+    const dynamics::InertialReport& r = *st.model_report;
+    ImGui::Text("held out: %.1f mm (rigid %.1f mm)", r.held_out.learned_mean_m * 1e3,
+                r.held_out.rigid_mean_m * 1e3);
+    ImGui::Text("%.1f ms/frame (simulator %.1f)", r.learned_ms_per_frame, r.simulator_ms_per_frame);
+  }
+}
+
 void dynamics_section(StudioContext& ctx) {
   dynamics::HairAnimationOptions& o = ctx.animate.options;
   int guides = static_cast<int>(o.guide_count);
@@ -207,6 +247,7 @@ void draw_animate_view(StudioContext& ctx, const Rect& rect) {
   ImGui::PushItemWidth(-ImGui::GetFontSize() * 7.5f);
   if (ImGui::CollapsingHeader("Head motion", ImGuiTreeNodeFlags_DefaultOpen)) motion_section(ctx);
   if (ImGui::CollapsingHeader("Dynamics")) dynamics_section(ctx);
+  if (ImGui::CollapsingHeader("Learned inertia")) driver_section(ctx);
   if (ImGui::CollapsingHeader("Bake", ImGuiTreeNodeFlags_DefaultOpen)) bake_section(ctx);
   if (ImGui::CollapsingHeader("Timeline", ImGuiTreeNodeFlags_DefaultOpen)) timeline_section(ctx);
   if (ImGui::CollapsingHeader("Motion trails", ImGuiTreeNodeFlags_DefaultOpen)) trails_section(ctx);

@@ -41,6 +41,8 @@ bool handle_groom_tool(StudioContext& ctx, const ViewCamera& camera, ImVec2 orig
 void draw_groom_overlay(StudioContext& ctx, const ViewCamera& camera, ImVec2 origin, bool hovered);
 // Motion trails of the Animate workspace's trailed guides over the viewport picture.
 void draw_animate_overlay(StudioContext& ctx, const ViewCamera& camera, ImVec2 origin);
+// The Fit workspace's orientation-error image of one view, inset in the viewport.
+void draw_fit_overlay(StudioContext& ctx, ImVec2 origin, float width);
 // Brings the Groom tools' surface queries and scalp in step with the scene.
 void sync_groom_surfaces(StudioContext& ctx);
 // The mesh roots snap to: the guide set's mesh when it has a scalp, else the first with one.

@@ -5,21 +5,29 @@
 #include "core/anim/motion_presets.hpp"
 #include "core/capture/capture_composite.hpp"
 #include "core/dynamics/hair_animation.hpp"
+#include "core/dynamics/inertial_training.hpp"
+#include "core/fit/fit_init.hpp"
+#include "core/fit/fit_solver.hpp"
 #include "core/geom/hair_volume.hpp"
 #include "core/geom/surface_query.hpp"
 #include "core/groom/fibre_interpolation.hpp"
 #include "core/groom/guide_edit.hpp"
 #include "core/jobs/job_runner.hpp"
+#include "core/metrics/strand_metrics.hpp"
 #include "core/scene/scene.hpp"
 #include "core/scene/undo_stack.hpp"
 #include "render/engine.hpp"
 #include "render/view_camera.hpp"
 
+#include <array>
+#include <atomic>
 #include <deque>
 #include <filesystem>
 #include <functional>
 #include <limits>
 #include <memory>
+#include <mutex>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -152,6 +160,17 @@ struct AnimateViewState {
   anim::MotionPresetParams preset = anim::motion_preset_params(anim::MotionPreset::Shake);
   dynamics::HairAnimationOptions options;
   int budget_mib = 1024;  // memory the full frames of the cache may take
+  // The learned inertial model (options.driver = Learned uses it), trained in the studio or
+  // loaded, with its held-out report.
+  std::shared_ptr<const dynamics::InertialModel> model;
+  std::optional<dynamics::InertialReport> model_report;
+  std::string model_source;  // "trained on ...", or the file it was loaded from
+  dynamics::InertialTrainOptions train_options = [] {
+    dynamics::InertialTrainOptions t;
+    t.held_out_count = 4;  // of the 12 motions (3 per preset)
+    return t;
+  }();
+  bool training = false;
   std::shared_ptr<const AnimationCache> cache;
   bool baking = false;
   bool stale = false;  // the hairstyle or the track changed since the bake
@@ -173,6 +192,57 @@ struct AnimateViewState {
   int trail_frames = 30;
   int trail_pick = 0;  // the guide index typed in the trails row
   bool exporting = false;
+};
+
+// A strand fit in progress, shared by the fit job (which writes) and the UI (which reads under
+// `mutex`); pause and pause_at are read by the job between iterations.
+struct FitRun {
+  mutable std::mutex mutex;
+  int iterations = 0;
+  std::vector<fit::FitTerms> history;  // per completed iteration
+  std::vector<double> seconds;         // wall time per iteration
+  // P/R/F at 2/20, 3/30, 4/40 against the ground truth, with the iteration they were taken at.
+  std::vector<std::pair<int, std::vector<PrfScore>>> prf;
+  std::shared_ptr<const StrandSetData> initial;  // the initialisation (snapshot 0)
+  std::shared_ptr<const StrandSetData> latest;   // strands of the latest snapshot
+  int latest_iteration = 0;
+  std::uint64_t latest_version = 0;  // bumps with every snapshot
+  Image8 error_image;  // orientation error of a snapshot in view error_view (heat, RGB)
+  std::uint64_t error_version = 0;
+  int error_view = 0;
+  double error_mean_degrees = 0;
+  std::string status;
+  std::atomic<bool> paused{false};
+  std::atomic<int> pause_at{-1};  // the job pauses itself after this iteration (-1: never)
+  std::atomic<int> error_view_request{0};
+  std::atomic<bool> at_pause{false};  // the job is waiting in a pause
+};
+
+// What the Fit workspace runs and shows; the studio owns it on the panels' behalf.
+struct FitViewState {
+  fit::FitOptions options = [] {
+    fit::FitOptions o;
+    o.iterations = 200;
+    o.snapshot_every = 5;
+    return o;
+  }();
+  bool grow = false;  // initialisation: grown along the maps, else the generic groom
+  fit::InitOptions init = [] {
+    fit::InitOptions o;
+    o.strands = 2000;
+    return o;
+  }();
+  int error_view = 0;
+  std::shared_ptr<FitRun> run;
+  bool running = false;
+  bool preparing = false;  // reading the capture and building the problem
+  bool show_before = false;
+  bool show_error_image = true;  // inset in the viewport
+  NodeId fit_node = 0;           // the "Fit" strand set the run updates
+  std::shared_ptr<const StrandSetData> initial;
+  std::uint64_t shown_version = 0;
+  std::uint64_t error_texture_version = 0;
+  bool has_ground_truth = false;
 };
 
 struct FileDialogState {
@@ -214,6 +284,16 @@ class StudioCommands {
   // ("ply"), or to the glTF file `path` with the head motion animated and the guides ("gltf") or
   // every strand ("gltf-all") as one node per frame, as a job.
   virtual void export_animation(const std::filesystem::path& path, const std::string& format) = 0;
+  // Fits strands to the open capture folder's maps, masks and hull as a job (Fit workspace):
+  // start (or restart), pause and resume, cancel.
+  virtual void start_fit() = 0;
+  virtual void set_fit_paused(bool paused) = 0;
+  virtual void cancel_fit() = 0;
+  // Trains the learned inertial model on simulator sequences of the animated hairstyle (motion
+  // presets of varied amplitude and frequency), as a job; loads or saves its weights.
+  virtual void train_inertial_model() = 0;
+  virtual void load_inertial_model(const std::filesystem::path& path) = 0;
+  virtual void save_inertial_model(const std::filesystem::path& path) = 0;
   // Adds a pose track read from JSON, CSV or glTF to the scene (one undo step).
   virtual void import_pose_track(const std::filesystem::path& path) = 0;
   // Replaces the scene with a capture folder (docs/capture-folder.md), as a job.
@@ -252,6 +332,7 @@ struct StudioContext {
   CaptureViewState& capture;
   GroomViewState& groom;
   AnimateViewState& animate;
+  FitViewState& fit;
   const std::deque<Message>& messages;
   const KeyBindings& keys;
 };

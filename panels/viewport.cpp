@@ -174,6 +174,7 @@ void draw_viewport(StudioContext& ctx, const Rect& rect) {
   draw->AddText(ImVec2(origin.x + 8, origin.y + 6), IM_COL32(230, 230, 230, 200), overlay);
   if (ctx.workspace == Workspace::Groom) draw_groom_overlay(ctx, camera, origin, hovered);
   if (ctx.workspace == Workspace::Animate) draw_animate_overlay(ctx, camera, origin);
+  if (ctx.workspace == Workspace::Fit) draw_fit_overlay(ctx, origin, static_cast<float>(width));
   ImGui::End();
   draw_help_overlay(ctx, rect);
 }

@@ -8,6 +8,7 @@
 #include "app/cli/args.hpp"
 #include "app/cli/compare_command.hpp"
 #include "app/cli/convert_command.hpp"
+#include "app/cli/fit_command.hpp"
 #include "app/cli/groom_command.hpp"
 #include "app/cli/orient_command.hpp"
 #include "app/cli/simulate_command.hpp"
@@ -65,6 +66,9 @@ const std::vector<OptionSpec> kSnapshotOptions = {
     {"track", "T", "with --frame: nod, shake (default), turn, walk, or a JSON/CSV/glTF pose track"},
     {"trails", "", "with --frame: trail the tips of 12 guides spread over the scalp"},
     {"strands", "STYLE", "draw strands as lines, ribbons, points or gaussians"},
+    {"fit-iteration", "N",
+     "fit workspace with --capture: fit for 2N iterations, snapshot while paused after N"},
+    {"fit-strands", "K", "with --fit-iteration: strands fitted (default 1000)"},
     {"no-mip", "", "gaussians without the 2D Mip filter (to see the aliasing it removes)"},
     {"orbit", "AZ,EL,DIST", "orbit view: azimuth and elevation in degrees, distance in metres"},
     {"size", "WxH", "image size in pixels (default 1280x720)"},
@@ -189,6 +193,21 @@ int run_snapshot(const Args& args) {
     request.strand_style = st;
   }
   request.mip_filter = !args.has("no-mip");
+  if (auto n = args.get("fit-iteration")) {
+    if (request.workspace != Workspace::Fit || request.capture.empty())
+      throw UsageError("--fit-iteration needs --workspace fit and --capture DIR");
+    const int it = parse_int(*n, "fit-iteration");
+    if (it < 1 || it > 100000) throw UsageError("--fit-iteration: must be in [1, 100000]");
+    request.fit_iteration = it;
+    if (auto k = args.get("fit-strands")) {
+      const int strands = parse_int(*k, "fit-strands");
+      if (strands < 1 || strands > 1000000)
+        throw UsageError("--fit-strands: must be in [1, 1000000]");
+      request.fit_strands = static_cast<std::size_t>(strands);
+    }
+  } else if (args.has("fit-strands")) {
+    throw UsageError("--fit-strands needs --fit-iteration N");
+  }
   if (auto f = args.get("frame")) {
     if (request.workspace != Workspace::Animate)
       throw UsageError("--frame needs --workspace animate");
@@ -278,6 +297,7 @@ std::vector<Subcommand> subcommands() {
        0,
        run_train_dynamics},
       {"compare", kCompareSummary, kCompareUsage, compare_options(), {}, 2, run_compare},
+      {"fit", kFitSummary, kFitUsage, fit_options(), {}, 0, run_fit},
       {"metrics", "precision, recall and F-score of strands against a ground truth",
        "strand-studio metrics --pred A --gt B [--scale S] [--json FILE]", kMetricsOptions,
        run_metrics},

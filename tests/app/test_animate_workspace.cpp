@@ -211,5 +211,38 @@ TEST_F(AnimateWorkspace, ExportWritesEveryBakedFrame) {
   EXPECT_EQ(studio_->messages().back().level, Message::Error);
 }
 
+TEST_F(AnimateWorkspace, TrainsTheInertialModelAndBakesWithIt) {
+  AnimateViewState& st = studio_->animate();
+  dynamics::InertialTrainOptions& t = st.train_options;
+  t.hidden = {16};
+  t.epochs = 2;
+  t.batches_per_epoch = 20;
+  t.training_guides = 24;
+  t.timing_frames = 0;
+  studio_->train_inertial_model();
+  EXPECT_TRUE(st.training);
+  settle();
+  EXPECT_FALSE(st.training);
+  ASSERT_TRUE(st.model);
+  ASSERT_TRUE(st.model_report);
+  EXPECT_GT(st.model_report->held_out.frames, 0u);
+  EXPECT_EQ(st.options.driver, dynamics::GuideDriver::Learned);
+  const auto cache = bake();
+  ASSERT_TRUE(cache);
+  EXPECT_EQ(cache->measures.max_root_error_m, 0.0);
+  EXPECT_LT(cache->measures.max_segment_length_error, 1e-3);
+  // Saved and loaded back, the model is the same network.
+  const fs::path file = test::output_dir("animate_workspace") / "model.ssnn";
+  studio_->save_inertial_model(file);
+  const auto trained = st.model;
+  studio_->load_inertial_model(file);
+  ASSERT_NE(st.model, trained);
+  EXPECT_EQ(st.model->parameter_count(), trained->parameter_count());
+  std::ofstream(file, std::ios::trunc) << "not a model";
+  studio_->load_inertial_model(file);
+  EXPECT_EQ(studio_->messages().back().level, Message::Error);
+  EXPECT_NE(studio_->messages().back().text.find("model.ssnn"), std::string::npos);
+}
+
 }  // namespace
 }  // namespace ss

@@ -98,6 +98,17 @@ const std::filesystem::path& small_capture() {
   return dir;
 }
 
+TEST(GoldenSnapshot, FitViewPausedMidRun) {
+  SnapshotRequest request;
+  request.capture = small_capture();
+  request.workspace = Workspace::Fit;
+  request.fit_iteration = 6;
+  request.fit_strands = 500;
+  request.width = kWidth;
+  request.height = kHeight;
+  check_golden(request, "fit_view_iteration6");
+}
+
 TEST(GoldenSnapshot, CaptureCameraImageWithOrientationMap) {
   SnapshotRequest request;
   request.capture = small_capture();

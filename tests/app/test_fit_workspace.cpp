@@ -1,0 +1,163 @@
+// The Fit workspace without a window: fit a small synthetic capture as a job, watch the loss
+// and the P/R/F table grow, pause and resume between iterations, cancel quickly, and keep the
+// result as one undo step with the initialisation a toggle away.
+#include <gtest/gtest.h>
+
+#include <chrono>
+#include <thread>
+
+#include "app/studio.hpp"
+#include "core/synthetic/synth_capture.hpp"
+#include "render/offscreen/offscreen_context.hpp"
+#include "support/test_paths.hpp"
+
+namespace fs = std::filesystem;
+
+namespace ss {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+const fs::path& small_capture() {
+  static const fs::path dir = [] {
+    const auto d = test::output_dir("fit_workspace") / "capture";
+    fs::remove_all(d);
+    synthetic::SynthCaptureOptions options;
+    options.out = d;
+    options.views = 4;
+    options.width = options.height = 128;
+    options.strands = 1500;
+    synthetic::write_synthetic_capture(options);
+    return d;
+  }();
+  return dir;
+}
+
+class FitWorkspace : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    context_ = create_offscreen_context(64, 64);
+    engine_ = create_gl_engine(fs::path(SS_SOURCE_DIR) / "resources" / "shaders");
+    studio_ = std::make_unique<Studio>(*engine_, StudioOptions{});
+    std::string error;
+    ASSERT_TRUE(studio_->open_capture_now(small_capture(), &error)) << error;
+    studio_->set_workspace(Workspace::Fit);
+    FitViewState& fit = studio_->fit();
+    fit.init.strands = 300;
+    fit.options.iterations = 12;
+    fit.options.snapshot_every = 3;
+  }
+  void TearDown() override {
+    studio_.reset();
+    engine_.reset();
+    context_.reset();
+  }
+  void settle() {
+    while (!studio_->jobs().idle() || studio_->fit_busy()) {
+      studio_->jobs().wait_all();
+      studio_->tick(0.0, false);
+    }
+    studio_->tick(0.0, false);
+  }
+  // Ticks until `done` or 60 s.
+  template <class Done>
+  bool tick_until(const Done& done) {
+    const auto start = Clock::now();
+    while (!done()) {
+      studio_->tick(0.0, false);
+      if (Clock::now() - start > std::chrono::seconds(60)) return false;
+      std::this_thread::sleep_for(std::chrono::milliseconds(2));
+    }
+    studio_->tick(0.0, false);
+    return true;
+  }
+  std::unique_ptr<OffscreenContext> context_;
+  std::unique_ptr<RenderEngine> engine_;
+  std::unique_ptr<Studio> studio_;
+};
+
+TEST_F(FitWorkspace, RunsToTheEndAsOneUndoStepWithLossAndMetrics) {
+  studio_->start_fit();
+  ASSERT_TRUE(studio_->fit_busy());
+  settle();
+  const FitViewState& fit = studio_->fit();
+  ASSERT_TRUE(fit.run);
+  {
+    std::lock_guard<std::mutex> lock(fit.run->mutex);
+    EXPECT_EQ(fit.run->history.size(), 12u);
+    EXPECT_EQ(fit.run->seconds.size(), 12u);
+    EXPECT_LT(fit.run->history.back().total, fit.run->history.front().total);
+    // Snapshots at 0 (the initialisation), 3, 6, 9, 12, and the final result.
+    ASSERT_GE(fit.run->prf.size(), 5u);
+    EXPECT_EQ(fit.run->prf.front().first, 0);
+    EXPECT_EQ(fit.run->prf.back().first, 12);
+    EXPECT_EQ(fit.run->prf.back().second.size(), 3u);
+    EXPECT_FALSE(fit.run->error_image.pixels.empty());
+    EXPECT_EQ(fit.run->error_image.width, 128);
+  }
+  EXPECT_TRUE(fit.has_ground_truth);
+  ASSERT_TRUE(studio_->scene().contains(fit.fit_node));
+  const auto result = studio_->scene().find(fit.fit_node)->as<StrandSetData>();
+  ASSERT_TRUE(result);
+  EXPECT_EQ(result->strand_count(), 300u);
+  EXPECT_NE(result, fit.initial);
+  // Before / after.
+  studio_->fit().show_before = true;
+  studio_->tick(0.0, false);
+  EXPECT_EQ(studio_->scene().find(fit.fit_node)->as<StrandSetData>(), fit.initial);
+  studio_->fit().show_before = false;
+  studio_->tick(0.0, false);
+  EXPECT_EQ(studio_->scene().find(fit.fit_node)->as<StrandSetData>(), result);
+  // Undo takes the fit back to where it started, then removes the Fit node.
+  EXPECT_EQ(studio_->undo().undo_label(), "Fit strands");
+  studio_->undo().undo();
+  EXPECT_EQ(studio_->scene().find(fit.fit_node)->as<StrandSetData>(), fit.initial);
+  studio_->undo().undo();
+  EXPECT_FALSE(studio_->scene().contains(fit.fit_node));
+}
+
+TEST_F(FitWorkspace, PausesBetweenIterationsAndCancelsQuickly) {
+  studio_->fit().options.iterations = 400;
+  studio_->start_fit();
+  FitRun& run = *studio_->fit().run;
+  run.pause_at = 4;
+  ASSERT_TRUE(tick_until([&] { return run.at_pause.load(); }));
+  std::size_t done = 0;
+  {
+    std::lock_guard<std::mutex> lock(run.mutex);
+    done = run.history.size();
+  }
+  EXPECT_EQ(done, 4u);
+  std::this_thread::sleep_for(std::chrono::milliseconds(100));
+  {
+    std::lock_guard<std::mutex> lock(run.mutex);
+    EXPECT_EQ(run.history.size(), done);  // paused means paused
+  }
+  studio_->set_fit_paused(false);
+  ASSERT_TRUE(tick_until([&] {
+    std::lock_guard<std::mutex> lock(run.mutex);
+    return run.history.size() >= done + 3;
+  }));
+  const auto start = Clock::now();
+  studio_->cancel_fit();
+  studio_->jobs().wait_all();
+  EXPECT_LT(std::chrono::duration<double>(Clock::now() - start).count(), 0.5);
+  studio_->tick(0.0, false);
+  EXPECT_FALSE(studio_->fit_busy());
+  // The strands stay at the last snapshot, as one undo step.
+  EXPECT_EQ(studio_->undo().undo_label(), "Fit strands");
+}
+
+TEST(FitWorkspaceWithoutCapture, SaysWhatIsMissing) {
+  auto context = create_offscreen_context(64, 64);
+  auto engine = create_gl_engine(fs::path(SS_SOURCE_DIR) / "resources" / "shaders");
+  Studio studio(*engine, {});
+  studio.load_demo_now("straight");
+  studio.start_fit();
+  EXPECT_FALSE(studio.fit_busy());
+  ASSERT_FALSE(studio.messages().empty());
+  EXPECT_NE(studio.messages().back().text.find("capture"), std::string::npos);
+}
+
+}  // namespace
+}  // namespace ss
