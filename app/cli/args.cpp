@@ -49,6 +49,37 @@ int parse_int(const std::string& text, const std::string& option) {
   return v;
 }
 
+namespace {
+
+std::string range_text(const std::string& text, const std::string& option, double lo, double hi) {
+  std::ostringstream out;
+  out << "--" << option << ": " << text << " outside [" << lo << ", " << hi << "]";
+  return out.str();
+}
+
+}  // namespace
+
+double parse_real_in(const std::string& text, const std::string& option, double lo, double hi) {
+  double v = 0;
+  const auto r = std::from_chars(text.data(), text.data() + text.size(), v);
+  if (r.ec != std::errc() || r.ptr != text.data() + text.size() || !std::isfinite(v))
+    throw UsageError("--" + option + ": '" + text + "' is not a number");
+  if (v < lo || v > hi) throw UsageError(range_text(text, option, lo, hi));
+  return v;
+}
+
+std::uint64_t parse_count_in(const std::string& text, const std::string& option, std::uint64_t lo,
+                             std::uint64_t hi) {
+  std::uint64_t v = 0;
+  const auto r = std::from_chars(text.data(), text.data() + text.size(), v);
+  if (r.ec != std::errc() || r.ptr != text.data() + text.size())
+    throw UsageError("--" + option + ": '" + text + "' is not a non-negative whole number");
+  if (v < lo || v > hi)
+    throw UsageError("--" + option + ": " + text + " outside [" + std::to_string(lo) + ", " +
+                     std::to_string(hi) + "]");
+  return v;
+}
+
 std::pair<int, int> parse_size(const std::string& text, const std::string& option) {
   const auto x = text.find('x');
   if (x == std::string::npos)

@@ -1,6 +1,7 @@
 #pragma once
 // A small command-line parser: `--name value` and `--flag` options, each declared up front, so an
 // unknown option is an error naming it.
+#include <cstdint>
 #include <map>
 #include <optional>
 #include <stdexcept>
@@ -40,6 +41,11 @@ std::pair<int, int> parse_size(const std::string& text, const std::string& optio
 std::vector<float> parse_floats(const std::string& text, std::size_t count,
                                 const std::string& option);
 int parse_int(const std::string& text, const std::string& option);
+// A finite number in [lo, hi]; throws UsageError naming the option otherwise.
+double parse_real_in(const std::string& text, const std::string& option, double lo, double hi);
+// A non-negative whole number in [lo, hi]; throws UsageError naming the option otherwise.
+std::uint64_t parse_count_in(const std::string& text, const std::string& option, std::uint64_t lo,
+                             std::uint64_t hi);
 // Help text for the options of a subcommand.
 std::string options_help(const std::vector<OptionSpec>& specs);
 

@@ -25,29 +25,6 @@ namespace {
 
 namespace fs = std::filesystem;
 
-std::uint64_t parse_count(const std::string& text, const std::string& option, std::uint64_t lo,
-                          std::uint64_t hi) {
-  std::uint64_t v = 0;
-  const auto r = std::from_chars(text.data(), text.data() + text.size(), v);
-  if (r.ec != std::errc() || r.ptr != text.data() + text.size())
-    throw UsageError("--" + option + ": '" + text + "' is not a non-negative whole number");
-  if (v < lo || v > hi)
-    throw UsageError("--" + option + ": " + text + " outside [" + std::to_string(lo) + ", " +
-                     std::to_string(hi) + "]");
-  return v;
-}
-
-double parse_real(const std::string& text, const std::string& option, double lo, double hi) {
-  double v = 0;
-  const auto r = std::from_chars(text.data(), text.data() + text.size(), v);
-  if (r.ec != std::errc() || r.ptr != text.data() + text.size() || !std::isfinite(v))
-    throw UsageError("--" + option + ": '" + text + "' is not a number");
-  if (v < lo || v > hi)
-    throw UsageError("--" + option + ": " + text + " outside [" + std::to_string(lo) + ", " +
-                     std::to_string(hi) + "]");
-  return v;
-}
-
 nlohmann::json terms_json(const fit::FitTerms& t) {
   return {{"orientation", t.orientation},
           {"mask", t.mask},
@@ -119,7 +96,7 @@ int run_fit(const std::vector<std::string>& words) {
                        ": unknown strand file extension (.hair, .data, .bin, .ply, .obj)");
     const auto n = args.get("iterations");
     if (!n) throw UsageError("--iterations N is required");
-    iterations = static_cast<int>(parse_count(*n, "iterations", 0, 10'000'000));
+    iterations = static_cast<int>(parse_count_in(*n, "iterations", 0, 10'000'000));
     if (auto i = args.get("init")) init = *i;
     if (init != "groom" && init != "grow")
       throw UsageError("--init: unknown initialisation '" + init + "' (groom, grow)");
@@ -128,16 +105,16 @@ int run_fit(const std::vector<std::string>& words) {
     gt = args.get("gt");
     report = args.get("report");
     if (auto k = args.get("strands"))
-      init_options.strands = static_cast<std::size_t>(parse_count(*k, "strands", 1, 1'000'000));
+      init_options.strands = static_cast<std::size_t>(parse_count_in(*k, "strands", 1, 1'000'000));
     if (auto l = args.get("length"))
-      init_options.length = static_cast<float>(parse_real(*l, "length", 0.005, 2.0));
-    if (auto r = args.get("lr")) fit_options_.learning_rate = parse_real(*r, "lr", 1e-7, 1.0);
-    if (auto s = args.get("seed")) init_options.seed = parse_count(*s, "seed", 0, UINT64_MAX);
+      init_options.length = static_cast<float>(parse_real_in(*l, "length", 0.005, 2.0));
+    if (auto r = args.get("lr")) fit_options_.learning_rate = parse_real_in(*r, "lr", 1e-7, 1.0);
+    if (auto s = args.get("seed")) init_options.seed = parse_count_in(*s, "seed", 0, UINT64_MAX);
     fit_options_.iterations = iterations;
     fit_options_.views_per_iteration = 8;
     if (auto v = args.get("views-per-iteration"))
       fit_options_.views_per_iteration =
-          static_cast<int>(parse_count(*v, "views-per-iteration", 0, 100000));
+          static_cast<int>(parse_count_in(*v, "views-per-iteration", 0, 100000));
   } catch (const UsageError& e) {
     std::cerr << "strand-studio fit: " << e.what() << " (see --help)\n";
     return 2;

@@ -20,30 +20,11 @@ namespace ss::cli {
 
 namespace {
 
-float parse_number(const std::string& text, const std::string& option, float lo, float hi) {
-  float v = 0;
-  const auto r = std::from_chars(text.data(), text.data() + text.size(), v);
-  if (r.ec != std::errc() || r.ptr != text.data() + text.size() || !std::isfinite(v))
-    throw UsageError("--" + option + ": '" + text + "' is not a number");
-  if (v < lo || v > hi)
-    throw UsageError("--" + option + ": " + text + " outside [" + std::to_string(lo) + ", " +
-                     std::to_string(hi) + "]");
-  return v;
-}
-
-std::uint64_t parse_u64(const std::string& text, const std::string& option) {
-  std::uint64_t v = 0;
-  const auto r = std::from_chars(text.data(), text.data() + text.size(), v);
-  if (r.ec != std::errc() || r.ptr != text.data() + text.size())
-    throw UsageError("--" + option + ": '" + text + "' is not a non-negative whole number");
-  return v;
-}
-
 // A label by name (scalp, hair, body, face, unlabelled) or number 0-255.
 RegionLabel parse_label(const std::string& text) {
   for (int l = 0; l <= 4; ++l)
     if (text == region_label_name(static_cast<RegionLabel>(l))) return static_cast<RegionLabel>(l);
-  const std::uint64_t v = parse_u64(text, "scalp-label");
+  const std::uint64_t v = parse_count_in(text, "scalp-label", 0, UINT64_MAX);
   if (v > 255) throw UsageError("--scalp-label: " + text + " outside [0, 255]");
   return static_cast<RegionLabel>(v);
 }
@@ -185,29 +166,29 @@ int run_groom(const std::vector<std::string>& words) {
     if (!is_strand_file(out))
       throw UsageError(out + ": unknown strand file extension (.hair, .data, .bin, .ply, .obj)");
     if (auto c = args.get("count")) {
-      const std::uint64_t k = parse_u64(*c, "count");
+      const std::uint64_t k = parse_count_in(*c, "count", 0, UINT64_MAX);
       if (k < 1 || k > 4'000'000) throw UsageError("--count: " + *c + " outside [1, 4000000]");
       description.fibre_count = static_cast<std::size_t>(k);
     }
     if (auto p = args.get("points")) {
-      const std::uint64_t n = parse_u64(*p, "points");
+      const std::uint64_t n = parse_count_in(*p, "points", 0, UINT64_MAX);
       if (n < 2 || n > 65535) throw UsageError("--points: " + *p + " outside [2, 65535]");
       description.fibres.points = static_cast<std::uint32_t>(n);
     }
     if (description.fibre_count * description.fibres.points > 400'000'000ull)
       throw UsageError("--count x --points: more than 400 million points");
     if (auto s = args.get("seed")) {
-      description.root_seed = parse_u64(*s, "seed");
+      description.root_seed = parse_count_in(*s, "seed", 0, UINT64_MAX);
       description.fibres.seed = description.root_seed;
     }
     if (auto w = args.get("weights");
         w && !groom::parse_fibre_weighting(*w, &description.binding.weighting))
       throw UsageError("--weights: unknown scheme '" + *w +
                        "' (inverse-distance, inverse-squared, barycentric)");
-    if (auto c = args.get("clump")) description.fibres.clump = parse_number(*c, "clump", 0, 1);
-    if (auto f = args.get("frizz")) description.fibres.frizz = parse_number(*f, "frizz", 0, 0.5f);
+    if (auto c = args.get("clump")) description.fibres.clump = parse_real_in(*c, "clump", 0, 1);
+    if (auto f = args.get("frizz")) description.fibres.frizz = parse_real_in(*f, "frizz", 0, 0.5f);
     if (auto v = args.get("length-variation"))
-      description.fibres.length_variation = parse_number(*v, "length-variation", 0, 0.99f);
+      description.fibres.length_variation = parse_real_in(*v, "length-variation", 0, 0.99f);
     contain = !args.has("no-contain");
   } catch (const UsageError& e) {
     std::cerr << "strand-studio groom: " << e.what() << " (see --help)\n";

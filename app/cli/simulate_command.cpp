@@ -36,29 +36,6 @@ double ms_since(Clock::time_point t) {
   return std::chrono::duration<double, std::milli>(Clock::now() - t).count();
 }
 
-float parse_number(const std::string& text, const std::string& option, float lo, float hi) {
-  float v = 0;
-  const auto r = std::from_chars(text.data(), text.data() + text.size(), v);
-  if (r.ec != std::errc() || r.ptr != text.data() + text.size() || !std::isfinite(v))
-    throw UsageError("--" + option + ": '" + text + "' is not a number");
-  if (v < lo || v > hi)
-    throw UsageError("--" + option + ": " + text + " outside [" + std::to_string(lo) + ", " +
-                     std::to_string(hi) + "]");
-  return v;
-}
-
-std::uint64_t parse_count(const std::string& text, const std::string& option, std::uint64_t lo,
-                          std::uint64_t hi) {
-  std::uint64_t v = 0;
-  const auto r = std::from_chars(text.data(), text.data() + text.size(), v);
-  if (r.ec != std::errc() || r.ptr != text.data() + text.size())
-    throw UsageError("--" + option + ": '" + text + "' is not a whole number");
-  if (v < lo || v > hi)
-    throw UsageError("--" + option + ": " + text + " outside [" + std::to_string(lo) + ", " +
-                     std::to_string(hi) + "]");
-  return v;
-}
-
 }  // namespace
 
 AnimationSource demo_animation_source(const std::string& style, std::uint64_t seed) {
@@ -218,14 +195,14 @@ int run_simulate(const std::vector<std::string>& words) {
     if (track_name == "project" && !project) throw UsageError("--track project needs --project");
     const auto f = args.get("frames");
     if (!f) throw UsageError("--frames N is required");
-    frames = static_cast<std::size_t>(parse_count(*f, "frames", 1, 100000));
+    frames = static_cast<std::size_t>(parse_count_in(*f, "frames", 1, 100000));
     const auto o = args.get("out");
     if (!o) throw UsageError("--out DIR is required");
     out = *o;
     report = args.get("report");
-    if (auto v = args.get("fps")) fps = parse_number(*v, "fps", 1, 1000);
-    if (auto v = args.get("amplitude")) amplitude = parse_number(*v, "amplitude", 0, 10);
-    if (auto v = args.get("frequency")) frequency = parse_number(*v, "frequency", 0, 100);
+    if (auto v = args.get("fps")) fps = parse_real_in(*v, "fps", 1, 1000);
+    if (auto v = args.get("amplitude")) amplitude = parse_real_in(*v, "amplitude", 0, 10);
+    if (auto v = args.get("frequency")) frequency = parse_real_in(*v, "frequency", 0, 100);
     if (auto v = args.get("pivot")) {
       const auto p3 = parse_floats(*v, 3, "pivot");
       pivot = Eigen::Vector3f(p3[0], p3[1], p3[2]);
@@ -234,12 +211,13 @@ int run_simulate(const std::vector<std::string>& words) {
       throw UsageError("--amplitude, --frequency and --pivot go with a preset track");
     if (auto v = args.get("gltf-node")) read_options.gltf_node = *v;
     if (auto v = args.get("gltf-animation"))
-      read_options.gltf_animation = static_cast<int>(parse_count(*v, "gltf-animation", 0, 1 << 20));
+      read_options.gltf_animation =
+          static_cast<int>(parse_count_in(*v, "gltf-animation", 0, 1 << 20));
     if (fps) read_options.frames_per_second = *fps;
     if (auto v = args.get("guides"))
-      options.guide_count = static_cast<std::size_t>(parse_count(*v, "guides", 1, 1'000'000));
+      options.guide_count = static_cast<std::size_t>(parse_count_in(*v, "guides", 1, 1'000'000));
     if (auto v = args.get("substeps"))
-      options.dynamics.substeps = static_cast<int>(parse_count(*v, "substeps", 1, 64));
+      options.dynamics.substeps = static_cast<int>(parse_count_in(*v, "substeps", 1, 64));
     if (args.has("guide-collisions-only")) options.follow.collide = false;
     if (auto v = args.get("format")) {
       ext = "." + *v;
@@ -255,9 +233,9 @@ int run_simulate(const std::vector<std::string>& words) {
       throw UsageError("--driver learned needs --model FILE");
     if (model_file && options.driver != dynamics::GuideDriver::Learned)
       throw UsageError("--model goes with --driver learned");
-    if (auto v = args.get("seed")) seed = parse_count(*v, "seed", 0, ~0ull);
+    if (auto v = args.get("seed")) seed = parse_count_in(*v, "seed", 0, ~0ull);
     if (auto v = args.get("threads"))
-      threads = static_cast<int>(parse_count(*v, "threads", 1, 1024));
+      threads = static_cast<int>(parse_count_in(*v, "threads", 1, 1024));
   } catch (const UsageError& e) {
     std::cerr << "strand-studio simulate: " << e.what() << " (see --help)\n";
     return 2;

@@ -15,14 +15,6 @@ namespace {
 
 constexpr const char* kPrefix = "strand-studio synth-capture: ";
 
-std::uint64_t parse_u64(const std::string& text, const std::string& option) {
-  std::uint64_t v = 0;
-  const auto [p, ec] = std::from_chars(text.data(), text.data() + text.size(), v);
-  if (text.empty() || ec != std::errc() || p != text.data() + text.size())
-    throw UsageError("--" + option + ": '" + text + "' is not a whole number >= 0");
-  return v;
-}
-
 }  // namespace
 
 const std::vector<OptionSpec>& synth_capture_options() {
@@ -63,9 +55,9 @@ int run_synth_capture(const std::vector<std::string>& words) {
     }
     if (auto s = args.get("style"); s && !synthetic::parse_hair_preset(*s, &options.style))
       throw UsageError("--style: unknown style '" + *s + "' (straight, wavy, curly)");
-    if (auto s = args.get("seed")) options.seed = parse_u64(*s, "seed");
+    if (auto s = args.get("seed")) options.seed = parse_count_in(*s, "seed", 0, UINT64_MAX);
     if (auto s = args.get("strands")) {
-      const std::uint64_t n = parse_u64(*s, "strands");
+      const std::uint64_t n = parse_count_in(*s, "strands", 0, UINT64_MAX);
       if (n < 1 || n > 10'000'000) throw UsageError("--strands: " + *s + " is outside 1..10000000");
       options.strands = static_cast<std::size_t>(n);
     }

@@ -24,29 +24,6 @@ namespace {
 
 namespace fs = std::filesystem;
 
-double parse_real(const std::string& text, const std::string& option, double lo, double hi) {
-  double v = 0;
-  const auto r = std::from_chars(text.data(), text.data() + text.size(), v);
-  if (r.ec != std::errc() || r.ptr != text.data() + text.size() || !std::isfinite(v))
-    throw UsageError("--" + option + ": '" + text + "' is not a number");
-  if (v < lo || v > hi)
-    throw UsageError("--" + option + ": " + text + " outside [" + std::to_string(lo) + ", " +
-                     std::to_string(hi) + "]");
-  return v;
-}
-
-std::uint64_t parse_whole(const std::string& text, const std::string& option, std::uint64_t lo,
-                          std::uint64_t hi) {
-  std::uint64_t v = 0;
-  const auto r = std::from_chars(text.data(), text.data() + text.size(), v);
-  if (r.ec != std::errc() || r.ptr != text.data() + text.size())
-    throw UsageError("--" + option + ": '" + text + "' is not a whole number");
-  if (v < lo || v > hi)
-    throw UsageError("--" + option + ": " + text + " outside [" + std::to_string(lo) + ", " +
-                     std::to_string(hi) + "]");
-  return v;
-}
-
 std::vector<std::string> split(const std::string& text, char sep) {
   std::vector<std::string> parts;
   std::stringstream ss(text);
@@ -121,33 +98,34 @@ int run_train_dynamics(const std::vector<std::string>& words) {
           throw UsageError("--track-files: '" + f + "' is no track file (.json .csv .gltf .glb)");
     }
     if (auto v = args.get("tracks"))
-      per_preset = static_cast<std::size_t>(parse_whole(*v, "tracks", 1, 100));
+      per_preset = static_cast<std::size_t>(parse_count_in(*v, "tracks", 1, 100));
     if (auto v = args.get("frames"))
-      frames = static_cast<std::size_t>(parse_whole(*v, "frames", 3, 100000));
-    if (auto v = args.get("fps")) fps = parse_real(*v, "fps", 1, 1000);
+      frames = static_cast<std::size_t>(parse_count_in(*v, "frames", 3, 100000));
+    if (auto v = args.get("fps")) fps = parse_real_in(*v, "fps", 1, 1000);
     if (auto v = args.get("guides"))
-      guide_count = static_cast<std::size_t>(parse_whole(*v, "guides", 1, 1'000'000));
+      guide_count = static_cast<std::size_t>(parse_count_in(*v, "guides", 1, 1'000'000));
     if (auto v = args.get("training-guides"))
       options.training_guides =
-          static_cast<std::size_t>(parse_whole(*v, "training-guides", 1, 1'000'000));
+          static_cast<std::size_t>(parse_count_in(*v, "training-guides", 1, 1'000'000));
     if (auto v = args.get("hidden")) {
       options.hidden.clear();
       for (const auto& w : split(*v, ','))
-        options.hidden.push_back(static_cast<int>(parse_whole(w, "hidden", 1, 4096)));
+        options.hidden.push_back(static_cast<int>(parse_count_in(w, "hidden", 1, 4096)));
       if (options.hidden.empty() || options.hidden.size() > 14)
         throw UsageError("--hidden: give 1 to 14 widths");
     }
     if (auto v = args.get("epochs"))
-      options.epochs = static_cast<int>(parse_whole(*v, "epochs", 1, 100000));
+      options.epochs = static_cast<int>(parse_count_in(*v, "epochs", 1, 100000));
     if (auto v = args.get("batches"))
-      options.batches_per_epoch = static_cast<std::size_t>(parse_whole(*v, "batches", 1, 1 << 24));
+      options.batches_per_epoch =
+          static_cast<std::size_t>(parse_count_in(*v, "batches", 1, 1 << 24));
     if (auto v = args.get("batch-size"))
-      options.batch_size = static_cast<std::size_t>(parse_whole(*v, "batch-size", 1, 1 << 20));
+      options.batch_size = static_cast<std::size_t>(parse_count_in(*v, "batch-size", 1, 1 << 20));
     if (auto v = args.get("learning-rate"))
-      options.learning_rate = static_cast<float>(parse_real(*v, "learning-rate", 1e-7, 1));
-    if (auto v = args.get("seed")) options.seed = parse_whole(*v, "seed", 0, ~0ull);
+      options.learning_rate = static_cast<float>(parse_real_in(*v, "learning-rate", 1e-7, 1));
+    if (auto v = args.get("seed")) options.seed = parse_count_in(*v, "seed", 0, ~0ull);
     if (auto v = args.get("threads"))
-      threads = static_cast<int>(parse_whole(*v, "threads", 1, 1024));
+      threads = static_cast<int>(parse_count_in(*v, "threads", 1, 1024));
   } catch (const UsageError& e) {
     std::cerr << "strand-studio train-dynamics: " << e.what() << " (see --help)\n";
     return 2;
