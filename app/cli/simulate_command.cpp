@@ -1,5 +1,7 @@
 #include "app/cli/simulate_command.hpp"
 
+#include "core/dynamics/animation_source.hpp"
+
 #include "core/anim/motion_presets.hpp"
 #include "core/anim/pose_track_io.hpp"
 #include "core/dynamics/hair_animation.hpp"
@@ -60,68 +62,19 @@ AnimationSource demo_animation_source(const std::string& style, std::uint64_t se
 AnimationSource project_animation_source(const fs::path& path) {
   Scene scene;
   load_project(path, scene);
+  dynamics::AnimationSource found;
+  try {
+    found = dynamics::animation_source(scene);
+  } catch (const std::runtime_error& e) {
+    throw std::runtime_error(path.string() + ": " + e.what());
+  }
+  for (const std::string& note : found.notes) std::cout << "note: " << note << "\n";
   AnimationSource s;
-  s.name = path.string();
-  const Node* hair = nullptr;
-  for (NodeId id : scene.nodes_of_kind(NodeKind::StrandSet)) {
-    const Node* n = scene.find(id);
-    const auto d = n->as<StrandSetData>();
-    if (d && d->strand_count() > 0) {
-      hair = n;
-      break;
-    }
-  }
-  if (!hair) throw std::runtime_error(path.string() + ": no strand set with strands to animate");
-  s.hair = *hair->as<StrandSetData>();
-  // Node transforms place the payloads in the world; the animation works in those coordinates.
-  const Eigen::Matrix4f hm = scene.world_matrix(hair->id);
-  if (!hm.isIdentity()) {
-    for (Eigen::Index i = 0; i < s.hair.positions.rows(); ++i)
-      s.hair.positions.row(i) = (hm.topLeftCorner<3, 3>() * s.hair.positions.row(i).transpose() +
-                                 hm.topRightCorner<3, 1>())
-                                    .transpose();
-    for (Eigen::Index i = 0; i < s.hair.root_normals.rows(); ++i)
-      s.hair.root_normals.row(i) =
-          (hm.topLeftCorner<3, 3>() * s.hair.root_normals.row(i).transpose())
-              .normalized()
-              .transpose();
-  }
-  s.name += " (strand set '" + hair->name + "')";
-
-  // The collider: the first closed mesh, one with a labelled scalp first.
-  std::vector<NodeId> meshes = scene.nodes_of_kind(NodeKind::Mesh);
-  std::stable_partition(meshes.begin(), meshes.end(), [&](NodeId id) {
-    const auto m = scene.find(id)->as<MeshData>();
-    return m && m->has_labels() && m->count_label(RegionLabel::Scalp) > 0;
-  });
-  Eigen::Vector3f lo, hi;
-  dynamics::strand_reach_box(s.hair, &lo, &hi);
-  for (NodeId id : meshes) {
-    const Node* n = scene.find(id);
-    const auto m = n->as<MeshData>();
-    if (!m || m->mesh.n_faces() == 0) continue;
-    MeshData placed = *m;
-    const Eigen::Matrix4f mm = scene.world_matrix(id);
-    if (!mm.isIdentity())
-      for (const auto vh : placed.mesh.vertices()) {
-        const auto& q = placed.mesh.point(vh);
-        const Eigen::Vector3f p = mm.topLeftCorner<3, 3>() * Eigen::Vector3f(q[0], q[1], q[2]) +
-                                  mm.topRightCorner<3, 1>();
-        placed.mesh.set_point(vh, OpenMesh::Vec3f(p.x(), p.y(), p.z()));
-      }
-    try {
-      s.collider =
-          std::make_shared<dynamics::BodyCollider>(dynamics::collider_from_mesh(placed, lo, hi));
-      s.collider_note = "mesh '" + n->name + "'";
-      break;
-    } catch (const std::invalid_argument& e) {
-      std::cout << "note: mesh '" << n->name << "' cannot be a collider: " << e.what() << "\n";
-    }
-  }
-  if (!s.collider)
-    s.collider_note = "nothing (the project has no closed mesh: the hair collides with nothing)";
-  if (const Node* t = scene.first_of_kind(NodeKind::PoseTrack))
-    if (const auto d = t->as<PoseTrackData>()) s.project_track = *d;
+  s.name = path.string() + " (strand set '" + scene.find(found.hair_node)->name + "')";
+  s.hair = std::move(found.hair);
+  s.collider = found.collider;
+  s.collider_note = found.collider_note;
+  s.project_track = found.track;
   return s;
 }
 

@@ -29,8 +29,9 @@ struct AnimationSource {
 // The demo hairstyle `style` (straight, wavy, curly; UsageError otherwise) with the analytic bust
 // as collider.
 AnimationSource demo_animation_source(const std::string& style, std::uint64_t seed);
-// The first strand set with strands of a project (node transforms applied), its first closed
-// mesh (a labelled scalp first) as collider, and its first pose track. Throws on a bad project.
+// The strand set a project animates (dynamics::animation_source: the visible one with the most
+// strands, node transforms applied), its first closed mesh (a labelled scalp first) as collider,
+// and its first pose track. Throws on a bad project or one without strands.
 AnimationSource project_animation_source(const std::filesystem::path& path);
 
 // The options of simulate (for help text and for the subcommand table).
