@@ -2,6 +2,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include <stdexcept>
+#include <string>
 
 namespace ss::anim {
 
@@ -45,6 +47,23 @@ RigidPose sample_pose_at_time(const PoseTrackData& track, double seconds) {
 
 float rotation_angle_between(const RigidPose& a, const RigidPose& b) {
   return a.rotation.angularDistance(b.rotation);
+}
+
+RigidPose checked_step_target(const RigidPose& target, double dt, const char* who) {
+  if (!std::isfinite(dt) || dt <= 0)
+    throw std::invalid_argument(std::string(who) + ": dt must be finite and positive");
+  if (!target.rotation.coeffs().allFinite() || !target.translation.allFinite() ||
+      !(target.rotation.norm() > 0))
+    throw std::invalid_argument(std::string(who) + ": non-finite pose");
+  RigidPose to = target;
+  to.rotation.normalize();
+  return to;
+}
+
+bool is_pose_jump(const RigidPose& from, const RigidPose& to, const Eigen::Vector3f& point,
+                  float distance, float angle) {
+  return (to.apply(point) - from.apply(point)).norm() > distance ||
+         rotation_angle_between(from, to) > angle;
 }
 
 }  // namespace ss::anim

@@ -41,4 +41,14 @@ RigidPose sample_pose_at_time(const PoseTrackData& track, double seconds);
 // Angle of the rotation between two poses, radians in [0, pi].
 float rotation_angle_between(const RigidPose& a, const RigidPose& b);
 
+// The step target of a simulator `who` ("GuideSimulator::step"), checked and with its rotation
+// normalised. Throws std::invalid_argument for dt not finite and positive or a non-finite or zero
+// rotation, or non-finite translation.
+RigidPose checked_step_target(const RigidPose& target, double dt, const char* who);
+
+// True when going from `from` to `to` moves `point` (head coordinates) farther than `distance`
+// (metres) or turns the head more than `angle` (radians): a jump to teleport through, not simulate.
+bool is_pose_jump(const RigidPose& from, const RigidPose& to, const Eigen::Vector3f& point,
+                  float distance, float angle);
+
 }  // namespace ss::anim

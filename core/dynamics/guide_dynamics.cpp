@@ -433,18 +433,11 @@ void GuideSimulator::freeze() {
 }
 
 bool GuideSimulator::step(const anim::RigidPose& target, double dt, StageTimes* times) {
-  if (!std::isfinite(dt) || dt <= 0)
-    throw std::invalid_argument("GuideSimulator::step: dt must be finite and positive");
-  if (!target.rotation.coeffs().allFinite() || !target.translation.allFinite() ||
-      !(target.rotation.norm() > 0))
-    throw std::invalid_argument("GuideSimulator::step: non-finite pose");
+  const anim::RigidPose to = anim::checked_step_target(target, dt, "GuideSimulator::step");
   Impl& m = *impl_;
   const auto t0 = Clock::now();
-  anim::RigidPose to = target;
-  to.rotation.normalize();
-  const Vec3 jump = to.apply(m.root_centroid) - m.pose.apply(m.root_centroid);
-  if (jump.norm() > m.params.teleport_distance ||
-      anim::rotation_angle_between(m.pose, to) > m.params.teleport_angle) {
+  if (anim::is_pose_jump(m.pose, to, m.root_centroid, m.params.teleport_distance,
+                         m.params.teleport_angle)) {
     teleport(to);
     if (times) times->guide_sim_ms += ms(Clock::now() - t0);
     return true;
