@@ -122,9 +122,11 @@ void Studio::start_fit() {
         snapshot(fit::param_to_strands(initial), 0, true);
         set_status("fitting");
         progress.set_status("fitting");
+        fit::FitOptions cancellable = options;
+        cancellable.cancel = progress.cancel_flag();
         auto last_image = Clock::now();
         const fit::FitResult result =
-            fit::run_fit(problem, initial, options, [&](const fit::FitProgress& p) {
+            fit::run_fit(problem, initial, cancellable, [&](const fit::FitProgress& p) {
               {
                 std::lock_guard<std::mutex> lock(run->mutex);
                 run->history.push_back(p.terms);

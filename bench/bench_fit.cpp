@@ -10,7 +10,11 @@
 #include "core/fit/fit_solver.hpp"
 #include "core/fit/fit_synthetic.hpp"
 
+#include <algorithm>
+#include <atomic>
+#include <chrono>
 #include <ctime>
+#include <thread>
 
 namespace ss::fit {
 namespace {
@@ -103,6 +107,35 @@ void BM_ChamferTerm(benchmark::State& state) {
         [&] { benchmark::DoNotOptimize(chamfer_term(s.problem, s.points, 100, 0.01, 1, &g)); });
 }
 
+// Cancel latency: a fit over all 32 views per iteration is cancelled at a point that varies
+// with the repetition (inside an iteration); the time from raising the flag to run_fit's return.
+void BM_FitCancelLatency(benchmark::State& state) {
+  const Setup& s = setup();
+  FitOptions o;
+  o.iterations = 1000;
+  o.snapshot_every = 0;
+  double worst = 0;
+  int repetition = 0;
+  for (auto _ : state) {
+    std::atomic<bool> cancel{false};
+    o.cancel = &cancel;
+    std::chrono::steady_clock::time_point returned;
+    std::thread fit([&] {
+      benchmark::DoNotOptimize(run_fit(s.problem, s.initial, o).cancelled);
+      returned = std::chrono::steady_clock::now();
+    });
+    std::this_thread::sleep_for(std::chrono::milliseconds(600 + 137 * (repetition++ % 5)));
+    const auto raised = std::chrono::steady_clock::now();
+    cancel = true;
+    fit.join();
+    const double ms = std::chrono::duration<double, std::milli>(returned - raised).count();
+    worst = std::max(worst, ms);
+    state.SetIterationTime(ms / 1e3);
+  }
+  state.counters["worst_ms"] = worst;
+}
+
+BENCHMARK(BM_FitCancelLatency)->Unit(benchmark::kMillisecond)->UseManualTime()->Iterations(10);
 BENCHMARK(BM_FitIteration)->Arg(0)->Arg(8)->Unit(benchmark::kMillisecond)->UseRealTime();
 BENCHMARK(BM_OrientationTerm)->Unit(benchmark::kMillisecond)->UseRealTime();
 BENCHMARK(BM_MaskTerm)->Unit(benchmark::kMillisecond)->UseRealTime();

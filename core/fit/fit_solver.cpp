@@ -75,17 +75,22 @@ FitTerms evaluate_fit(const FitProblem& problem, const StrandParam& param,
   }
   const int L = param.points;
   FitTerms t;
+  // Once cancelled, the terms left are skipped: the caller drops this evaluation.
+  const auto go = [&] {
+    return !options.cancel || !options.cancel->load(std::memory_order_relaxed);
+  };
   if (options.w_orientation > 0)
-    t.orientation =
-        orientation_term(problem, points, L, options.visibility, options.w_orientation, pg, views);
-  if (options.w_mask > 0)
+    t.orientation = orientation_term(problem, points, L, options.visibility, options.w_orientation,
+                                     pg, views, options.cancel);
+  if (options.w_mask > 0 && go())
     t.mask = mask_term(problem, points, L, options.length_scale, options.visibility, options.w_mask,
-                       pg, views);
-  if (options.w_chamfer > 0)
+                       pg, views, options.cancel);
+  if (options.w_chamfer > 0 && go())
     t.chamfer = chamfer_term(problem, points, L, options.length_scale, options.w_chamfer, pg,
                              options.chamfer_reach);
-  if (options.w_volume > 0)
+  if (options.w_volume > 0 && go())
     t.volume = volume_term(problem, points, L, options.length_scale, options.w_volume, pg);
+  if (!go()) return t;
   if (offset_gradient) param_offset_gradient(param, point_grad, offset_gradient);
   if (options.w_length > 0)
     t.length = length_term(param, rest_length, options.w_length, offset_gradient);
@@ -123,6 +128,9 @@ FitResult run_fit(const FitProblem& problem, const StrandParam& initial, const F
   Points grad(param.offsets.rows(), 3);
   Eigen::VectorXd gtheta(n);
   StrandSetData snapshot;
+  const auto cancel_requested = [&] {
+    return options.cancel && options.cancel->load(std::memory_order_relaxed);
+  };
 
   for (int it = 0; it < options.iterations; ++it) {
     const auto t0 = std::chrono::steady_clock::now();
@@ -133,6 +141,10 @@ FitResult run_fit(const FitProblem& problem, const StrandParam& initial, const F
     const std::vector<int> views =
         iteration_views(problem.views.size(), options.views_per_iteration, it);
     const FitTerms terms = evaluate_fit(problem, param, rest, options, &grad, views);
+    if (cancel_requested()) {
+      result.cancelled = true;
+      break;
+    }
     // Gradient wrt the scaled parameters θ = x / unit: dE/dθ = unit dE/dx.
     if (pca) {
       const Eigen::MatrixXd& B = options.prior->basis;
@@ -183,7 +195,10 @@ FitResult run_fit(const FitProblem& problem, const StrandParam& initial, const F
       }
     }
   }
-  result.final_terms = evaluate_fit(problem, param, rest, options, nullptr);
+  if (result.cancelled)
+    result.final_terms = result.history.empty() ? FitTerms{} : result.history.back();
+  else
+    result.final_terms = evaluate_fit(problem, param, rest, options, nullptr);
   return result;
 }
 

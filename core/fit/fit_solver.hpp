@@ -9,6 +9,7 @@
 #include "core/fit/strand_pca.hpp"
 #include "core/scene/strand_set.hpp"
 
+#include <atomic>
 #include <functional>
 #include <vector>
 
@@ -47,6 +48,9 @@ struct FitOptions {
   FitParametrisation parametrisation = FitParametrisation::Offsets;
   const StrandPca* prior = nullptr;  // regulariser (w_pca) and, with Pca, the parametrisation
   int snapshot_every = 10;           // strands in the progress every this many iterations
+  // When given and set, the fit stops within one view's work of an image term: the iteration
+  // under way is dropped (its step is not taken) and run_fit returns as cancelled.
+  const std::atomic<bool>* cancel = nullptr;
 };
 
 // Values of the terms (unweighted) and the weighted total.
@@ -71,7 +75,7 @@ struct FitResult {
   StrandParam param;              // after the last completed iteration
   std::vector<FitTerms> history;  // one per completed iteration
   std::vector<double> seconds;    // wall time per iteration
-  FitTerms final_terms;           // evaluated at `param`
+  FitTerms final_terms;           // evaluated at `param`; when cancelled, the last history entry
   bool cancelled = false;
 };
 

@@ -79,7 +79,7 @@ double ordered_sum(const std::vector<double>& parts) {
 
 double orientation_term(const FitProblem& problem, const Points& points, int L,
                         const VisibilityOptions& visibility, double scale, Points* gradient,
-                        ViewSubset subset) {
+                        ViewSubset subset, const std::atomic<bool>* cancel) {
   check_points(points, L, "orientation_term");
   const Eigen::Index S = points.rows() / L;
   const std::vector<int> views = view_list(problem, subset, "orientation_term");
@@ -91,6 +91,7 @@ double orientation_term(const FitProblem& problem, const Points& points, int L,
   // them. Each strand's partial sum and gradient rows belong to one task, and views are added
   // in order, so the result does not depend on the thread count.
   for (const int vi : views) {
+    if (cancel && cancel->load(std::memory_order_relaxed)) break;
     const FitView& view = problem.views[static_cast<std::size_t>(vi)];
     const double fx = view.camera.fx, fy = view.camera.fy, cx = view.camera.cx, cy = view.camera.cy;
     tbb::parallel_for(tbb::blocked_range<Eigen::Index>(0, S, 16), [&](const auto& range) {
@@ -143,7 +144,7 @@ double orientation_term(const FitProblem& problem, const Points& points, int L,
 
 double mask_term(const FitProblem& problem, const Points& points, int L, double length_scale,
                  const VisibilityOptions& visibility, double scale, Points* gradient,
-                 ViewSubset subset) {
+                 ViewSubset subset, const std::atomic<bool>* cancel) {
   check_points(points, L, "mask_term");
   const Eigen::Index S = points.rows() / L;
   const std::vector<int> views = view_list(problem, subset, "mask_term");
@@ -152,6 +153,7 @@ double mask_term(const FitProblem& problem, const Points& points, int L, double 
   std::vector<double> part(static_cast<std::size_t>(S), 0.0);
   // Loop order and determinism as in orientation_term.
   for (const int vi : views) {
+    if (cancel && cancel->load(std::memory_order_relaxed)) break;
     const FitView& view = problem.views[static_cast<std::size_t>(vi)];
     const double fx = view.camera.fx, fy = view.camera.fy;
     const double k = view.mask_depth / (fx * length_scale);

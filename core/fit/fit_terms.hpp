@@ -9,6 +9,7 @@
 #include "core/fit/fit_problem.hpp"
 #include "core/fit/strand_param.hpp"
 
+#include <atomic>
 #include <span>
 #include <vector>
 
@@ -28,9 +29,11 @@ using ViewSubset = std::span<const int>;
 // distance |Δ| between the projected segment's angle (orientation-map convention: direction
 // (sin θ, cos θ), x right, y down) and the map's angle at that pixel, times the pixel's weight
 // (hair mask x normalised 1/Var^2). Sum divided by the segment count S (L - 1).
+// `cancel`, when given and set, is read before each view: the views left are skipped and the
+// value and gradient are partial (callers stopping on it discard them); the same for mask_term.
 double orientation_term(const FitProblem& problem, const Points& points, int L,
                         const VisibilityOptions& visibility, double scale, Points* gradient,
-                        ViewSubset views = {});
+                        ViewSubset views = {}, const std::atomic<bool>* cancel = nullptr);
 
 // Mask: for every point and view in which it projects inside the image, (D m / (f ℓ))^2 with D
 // the bilinear distance (pixels) from the projection to the hair mask (for points the view
@@ -39,7 +42,7 @@ double orientation_term(const FitProblem& problem, const Points& points, int L,
 // Sum divided by S L V.
 double mask_term(const FitProblem& problem, const Points& points, int L, double length_scale,
                  const VisibilityOptions& visibility, double scale, Points* gradient,
-                 ViewSubset views = {});
+                 ViewSubset views = {}, const std::atomic<bool>* cancel = nullptr);
 
 // Chamfer, one way: the mean over the surface samples of (distance to the nearest strand point /
 // ℓ)^2. The nearest point is found on a uniform grid (exact; ties to the lower index) within

@@ -16,6 +16,8 @@ class JobProgress {
 
   void request_cancel() { cancel_.store(true, std::memory_order_relaxed); }
   bool cancelled() const { return cancel_.load(std::memory_order_relaxed); }
+  // The flag request_cancel sets, for solvers that poll it themselves.
+  const std::atomic<bool>* cancel_flag() const { return &cancel_; }
 
  private:
   std::atomic<double> fraction_{0.0};

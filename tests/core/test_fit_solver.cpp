@@ -8,6 +8,7 @@
 #include <gtest/gtest.h>
 #include <tbb/global_control.h>
 
+#include <atomic>
 #include <chrono>
 #include <cmath>
 #include <set>
@@ -103,6 +104,45 @@ TEST(FitSolver, ScheduleProgressAndCancel) {
   EXPECT_TRUE(c.cancelled);
   EXPECT_EQ(c.history.size(), 3u);
   EXPECT_LT(std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count(), 5.0);
+}
+
+TEST(FitSolver, CancelFlagStopsInsideAnIteration) {
+  const Fixture& f = fixture();
+  FitOptions o;
+  o.iterations = 50;
+  std::atomic<bool> cancel{false};
+  o.cancel = &cancel;
+  // Raised during iteration 3's callback: iteration 4 sees it before its first view, drops
+  // its work and the result is the state after iteration 3.
+  const FitResult c = run_fit(f.problem, f.initial, o, [&](const FitProgress& p) {
+    if (p.iteration == 3) cancel = true;
+    return true;
+  });
+  EXPECT_TRUE(c.cancelled);
+  ASSERT_EQ(c.history.size(), 3u);
+  EXPECT_DOUBLE_EQ(c.final_terms.total, c.history.back().total);
+  FitOptions three = o;
+  three.cancel = nullptr;
+  three.iterations = 50;
+  int calls = 0;
+  const FitResult r =
+      run_fit(f.problem, f.initial, three, [&](const FitProgress&) { return ++calls < 3; });
+  EXPECT_EQ(c.param.offsets, r.param.offsets);
+
+  // Raised before the start: nothing is done.
+  const FitResult none = run_fit(f.problem, f.initial, o);
+  EXPECT_TRUE(none.cancelled);
+  EXPECT_TRUE(none.history.empty());
+  EXPECT_EQ(none.param.offsets, f.initial.offsets);
+
+  // The image terms skip every view once it is set.
+  Points points;
+  param_points(f.initial, &points);
+  Points grad = Points::Zero(points.rows(), 3);
+  EXPECT_EQ(orientation_term(f.problem, points, f.initial.points, {}, 1.0, &grad, {}, &cancel),
+            0.0);
+  EXPECT_EQ(mask_term(f.problem, points, f.initial.points, 0.01, {}, 1.0, &grad, {}, &cancel), 0.0);
+  EXPECT_TRUE(grad.isZero());
 }
 
 TEST(FitSolver, DeterministicForAnyThreadCount) {
