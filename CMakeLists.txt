@@ -74,6 +74,7 @@ target_link_libraries(ss_panels PUBLIC ss_render PkgConfig::IMGUI)
 # ---- app: window, CLI, jobs, autosave, settings. ----
 file(GLOB_RECURSE SS_APP_SOURCES CONFIGURE_DEPENDS app/*.cpp)
 list(FILTER SS_APP_SOURCES EXCLUDE REGEX ".*/app/main\\.cpp$")
+list(FILTER SS_APP_SOURCES EXCLUDE REGEX ".*/app/poisson/.*")
 add_library(ss_app STATIC ${SS_APP_SOURCES} ${SS_IMGUI_BACKENDS_DIR}/imgui_impl_glfw.cpp)
 target_link_libraries(ss_app PUBLIC ss_panels glfw)
 target_compile_definitions(ss_app PUBLIC GLFW_INCLUDE_NONE
@@ -83,6 +84,15 @@ set_source_files_properties(${SS_IMGUI_BACKENDS_DIR}/imgui_impl_glfw.cpp PROPERT
 add_executable(strand-studio app/main.cpp)
 target_link_libraries(strand-studio PRIVATE ss_app)
 set_target_properties(strand-studio PROPERTIES BUILD_RPATH_USE_ORIGIN ON)
+
+# Poisson reconstruction runs in its own process: Open3D's shared library exports its own Dear
+# ImGui and links GL, neither of which may meet the studio's (docs/poisson.md).
+find_package(Open3D REQUIRED)
+add_executable(strand-studio-poisson app/poisson/poisson_main.cpp)
+target_link_libraries(strand-studio-poisson PRIVATE Open3D::Open3D)
+add_dependencies(strand-studio strand-studio-poisson)
+include(GNUInstallDirs)
+install(TARGETS strand-studio-poisson RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 
 # Resources sit next to the binary in the build tree, and in share/ when installed; the binary
 # looks for them relative to its own path.

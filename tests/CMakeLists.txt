@@ -35,3 +35,12 @@ endfunction()
 ss_add_tests(core ss_core)
 ss_add_tests(render ss_render)
 ss_add_tests(app ss_app)
+
+# The Poisson client and scan tests run the helper executable they are built next to.
+foreach(name test_poisson_client test_scan_pipeline)
+  if(TARGET ${name})
+    add_dependencies(${name} strand-studio-poisson)
+    target_compile_definitions(${name} PRIVATE
+      SS_POISSON_HELPER="$<TARGET_FILE:strand-studio-poisson>")
+  endif()
+endforeach()

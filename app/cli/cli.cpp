@@ -11,8 +11,10 @@
 #include "app/cli/fit_command.hpp"
 #include "app/cli/groom_command.hpp"
 #include "app/cli/orient_command.hpp"
+#include "app/cli/scan_command.hpp"
 #include "app/cli/simulate_command.hpp"
 #include "app/cli/synth_capture_command.hpp"
+#include "app/cli/tof_sim_command.hpp"
 #include "app/cli/train_dynamics_command.hpp"
 #include "app/headless.hpp"
 #include "app/window.hpp"
@@ -40,7 +42,7 @@ const std::vector<OptionSpec> kStudioOptions = {
     {"project", "FILE", "open a project (.ssproj)"},
     {"capture", "DIR",
      "open a capture folder (images/, masks/, sparse/0/; docs/capture-folder.md)"},
-    {"workspace", "NAME", "start in capture, groom, fit or animate"},
+    {"workspace", "NAME", "start in capture, scan, groom, fit or animate"},
     {"size", "WxH", "window size in pixels"},
     {"screenshot", "FILE",
      "write the window's pixels to FILE.png after --frames frames, then quit"},
@@ -54,7 +56,9 @@ const std::vector<OptionSpec> kSnapshotOptions = {
     {"project", "FILE", "render this project (.ssproj)"},
     {"demo", "STYLE", "render the demo scene: straight, wavy or curly"},
     {"capture", "DIR", "render a capture folder (docs/capture-folder.md)"},
-    {"workspace", "NAME", "capture, groom, fit or animate (default groom)"},
+    {"scan", "DIR", "scan a time-of-flight capture (docs/scan-format.md) and show the result"},
+    {"scan-iterations", "N", "with --scan: refinement iterations (default 7)"},
+    {"workspace", "NAME", "capture, scan, groom, fit or animate (default groom; scan with --scan)"},
     {"camera", "N", "look through camera N of the scene's camera rig"},
     {"image-view", "", "capture workspace: show camera N's picture instead of the 3D view"},
     {"layers", "LIST",
@@ -142,9 +146,12 @@ int run_metrics(const Args& args) {
 
 int run_snapshot(const Args& args) {
   SnapshotRequest request;
-  const int sources = args.has("project") + args.has("demo") + args.has("capture");
+  const int sources =
+      args.has("project") + args.has("demo") + args.has("capture") + args.has("scan");
   if (sources != 1)
-    throw UsageError("give exactly one of --project FILE, --demo STYLE or --capture DIR");
+    throw UsageError(
+        "give exactly one of --project FILE, --demo STYLE, --capture DIR or --scan DIR");
+  if (auto s = args.get("scan")) request.scan = *s;
   if (auto p = args.get("project")) request.project = *p;
   if (auto d = args.get("demo")) request.demo = *d;
   if (auto c = args.get("capture")) request.capture = *c;
@@ -172,6 +179,11 @@ int run_snapshot(const Args& args) {
   }
   if (request.image_view && request.camera < 0 && !args.has("camera")) request.camera = 0;
   request.workspace = workspace_option(args);
+  if (!request.scan.empty() && !args.has("workspace")) request.workspace = Workspace::Scan;
+  if (auto n = args.get("scan-iterations")) {
+    if (request.scan.empty()) throw UsageError("--scan-iterations needs --scan DIR");
+    request.scan_iterations = static_cast<int>(parse_count_in(*n, "--scan-iterations", 0, 50));
+  }
   if (args.has("camera") && args.has("orbit"))
     throw UsageError("give --camera or --orbit, not both");
   if (auto c = args.get("camera")) {
@@ -273,8 +285,8 @@ std::vector<Subcommand> subcommands() {
        "strand-studio [studio] [--demo STYLE | --project FILE] [--workspace NAME]", kStudioOptions,
        run_studio},
       {"snapshot", "render what the studio shows to a PNG, headless (OSMesa)",
-       "strand-studio snapshot (--project P | --demo STYLE) --workspace NAME (--camera N | --orbit "
-       "AZ,EL,DIST) --size WxH [--no-ui] --out FILE.png",
+       "strand-studio snapshot (--project P | --demo STYLE | --capture DIR | --scan DIR) "
+       "--workspace NAME (--camera N | --orbit AZ,EL,DIST) --size WxH [--no-ui] --out FILE.png",
        kSnapshotOptions, run_snapshot},
       {"demo", "write snapshots of every workspace of the demo and a timing report, headless",
        "strand-studio demo [--out DIR] [--style STYLE] [--size WxH]", kDemoOptions, run_demo},
@@ -287,6 +299,8 @@ std::vector<Subcommand> subcommands() {
        {},
        0,
        run_synth_capture},
+      {"tof-sim", kTofSimSummary, kTofSimUsage, tof_sim_options(), {}, 0, run_tof_sim},
+      {"scan", kScanSummary, kScanUsage, scan_options(), {}, 0, run_scan},
       {"groom", kGroomSummary, kGroomUsage, groom_options(), {}, 0, run_groom},
       {"simulate", kSimulateSummary, kSimulateUsage, simulate_options(), {}, 0, run_simulate},
       {"train-dynamics",

@@ -8,6 +8,7 @@
 #include <csetjmp>
 #include <cstdio>
 #include <cstring>
+#include <fstream>
 #include <string>
 
 namespace ss {
@@ -214,6 +215,22 @@ Image8 read_png8(const fs::path& path) {
 }
 Image16 read_png16(const fs::path& path) {
   return read_png<Image16>(path, true);
+}
+
+int png_bit_depth(const fs::path& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw FileError(path, "cannot open the file");
+  // Signature (8), IHDR length (4) and type (4), width (4), height (4), then the bit depth.
+  unsigned char header[25] = {};
+  in.read(reinterpret_cast<char*>(header), sizeof header);
+  const auto got = static_cast<std::uint64_t>(in.gcount());
+  if (got < 8 || png_sig_cmp(header, 0, 8) != 0)
+    throw FileError::at_offset(path, 0, "not a PNG file (bad signature)");
+  if (got < sizeof header)
+    throw FileError::at_offset(path, got, "unexpected end of file in the PNG header (truncated)");
+  if (std::memcmp(header + 12, "IHDR", 4) != 0)
+    throw FileError::at_offset(path, 12, "the first PNG chunk is not IHDR");
+  return header[24];
 }
 
 void write_png(const fs::path& path, const Image8& image) {

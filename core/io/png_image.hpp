@@ -32,6 +32,11 @@ Image8 read_png8(const std::filesystem::path& path);
 // promoted by v * 257 (so 255 -> 65535); otherwise as read_png8.
 Image16 read_png16(const std::filesystem::path& path);
 
+// The bit depth per sample stored in the file's header (1, 2, 4, 8 or 16), read from the first
+// 26 bytes only; read_png16 promotes 8-bit files, so callers that need true 16-bit data (depth
+// maps) check this first. Throws FileError (file@offset) for missing, short or non-PNG files.
+int png_bit_depth(const std::filesystem::path& path);
+
 // Writes an 8- or 16-bit PNG, atomically. FileError when the image is empty, larger than
 // kMaxPngSide, has 0 or more than 4 channels, or its pixel count disagrees with its size.
 void write_png(const std::filesystem::path& path, const Image8& image);

@@ -1,0 +1,69 @@
+// Scan figures: the default simulated capture (8 views x 100 frames of 176 x 144, straight
+// hair) from frames in memory to the final mesh, with the time of every stage, ε before and
+// after refinement and the distances to the true surface of the scan and of the naive baseline
+// (average meshes + rigid registration + Poisson). The Poisson helper is the one built next to
+// this program's build tree (STRAND_STUDIO_POISSON overrides).
+#include <benchmark/benchmark.h>
+
+#include "app/resources.hpp"
+#include "core/scan/scan_pipeline.hpp"
+#include "core/scan/tof_simulator.hpp"
+
+#include <cstdlib>
+#include <filesystem>
+
+namespace ss::scan {
+namespace {
+
+const TofCapture& capture() {
+  static const TofCapture c = simulate_tof_capture(TofSimOptions{});
+  return c;
+}
+
+std::filesystem::path helper() {
+  if (const char* env = std::getenv("STRAND_STUDIO_POISSON"); env && *env) return env;
+  const auto dir = executable_path().parent_path();
+  return std::filesystem::exists(dir / "strand-studio-poisson")
+             ? dir / "strand-studio-poisson"
+             : dir.parent_path() / "strand-studio-poisson";
+}
+
+// range(0): 1 also reconstructs the baseline and measures both against the truth.
+void BM_ScanToFinalMesh(benchmark::State& state) {
+  ScanOptions o;
+  o.poisson_helper = helper();
+  o.baseline = state.range(0) != 0;
+  const TofCapture& c = capture();
+  TofCapture without_truth;
+  without_truth.views = c.views;
+  ScanReport last;
+  for (auto _ : state) {
+    const ScanResult r = run_scan(o.baseline ? c : without_truth, o);
+    last = r.report;
+    state.SetIterationTime(r.report.seconds_total);
+  }
+  for (const auto& [stage, seconds] : last.seconds_per_stage)
+    state.counters[stage + "_s"] = seconds;
+  state.counters["eps_before_cm"] = last.eps_before_cm;
+  state.counters["eps_after_cm"] = last.eps_after_cm;
+  state.counters["iterations"] = static_cast<double>(last.eps_per_iteration_cm.size());
+  if (last.gt_mean_cm) {
+    state.counters["gt_mean_cm"] = *last.gt_mean_cm;
+    state.counters["gt_p95_cm"] = *last.gt_p95_cm;
+    state.counters["gt_hair_mean_cm"] = *last.gt_hair_mean_cm;
+    state.counters["naive_gt_hair_mean_cm"] = last.naive_gt_hair_mean_cm.value_or(0);
+    state.counters["naive_gt_mean_cm"] = last.naive_gt_mean_cm.value_or(0);
+  }
+}
+
+BENCHMARK(BM_ScanToFinalMesh)
+    ->Arg(0)
+    ->Arg(1)
+    ->Unit(benchmark::kSecond)
+    ->UseManualTime()
+    ->Iterations(3);
+
+}  // namespace
+}  // namespace ss::scan
+
+BENCHMARK_MAIN();

@@ -1,0 +1,446 @@
+#include "core/scan/tof_simulator.hpp"
+
+#include "core/geom/hair_volume.hpp"
+#include "core/geom/surface_query.hpp"
+#include "core/synthetic/head_mesh.hpp"
+#include "core/synthetic/random.hpp"
+
+#include <tbb/blocked_range.h>
+#include <tbb/parallel_for.h>
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <complex>
+#include <memory>
+#include <stdexcept>
+#include <string>
+
+namespace ss::scan {
+
+namespace {
+
+using Vec3 = Eigen::Vector3f;
+using Vec3d = Eigen::Vector3d;
+
+constexpr double kTwoPi = 6.283185307179586;
+
+// Random streams, so that changing one part of the simulation leaves the others' numbers alone.
+constexpr std::uint64_t kDeformStream = 1ull << 60;
+constexpr std::uint64_t kFieldStream = 2ull << 60;
+constexpr std::uint64_t kJitterStream = 3ull << 60;
+constexpr std::uint64_t kNoiseStream = 4ull << 60;
+
+void require(bool ok, const std::string& what) {
+  if (!ok) throw std::invalid_argument("simulate_tof_capture: " + what);
+}
+
+void validate(const TofSimOptions& o) {
+  require(o.views >= 1 && o.views <= 360, "views must be in 1..360");
+  require(o.frames >= 1 && o.frames <= 100000, "frames must be in 1..100000");
+  require(o.width >= 1 && o.width <= 4096 && o.height >= 1 && o.height <= 4096,
+          "image size must be in 1x1..4096x4096");
+  require(o.supersampling >= 1 && o.supersampling <= 8, "supersampling must be in 1..8");
+  require(std::isfinite(o.camera_distance) && o.camera_distance > 0.3,
+          "camera_distance must be finite and above 0.3 m (outside the body)");
+  require(std::isfinite(o.camera_height), "camera_height must be finite");
+  require(std::isfinite(o.turn_step), "turn_step must be finite");
+  require(std::isfinite(o.hfov) && o.hfov > 0 && o.hfov < M_PI, "hfov must be in (0, pi)");
+  require(std::isfinite(o.vfov) && o.vfov > 0 && o.vfov < M_PI, "vfov must be in (0, pi)");
+  const auto nonneg = [](float v) { return std::isfinite(v) && v >= 0; };
+  require(nonneg(o.depth_noise) && nonneg(o.body_bias_max) && nonneg(o.hair_bias_min) &&
+              nonneg(o.hair_bias_max) && nonneg(o.hair_temporal_noise) &&
+              nonneg(o.amplitude_noise) && nonneg(o.jitter_translation) &&
+              nonneg(o.jitter_rotation) && nonneg(o.deformation) && nonneg(o.background_distance),
+          "noise, bias, jitter, deformation and background distance must be finite and >= 0");
+  require(o.hair_bias_min <= o.hair_bias_max, "hair_bias_min must not exceed hair_bias_max");
+  require(std::isfinite(o.reference_distance) && o.reference_distance > 0,
+          "reference_distance must be positive");
+  require(std::isfinite(o.min_amplitude) && o.min_amplitude > 0 && o.min_amplitude < 1,
+          "min_amplitude must be in (0, 1)");
+  require(std::isfinite(o.modulation_range) && o.modulation_range > 0,
+          "modulation_range must be positive");
+  const auto unit = [](float v) { return std::isfinite(v) && v > 0 && v <= 1; };
+  require(unit(o.skin_reflectivity) && unit(o.hair_reflectivity) && unit(o.wall_reflectivity),
+          "reflectivities must be in (0, 1]");
+  require(o.background_distance == 0 || o.background_distance > o.camera_distance,
+          "background_distance must lie behind the person (or be 0)");
+}
+
+// Standard normal pair by Box-Muller from two bit-exact uniforms.
+std::pair<double, double> gaussian_pair(synthetic::Rng& rng) {
+  const double u1 = 1.0 - rng.uniform_double();  // (0, 1]
+  const double u2 = rng.uniform_double();
+  const double r = std::sqrt(-2.0 * std::log(u1));
+  return {r * std::cos(kTwoPi * u2), r * std::sin(kTwoPi * u2)};
+}
+
+// A smooth random field over the image in [0, 1]: a few plane waves of 20..80 pixel wavelength,
+// roughly unit variance before it is squeezed around 0.5.
+class SmoothField {
+ public:
+  SmoothField(std::uint64_t seed, std::uint64_t stream) {
+    synthetic::Rng rng(seed, stream);
+    for (auto& w : waves_) {
+      const double angle = kTwoPi * rng.uniform_double();
+      const double k = kTwoPi / (20.0 + 60.0 * rng.uniform_double());
+      w = {k * std::cos(angle), k * std::sin(angle), kTwoPi * rng.uniform_double()};
+    }
+  }
+  float operator()(double u, double v) const {
+    double s = 0;
+    for (const auto& w : waves_) s += std::sin(w[0] * u + w[1] * v + w[2]);
+    s /= std::sqrt(waves_.size() / 2.0);
+    return static_cast<float>(std::clamp(0.5 + 0.3 * s, 0.0, 1.0));
+  }
+
+ private:
+  std::array<std::array<double, 3>, 6> waves_;
+};
+
+// The per-view low-frequency deformation: three sinusoids of world position with random
+// directions and 0.5..1 m wavelengths; |displacement| <= amplitude.
+class Deformation {
+ public:
+  Deformation(std::uint64_t seed, std::uint64_t stream, float amplitude) : amplitude_(amplitude) {
+    synthetic::Rng rng(seed, stream);
+    const auto unit = [&rng] {
+      // Uniform on the sphere.
+      const double z = 2.0 * rng.uniform_double() - 1.0, a = kTwoPi * rng.uniform_double();
+      const double s = std::sqrt(std::max(0.0, 1.0 - z * z));
+      return Vec3d(s * std::cos(a), s * std::sin(a), z);
+    };
+    for (Term& t : terms_) {
+      t.direction = unit();
+      t.wave = unit() * (kTwoPi / (0.5 + 0.5 * rng.uniform_double()));
+      t.phase = kTwoPi * rng.uniform_double();
+    }
+  }
+  Vec3 displacement(const Vec3& p) const {
+    Vec3d d = Vec3d::Zero();
+    for (const Term& t : terms_)
+      d += t.direction * std::sin(t.wave.dot(p.cast<double>()) + t.phase);
+    return (d * (amplitude_ / static_cast<double>(terms_.size()))).cast<float>();
+  }
+  void apply(MeshData* mesh) const {
+    for (const auto vh : mesh->mesh.vertices()) {
+      const auto& q = mesh->mesh.point(vh);
+      const Vec3 p(q[0], q[1], q[2]);
+      const Vec3 moved = p + displacement(p);
+      mesh->mesh.set_point(vh, TriMesh::Point(moved.x(), moved.y(), moved.z()));
+    }
+    mesh->update_normals();
+  }
+
+ private:
+  struct Term {
+    Vec3d direction, wave;
+    double phase = 0;
+  };
+  std::array<Term, 3> terms_;
+  double amplitude_;
+};
+
+// What one pixel sees while the person holds still, from its supersampled rays.
+struct PixelReturn {
+  float person_amplitude = 0;  // mean over the pixel's rays (rays missing the person count 0)
+  float person_range = 0;      // amplitude-weighted radial distance including the bias, metres
+  float plain_range = 0;       // the same without the bias (the surface itself)
+  float hair_share = 0;        // share of the person's amplitude that came from hair
+  float bias = 0;              // amplitude-weighted bias
+  Vec3 point = Vec3::Zero();   // amplitude-weighted surface point, camera coordinates
+  Vec3 normal = Vec3::Zero();  // amplitude-weighted unit normal facing the camera
+  float wall_amplitude = 0;
+  float wall_range = 0;
+  std::uint8_t label = 0;
+};
+
+Eigen::Isometry3d rotation_y_about(const Vec3d& pivot, double angle) {
+  Eigen::Isometry3d t = Eigen::Isometry3d::Identity();
+  t.translate(pivot);
+  t.rotate(Eigen::AngleAxisd(angle, Vec3d::UnitY()));
+  t.translate(-pivot);
+  return t;
+}
+
+RegionLabel hit_label(const MeshData& mesh, const geom::SurfaceHit& hit) {
+  if (!mesh.has_labels()) return RegionLabel::Unlabelled;
+  // SurfaceQuery reports barycentric weights in the face's vertex order.
+  std::array<int, 3> corner{};
+  int c = 0;
+  for (const auto vh : mesh.mesh.fv_range(TriMesh::FaceHandle(hit.face)))
+    if (c < 3) corner[c++] = vh.idx();
+  int best = 0;
+  for (int i = 1; i < 3; ++i)
+    if (hit.barycentric[i] > hit.barycentric[best]) best = i;
+  return static_cast<RegionLabel>(mesh.labels[static_cast<std::size_t>(corner[best])]);
+}
+
+}  // namespace
+
+TofIntrinsics tof_intrinsics(const TofSimOptions& o) {
+  TofIntrinsics k;
+  k.width = o.width;
+  k.height = o.height;
+  k.fx = 0.5 * o.width / std::tan(0.5 * o.hfov);
+  k.fy = 0.5 * o.height / std::tan(0.5 * o.vfov);
+  k.cx = 0.5 * o.width;
+  k.cy = 0.5 * o.height;
+  return k;
+}
+
+TofScene make_tof_scene(const TofSimOptions& o) {
+  // The demo bust and its hair surface, as build_demo_scene makes them.
+  TofScene scene;
+  synthetic::HeadParams head_params;
+  head_params.seed = o.seed;
+  scene.head = synthetic::make_head_bust(head_params);
+  synthetic::HairParams hair = synthetic::hair_params(o.style);
+  hair.seed = o.seed;
+  hair.head = head_params;
+  if (o.strands > 0) hair.strands = o.strands;
+  scene.surface =
+      geom::build_hair_volume(scene.head, synthetic::grow_hairstyle(scene.head, hair)).surface;
+  return scene;
+}
+
+TofCapture simulate_tof_capture(const TofSimOptions& o, std::vector<TofPixelTruth>* pixel_truth) {
+  validate(o);
+  return simulate_tof_capture(make_tof_scene(o), o, pixel_truth);
+}
+
+TofCapture simulate_tof_capture(const TofScene& scene, const TofSimOptions& o,
+                                std::vector<TofPixelTruth>* pixel_truth) {
+  validate(o);
+  require(scene.head.mesh.n_faces() > 0 && scene.surface && scene.surface->mesh.n_faces() > 0,
+          "the scene has no faces");
+  const MeshData& head = scene.head;
+  const MeshData& surface = *scene.surface;
+
+  // The turning axis runs vertically through the middle of the bust's footprint.
+  Vec3d lo = Vec3d::Constant(INFINITY), hi = -lo;
+  for (const auto vh : head.mesh.vertices()) {
+    const auto& p = head.mesh.point(vh);
+    const Vec3d q(p[0], p[1], p[2]);
+    lo = lo.cwiseMin(q);
+    hi = hi.cwiseMax(q);
+  }
+  const Vec3d pivot(0.5 * (lo.x() + hi.x()), o.camera_height, 0.5 * (lo.z() + hi.z()));
+  // Camera: x = world x, y = -world y, z = -world z, optical centre camera_distance in front.
+  Eigen::Isometry3d camera = Eigen::Isometry3d::Identity();
+  camera.linear() = Vec3d(1, -1, -1).asDiagonal();
+  const Vec3d eye = pivot + Vec3d(0, 0, o.camera_distance);
+  camera.translation() = -(camera.linear() * eye);
+  const Vec3 pivot_camera = (camera * pivot).cast<float>();
+
+  const TofIntrinsics K = tof_intrinsics(o);
+  const int W = o.width, H = o.height, S = o.supersampling;
+  const std::size_t pixels = static_cast<std::size_t>(W) * H;
+  const float reference_amplitude =
+      o.skin_reflectivity / (o.reference_distance * o.reference_distance);
+  const double phase_per_metre = kTwoPi / o.modulation_range;
+
+  TofCapture capture;
+  TofTruth truth;
+  truth.surface = surface;
+  capture.views.resize(static_cast<std::size_t>(o.views));
+  if (pixel_truth) pixel_truth->assign(static_cast<std::size_t>(o.views), {});
+
+  for (int k = 0; k < o.views; ++k) {
+    const Eigen::Isometry3d world_to_camera = camera * rotation_y_about(pivot, k * o.turn_step);
+    truth.world_to_camera.push_back(world_to_camera);
+
+    // The body of this view: deformed before casting; the head below the hair moves with it.
+    const Deformation deform(o.seed, kDeformStream + static_cast<std::uint64_t>(k), o.deformation);
+    auto view_surface = std::make_shared<MeshData>(surface);
+    auto view_head = std::make_shared<MeshData>(head);
+    deform.apply(view_surface.get());
+    deform.apply(view_head.get());
+    const Eigen::Matrix4f to_camera = world_to_camera.matrix().cast<float>();
+    const geom::SurfaceQuery person({{view_surface, to_camera, 0}});
+    const geom::SurfaceQuery skull({{view_head, to_camera, 0}});
+
+    const SmoothField body_field(o.seed, kFieldStream + 2 * static_cast<std::uint64_t>(k));
+    const SmoothField hair_field(o.seed, kFieldStream + 2 * static_cast<std::uint64_t>(k) + 1);
+
+    std::vector<PixelReturn> returns(pixels);
+    tbb::parallel_for(tbb::blocked_range<int>(0, H), [&](const tbb::blocked_range<int>& rows) {
+      for (int v = rows.begin(); v < rows.end(); ++v)
+        for (int u = 0; u < W; ++u) {
+          PixelReturn& px = returns[static_cast<std::size_t>(v) * W + u];
+          const float body_bias = o.body_bias_max * body_field(u + 0.5, v + 0.5);
+          const float hair_bias_wanted =
+              o.hair_bias_min + (o.hair_bias_max - o.hair_bias_min) * hair_field(u + 0.5, v + 0.5);
+          double a_sum = 0, ar_sum = 0, ar_plain = 0, a_hair = 0, a_bias = 0, w_sum = 0, wr_sum = 0;
+          Vec3 p_sum = Vec3::Zero(), n_sum = Vec3::Zero();
+          std::array<double, 5> label_weight{};
+          for (int j = 0; j < S; ++j)
+            for (int i = 0; i < S; ++i) {
+              const Vec3 ray(static_cast<float>((u + (i + 0.5) / S - K.cx) / K.fx),
+                             static_cast<float>((v + (j + 0.5) / S - K.cy) / K.fy), 1.0f);
+              const Vec3 d = ray.normalized();
+              const geom::SurfaceHit hit = person.pick(Vec3::Zero(), d);
+              if (hit.valid()) {
+                const RegionLabel label = hit_label(*view_surface, hit);
+                const bool is_hair = label == RegionLabel::Hair;
+                const float r = hit.distance;
+                Vec3 n = hit.normal;
+                if (n.dot(d) > 0) n = -n;
+                const float cosine = std::min(1.0f, -n.dot(d));
+                const float a =
+                    (is_hair ? o.hair_reflectivity : o.skin_reflectivity) * cosine / (r * r);
+                float bias = body_bias;
+                if (is_hair) {
+                  // Mixed returns come from within the hair, not from behind the scalp.
+                  const geom::SurfaceHit inner = skull.pick(Vec3::Zero(), d);
+                  const float thickness = inner.valid() ? inner.distance - r : o.hair_bias_max;
+                  bias = std::max(o.hair_bias_min, std::min(hair_bias_wanted, thickness));
+                }
+                a_sum += a;
+                ar_sum += a * (r + bias);
+                ar_plain += a * r;
+                a_bias += a * bias;
+                if (is_hair) a_hair += a;
+                p_sum += a * hit.point;
+                n_sum += a * n;
+                label_weight[std::min<std::size_t>(static_cast<std::size_t>(label), 4)] += a;
+              } else if (o.background_distance > 0) {
+                const float r = o.background_distance / d.z();
+                const float a = o.wall_reflectivity * d.z() / (r * r);
+                w_sum += a;
+                wr_sum += a * r;
+              }
+            }
+          const double n_rays = static_cast<double>(S) * S;
+          if (a_sum > 0) {
+            px.person_amplitude = static_cast<float>(a_sum / n_rays);
+            px.person_range = static_cast<float>(ar_sum / a_sum);
+            px.plain_range = static_cast<float>(ar_plain / a_sum);
+            px.hair_share = static_cast<float>(a_hair / a_sum);
+            px.bias = static_cast<float>(a_bias / a_sum);
+            px.point = p_sum / static_cast<float>(a_sum);
+            px.normal = n_sum.normalized();
+            px.label = static_cast<std::uint8_t>(
+                std::max_element(label_weight.begin(), label_weight.end()) - label_weight.begin());
+          }
+          if (w_sum > 0) {
+            px.wall_amplitude = static_cast<float>(w_sum / n_rays);
+            px.wall_range = static_cast<float>(wr_sum / w_sum);
+          }
+        }
+    });
+
+    if (pixel_truth) {
+      TofPixelTruth& t = (*pixel_truth)[static_cast<std::size_t>(k)];
+      t.label.assign(pixels, 0);
+      t.bias_m.assign(pixels, 0.f);
+      t.background_share.assign(pixels, 0.f);
+      for (std::size_t p = 0; p < pixels; ++p) {
+        const PixelReturn& px = returns[p];
+        const float total = px.person_amplitude + px.wall_amplitude;
+        if (total <= 0) continue;
+        t.background_share[p] = px.wall_amplitude / total;
+        if (px.person_amplitude >= px.wall_amplitude) t.label[p] = px.label;
+        if (px.person_amplitude > 0) t.bias_m[p] = px.bias;
+      }
+    }
+
+    // The unit viewing ray of each pixel centre, and its z (depth = range * z).
+    std::vector<Vec3> centre_ray(pixels);
+    for (int v = 0; v < H; ++v)
+      for (int u = 0; u < W; ++u)
+        centre_ray[static_cast<std::size_t>(v) * W + u] =
+            Vec3(static_cast<float>((u + 0.5 - K.cx) / K.fx),
+                 static_cast<float>((v + 0.5 - K.cy) / K.fy), 1.0f)
+                .normalized();
+
+    TofView& view = capture.views[static_cast<std::size_t>(k)];
+    char name[32];
+    std::snprintf(name, sizeof name, "view_%02d", k);
+    view.name = name;
+    view.intrinsics = K;
+    view.frames.resize(static_cast<std::size_t>(o.frames));
+
+    for (int f = 0; f < o.frames; ++f) {
+      // The person's sway in this frame, about the turning axis at camera_height.
+      Eigen::Matrix3f sway_r = Eigen::Matrix3f::Identity();
+      Vec3 sway_t = Vec3::Zero();
+      if (f > 0) {
+        synthetic::Rng rng(o.seed, kJitterStream + (static_cast<std::uint64_t>(k) << 24) +
+                                       static_cast<std::uint64_t>(f));
+        const auto [g0, g1] = gaussian_pair(rng);
+        const auto [g2, g3] = gaussian_pair(rng);
+        const auto [g4, g5] = gaussian_pair(rng);
+        const Vec3d axis = Vec3d(g0, g1, g2).normalized();
+        sway_r = Eigen::AngleAxisd(o.jitter_rotation * g3, axis).toRotationMatrix().cast<float>();
+        sway_t = Vec3(static_cast<float>(o.jitter_translation * g4),
+                      static_cast<float>(o.jitter_translation * g5),
+                      static_cast<float>(o.jitter_translation * gaussian_pair(rng).first));
+      }
+      TofFrame& frame = view.frames[static_cast<std::size_t>(f)];
+      frame.depth_m.assign(pixels, 0.f);
+      frame.amplitude.assign(pixels, 0.f);
+      tbb::parallel_for(tbb::blocked_range<int>(0, H), [&](const tbb::blocked_range<int>& rows) {
+        for (int v = rows.begin(); v < rows.end(); ++v) {
+          synthetic::Rng rng(o.seed, kNoiseStream + (static_cast<std::uint64_t>(k) << 40) +
+                                         (static_cast<std::uint64_t>(f) << 16) +
+                                         static_cast<std::uint64_t>(v));
+          for (int u = 0; u < W; ++u) {
+            const std::size_t p = static_cast<std::size_t>(v) * W + u;
+            const PixelReturn& px = returns[p];
+            const auto [g_depth, g_amp] = gaussian_pair(rng);
+            if (px.person_amplitude <= 0 && px.wall_amplitude <= 0) continue;
+            const Vec3& c = centre_ray[p];
+            double range = 0, amplitude = 0;
+            float person_range = px.person_range;
+            if (px.person_amplitude > 0 && f > 0) {
+              // The swayed tangent plane crossed by the pixel's ray, against the still one.
+              const Vec3 n1 = sway_r * px.normal;
+              const Vec3 p1 = pivot_camera + sway_r * (px.point - pivot_camera) + sway_t;
+              const float c0 = px.normal.dot(c), c1 = n1.dot(c);
+              if (std::abs(c0) > 0.05f && std::abs(c1) > 0.05f) {
+                const float t0 = px.normal.dot(px.point) / c0, t1 = n1.dot(p1) / c1;
+                person_range += std::clamp(t1 - t0, -0.02f, 0.02f);
+              }
+            }
+            if (px.person_amplitude > 0 && px.wall_amplitude > 0) {
+              // Returns of one pixel add as phasors of the modulation.
+              const std::complex<double> sum = std::polar(static_cast<double>(px.person_amplitude),
+                                                          phase_per_metre * person_range) +
+                                               std::polar(static_cast<double>(px.wall_amplitude),
+                                                          phase_per_metre * px.wall_range);
+              amplitude = std::abs(sum);
+              double phase = std::arg(sum);
+              if (phase < 0) phase += kTwoPi;
+              range = phase / phase_per_metre;
+            } else if (px.person_amplitude > 0) {
+              amplitude = px.person_amplitude;
+              range = person_range;
+            } else {
+              amplitude = px.wall_amplitude;
+              range = px.wall_range;
+            }
+            const double hair =
+                px.hair_share * px.person_amplitude / (px.person_amplitude + px.wall_amplitude);
+            const double rel = range / o.reference_distance;
+            const double sigma =
+                o.depth_noise * rel * rel *
+                std::sqrt(reference_amplitude / std::max<double>(amplitude, o.min_amplitude));
+            const double sigma_hair = hair * o.hair_temporal_noise;
+            const double noisy_range =
+                range + std::sqrt(sigma * sigma + sigma_hair * sigma_hair) * g_depth;
+            const double noisy_amplitude =
+                std::clamp(amplitude + o.amplitude_noise * g_amp, 0.0, 1.0);
+            frame.amplitude[p] = static_cast<float>(noisy_amplitude);
+            if (noisy_amplitude >= o.min_amplitude && noisy_range > 0)
+              frame.depth_m[p] = static_cast<float>(noisy_range * c.z());
+          }
+        }
+      });
+    }
+  }
+  capture.truth = std::move(truth);
+  return capture;
+}
+
+}  // namespace ss::scan
