@@ -1,5 +1,8 @@
 #include "app/headless.hpp"
 
+#include "core/scan/tof_capture_io.hpp"
+#include "core/scan/tof_simulator.hpp"
+
 #include <chrono>
 #include <cmath>
 #include <fstream>
@@ -89,6 +92,13 @@ void show_baked_frame(Studio& studio, const SnapshotRequest& request) {
   studio.show_animation_frame(*request.animate_frame);
 }
 
+void check_scan_done(Studio& studio) {
+  if (studio.scan().result) return;
+  for (const Message& m : studio.messages())
+    if (m.level == Message::Error) throw std::runtime_error(m.text);
+  throw std::runtime_error("the scan did not finish");
+}
+
 // Draws frames until the fit job waits in the pause after request.fit_iteration (or ends), so
 // the snapshot shows the run mid-way: plots, table and strands of that iteration. The other
 // jobs (none in a fit snapshot) are left to the caller's loop.
@@ -138,10 +148,21 @@ Image8 render_snapshot(const SnapshotRequest& request, SnapshotTimings* timings)
   } else if (!request.project.empty()) {
     std::string error;
     if (!studio.open_project_now(request.project, &error)) throw std::runtime_error(error);
+  } else if (!request.scan.empty()) {
+    studio.new_scene();
   } else {
     studio.load_demo_now(request.demo.empty() ? "wavy" : request.demo);
   }
   configure_view(studio, request);
+  if (!request.scan.empty()) {
+    const std::size_t before = studio.messages().size();
+    studio.open_scan_capture(request.scan);
+    if (studio.scan().folder.empty())
+      throw std::runtime_error(studio.messages().size() > before ? studio.messages().back().text
+                                                                 : "cannot open the scan");
+    studio.scan().options.max_refine_iterations = request.scan_iterations;
+    studio.start_scan();
+  }
   if (request.compute_maps) studio.compute_orientation_maps();
   if (request.fibres) studio.generate_fibres();
   if (request.animate_frame) start_bake(studio, request);
@@ -179,11 +200,12 @@ Image8 render_snapshot(const SnapshotRequest& request, SnapshotTimings* timings)
       frame();
       studio.tick(0.0, false);
       if (studio.jobs().idle() && !studio.capture_busy() && !studio.groom_busy() &&
-          !studio.animate_busy())
+          !studio.animate_busy() && !studio.scan_busy())
         break;
       studio.jobs().wait_all();
     }
     if (request.animate_frame) show_baked_frame(studio, request);
+    if (!request.scan.empty()) check_scan_done(studio);
     for (int i = 0; i < kWarmupFrames; ++i) frame();
     image = read_default_framebuffer(request.width, request.height);
     if (request.fit_iteration) studio.cancel_fit();
@@ -191,10 +213,13 @@ Image8 render_snapshot(const SnapshotRequest& request, SnapshotTimings* timings)
     if (request.fit_iteration) wait_for_fit_pause(studio, [] {});
     while (!request.fit_iteration) {
       studio.tick(0.0, false);
-      if (studio.jobs().idle() && !studio.groom_busy() && !studio.animate_busy()) break;
+      if (studio.jobs().idle() && !studio.groom_busy() && !studio.animate_busy() &&
+          !studio.scan_busy())
+        break;
       studio.jobs().wait_all();
     }
     if (request.animate_frame) show_baked_frame(studio, request);
+    if (!request.scan.empty()) check_scan_done(studio);
     studio.render_viewport(request.width, request.height);
     image = engine->read_pixels();
   }
@@ -226,6 +251,16 @@ int run_headless_demo(const std::filesystem::path& out_dir, const std::string& p
       if (w == Workspace::Animate) {
         request.animate_frame = 45;
         request.trails = true;
+      }
+      if (w == Workspace::Scan) {
+        // A short simulated time-of-flight capture of the demo's hairstyle, scanned.
+        scan::TofSimOptions o;
+        o.views = 8;
+        o.frames = 10;
+        synthetic::parse_hair_preset(preset, &o.style);
+        request.scan = out_dir / "tof-capture";
+        scan::write_tof_capture(scan::simulate_tof_capture(o), request.scan);
+        request.scan_iterations = 4;
       }
       SnapshotTimings t;
       const Image8 image = render_snapshot(request, &t);

@@ -14,6 +14,10 @@ struct SnapshotRequest {
   std::string demo;  // preset name, or empty when `project` is set
   std::filesystem::path project;
   std::filesystem::path capture;  // a capture folder (docs/capture-folder.md)
+  // A time-of-flight capture (docs/scan-format.md) scanned into an empty scene before the
+  // snapshot (Scan workspace), with this many refinement iterations.
+  std::filesystem::path scan;
+  int scan_iterations = 7;
   Workspace workspace = Workspace::Groom;
   int camera = -1;                       // look through this rig camera
   std::optional<Eigen::Vector3f> orbit;  // azimuth (deg), elevation (deg), distance (m)

@@ -11,9 +11,11 @@ namespace ss {
 struct StudioSettings {
   int window_width = 1280, window_height = 800;
   Workspace workspace = Workspace::Groom;
-  ViewSettings view[4] = {
+  // Indexed by the Workspace value.
+  ViewSettings view[kWorkspaceCount] = {
       default_view_settings(Workspace::Capture), default_view_settings(Workspace::Groom),
-      default_view_settings(Workspace::Fit), default_view_settings(Workspace::Animate)};
+      default_view_settings(Workspace::Fit), default_view_settings(Workspace::Animate),
+      default_view_settings(Workspace::Scan)};
   std::string last_directory;
   double autosave_idle_seconds = 2.0;
   double autosave_interval_seconds = 30.0;

@@ -29,7 +29,7 @@ Studio::Studio(RenderEngine& engine, StudioOptions options)
   settings_ = load_settings(options_.config_dir, &warning);
   if (!warning.empty()) post(Message::Warning, warning);
   workspace_ = settings_.workspace;
-  for (int i = 0; i < 4; ++i) viewport_.settings[i] = settings_.view[i];
+  for (int i = 0; i < kWorkspaceCount; ++i) viewport_.settings[i] = settings_.view[i];
   if (!settings_.last_directory.empty()) file_dialog_.directory = settings_.last_directory;
   viewport_.orbit.azimuth = 0.55f;
   viewport_.orbit.elevation = 0.12f;
@@ -50,8 +50,8 @@ Studio::~Studio() {
 }
 
 StudioContext Studio::context() {
-  return {scene_,       undo_,    jobs_,  engine_,  *this, workspace_, viewport_,
-          file_dialog_, capture_, groom_, animate_, fit_,  messages_,  keys_};
+  return {scene_,   undo_,  jobs_,    engine_, *this, workspace_, viewport_, file_dialog_,
+          capture_, groom_, animate_, fit_,    scan_, messages_,  keys_};
 }
 
 void Studio::post(Message::Level level, std::string text) {
@@ -330,7 +330,7 @@ void Studio::handle_shortcuts() {
   }
   if (!ctrl && key_pressed(ImGui::GetKeyIndex(ImGuiKey_Delete))) delete_selection();
   if (ctrl && keys_.digit1 >= 0)
-    for (int i = 0; i < 4; ++i)
+    for (int i = 0; i < kWorkspaceCount; ++i)
       if (key_pressed(keys_.digit1 + i)) workspace_ = kWorkspaces[i];
 }
 
@@ -421,6 +421,9 @@ void Studio::build_ui() {
     case Workspace::Animate:
       draw_animate_view(ctx, layout.workspace_panel);
       break;
+    case Workspace::Scan:
+      draw_scan_view(ctx, layout.workspace_panel);
+      break;
   }
   draw_viewport(ctx, layout.viewport);
   draw_inspector(ctx, layout.inspector);
@@ -448,6 +451,7 @@ void Studio::tick(double now, bool user_active) {
     if (outcome.id == bake_job_) animate_.baking = false;
     if (outcome.id == export_job_) animate_.exporting = false;
     if (outcome.id == train_job_) animate_.training = false;
+    if (outcome.id == scan_job_) scan_.running = false;  // the scene keeps the last scan
     if (outcome.id == fit_job_ && fit_.running) {
       // Cancelled or failed: the strands stay at the last snapshot, as one undo step.
       fit_.running = false;
@@ -501,7 +505,7 @@ void Studio::shutdown(int window_width, int window_height) {
   settings_.window_width = window_width;
   settings_.window_height = window_height;
   settings_.workspace = workspace_;
-  for (int i = 0; i < 4; ++i) settings_.view[i] = viewport_.settings[i];
+  for (int i = 0; i < kWorkspaceCount; ++i) settings_.view[i] = viewport_.settings[i];
   settings_.last_directory = file_dialog_.directory.string();
   try {
     save_settings(options_.config_dir, settings_);

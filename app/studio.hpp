@@ -94,6 +94,13 @@ class Studio final : public StudioCommands {
   void set_fit_paused(bool paused) override;
   void cancel_fit() override;
   FitViewState& fit() { return fit_; }
+  void open_scan_capture(const std::filesystem::path& folder) override;
+  void start_scan() override;
+  void cancel_scan() override;
+  void show_scan_refined(bool refined) override;
+  void send_scan_to_groom() override;
+  ScanViewState& scan() { return scan_; }
+  bool scan_busy() const { return scan_.running; }
   bool fit_busy() const { return fit_.running; }
   AnimateViewState& animate() { return animate_; }
   bool animate_busy() const { return animate_.baking || animate_.exporting || animate_.training; }
@@ -129,6 +136,7 @@ class Studio final : public StudioCommands {
   // Shows the fit's latest snapshot (or the initialisation) in the "Fit" strand set.
   void update_fit_strands();
   void finish_fit(const FitRun& run);
+  void finish_scan(std::shared_ptr<const scan::ScanResult> result);
   void draw_modals();
   nlohmann::json studio_state() const;
   void apply_studio_state(const nlohmann::json& state);
@@ -147,10 +155,11 @@ class Studio final : public StudioCommands {
   GroomViewState groom_;
   AnimateViewState animate_;
   FitViewState fit_;
+  ScanViewState scan_;
   std::mutex follower_mutex_;
   std::uint64_t capture_requested_key_ = 0;
   JobId compose_job_ = 0, maps_job_ = 0, fibre_job_ = 0, volume_job_ = 0, bake_job_ = 0,
-        export_job_ = 0, fit_job_ = 0, train_job_ = 0;
+        export_job_ = 0, fit_job_ = 0, train_job_ = 0, scan_job_ = 0;
   std::shared_ptr<groom::FibreGenerator> fibre_generator_;
   KeyBindings keys_;
   std::deque<Message> messages_;

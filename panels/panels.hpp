@@ -28,6 +28,7 @@ void draw_status_bar(StudioContext& ctx, const Rect& rect);
 void draw_capture_view(StudioContext& ctx, const Rect& rect);
 void draw_groom_view(StudioContext& ctx, const Rect& rect);
 void draw_fit_view(StudioContext& ctx, const Rect& rect);
+void draw_scan_view(StudioContext& ctx, const Rect& rect);
 void draw_animate_view(StudioContext& ctx, const Rect& rect);
 // The Capture workspace's camera picture, drawn in the viewport's place.
 void draw_camera_image(StudioContext& ctx, const Rect& rect);

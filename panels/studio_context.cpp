@@ -18,6 +18,8 @@ const char* workspace_name(Workspace w) {
       return "Fit";
     case Workspace::Animate:
       return "Animate";
+    case Workspace::Scan:
+      return "Scan";
   }
   return "Capture";
 }
@@ -32,6 +34,8 @@ const char* workspace_id(Workspace w) {
       return "fit";
     case Workspace::Animate:
       return "animate";
+    case Workspace::Scan:
+      return "scan";
   }
   return "capture";
 }
@@ -63,6 +67,10 @@ ViewSettings default_view_settings(Workspace w) {
       s.show_cameras = false;
       s.show_guides = false;
       s.strand_color = StrandColorMode::RootToTip;
+      break;
+    case Workspace::Scan:
+      s.show_cameras = false;
+      s.show_guides = false;
       break;
   }
   return s;

@@ -14,6 +14,7 @@
 #include "core/groom/guide_edit.hpp"
 #include "core/jobs/job_runner.hpp"
 #include "core/metrics/strand_metrics.hpp"
+#include "core/scan/scan_pipeline.hpp"
 #include "core/scene/scene.hpp"
 #include "core/scene/undo_stack.hpp"
 #include "render/engine.hpp"
@@ -33,9 +34,11 @@
 
 namespace ss {
 
-enum class Workspace { Capture, Groom, Fit, Animate };
-constexpr Workspace kWorkspaces[] = {Workspace::Capture, Workspace::Groom, Workspace::Fit,
-                                     Workspace::Animate};
+enum class Workspace { Capture, Groom, Fit, Animate, Scan };
+// In the order of the workspace bar (and of the digit shortcuts): the order of the work.
+constexpr Workspace kWorkspaces[] = {Workspace::Capture, Workspace::Scan, Workspace::Groom,
+                                     Workspace::Fit, Workspace::Animate};
+constexpr int kWorkspaceCount = 5;
 const char* workspace_name(Workspace w);  // "Capture" ...
 const char* workspace_id(Workspace w);    // "capture" ...
 bool parse_workspace(const std::string& id, Workspace* w);
@@ -45,9 +48,9 @@ ViewSettings default_view_settings(Workspace w);
 
 struct ViewportState {
   OrbitCamera orbit;
-  int rig_camera = -1;                  // >= 0: look through that camera of the first rig
-  ViewSettings settings[4];             // per workspace
-  float moving_strand_fraction = 0.1f;  // level of detail while the camera moves
+  int rig_camera = -1;                     // >= 0: look through that camera of the first rig
+  ViewSettings settings[kWorkspaceCount];  // per workspace, indexed by the Workspace value
+  float moving_strand_fraction = 0.1f;     // level of detail while the camera moves
   bool camera_moving = false;
   // Key of the picture in the engine's target; the viewport re-renders only when it changes.
   std::uint64_t rendered_key = 0;
@@ -245,6 +248,38 @@ struct FitViewState {
   bool has_ground_truth = false;
 };
 
+// A scan running as a job: what the Scan workspace shows while it runs, and its result.
+struct ScanRun {
+  mutable std::mutex mutex;
+  std::string stage;  // "average", "register", ... (core/scan/scan_pipeline.hpp)
+  double stage_fraction = 0;
+  std::vector<double> eps_cm;  // ε before refinement, then after each iteration
+  std::shared_ptr<const scan::ScanResult> result;
+  std::uint64_t version = 0;  // bumps with every change above
+};
+
+// What the Scan workspace runs and shows; the studio owns it on the panels' behalf.
+struct ScanViewState {
+  std::filesystem::path folder;  // the time-of-flight capture (docs/scan-format.md)
+  int views = 0, frames = 0;     // of the capture, once read
+  bool has_truth = false;
+  scan::ScanOptions options;
+  std::shared_ptr<ScanRun> run;
+  bool running = false;
+  bool show_refined = true;  // the views after refinement, else as rigidly registered
+  bool show_views = true;    // the per-view average meshes, else only the final mesh
+  bool show_hair = true;     // hair region marked (label colours)
+  std::shared_ptr<const scan::ScanResult> result;  // of the last finished scan
+  // Per view of the result, its mesh and place as registered and as refined (output frame);
+  // null meshes for views left out.
+  std::vector<std::shared_ptr<const MeshData>> registered_meshes, refined_meshes;
+  std::vector<Transform> registered_places, refined_places;
+  NodeId group_node = 0;           // "Scan" group: the views and the mesh
+  std::vector<NodeId> view_nodes;  // per view, 0 when left out
+  NodeId mesh_node = 0;
+  bool shown_refined = true;  // what the view nodes show now
+};
+
 struct FileDialogState {
   bool open = false;
   bool saving = false;
@@ -301,6 +336,17 @@ class StudioCommands {
   // Computes orientation maps for every camera with a photograph, as a job; replaces existing
   // maps in one undo step.
   virtual void compute_orientation_maps() = 0;
+  // Reads a time-of-flight capture folder's layout for the Scan workspace (not the frames).
+  virtual void open_scan_capture(const std::filesystem::path& folder) = 0;
+  // Runs the scan of the open time-of-flight capture as a job (progress, cancel); its views
+  // and mesh go to the scene in one undo step.
+  virtual void start_scan() = 0;
+  virtual void cancel_scan() = 0;
+  // Shows the scan's views as registered or as refined (a view setting, not an edit).
+  virtual void show_scan_refined(bool refined) = 0;
+  // Makes the scan mesh the surface guides are drawn on: the other meshes are hidden and the
+  // Groom workspace opens (one undo step).
+  virtual void send_scan_to_groom() = 0;
   virtual const std::filesystem::path& project_path() const = 0;
   virtual void request_quit() = 0;
   virtual void frame_selection() = 0;
@@ -315,7 +361,7 @@ struct KeyBindings {
   int f = -1, f1 = -1, n = -1, o = -1, s = -1, q = -1;
   int b = -1, d = -1, g = -1, m = -1, r = -1, w = -1, x = -1;  // groom tools and edits
   int keypad1 = -1, keypad3 = -1, keypad7 = -1;
-  int digit1 = -1;  // digits 1..4 are consecutive from here
+  int digit1 = -1;  // digits 1..5 are consecutive from here
 };
 // Pressed this frame; false for unbound keys.
 bool key_pressed(int native_key);
@@ -333,6 +379,7 @@ struct StudioContext {
   GroomViewState& groom;
   AnimateViewState& animate;
   FitViewState& fit;
+  ScanViewState& scan;
   const std::deque<Message>& messages;
   const KeyBindings& keys;
 };

@@ -197,7 +197,7 @@ void draw_help_overlay(StudioContext& ctx, const Rect& viewport) {
         {"Ctrl+Z / Ctrl+Shift+Z, Ctrl+Y", "Undo / redo"},
         {"Ctrl+N / Ctrl+O / Ctrl+S", "New / open / save"},
         {"Delete", "Delete selected nodes"},
-        {"Ctrl+1..4", "Capture / Groom / Fit / Animate"},
+        {"Ctrl+1..5", "Capture / Scan / Groom / Fit / Animate"},
         {"Groom: Q / D / G / B", "Select / draw guide / move point / paint scalp"},
         {"Groom: Alt+drag", "Orbit while a tool is active"},
         {"Groom: X / M / Shift+M", "Delete / mirror guide / mirror all"},

@@ -383,11 +383,18 @@ json mesh_json(const MeshData& d, BlobTable& blobs) {
   const std::string e =
       check_mesh_arrays({points, nv * 3}, {normals, normal_count}, faces, d.labels);
   if (!e.empty()) throw SaveProblem{e};
-  return {{"vertices", blobs.add(points, nv * 12, ElemType::F32)},
-          {"normals", blobs.add(normals, normal_count * 4, ElemType::F32)},
-          {"faces", blobs.add_owned(std::move(faces), ElemType::U32)},
-          {"labels", blobs.add(d.labels.data(), d.labels.size(), ElemType::U8)},
-          {"source_path", d.source_path}};
+  json out = {{"vertices", blobs.add(points, nv * 12, ElemType::F32)},
+              {"normals", blobs.add(normals, normal_count * 4, ElemType::F32)},
+              {"faces", blobs.add_owned(std::move(faces), ElemType::U32)},
+              {"labels", blobs.add(d.labels.data(), d.labels.size(), ElemType::U8)},
+              {"source_path", d.source_path}};
+  if (d.display_color) {
+    const auto& c = *d.display_color;
+    if (!std::isfinite(c[0]) || !std::isfinite(c[1]) || !std::isfinite(c[2]))
+      throw SaveProblem{"display colour is not finite"};
+    out["display_color"] = {c[0], c[1], c[2]};
+  }
+  return out;
 }
 
 json camera_json(const Camera& c) {
@@ -857,6 +864,13 @@ Payload ProjectReader::read_payload(NodeKind kind, const json& p, const std::str
       }
       d->labels = std::move(labels);
       d->source_path = as_string(member(p, "source_path", at), at + ".source_path");
+      if (p.contains("display_color")) {
+        std::array<float, 3> c{};
+        as_floats(p["display_color"], c.data(), 3, at + ".display_color");
+        for (float x : c)
+          if (!(x >= 0.f && x <= 1.f)) fail("manifest: " + at + ".display_color outside [0, 1]");
+        d->display_color = c;
+      }
       return std::shared_ptr<const MeshData>(std::move(d));
     }
     case NodeKind::StrandSet: {

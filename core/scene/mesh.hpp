@@ -2,7 +2,9 @@
 // Mesh payload: an OpenMesh triangle mesh with vertex/face normals and optional per-vertex labels.
 #include <OpenMesh/Core/Mesh/TriMesh_ArrayKernelT.hh>
 
+#include <array>
 #include <cstdint>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -24,6 +26,9 @@ struct MeshData {
   TriMesh mesh;                      // positions in metres, normals kept up to date
   std::vector<std::uint8_t> labels;  // empty, or one RegionLabel value per vertex
   std::string source_path;           // file the mesh came from, empty when generated
+  // Drawn in this colour (linear RGB in [0, 1]) instead of the default grey, e.g. to tell the
+  // views of a scan apart; hair stays marked when label colours are on. Unset by default.
+  std::optional<std::array<float, 3>> display_color;
 
   bool has_labels() const { return labels.size() == mesh.n_vertices() && !labels.empty(); }
   // Recomputes face and vertex normals (area-weighted face normals averaged per vertex).

@@ -376,7 +376,13 @@ class GlEngine final : public RenderEngine {
     const Eigen::Matrix3f normal_matrix = model.topLeftCorner<3, 3>().inverse().transpose();
     glUniformMatrix3fv(mesh_.uniform("u_normal_matrix"), 1, GL_FALSE, normal_matrix.data());
     glUniform3f(mesh_.uniform("u_eye"), camera.eye.x(), camera.eye.y(), camera.eye.z());
-    glUniform3f(mesh_.uniform("u_base_color"), 0.72f, 0.72f, 0.74f);
+    if (data->display_color) {
+      const auto& c = *data->display_color;
+      glUniform3f(mesh_.uniform("u_base_color"), c[0], c[1], c[2]);
+    } else {
+      glUniform3f(mesh_.uniform("u_base_color"), 0.72f, 0.72f, 0.74f);
+    }
+    glUniform1i(mesh_.uniform("u_tinted"), data->display_color ? 1 : 0);
     glUniform1i(mesh_.uniform("u_label_colors"), settings.mesh_label_colors ? 1 : 0);
     glUniform1f(mesh_.uniform("u_selected"), node.selected ? 1.f : 0.f);
     glUniform1i(mesh_.uniform("u_wire"), 0);

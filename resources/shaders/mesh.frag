@@ -5,6 +5,7 @@ flat in int v_label;
 uniform vec3 u_eye;
 uniform vec3 u_base_color;
 uniform int u_label_colors;
+uniform int u_tinted;  // u_base_color is the mesh's own display colour
 uniform int u_wire;
 uniform vec3 u_wire_color;
 uniform float u_selected;
@@ -32,6 +33,10 @@ void main() {
   float rim = pow(1.0 - max(dot(n, v), 0.0), 3.0) * 0.25;
   float ambient = 0.18 + 0.08 * n.y;
   vec3 base = u_label_colors == 1 ? label_color(v_label) : u_base_color;
+  // A tinted mesh keeps its colour; with label colours on, its hair is marked over it.
+  if (u_tinted == 1)
+    base = (u_label_colors == 1 && v_label == 2) ? mix(u_base_color, label_color(2), 0.75)
+                                                  : u_base_color;
   vec3 color = base * (ambient + diffuse) + vec3(rim);
   color = mix(color, vec3(1.0, 0.6, 0.2), 0.25 * u_selected);
   frag_color = vec4(color, 1.0);

@@ -4,6 +4,8 @@
 
 #include "app/headless.hpp"
 #include "core/io/image_compare.hpp"
+#include "core/scan/tof_capture_io.hpp"
+#include "core/scan/tof_simulator.hpp"
 #include "core/synthetic/synth_capture.hpp"
 #include "support/test_paths.hpp"
 
@@ -96,6 +98,23 @@ const std::filesystem::path& small_capture() {
     return d;
   }();
   return dir;
+}
+
+TEST(GoldenSnapshot, ScanViewOfAReducedSimulatedCapture) {
+  const auto dir = test::output_dir("snapshot_scan") / "capture";
+  std::filesystem::remove_all(dir);
+  scan::TofSimOptions o;
+  o.views = 4;
+  o.frames = 6;
+  o.strands = 1500;
+  scan::write_tof_capture(scan::simulate_tof_capture(o), dir);
+  SnapshotRequest request;
+  request.scan = dir;
+  request.scan_iterations = 3;
+  request.workspace = Workspace::Scan;
+  request.width = kWidth;
+  request.height = kHeight;
+  check_golden(request, "scan_view");
 }
 
 TEST(GoldenSnapshot, FitViewPausedMidRun) {
