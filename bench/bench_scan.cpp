@@ -6,7 +6,9 @@
 #include <benchmark/benchmark.h>
 
 #include "app/resources.hpp"
+#include "core/scan/multiview_registration.hpp"
 #include "core/scan/scan_pipeline.hpp"
+#include "core/scan/temporal_average.hpp"
 #include "core/scan/tof_simulator.hpp"
 
 #include <cstdlib>
@@ -56,6 +58,31 @@ void BM_ScanToFinalMesh(benchmark::State& state) {
   }
 }
 
+// The floor of ε: the views of a capture without noise, bias, sway or deformation, placed by
+// their true poses, so that every view samples the same surface exactly. What remains is the
+// distance between closest vertices of two samplings of one surface on different pixel grids.
+void BM_EpsilonOfExactViews(benchmark::State& state) {
+  TofSimOptions o;
+  o.frames = 2;
+  o.depth_noise = 0;
+  o.body_bias_max = 0;
+  o.hair_bias_min = o.hair_bias_max = 0;
+  o.hair_temporal_noise = 0;
+  o.amplitude_noise = 0;
+  o.jitter_translation = o.jitter_rotation = 0;
+  o.deformation = 0;
+  const TofCapture c = simulate_tof_capture(o);
+  std::vector<ViewMesh> meshes;
+  for (const TofView& v : c.views) meshes.push_back(average_view_mesh(v));
+  std::vector<Eigen::Isometry3d> poses;
+  for (const Eigen::Isometry3d& w : c.truth->world_to_camera)
+    poses.push_back(c.truth->world_to_camera.front() * w.inverse());
+  double eps = 0;
+  for (auto _ : state) eps = correspondence_epsilon(meshes, poses);
+  state.counters["eps_cm"] = 100 * eps;
+}
+
+BENCHMARK(BM_EpsilonOfExactViews)->Unit(benchmark::kMillisecond)->Iterations(1);
 BENCHMARK(BM_ScanToFinalMesh)
     ->Arg(0)
     ->Arg(1)

@@ -2,7 +2,7 @@
 
 #include <tbb/blocked_range.h>
 #include <tbb/parallel_for.h>
-#include <nanoflann.hpp>
+#include "core/geom/point_kd_tree.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -15,19 +15,8 @@ namespace ss::scan {
 
 namespace {
 
-// nanoflann reads the points through this adaptor; it owns nothing.
-struct PointCloud {
-  const std::vector<Eigen::Vector3f>* points = nullptr;
-  std::size_t kdtree_get_point_count() const { return points->size(); }
-  float kdtree_get_pt(std::size_t i, std::size_t d) const { return (*points)[i][int(d)]; }
-  template <class Box>
-  bool kdtree_get_bbox(Box&) const {
-    return false;
-  }
-};
-
-using Tree = nanoflann::KDTreeSingleIndexAdaptor<nanoflann::L2_Simple_Adaptor<float, PointCloud>,
-                                                 PointCloud, 3, std::uint32_t>;
+using PointCloud = geom::PointVectorAdaptor;
+using Tree = geom::PointKdTree;
 
 // A one-nearest result set (nanoflann's KNNResultSet would need arrays for k = 1). Among points the
 // walk offers at equal distance the lower index wins; the build and the walk are deterministic.

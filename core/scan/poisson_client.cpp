@@ -9,7 +9,7 @@
 #include <sys/stat.h>
 #include <sys/wait.h>
 #include <unistd.h>
-#include <nanoflann.hpp>
+#include "core/geom/point_kd_tree.hpp"
 
 #include <cerrno>
 #include <chrono>
@@ -87,17 +87,8 @@ struct FileActions {
   ~FileActions() { posix_spawn_file_actions_destroy(&actions); }
 };
 
-struct PointCloud {
-  const std::vector<Eigen::Vector3f>* points = nullptr;
-  std::size_t kdtree_get_point_count() const { return points->size(); }
-  float kdtree_get_pt(std::size_t i, std::size_t d) const { return (*points)[i][int(d)]; }
-  template <class Box>
-  bool kdtree_get_bbox(Box&) const {
-    return false;
-  }
-};
-using KdTree = nanoflann::KDTreeSingleIndexAdaptor<nanoflann::L2_Simple_Adaptor<float, PointCloud>,
-                                                   PointCloud, 3, std::uint32_t>;
+using PointCloud = geom::PointVectorAdaptor;
+using KdTree = geom::PointKdTree;
 
 }  // namespace
 

@@ -36,7 +36,7 @@ Outcome fit(const std::vector<std::string>& args) {
 
 const fs::path& capture() {
   static const fs::path dir = [] {
-    const fs::path d = test::output_dir("fit_command") / "capture";
+    const fs::path d = test::own_output_dir("fit_command") / "capture";
     fs::remove_all(d);
     synthetic::SynthCaptureOptions o;
     o.out = d;

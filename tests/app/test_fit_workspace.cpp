@@ -20,7 +20,7 @@ using Clock = std::chrono::steady_clock;
 
 const fs::path& small_capture() {
   static const fs::path dir = [] {
-    const auto d = test::output_dir("fit_workspace") / "capture";
+    const auto d = test::own_output_dir("fit_workspace") / "capture";
     fs::remove_all(d);
     synthetic::SynthCaptureOptions options;
     options.out = d;

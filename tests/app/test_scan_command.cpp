@@ -21,7 +21,7 @@ test::CommandResult studio(const std::string& args) {
 
 const fs::path& capture() {
   static const fs::path dir = [] {
-    const fs::path d = test::output_dir("scan_command") / "capture";
+    const fs::path d = test::own_output_dir("scan_command") / "capture";
     fs::remove_all(d);
     const auto r =
         studio("tof-sim --out " + test::shell_quote(d.string()) + " --views 4 --frames 6 --seed 3");

@@ -17,11 +17,8 @@ namespace fs = std::filesystem;
 namespace ss {
 namespace {
 
-// Each test runs in its own process under ctest, possibly at the same time as the others: each
-// writes its own capture.
 fs::path small_capture() {
-  const auto d = test::output_dir("scan_workspace") /
-                 ::testing::UnitTest::GetInstance()->current_test_info()->name();
+  const auto d = test::own_output_dir("scan_workspace") / "capture";
   fs::remove_all(d);
   scan::TofSimOptions o;
   o.views = 4;

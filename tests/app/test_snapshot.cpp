@@ -87,7 +87,7 @@ TEST(GoldenSnapshot, StraightAsGaussiansWithMipFilter) {
 // A small synthetic capture, made once per test process.
 const std::filesystem::path& small_capture() {
   static const std::filesystem::path dir = [] {
-    const auto d = test::output_dir("snapshot_capture") / "capture";
+    const auto d = test::own_output_dir("snapshot_capture") / "capture";
     std::filesystem::remove_all(d);
     synthetic::SynthCaptureOptions options;
     options.out = d;

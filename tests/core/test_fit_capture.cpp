@@ -19,7 +19,7 @@ namespace {
 // A fresh copy of a tiny synthetic capture (written once per run).
 fs::path capture_copy(const std::string& name) {
   static const fs::path master = [] {
-    const fs::path dir = test::output_dir("fit_capture") / "master";
+    const fs::path dir = test::own_output_dir("fit_capture") / "master";
     fs::remove_all(dir);
     synthetic::SynthCaptureOptions o;
     o.out = dir;

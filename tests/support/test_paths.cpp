@@ -1,9 +1,18 @@
 #include "support/test_paths.hpp"
 
+#include <gtest/gtest.h>
+
 namespace ss::test {
 
 std::filesystem::path output_dir(const std::string& test_name) {
   std::filesystem::path dir = std::filesystem::path(SS_TEST_OUTPUT_DIR) / test_name;
+  std::filesystem::create_directories(dir);
+  return dir;
+}
+
+std::filesystem::path own_output_dir(const std::string& test_name) {
+  const ::testing::TestInfo* info = ::testing::UnitTest::GetInstance()->current_test_info();
+  std::filesystem::path dir = output_dir(test_name) / (info ? info->name() : "outside-a-test");
   std::filesystem::create_directories(dir);
   return dir;
 }

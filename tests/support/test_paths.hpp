@@ -7,6 +7,9 @@ namespace ss::test {
 
 // Directory for files a test writes (actual/expected/diff images, temporary projects).
 std::filesystem::path output_dir(const std::string& test_name);
+// output_dir(test_name) / the running GoogleTest test's name: ctest runs each test in its own
+// process, several at once, so files a test rewrites must not be shared with its neighbours.
+std::filesystem::path own_output_dir(const std::string& test_name);
 // tests/golden in the source tree.
 std::filesystem::path golden_dir();
 // ../shared/thirdparty next to the project, when it exists (tests must skip without it).
