@@ -16,8 +16,8 @@ std::filesystem::path poisson_helper_path() {
   if (const char* env = std::getenv("STRAND_STUDIO_POISSON"); env && *env) return env;
   const auto exe_dir = executable_path().parent_path();
   std::error_code ec;
-  for (const auto& c : {exe_dir / "strand-studio-poisson",
-                        exe_dir.parent_path() / "strand-studio-poisson"})
+  for (const auto& c :
+       {exe_dir / "strand-studio-poisson", exe_dir.parent_path() / "strand-studio-poisson"})
     if (std::filesystem::is_regular_file(c, ec)) return c;
   return exe_dir / "strand-studio-poisson";
 }

@@ -1,8 +1,8 @@
 // Scan figures: the default simulated capture (8 views x 100 frames of 176 x 144, straight
 // hair) from frames in memory to the final mesh, with the time of every stage, ε before and
 // after refinement and the distances to the true surface of the scan and of the naive baseline
-// (average meshes + rigid registration + Poisson). The Poisson helper is the one built next to
-// this program's build tree (STRAND_STUDIO_POISSON overrides).
+// (average meshes + rigid registration + Poisson). The Poisson helper is found as the studio
+// finds it (poisson_helper_path: one folder up from bench/, or STRAND_STUDIO_POISSON).
 #include <benchmark/benchmark.h>
 
 #include "app/resources.hpp"
@@ -10,9 +10,6 @@
 #include "core/scan/scan_pipeline.hpp"
 #include "core/scan/temporal_average.hpp"
 #include "core/scan/tof_simulator.hpp"
-
-#include <cstdlib>
-#include <filesystem>
 
 namespace ss::scan {
 namespace {
@@ -22,18 +19,10 @@ const TofCapture& capture() {
   return c;
 }
 
-std::filesystem::path helper() {
-  if (const char* env = std::getenv("STRAND_STUDIO_POISSON"); env && *env) return env;
-  const auto dir = executable_path().parent_path();
-  return std::filesystem::exists(dir / "strand-studio-poisson")
-             ? dir / "strand-studio-poisson"
-             : dir.parent_path() / "strand-studio-poisson";
-}
-
 // range(0): 1 also reconstructs the baseline and measures both against the truth.
 void BM_ScanToFinalMesh(benchmark::State& state) {
   ScanOptions o;
-  o.poisson_helper = helper();
+  o.poisson_helper = poisson_helper_path();
   o.baseline = state.range(0) != 0;
   const TofCapture& c = capture();
   TofCapture without_truth;

@@ -6,7 +6,9 @@
 #include "support/test_paths.hpp"
 
 #include <gtest/gtest.h>
+
 #include <nlohmann/json.hpp>
+#include "support/captured_run.hpp"
 
 #include <cmath>
 #include <fstream>
@@ -16,19 +18,10 @@ namespace {
 
 namespace fs = std::filesystem;
 
-struct Outcome {
-  int code = 0;
-  std::string out, err;
-};
+using test::Outcome;
 
 Outcome compare(const std::vector<std::string>& args) {
-  testing::internal::CaptureStdout();
-  testing::internal::CaptureStderr();
-  Outcome r;
-  r.code = run_compare(args);
-  r.out = testing::internal::GetCapturedStdout();
-  r.err = testing::internal::GetCapturedStderr();
-  return r;
+  return test::run_captured(run_compare, args);
 }
 
 fs::path png(const std::string& name, int w, int h, int c, std::uint8_t base, int step) {

@@ -7,7 +7,9 @@
 #include "support/test_paths.hpp"
 
 #include <gtest/gtest.h>
+
 #include <nlohmann/json.hpp>
+#include "support/captured_run.hpp"
 
 #include <filesystem>
 #include <fstream>
@@ -19,19 +21,10 @@ namespace {
 
 namespace fs = std::filesystem;
 
-struct Outcome {
-  int code = 0;
-  std::string out, err;
-};
+using test::Outcome;
 
 Outcome fit(const std::vector<std::string>& args) {
-  testing::internal::CaptureStdout();
-  testing::internal::CaptureStderr();
-  Outcome r;
-  r.code = run_fit(args);
-  r.out = testing::internal::GetCapturedStdout();
-  r.err = testing::internal::GetCapturedStderr();
-  return r;
+  return test::run_captured(run_fit, args);
 }
 
 const fs::path& capture() {

@@ -11,6 +11,8 @@
 
 #include <gtest/gtest.h>
 
+#include "support/captured_run.hpp"
+
 #include <string>
 #include <vector>
 
@@ -19,19 +21,10 @@ namespace {
 
 namespace fs = std::filesystem;
 
-struct Outcome {
-  int code = 0;
-  std::string out, err;
-};
+using test::Outcome;
 
 Outcome groom(const std::vector<std::string>& args) {
-  testing::internal::CaptureStdout();
-  testing::internal::CaptureStderr();
-  Outcome r;
-  r.code = run_groom(args);
-  r.out = testing::internal::GetCapturedStdout();
-  r.err = testing::internal::GetCapturedStderr();
-  return r;
+  return test::run_captured(run_groom, args);
 }
 
 TEST(GroomCommand, GrowsOnTheDemo) {

@@ -15,7 +15,9 @@
 #include "support/test_paths.hpp"
 
 #include <gtest/gtest.h>
+
 #include <nlohmann/json.hpp>
+#include "support/captured_run.hpp"
 
 #include <fstream>
 #include <string>
@@ -26,19 +28,10 @@ namespace {
 
 namespace fs = std::filesystem;
 
-struct Outcome {
-  int code = 0;
-  std::string out, err;
-};
+using test::Outcome;
 
 Outcome simulate(const std::vector<std::string>& args) {
-  testing::internal::CaptureStdout();
-  testing::internal::CaptureStderr();
-  Outcome r;
-  r.code = run_simulate(args);
-  r.out = testing::internal::GetCapturedStdout();
-  r.err = testing::internal::GetCapturedStderr();
-  return r;
+  return test::run_captured(run_simulate, args);
 }
 
 nlohmann::json read_json(const fs::path& p) {
