@@ -10,6 +10,7 @@ void rotate_block(GuideBlock& b, const PointMatrix& guide_positions, const Stran
   float* px = b.pos.data();
   float* py = px + static_cast<std::size_t>(n) * kWidth;
   float* pz = py + static_cast<std::size_t>(n) * kWidth;
+  float* out = b.rot.data();  // lane-minor here, copied to the guides' rows of the table at the end
   for (int l = 0; l < kWidth; ++l) {
     const int g = b.guide[l] >= 0 ? b.guide[l] : b.guide[0];
     const int count = b.count[l];
@@ -61,18 +62,14 @@ void rotate_block(GuideBlock& b, const PointMatrix& guide_positions, const Stran
     V rx = select(flip, ox, ay * cz - az * cy);
     V ry = select(flip, oy, az * cx - ax * cz);
     V rz = select(flip, oz, ax * cy - ay * cx);
-    const V rn = 1.0f / vsqrt(vmax(rw * rw + rx * rx + ry * ry + rz * rz, splat(1e-30f)));
-    rw *= rn;
-    rx *= rn;
-    ry *= rn;
-    rz *= rn;
     if (j == 0) {
-      qw = rw;
-      qx = rx;
-      qy = ry;
-      qz = rz;
+      const V rn = 1.0f / vsqrt(vmax(rw * rw + rx * rx + ry * ry + rz * rz, splat(1e-30f)));
+      qw = rw * rn;
+      qx = rx * rn;
+      qy = ry * rn;
+      qz = rz * rn;
     } else {
-      // (r L) c
+      // (r L) c, normalised once: r need not be a unit quaternion before it.
       const V aw = rw * qw - rx * qx - ry * qy - rz * qz;
       const V a1 = rw * qx + rx * qw + ry * qz - rz * qy;
       const V a2 = rw * qy - rx * qz + ry * qw + rz * qx;
@@ -92,69 +89,24 @@ void rotate_block(GuideBlock& b, const PointMatrix& guide_positions, const Stran
     vx = cx;
     vy = cy;
     vz = cz;
-    for (int l = 0; l < kWidth; ++l) {
-      if (b.guide[l] < 0 || static_cast<int>(j) + 1 >= b.count[l]) continue;
-      const std::uint32_t g = static_cast<std::uint32_t>(b.guide[l]);
-      const float sign = qw[l] < 0 ? -1.0f : 1.0f;  // w >= 0: the short way round
-      table.at(g, 0)[j] = sign * qw[l];
-      table.at(g, 1)[j] = sign * qx[l];
-      table.at(g, 2)[j] = sign * qy[l];
-      table.at(g, 3)[j] = sign * qz[l];
+    // w >= 0: the short way round.
+    const V sign = select(qw < 0.0f, splat(-1.0f), one);
+    store(out + (0 * segs + j) * kWidth, sign * qw);
+    store(out + (1 * segs + j) * kWidth, sign * qx);
+    store(out + (2 * segs + j) * kWidth, sign * qy);
+    store(out + (3 * segs + j) * kWidth, sign * qz);
+  }
+  for (int l = 0; l < kWidth; ++l) {
+    if (b.guide[l] < 0 || b.count[l] < 2) continue;
+    const std::uint32_t g = static_cast<std::uint32_t>(b.guide[l]);
+    const std::size_t used = static_cast<std::size_t>(b.count[l] - 1);
+    for (int c = 0; c < 4; ++c) {
+      float* to = table.at(g, c);
+      const float* from =
+          out + static_cast<std::size_t>(c) * segs * kWidth + static_cast<std::size_t>(l);
+      for (std::size_t j = 0; j < used; ++j) to[j] = from[j * kWidth];
     }
   }
-}
-
-// Per lane of the first `valid`: whether its point may lie within `margin` of the body (the
-// decision of may_touch, with the same rounding).
-inline M may_touch_lanes(const BodyCollider& c, V x, V y, V z, float margin, int valid) {
-  const geom::ScalarGrid& g = c.distance;
-  const float inv = 0.5f / g.spacing;
-  const V u = (x - g.origin.x()) * inv, v = (y - g.origin.y()) * inv, w = (z - g.origin.z()) * inv;
-  const float mx = 0.5f * static_cast<float>(g.nx - 1), my = 0.5f * static_cast<float>(g.ny - 1),
-              mz = 0.5f * static_cast<float>(g.nz - 1);
-  M in = (u >= 0.0f) & (u <= mx) & (v >= 0.0f) & (v <= my) & (w >= 0.0f) & (w <= mz);
-  for (int l = valid; l < kWidth; ++l) in[l] = 0;
-  if (!any(in) || c.bounds.empty()) return in;
-  // Truncation as static_cast<int> does; lanes outside the box are zeroed first and not read.
-  const V zero = splat(0.0f);
-  const M i = __builtin_convertvector(select(in, u, zero), M);
-  const M j = __builtin_convertvector(select(in, v, zero), M);
-  const M k = __builtin_convertvector(select(in, w, zero), M);
-  const M ic = select_int(i > c.bounds_nx - 1, M{} + (c.bounds_nx - 1), i);
-  const M jc = select_int(j > c.bounds_ny - 1, M{} + (c.bounds_ny - 1), j);
-  const M kc = select_int(k > c.bounds_nz - 1, M{} + (c.bounds_nz - 1), k);
-  const M at = ic + c.bounds_nx * (jc + c.bounds_ny * kc);
-  const V b = gather(c.bounds.data(), select_int(in, at, M{} + 0));
-  return in & (b < margin);
-}
-
-// Trilinear distance (as sample_distance) at the lanes of `want`; +infinity in the other lanes
-// and outside the grid's box.
-inline V distance_lanes(const geom::ScalarGrid& g, V x, V y, V z, M want) {
-  const float inv = 1.0f / g.spacing;
-  const V u = (x - g.origin.x()) * inv, v = (y - g.origin.y()) * inv, w = (z - g.origin.z()) * inv;
-  const float mx = static_cast<float>(g.nx - 1), my = static_cast<float>(g.ny - 1),
-              mz = static_cast<float>(g.nz - 1);
-  const M in = want & (u >= 0.0f) & (u <= mx) & (v >= 0.0f) & (v <= my) & (w >= 0.0f) & (w <= mz);
-  const V zero = splat(0.0f);
-  const V uu = select(in, u, zero), vv = select(in, v, zero), ww = select(in, w, zero);
-  M i = __builtin_convertvector(uu, M), j = __builtin_convertvector(vv, M),
-    k = __builtin_convertvector(ww, M);
-  i = select_int(i > g.nx - 2, M{} + (g.nx - 2), i);
-  j = select_int(j > g.ny - 2, M{} + (g.ny - 2), j);
-  k = select_int(k > g.nz - 2, M{} + (g.nz - 2), k);
-  const V fx = uu - __builtin_convertvector(i, V), fy = vv - __builtin_convertvector(j, V),
-          fz = ww - __builtin_convertvector(k, V);
-  const int sy = g.nx, sz = g.nx * g.ny;
-  const M at = select_int(in, i + sy * j + sz * k, M{} + 0);
-  const float* p = g.values.get();
-  const V v000 = gather(p, at), v100 = gather(p + 1, at), v010 = gather(p + sy, at),
-          v110 = gather(p + sy + 1, at), v001 = gather(p + sz, at), v101 = gather(p + sz + 1, at),
-          v011 = gather(p + sz + sy, at), v111 = gather(p + sz + sy + 1, at);
-  const V c00 = v000 + fx * (v100 - v000), c10 = v010 + fx * (v110 - v010);
-  const V c01 = v001 + fx * (v101 - v001), c11 = v011 + fx * (v111 - v011);
-  const V c0 = c00 + fy * (c10 - c00), c1 = c01 + fy * (c11 - c01);
-  return select(in, c0 + fz * (c1 - c0), splat(std::numeric_limits<float>::infinity()));
 }
 
 // Strands [begin_strand, end_strand) in world coordinates into m.dst.
@@ -281,7 +233,9 @@ void follow_range(const FollowContext& m, std::size_t begin_strand, std::size_t 
       int first = valid;
       const M near = may_touch_lanes(*body, px, py, pz, margin, valid);
       if (any(near)) {
-        const M hit = distance_lanes(*grid, px, py, pz, near) < margin;
+        V d, gx, gy, gz;
+        const M hit =
+            sample_distance_lanes(*grid, px, py, pz, near, &d, &gx, &gy, &gz) & (d < margin);
         for (int l = 0; l < valid; ++l)
           if (hit[l]) {
             first = l;

@@ -64,6 +64,7 @@ struct GuideBlock {
   FloatVector ul;   // 3 x (n - 1) rows: rest directions in the root frame
   FloatVector ci;   // 4 x (n - 1) rows: inverse rest rotation between consecutive segments
   FloatVector pos;  // 3 x n rows: scratch for the current points
+  FloatVector rot;  // 4 x (n - 1) rows: scratch for the segment rotations
 };
 
 // Per guide, 4 x padded(segments) floats: component-major segment rotations (w, x, y, z).
@@ -108,6 +109,7 @@ namespace {
 #define SS_LANES 4
 #include "core/dynamics/simd_lanes.inl"
 // (the kernels use the lanes above)
+#include "core/dynamics/collider_lanes.inl"
 #include "core/dynamics/follow_kernels.inl"
 #undef SS_LANES
 }  // namespace
@@ -120,10 +122,28 @@ namespace {
 #define SS_LANES 8
 #include "core/dynamics/simd_lanes.inl"
 // (the kernels use the lanes above)
+#include "core/dynamics/collider_lanes.inl"
 #include "core/dynamics/follow_kernels.inl"
 #undef SS_LANES
 }  // namespace
 }  // namespace lanes8
+#pragma GCC pop_options
+
+// The same eight lanes with AVX-512VL: its 32 vector registers hold the blend's 16 quaternion
+// components and the rotation without spilling. Contraction stays off, so every path rounds alike.
+#pragma GCC push_options
+#pragma GCC target("avx2,avx512f,avx512vl,avx512dq,avx512bw")
+#pragma GCC optimize("fp-contract=off")
+namespace lanes8x {
+namespace {
+#define SS_LANES 8
+#include "core/dynamics/simd_lanes.inl"
+// (the kernels use the lanes above)
+#include "core/dynamics/collider_lanes.inl"
+#include "core/dynamics/follow_kernels.inl"
+#undef SS_LANES
+}  // namespace
+}  // namespace lanes8x
 #pragma GCC pop_options
 
 namespace {
@@ -135,11 +155,17 @@ struct Kernels {
   void (*follow)(const FollowContext&, std::size_t, std::size_t) = lanes4::follow_range;
 };
 
-// Eight lanes where the CPU has AVX2, four otherwise. FMA is left out on purpose: without it
-// no multiply-add is fused, so both paths round every lane alike (and like the scalar code).
+// Eight lanes where the CPU has AVX2 (with AVX-512VL's registers where it has those), four
+// otherwise. No multiply-add is fused, so all paths round every lane alike (and like the scalar
+// code).
 Kernels kernels_for(SimdLevel wanted) {
   Kernels k;
-  if (effective_simd_level(wanted) >= SimdLevel::Avx2) {
+  const SimdLevel level = effective_simd_level(wanted);
+  if (level >= SimdLevel::Avx512) {
+    k.lanes = 8;
+    k.rotate = lanes8x::rotate_block;
+    k.follow = lanes8x::follow_range;
+  } else if (level >= SimdLevel::Avx2) {
     k.lanes = 8;
     k.rotate = lanes8::rotate_block;
     k.follow = lanes8::follow_range;
@@ -346,6 +372,7 @@ StrandFollower::StrandFollower(const StrandSetData& rest, const std::vector<std:
     b.ul.assign(3 * segs * w, 0.0f);
     b.ci.assign(4 * segs * w, 0.0f);
     b.pos.assign(3 * static_cast<std::size_t>(b.n) * w, 0.0f);
+    b.rot.assign(4 * segs * w, 0.0f);
     for (int l = 0; l < W; ++l) {
       const std::size_t gi = start + static_cast<std::size_t>(l);
       const bool real = gi < end;

@@ -90,13 +90,15 @@ double ms(Clock::duration d) {
 
 }  // namespace
 
-// The kernels, once for SSE2 (4 lanes) and once for AVX2 (8 lanes); which one runs is decided
-// per simulator from the CPU. Lanes are independent, so both give the same result for a guide.
+// The kernels, once for SSE2 (4 lanes), once for AVX2 (8 lanes) and once more for 8 lanes with
+// AVX-512VL's 32 registers; which one runs is decided per simulator from the CPU. Lanes are
+// independent and no multiply-add is fused, so all give the same result for a guide.
 namespace lanes4 {
 namespace {
 #define SS_LANES 4
 #include "core/dynamics/simd_lanes.inl"
 // (the kernels use the lanes above)
+#include "core/dynamics/collider_lanes.inl"
 #include "core/dynamics/guide_kernels.inl"
 #undef SS_LANES
 }  // namespace
@@ -109,10 +111,26 @@ namespace {
 #define SS_LANES 8
 #include "core/dynamics/simd_lanes.inl"
 // (the kernels use the lanes above)
+#include "core/dynamics/collider_lanes.inl"
 #include "core/dynamics/guide_kernels.inl"
 #undef SS_LANES
 }  // namespace
 }  // namespace lanes8
+#pragma GCC pop_options
+
+#pragma GCC push_options
+#pragma GCC target("avx2,avx512f,avx512vl,avx512dq,avx512bw")
+#pragma GCC optimize("fp-contract=off")
+namespace lanes8x {
+namespace {
+#define SS_LANES 8
+#include "core/dynamics/simd_lanes.inl"
+// (the kernels use the lanes above)
+#include "core/dynamics/collider_lanes.inl"
+#include "core/dynamics/guide_kernels.inl"
+#undef SS_LANES
+}  // namespace
+}  // namespace lanes8x
 #pragma GCC pop_options
 
 namespace {
@@ -121,12 +139,15 @@ using SimulateBlock = void (*)(Block&, const Substep*, int, const Constants&, co
                                double*, double*);
 
 // Eight lanes where the CPU has AVX2, four otherwise. FMA is left out on purpose: without it
-// no multiply-add is fused, so both paths round every lane alike (and like the scalar code).
+// no multiply-add is fused, so all paths round every lane alike (and like the scalar code).
 int lane_count(SimdLevel wanted) {
   return effective_simd_level(wanted) >= SimdLevel::Avx2 ? 8 : 4;
 }
-SimulateBlock kernel_for(int lanes) {
-  return lanes == 8 ? lanes8::simulate_block : lanes4::simulate_block;
+SimulateBlock kernel_for(SimdLevel wanted) {
+  const SimdLevel level = effective_simd_level(wanted);
+  if (level >= SimdLevel::Avx512) return lanes8x::simulate_block;
+  if (level >= SimdLevel::Avx2) return lanes8::simulate_block;
+  return lanes4::simulate_block;
 }
 
 }  // namespace
@@ -276,7 +297,7 @@ GuideSimulator::GuideSimulator(const StrandSetData& rest, const DynamicsParams& 
   if (!bad.empty()) throw std::invalid_argument("GuideSimulator: " + bad);
   Impl& m = *impl_;
   m.lanes = lane_count(params.simd);
-  m.kernel = kernel_for(m.lanes);
+  m.kernel = kernel_for(params.simd);
   m.params = params;
   m.collider = collider && !collider->empty() ? std::move(collider) : nullptr;
   m.rest = rest;

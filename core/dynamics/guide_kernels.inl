@@ -127,12 +127,11 @@ void collide(Block& b, const BodyCollider& body, const Constants& c) {
   float* ny = b.f(kCY);
   float* nz = b.f(kCZ);
   const Vec3 lo = grid.origin, hi = grid.box_max();
-  bool moved[kWidth] = {};  // the previous point of the lane was moved by this sweep
-  std::fill(nx, nx + kWidth, 0.0f);
-  std::fill(ny, ny + kWidth, 0.0f);
-  std::fill(nz, nz + kWidth, 0.0f);
-  bool any_moved = false;
   const V zero = splat(0.0f);
+  M moved = M{} + 0;  // per lane: the previous point was moved by this sweep
+  store(nx, zero);
+  store(ny, zero);
+  store(nz, zero);
   for (int i = 1; i < n; ++i) {
     const int o = i * kWidth, p = o - kWidth;
     store(nx + o, zero);
@@ -140,80 +139,65 @@ void collide(Block& b, const BodyCollider& body, const Constants& c) {
     store(nz + o, zero);
     // Every lane's bound at once; a row where all lanes are clear and no parent moved needs
     // nothing more.
-    const V mx = load(x + o) - load(ox + o), my = load(y + o) - load(oy + o),
-            mz = load(z + o) - load(oz + o);
-    const V bounds = load(clear + o) - vsqrt(mx * mx + my * my + mz * mz);
-    if (!any_moved && !any((bounds <= 0.0f) & (load(fixed + o) == 0.0f))) {
-      store(clear + o, bounds);
+    const V X = load(x + o), Y = load(y + o), Z = load(z + o);
+    const V mx = X - load(ox + o), my = Y - load(oy + o), mz = Z - load(oz + o);
+    V bound = load(clear + o) - vsqrt(mx * mx + my * my + mz * mz);
+    const M free = load(fixed + o) == 0.0f;
+    if (!any(moved) && !any((bound <= 0.0f) & free)) {
+      store(clear + o, bound);
       continue;
     }
-    any_moved = false;
-    for (int l = 0; l < kWidth; ++l) {
-      const int k = o + l;
-      if (fixed[k] != 0.0f) {
-        moved[l] = false;
-        continue;
+    V Qx = X, Qy = Y, Qz = Z;
+    M pushed = M{} + 0;
+    const M need = ~(bound > 0.0f) & free;
+    if (any(need)) {
+      // Clear of the body where may_touch says so, and outside the grid's box: by the distance
+      // to the box. Elsewhere from the sampled distance, pushed out to the margin if closer.
+      const M near = may_touch_lanes(body, X, Y, Z, c.margin, kWidth) & need;
+      V d = splat(0.0f), gx = zero, gy = zero, gz = zero;
+      const M in = any(near) ? sample_distance_lanes(grid, X, Y, Z, near, &d, &gx, &gy, &gz) : near;
+      bound = select(
+          need, select(in, (d - c.margin) * kInvSlope, box_distance_lanes(X, Y, Z, lo, hi)), bound);
+      const V gn = vsqrt(gx * gx + gy * gy + gz * gz);
+      pushed = in & (d < c.margin) & (gn > 1e-12f);
+      if (any(pushed)) {
+        const V g = select(pushed, gn, splat(1.0f));
+        const V push = (c.margin - d) / g;
+        Qx = select(pushed, Qx + push * gx, Qx);
+        Qy = select(pushed, Qy + push * gy, Qy);
+        Qz = select(pushed, Qz + push * gz, Qz);
+        store(nx + o, select(pushed, gx / g, zero));
+        store(ny + o, select(pushed, gy / g, zero));
+        store(nz + o, select(pushed, gz / g, zero));
+        bound = select(pushed, zero, bound);
       }
-      float Qx = x[k], Qy = y[k], Qz = z[k];
-      float bound = bounds[l];
-      bool pushed = false;
-      if (!(bound > 0.0f)) {
-        float d, gx, gy, gz;
-        if (!may_touch(body, Qx, Qy, Qz, c.margin)) {
-          // Clear of the body here; outside the grid's box by the distance to it.
-          const Vec3 q(Qx, Qy, Qz);
-          bound = (q - q.cwiseMax(lo).cwiseMin(hi)).norm();
-        } else if (sample_distance(grid, Qx, Qy, Qz, &d, &gx, &gy, &gz)) {
-          bound = (d - c.margin) * kInvSlope;
-          const float gn = std::sqrt(gx * gx + gy * gy + gz * gz);
-          if (d < c.margin && gn > 1e-12f) {
-            const float push = (c.margin - d) / gn;
-            Qx += push * gx;
-            Qy += push * gy;
-            Qz += push * gz;
-            nx[k] = gx / gn;
-            ny[k] = gy / gn;
-            nz[k] = gz / gn;
-            pushed = true;
-            bound = 0.0f;
-          }
-        } else {  // outside the grid: nothing to touch until the point reaches its box
-          const Vec3 q(Qx, Qy, Qz);
-          bound = (q - q.cwiseMax(lo).cwiseMin(hi)).norm();
-        }
-      }
-      if (pushed || moved[l]) {
-        const float Px = x[p + l], Py = y[p + l], Pz = z[p + l];
-        const float Ex = Qx - Px, Ey = Qy - Py, Ez = Qz - Pz;
-        const float L2 = Ex * Ex + Ey * Ey + Ez * Ez;
-        const float L = len[k];
-        float Nx = Px, Ny = Py, Nz = Pz;
-        if (L2 > 1e-24f) {
-          const float scale = L / std::sqrt(L2);
-          Nx = Px + Ex * scale;
-          Ny = Py + Ey * scale;
-          Nz = Pz + Ez * scale;
-        } else if (L > 0.0f) {
-          Nx = Qx;
-          Ny = Qy;
-          Nz = Qz;
-        }
-        const float cx = Nx - x[k], cy = Ny - y[k], cz = Nz - z[k];  // all this sweep moved it
-        const float fx = Nx - Qx, fy = Ny - Qy, fz = Nz - Qz;        // the length part
-        dx[k] += fx;
-        dy[k] += fy;
-        dz[k] += fz;
-        x[k] = Nx;
-        y[k] = Ny;
-        z[k] = Nz;
-        bound -= std::sqrt(fx * fx + fy * fy + fz * fz);
-        moved[l] = cx != 0.0f || cy != 0.0f || cz != 0.0f;
-      } else {
-        moved[l] = false;
-      }
-      any_moved = any_moved || moved[l];
-      clear[k] = bound;
     }
+    // Back to the rest length from the parent where this point was pushed or its parent moved.
+    const M sweep = (pushed | moved) & free;
+    moved = M{} + 0;
+    if (any(sweep)) {
+      const V Px = load(x + p), Py = load(y + p), Pz = load(z + p);
+      const V Ex = Qx - Px, Ey = Qy - Py, Ez = Qz - Pz;
+      const V L2 = Ex * Ex + Ey * Ey + Ez * Ez;
+      const V L = load(len + o);
+      const M long_enough = L2 > 1e-24f;
+      const V scale = L / vsqrt(vmax(L2, splat(1e-24f)));
+      const M keep_q = ~long_enough & (L > 0.0f);
+      const V Nx = select(long_enough, Px + Ex * scale, select(keep_q, Qx, Px));
+      const V Ny = select(long_enough, Py + Ey * scale, select(keep_q, Qy, Py));
+      const V Nz = select(long_enough, Pz + Ez * scale, select(keep_q, Qz, Pz));
+      const V cx = Nx - X, cy = Ny - Y, cz = Nz - Z;     // all this sweep moved it
+      const V fx = Nx - Qx, fy = Ny - Qy, fz = Nz - Qz;  // the length part
+      store(dx + o, select(sweep, load(dx + o) + fx, load(dx + o)));
+      store(dy + o, select(sweep, load(dy + o) + fy, load(dy + o)));
+      store(dz + o, select(sweep, load(dz + o) + fz, load(dz + o)));
+      store(x + o, select(sweep, Nx, X));
+      store(y + o, select(sweep, Ny, Y));
+      store(z + o, select(sweep, Nz, Z));
+      bound = select(sweep, bound - vsqrt(fx * fx + fy * fy + fz * fz), bound);
+      moved = sweep & ((cx != 0.0f) | (cy != 0.0f) | (cz != 0.0f));
+    }
+    store(clear + o, select(free, bound, load(clear + o)));
   }
 }
 

@@ -47,12 +47,18 @@ inline V vsqrt(V v) {
 inline V vmax(V a, V b) {
   return _mm256_max_ps(a, b);
 }
+inline V vmin(V a, V b) {
+  return _mm256_min_ps(a, b);
+}
 #elif SS_LANES == 4
 inline V vsqrt(V v) {
   return _mm_sqrt_ps(v);
 }
 inline V vmax(V a, V b) {
   return _mm_max_ps(a, b);
+}
+inline V vmin(V a, V b) {
+  return _mm_min_ps(a, b);
 }
 #else
 #error "SS_LANES must be 4 or 8"

@@ -154,27 +154,29 @@ TEST(FollowStrands, GuidesAndStrandsOnThemFollowTheGuidesExactly) {
   EXPECT_LT(strand_move, 1.3 * guide_move);
 }
 
-TEST(FollowStrands, BothInstructionSetsAgree) {
+TEST(FollowStrands, EveryInstructionSetAgrees) {
   const StrandSetData hair = wavy_hair(200, 37);
-  FollowOptions sse;
-  sse.simd = SimdLevel::Sse2;
-  for (bool collide : {false, true}) {
-    sse.collide = collide;
-    FollowOptions best;
-    best.collide = collide;
-    StrandFollower a(hair, every(9, 200), sse), b(hair, every(9, 200), best);
-    const PointMatrix now = bent(a.guide_rest(), 0.6f);
-    anim::RigidPose pose;
-    pose.rotation = Eigen::Quaternionf(Eigen::AngleAxisf(0.4f, Vec3::UnitY()));
-    StrandSetData oa, ob;
-    for (StrandFollower* f : {&a, &b}) {
-      f->set_pose(pose);
-      f->update_guides(now);
+  for (SimdLevel level : {SimdLevel::Sse2, SimdLevel::Avx2})
+    for (bool collide : {false, true}) {
+      FollowOptions lower;
+      lower.simd = level;
+      lower.collide = collide;
+      FollowOptions best;
+      best.collide = collide;
+      StrandFollower a(hair, every(9, 200), lower), b(hair, every(9, 200), best);
+      const PointMatrix now = bent(a.guide_rest(), 0.6f);
+      anim::RigidPose pose;
+      pose.rotation = Eigen::Quaternionf(Eigen::AngleAxisf(0.4f, Vec3::UnitY()));
+      StrandSetData oa, ob;
+      for (StrandFollower* f : {&a, &b}) {
+        f->set_pose(pose);
+        f->update_guides(now);
+      }
+      a.interpolate(oa);
+      b.interpolate(ob);
+      EXPECT_LT(max_diff(oa.positions, ob.positions), 1e-6f)
+          << "level " << static_cast<int>(level) << (collide ? ", collide" : "");
     }
-    a.interpolate(oa);
-    b.interpolate(ob);
-    EXPECT_LT(max_diff(oa.positions, ob.positions), 1e-6f);
-  }
 }
 
 TEST(FollowStrands, FourNearestGuidesWithInverseSquaredWeights) {

@@ -224,17 +224,21 @@ TEST(GuideDynamics, IdenticalForIdenticalRunsAndAnyThreadCount) {
   }
 }
 
-TEST(GuideDynamics, BothInstructionSetsAgreeExactly) {
+TEST(GuideDynamics, EveryInstructionSetAgreesExactly) {
   const StrandSetData hair = sphere_hair(90, 25);
   const PoseTrackData track = shake(30);
-  DynamicsParams sse;
-  sse.simd = SimdLevel::Sse2;
-  GuideSimulator a(hair, sse, sphere()), b(hair, DynamicsParams{}, sphere());
-  run(a, track);
-  run(b, track);
-  EXPECT_EQ(std::memcmp(a.positions().data(), b.positions().data(),
-                        sizeof(float) * static_cast<std::size_t>(a.positions().size())),
-            0);
+  GuideSimulator best(hair, DynamicsParams{}, sphere());
+  run(best, track);
+  for (SimdLevel level : {SimdLevel::Sse2, SimdLevel::Avx2}) {
+    DynamicsParams lower;
+    lower.simd = level;
+    GuideSimulator a(hair, lower, sphere());
+    run(a, track);
+    EXPECT_EQ(std::memcmp(a.positions().data(), best.positions().data(),
+                          sizeof(float) * static_cast<std::size_t>(a.positions().size())),
+              0)
+        << "level " << static_cast<int>(level);
+  }
 }
 
 TEST(GuideDynamics, KeepsTheTwoLastFramesTeleportsAndResets) {
