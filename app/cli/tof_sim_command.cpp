@@ -7,6 +7,7 @@
 #include <cstdint>
 #include <filesystem>
 #include <iostream>
+#include <numbers>
 #include <sstream>
 #include <stdexcept>
 #include <system_error>
@@ -40,6 +41,9 @@ const std::vector<OptionSpec>& tof_sim_options() {
       {"frames", "N", "frames per view, 1..10000 (default 100)"},
       {"style", "STYLE", "hairstyle: straight (default), wavy or curly"},
       {"deformation", "CM", "largest non-rigid displacement of the body between views, 0..10 cm"},
+      {"body-bias", "CM", "largest systematic depth bias on skin, 0..5 cm (default 1.2)"},
+      {"head-turn", "DEG",
+       "largest turn of the head against the torso between views, 0..20 degrees"},
       {"help", "", "show this help"}};
   return options;
 }
@@ -65,6 +69,11 @@ int run_tof_sim(const std::vector<std::string>& words) {
       options.frames = static_cast<int>(parse_count_in(*s, "frames", 1, 10000));
     if (auto s = args.get("deformation"))
       options.deformation = static_cast<float>(parse_real_in(*s, "--deformation", 0, 10) / 100);
+    if (auto s = args.get("body-bias"))
+      options.body_bias_max = static_cast<float>(parse_real_in(*s, "--body-bias", 0, 5) / 100);
+    if (auto s = args.get("head-turn"))
+      options.head_turn =
+          static_cast<float>(parse_real_in(*s, "--head-turn", 0, 20) * std::numbers::pi / 180);
     if (auto s = args.get("style"); s && !synthetic::parse_hair_preset(*s, &options.style))
       throw UsageError("--style: unknown style '" + *s + "' (straight, wavy, curly)");
   } catch (const UsageError& e) {

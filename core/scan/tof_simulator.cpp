@@ -28,6 +28,7 @@ constexpr double kTwoPi = 6.283185307179586;
 // Random streams, so that changing one part of the simulation leaves the others' numbers alone.
 constexpr std::uint64_t kDeformStream = 1ull << 60;
 constexpr std::uint64_t kFieldStream = 2ull << 60;
+constexpr std::uint64_t kHeadTurnStream = 3ull << 60;
 constexpr std::uint64_t kJitterStream = 3ull << 60;
 constexpr std::uint64_t kNoiseStream = 4ull << 60;
 
@@ -51,8 +52,11 @@ void validate(const TofSimOptions& o) {
   require(nonneg(o.depth_noise) && nonneg(o.body_bias_max) && nonneg(o.hair_bias_min) &&
               nonneg(o.hair_bias_max) && nonneg(o.hair_temporal_noise) &&
               nonneg(o.amplitude_noise) && nonneg(o.jitter_translation) &&
-              nonneg(o.jitter_rotation) && nonneg(o.deformation) && nonneg(o.background_distance),
-          "noise, bias, jitter, deformation and background distance must be finite and >= 0");
+              nonneg(o.jitter_rotation) && nonneg(o.deformation) && nonneg(o.head_turn) &&
+              nonneg(o.background_distance),
+          "noise, bias, jitter, deformation, head turn and background distance must be finite and "
+          ">= 0");
+  require(o.head_turn <= 0.35f, "head_turn must not exceed 0.35 rad (20 degrees)");
   require(o.hair_bias_min <= o.hair_bias_max, "hair_bias_min must not exceed hair_bias_max");
   require(std::isfinite(o.reference_distance) && o.reference_distance > 0,
           "reference_distance must be positive");
@@ -139,6 +143,45 @@ class Deformation {
   };
   std::array<Term, 3> terms_;
   double amplitude_;
+};
+
+// The per-view turn of the head against the torso: a person turning on a stool between views
+// does not hold the neck still. A rotation by 0.5..1 x `max_angle` about a random axis through
+// the head's joint on the spine (head coordinates, y up), carried fully by the head and the hair
+// and faded out down the neck (smoothstep in height), so the shoulders and chest stay put.
+class HeadTurn {
+ public:
+  HeadTurn(std::uint64_t seed, std::uint64_t stream, float max_angle) {
+    synthetic::Rng rng(seed, stream);
+    const double z = 2.0 * rng.uniform_double() - 1.0, a = kTwoPi * rng.uniform_double();
+    const double s = std::sqrt(std::max(0.0, 1.0 - z * z));
+    axis_ = Vec3d(s * std::cos(a), s * std::sin(a), z);
+    angle_ = max_angle * (0.5 + 0.5 * rng.uniform_double());
+  }
+  Vec3 moved(const Vec3& p) const {
+    const double t = std::clamp((p.y() - kNeckBase) / (kHeadBase - kNeckBase), 0.0, 1.0);
+    const double w = t * t * (3 - 2 * t);
+    if (w == 0 || angle_ == 0) return p;
+    const Eigen::AngleAxisd turn(w * angle_, axis_);
+    return (kJoint + turn * (p.cast<double>() - kJoint)).cast<float>();
+  }
+  void apply(MeshData* mesh) const {
+    for (const auto vh : mesh->mesh.vertices()) {
+      const auto& q = mesh->mesh.point(vh);
+      const Vec3 m = moved(Vec3(q[0], q[1], q[2]));
+      mesh->mesh.set_point(vh, TriMesh::Point(m.x(), m.y(), m.z()));
+    }
+    mesh->update_normals();
+  }
+
+ private:
+  // The demo bust's proportions (core/synthetic/head_mesh): the skull sits on the spine at about
+  // the height of the ear lobes, behind the face; the chin ends near y = -0.12 m and the neck
+  // meets the shoulders near y = -0.25 m.
+  inline static const Vec3d kJoint{0.0, -0.04, -0.02};
+  static constexpr double kHeadBase = -0.11, kNeckBase = -0.23;
+  Vec3d axis_ = Vec3d::UnitY();
+  double angle_ = 0;
 };
 
 // What one pixel sees while the person holds still, from its supersampled rays.
@@ -254,6 +297,9 @@ TofCapture simulate_tof_capture(const TofScene& scene, const TofSimOptions& o,
     const Deformation deform(o.seed, kDeformStream + static_cast<std::uint64_t>(k), o.deformation);
     auto view_surface = std::make_shared<MeshData>(surface);
     auto view_head = std::make_shared<MeshData>(head);
+    const HeadTurn turn(o.seed, kHeadTurnStream + static_cast<std::uint64_t>(k), o.head_turn);
+    turn.apply(view_surface.get());
+    turn.apply(view_head.get());
     deform.apply(view_surface.get());
     deform.apply(view_head.get());
     const Eigen::Matrix4f to_camera = world_to_camera.matrix().cast<float>();

@@ -26,8 +26,10 @@
 // - a wall at background_distance (camera z) behind the person, or no return when it is 0;
 // - per-frame rigid sway of the person (frame 0 is exactly the view's true pose), applied to the
 //   once-cast surface per pixel through its tangent plane;
-// - a low-frequency non-rigid deformation of the body per view (sum of three sinusoids of the
-//   world position, |displacement| <= deformation), applied to the meshes before casting.
+// - per view, a turn of the head and hair against the torso (up to head_turn about a random axis
+//   through the joint of skull and spine, faded out down the neck), then a low-frequency
+//   non-rigid deformation of the body (sum of three sinusoids of the world position,
+//   |displacement| <= deformation), both applied to the meshes before casting.
 #include "core/scan/tof_capture.hpp"
 #include "core/synthetic/hairstyle.hpp"
 
@@ -57,8 +59,13 @@ struct TofSimOptions {
   // Noise and bias, metres.
   float depth_noise = 0.004f;       // sigma at reference_distance on frontal skin
   float reference_distance = 1.3f;  // metres
-  float body_bias_max = 0.003f;     // systematic bias on skin, 0..this, farther
-  float hair_bias_min = 0.005f;     // systematic bias inside hair, farther
+  // Systematic bias on skin, 0..this, farther, from a smooth field over each view's pixels: the
+  // sensor's error depends on reflectance, incidence and distance, so it differs between views
+  // (SR4000: ±1 cm absolute accuracy specified). It is what makes the seed's views disagree by
+  // 1.1-4.5 cm before its refinement; much less and the views agree to within the grid's
+  // sampling before any refinement.
+  float body_bias_max = 0.012f;
+  float hair_bias_min = 0.005f;  // systematic bias inside hair, farther
   float hair_bias_max = 0.03f;
   float hair_temporal_noise = 0.012f;  // extra per-frame sigma of hair returns
   float amplitude_noise = 0.01f;       // sigma of the amplitude, absolute
@@ -75,6 +82,7 @@ struct TofSimOptions {
   float jitter_translation = 0.0003f;  // sigma per axis of the per-frame sway, metres
   float jitter_rotation = 0.0008f;     // sigma of the per-frame sway angle, radians (~0.05°)
   float deformation = 0.008f;          // largest displacement of the per-view deformation, metres
+  float head_turn = 0.0f;              // largest turn of the head against the torso per view, rad
 };
 
 // Per view, what each pixel saw in the simulation (row-major, width x height).

@@ -187,7 +187,8 @@ TEST(TofSimulator, HairIsNoisierBiasedAndDarkerThanSkin) {
     ASSERT_GT(skin_sigma.size(), 1000u) << v;
     EXPECT_GT(median(hair_sigma), 2.0 * median(skin_sigma)) << v;
     EXPECT_GT(median(hair_bias), 0.005) << v;
-    EXPECT_LT(median(skin_bias), 0.003) << v;
+    EXPECT_GT(median(hair_bias), 1.5 * median(skin_bias)) << v;
+    EXPECT_LT(median(skin_bias), TofSimOptions{}.body_bias_max) << v;
     EXPECT_LT(median(hair_amp), 0.6 * median(skin_amp)) << v;
   }
 }
@@ -215,7 +216,40 @@ TEST(TofSimulator, MeasuredBiasIsLargerInHair) {
   ASSERT_GT(hair.size(), 300u);
   EXPECT_GT(median(hair), 0.006);
   EXPECT_LT(median(hair), 0.03);
-  EXPECT_LT(std::abs(median(skin)), 0.003);
+  EXPECT_GT(median(hair), 1.5 * median(skin));
+  EXPECT_LT(std::abs(median(skin)), TofSimOptions{}.body_bias_max);
+}
+
+TEST(TofSimulator, HeadTurnMovesTheHeadAndHairNotTheChest) {
+  TofSimOptions clean = small_options();
+  clean.views = 1;
+  clean.frames = 1;
+  clean.depth_noise = clean.body_bias_max = clean.hair_bias_min = clean.hair_bias_max = 0;
+  clean.hair_temporal_noise = clean.amplitude_noise = 0;
+  clean.jitter_rotation = clean.jitter_translation = clean.deformation = 0;
+  const TofCapture still = simulate_tof_capture(scene(), clean);
+  clean.head_turn = 0.2f;
+  const TofCapture turned = simulate_tof_capture(scene(), clean);
+  const std::vector<float>& a = still.views[0].frames[0].depth_m;
+  const std::vector<float>& b = turned.views[0].frames[0].depth_m;
+  const int W = clean.width, H = clean.height;
+  std::size_t head_moved = 0, chest = 0, chest_moved = 0;
+  for (int v = 0; v < H; ++v)
+    for (int u = 0; u < W; ++u) {
+      const std::size_t p = static_cast<std::size_t>(v) * W + u;
+      if (!(a[p] > 0 && a[p] < 2 && b[p] > 0 && b[p] < 2)) continue;
+      const bool moved = std::abs(a[p] - b[p]) > 0.003f;
+      if (v < H / 3) head_moved += moved;  // above the chin
+      if (v > 3 * H / 4) {                 // the chest, below the neck
+        ++chest;
+        chest_moved += std::abs(a[p] - b[p]) > 1e-4f;
+      }
+    }
+  EXPECT_GT(head_moved, 300u);
+  ASSERT_GT(chest, 1000u);
+  EXPECT_LT(chest_moved, chest / 100);  // silhouette pixels only
+  clean.head_turn = 0.5f;
+  EXPECT_THROW(simulate_tof_capture(scene(), clean), std::invalid_argument);
 }
 
 TEST(TofSimulator, FlyingPixelsAtDepthEdges) {
