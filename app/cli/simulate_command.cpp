@@ -59,6 +59,15 @@ AnimationSource demo_animation_source(const std::string& style, std::uint64_t se
   return s;
 }
 
+void check_animation_source_args(const std::optional<std::string>& project,
+                                 const std::optional<std::string>& demo) {
+  if ((project ? 1 : 0) + (demo ? 1 : 0) != 1)
+    throw UsageError("give exactly one of --project P or --demo STYLE");
+  synthetic::HairPreset preset;
+  if (demo && !synthetic::parse_hair_preset(*demo, &preset))
+    throw UsageError("--demo: unknown style '" + *demo + "' (straight, wavy, curly)");
+}
+
 AnimationSource project_animation_source(const fs::path& path) {
   Scene scene;
   load_project(path, scene);
@@ -129,13 +138,7 @@ int run_simulate(const std::vector<std::string>& words) {
     }
     project = args.get("project");
     demo = args.get("demo");
-    if ((project ? 1 : 0) + (demo ? 1 : 0) != 1)
-      throw UsageError("give exactly one of --project P or --demo STYLE");
-    if (demo) {
-      synthetic::HairPreset p;
-      if (!synthetic::parse_hair_preset(*demo, &p))
-        throw UsageError("--demo: unknown style '" + *demo + "' (straight, wavy, curly)");
-    }
+    check_animation_source_args(project, demo);
     const auto t = args.get("track");
     if (!t) throw UsageError("--track PRESET|FILE is required");
     track_name = *t;

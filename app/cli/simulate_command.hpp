@@ -29,6 +29,10 @@ struct AnimationSource {
 // The demo hairstyle `style` (straight, wavy, curly; UsageError otherwise) with the analytic bust
 // as collider.
 AnimationSource demo_animation_source(const std::string& style, std::uint64_t seed);
+// The --project P / --demo STYLE choice of simulate and train-dynamics: exactly one given, and a
+// demo style that exists; UsageError otherwise.
+void check_animation_source_args(const std::optional<std::string>& project,
+                                 const std::optional<std::string>& demo);
 // The strand set a project animates (dynamics::animation_source: the visible one with the most
 // strands, node transforms applied), its first closed mesh (a labelled scalp first) as collider,
 // and its first pose track. Throws on a bad project or one without strands.

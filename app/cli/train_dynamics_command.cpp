@@ -5,7 +5,6 @@
 #include "core/dynamics/hair_animation.hpp"
 #include "core/dynamics/inertial_training.hpp"
 #include "core/io/atomic_file.hpp"
-#include "core/synthetic/demo_scene.hpp"
 
 #include <tbb/global_control.h>
 #include <nlohmann/json.hpp>
@@ -75,13 +74,7 @@ int run_train_dynamics(const std::vector<std::string>& words) {
     }
     project = args.get("project");
     demo = args.get("demo");
-    if ((project ? 1 : 0) + (demo ? 1 : 0) != 1)
-      throw UsageError("give exactly one of --project P or --demo STYLE");
-    if (demo) {
-      synthetic::HairPreset p;
-      if (!synthetic::parse_hair_preset(*demo, &p))
-        throw UsageError("--demo: unknown style '" + *demo + "' (straight, wavy, curly)");
-    }
+    check_animation_source_args(project, demo);
     const auto o = args.get("out");
     if (!o) throw UsageError("--out MODEL is required");
     out = *o;
