@@ -103,48 +103,10 @@ struct FollowContext {
 
 }  // namespace
 
-// The kernels, once for SSE2 (4 lanes) and once for AVX2 (8 lanes), chosen from the CPU.
-namespace lanes4 {
-namespace {
-#define SS_LANES 4
-#include "core/dynamics/simd_lanes.inl"
-// (the kernels use the lanes above)
-#include "core/dynamics/collider_lanes.inl"
-#include "core/dynamics/follow_kernels.inl"
-#undef SS_LANES
-}  // namespace
-}  // namespace lanes4
-
-#pragma GCC push_options
-#pragma GCC target("avx2")
-namespace lanes8 {
-namespace {
-#define SS_LANES 8
-#include "core/dynamics/simd_lanes.inl"
-// (the kernels use the lanes above)
-#include "core/dynamics/collider_lanes.inl"
-#include "core/dynamics/follow_kernels.inl"
-#undef SS_LANES
-}  // namespace
-}  // namespace lanes8
-#pragma GCC pop_options
-
-// The same eight lanes with AVX-512VL: its 32 vector registers hold the blend's 16 quaternion
-// components and the rotation without spilling. Contraction stays off, so every path rounds alike.
-#pragma GCC push_options
-#pragma GCC target("avx2,avx512f,avx512vl,avx512dq,avx512bw")
-#pragma GCC optimize("fp-contract=off")
-namespace lanes8x {
-namespace {
-#define SS_LANES 8
-#include "core/dynamics/simd_lanes.inl"
-// (the kernels use the lanes above)
-#include "core/dynamics/collider_lanes.inl"
-#include "core/dynamics/follow_kernels.inl"
-#undef SS_LANES
-}  // namespace
-}  // namespace lanes8x
-#pragma GCC pop_options
+// The kernels for SSE2, AVX2 and AVX-512VL; kernels_for picks one from the CPU.
+#define SS_KERNELS "core/dynamics/follow_kernels.inl"
+#include "core/dynamics/simd_instances.inl"
+#undef SS_KERNELS
 
 namespace {
 

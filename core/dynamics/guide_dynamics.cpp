@@ -90,48 +90,10 @@ double ms(Clock::duration d) {
 
 }  // namespace
 
-// The kernels, once for SSE2 (4 lanes), once for AVX2 (8 lanes) and once more for 8 lanes with
-// AVX-512VL's 32 registers; which one runs is decided per simulator from the CPU. Lanes are
-// independent and no multiply-add is fused, so all give the same result for a guide.
-namespace lanes4 {
-namespace {
-#define SS_LANES 4
-#include "core/dynamics/simd_lanes.inl"
-// (the kernels use the lanes above)
-#include "core/dynamics/collider_lanes.inl"
-#include "core/dynamics/guide_kernels.inl"
-#undef SS_LANES
-}  // namespace
-}  // namespace lanes4
-
-#pragma GCC push_options
-#pragma GCC target("avx2")
-namespace lanes8 {
-namespace {
-#define SS_LANES 8
-#include "core/dynamics/simd_lanes.inl"
-// (the kernels use the lanes above)
-#include "core/dynamics/collider_lanes.inl"
-#include "core/dynamics/guide_kernels.inl"
-#undef SS_LANES
-}  // namespace
-}  // namespace lanes8
-#pragma GCC pop_options
-
-#pragma GCC push_options
-#pragma GCC target("avx2,avx512f,avx512vl,avx512dq,avx512bw")
-#pragma GCC optimize("fp-contract=off")
-namespace lanes8x {
-namespace {
-#define SS_LANES 8
-#include "core/dynamics/simd_lanes.inl"
-// (the kernels use the lanes above)
-#include "core/dynamics/collider_lanes.inl"
-#include "core/dynamics/guide_kernels.inl"
-#undef SS_LANES
-}  // namespace
-}  // namespace lanes8x
-#pragma GCC pop_options
+// The kernels for SSE2, AVX2 and AVX-512VL; which one runs is decided per simulator from the CPU.
+#define SS_KERNELS "core/dynamics/guide_kernels.inl"
+#include "core/dynamics/simd_instances.inl"
+#undef SS_KERNELS
 
 namespace {
 

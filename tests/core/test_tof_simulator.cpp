@@ -25,6 +25,17 @@ TofSimOptions small_options() {
   return o;
 }
 
+// One view, one frame, without noise, bias or sway.
+TofSimOptions noiseless_single_frame() {
+  TofSimOptions o = small_options();
+  o.views = 1;
+  o.frames = 1;
+  o.depth_noise = o.body_bias_max = o.hair_bias_min = o.hair_bias_max = 0;
+  o.hair_temporal_noise = o.amplitude_noise = 0;
+  o.jitter_rotation = o.jitter_translation = 0;
+  return o;
+}
+
 // The scene of small_options(), built once for the tests that vary only the camera and noise.
 const TofScene& scene() {
   static const TofScene s = make_tof_scene(small_options());
@@ -196,12 +207,7 @@ TEST(TofSimulator, HairIsNoisierBiasedAndDarkerThanSkin) {
 TEST(TofSimulator, MeasuredBiasIsLargerInHair) {
   // The same scan without noise, bias or sway: the difference of the noisy scan's temporal mean
   // is the bias the pipeline has to live with.
-  TofSimOptions clean = small_options();
-  clean.views = 1;
-  clean.frames = 1;
-  clean.depth_noise = clean.body_bias_max = clean.hair_bias_min = clean.hair_bias_max = 0;
-  clean.hair_temporal_noise = clean.amplitude_noise = 0;
-  clean.jitter_rotation = clean.jitter_translation = 0;
+  const TofSimOptions clean = noiseless_single_frame();
   const TofCapture c = simulate_tof_capture(scene(), clean);
   const Simulated& s = burst();
   const PixelStats st = stats(s.capture.views[0]);
@@ -221,12 +227,8 @@ TEST(TofSimulator, MeasuredBiasIsLargerInHair) {
 }
 
 TEST(TofSimulator, HeadTurnMovesTheHeadAndHairNotTheChest) {
-  TofSimOptions clean = small_options();
-  clean.views = 1;
-  clean.frames = 1;
-  clean.depth_noise = clean.body_bias_max = clean.hair_bias_min = clean.hair_bias_max = 0;
-  clean.hair_temporal_noise = clean.amplitude_noise = 0;
-  clean.jitter_rotation = clean.jitter_translation = clean.deformation = 0;
+  TofSimOptions clean = noiseless_single_frame();
+  clean.deformation = 0;
   const TofCapture still = simulate_tof_capture(scene(), clean);
   clean.head_turn = 0.2f;
   const TofCapture turned = simulate_tof_capture(scene(), clean);

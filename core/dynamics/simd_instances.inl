@@ -1,0 +1,48 @@
+// The dynamics kernels compiled once per instruction set: SS_KERNELS names the kernel file to
+// include (for example "core/dynamics/guide_kernels.inl"). It lands in namespace lanes4 (SSE2,
+// the x86-64 baseline), lanes8 (AVX2) and lanes8x (eight lanes again, with AVX-512VL's 32
+// registers, so the kernels' many live values are not spilled); the caller picks one from the
+// CPU. No path fuses a multiply-add (the SSE2 and AVX2 targets have none, AVX-512's contraction
+// is turned off), so every path rounds each lane alike (and like the scalar code). Expects <immintrin.h>, <cstdint>, <cstring> and what the
+// kernels use to be included already. No include guard.
+#ifndef SS_KERNELS
+#error "define SS_KERNELS before including simd_instances.inl"
+#endif
+
+namespace lanes4 {
+namespace {
+#define SS_LANES 4
+#include "core/dynamics/simd_lanes.inl"
+// (the kernels use the lanes above)
+#include "core/dynamics/collider_lanes.inl"
+#include SS_KERNELS
+#undef SS_LANES
+}  // namespace
+}  // namespace lanes4
+
+#pragma GCC push_options
+#pragma GCC target("avx2")
+namespace lanes8 {
+namespace {
+#define SS_LANES 8
+#include "core/dynamics/simd_lanes.inl"
+#include "core/dynamics/collider_lanes.inl"
+#include SS_KERNELS
+#undef SS_LANES
+}  // namespace
+}  // namespace lanes8
+#pragma GCC pop_options
+
+#pragma GCC push_options
+#pragma GCC target("avx2,avx512f,avx512vl,avx512dq,avx512bw")
+#pragma GCC optimize("fp-contract=off")
+namespace lanes8x {
+namespace {
+#define SS_LANES 8
+#include "core/dynamics/simd_lanes.inl"
+#include "core/dynamics/collider_lanes.inl"
+#include SS_KERNELS
+#undef SS_LANES
+}  // namespace
+}  // namespace lanes8x
+#pragma GCC pop_options
