@@ -1,7 +1,8 @@
 // Fit figures: one iteration (every term with its gradient, the chain to the offsets and the
 // Adam step) for 10k strands x 100 points against 32 views at 1024², all views per iteration
-// and batches of 8, and each image term alone. The views are rendered from the straight demo
-// hairstyle (render_fit_views) and the strands are the generic groom, as a fit starts. The CPU
+// and batches of 8; each image term alone and both in one pass; the chamfer term; and the rest
+// of an iteration's work. The views are rendered from the straight demo hairstyle
+// (render_fit_views) and the strands are the generic groom, as a fit starts. The CPU
 // time of the whole process per iteration is reported as a counter: on a machine shared with
 // other work, wall time overstates the cost and cpu_ms / 2 is what two free cores take.
 #include <benchmark/benchmark.h>
@@ -107,6 +108,30 @@ void BM_ChamferTerm(benchmark::State& state) {
         [&] { benchmark::DoNotOptimize(chamfer_term(s.problem, s.points, 100, 0.01, 1, &g)); });
 }
 
+// Both image terms in the one pass evaluate_fit makes (orientation and mask with gradients).
+void BM_ImageTerms(benchmark::State& state) {
+  const Setup& s = setup();
+  Points g = Points::Zero(s.points.rows(), 3);
+  timed(state, [&] {
+    benchmark::DoNotOptimize(image_terms(s.problem, s.points, 100, 0.01, {}, {}, &g).mask);
+  });
+}
+
+// What an iteration does besides the image and chamfer terms: the points from the offsets, the
+// volume term, the chain to the offsets, length and curvature.
+void BM_OtherTerms(benchmark::State& state) {
+  const Setup& s = setup();
+  const std::vector<double> rest(s.initial.strand_count(), mean_segment_length(s.initial));
+  Points points, g = Points::Zero(s.points.rows(), 3), og;
+  timed(state, [&] {
+    param_points(s.initial, &points);
+    benchmark::DoNotOptimize(volume_term(s.problem, points, 100, 0.01, 1, &g));
+    param_offset_gradient(s.initial, g, &og);
+    benchmark::DoNotOptimize(length_term(s.initial, rest, 1, &og));
+    benchmark::DoNotOptimize(curvature_term(s.initial, rest, 1, &og));
+  });
+}
+
 // Cancel latency: a fit over all 32 views per iteration is cancelled at a point that varies
 // with the repetition (inside an iteration); the time from raising the flag to run_fit's return.
 void BM_FitCancelLatency(benchmark::State& state) {
@@ -136,10 +161,19 @@ void BM_FitCancelLatency(benchmark::State& state) {
 }
 
 BENCHMARK(BM_FitCancelLatency)->Unit(benchmark::kMillisecond)->UseManualTime()->Iterations(10);
-BENCHMARK(BM_FitIteration)->Arg(0)->Arg(8)->Unit(benchmark::kMillisecond)->UseRealTime();
+// Warmed up: a fit runs many iterations, and the first one also faults in the buffers the
+// evaluation keeps between calls.
+BENCHMARK(BM_FitIteration)
+    ->Arg(0)
+    ->Arg(8)
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime()
+    ->MinWarmUpTime(1.0);
 BENCHMARK(BM_OrientationTerm)->Unit(benchmark::kMillisecond)->UseRealTime();
 BENCHMARK(BM_MaskTerm)->Unit(benchmark::kMillisecond)->UseRealTime();
 BENCHMARK(BM_ChamferTerm)->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK(BM_ImageTerms)->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK(BM_OtherTerms)->Unit(benchmark::kMillisecond)->UseRealTime();
 
 }  // namespace
 }  // namespace ss::fit

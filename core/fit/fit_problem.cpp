@@ -275,6 +275,9 @@ FitProblem build_fit_problem(const std::vector<FitViewInput>& inputs, const Mesh
     view.mask_depth = (view.rotation * problem.centre + view.translation).z();
     if (!(view.mask_depth > 0)) view.mask_depth = 1.0;
   }
+  tbb::parallel_for(std::size_t(0), problem.views.size(), [&](std::size_t i) {
+    problem.views[i].index = index_fit_view(problem.views[i]);
+  });
 
   // Chamfer targets: vertices of the hair surface away from the head that some view sees inside
   // its hair mask.

@@ -5,6 +5,7 @@
 // The hair surface is a scan or imported mesh when one is given, else the visual hull carved
 // from the masks, with the head mesh taken out. Metres, y up; cameras as COLMAP defines them
 // (world to camera, +z ahead, y down, principal point from the top-left pixel corner).
+#include "core/fit/fit_view_index.hpp"
 #include "core/fit/strand_param.hpp"
 #include "core/geom/scalar_grid.hpp"
 #include "core/scene/camera_rig.hpp"
@@ -43,6 +44,10 @@ struct FitView {
   int depth_step = 1;       // image pixels per depth-buffer pixel along each axis
   int depth_width = 0, depth_height = 0;
   std::vector<float> depth;  // camera z of the first hair or head surface; +inf where none
+  // Tiles of the planes above (index_fit_view), so the image terms skip most pixel reads;
+  // filled by build_fit_problem. The terms build one for themselves when it does not match the
+  // view's size (a view made by hand); after changing the planes, rebuild it.
+  FitViewIndex index;
   // Camera z of the surface seen at image position (x, y) (pixels), +inf outside the buffer.
   float depth_at(double x, double y) const {
     // Inline: the terms call this once per point and view.

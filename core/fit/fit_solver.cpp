@@ -65,12 +65,13 @@ std::vector<int> iteration_views(std::size_t view_count, int views_per_iteration
 FitTerms evaluate_fit(const FitProblem& problem, const StrandParam& param,
                       const std::vector<double>& rest_length, const FitOptions& options,
                       Points* offset_gradient, ViewSubset views) {
-  Points points;
+  // Kept between calls (per calling thread): a fit evaluates every iteration, and fresh
+  // buffers of this size cost a page fault per 4 KiB page each time.
+  thread_local Points points, point_grad;
   param_points(param, &points);
-  Points point_grad;
   Points* pg = nullptr;
   if (offset_gradient) {
-    point_grad = Points::Zero(points.rows(), 3);
+    point_grad.setZero(points.rows(), 3);
     pg = &point_grad;
   }
   const int L = param.points;
@@ -79,12 +80,19 @@ FitTerms evaluate_fit(const FitProblem& problem, const StrandParam& param,
   const auto go = [&] {
     return !options.cancel || !options.cancel->load(std::memory_order_relaxed);
   };
-  if (options.w_orientation > 0)
-    t.orientation = orientation_term(problem, points, L, options.visibility, options.w_orientation,
-                                     pg, views, options.cancel);
-  if (options.w_mask > 0 && go())
-    t.mask = mask_term(problem, points, L, options.length_scale, options.visibility, options.w_mask,
-                       pg, views, options.cancel);
+  if (options.w_orientation > 0 || options.w_mask > 0) {
+    // Both image terms in one pass over the views.
+    ImageTermRequest request;
+    request.orientation = options.w_orientation > 0;
+    request.mask = options.w_mask > 0;
+    request.orientation_scale = options.w_orientation;
+    request.mask_scale = options.w_mask;
+    const ImageTermValues image =
+        image_terms(problem, points, L, options.length_scale, options.visibility, request, pg,
+                    views, options.cancel);
+    t.orientation = image.orientation;
+    t.mask = image.mask;
+  }
   if (options.w_chamfer > 0 && go())
     t.chamfer = chamfer_term(problem, points, L, options.length_scale, options.w_chamfer, pg,
                              options.chamfer_reach);

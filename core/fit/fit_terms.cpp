@@ -1,10 +1,22 @@
 #include "core/fit/fit_terms.hpp"
 
+#include "core/fit/fit_view_index.hpp"
+#include "core/orientation/simd_level.hpp"
+
+#if defined(__x86_64__)
+#include <immintrin.h>
+#endif
+
 #include <tbb/blocked_range.h>
 #include <tbb/parallel_for.h>
+#include <tbb/parallel_reduce.h>
 
 #include <algorithm>
+#include <array>
 #include <cmath>
+#include <cstddef>
+#include <cstdint>
+#include <cstring>
 #include <limits>
 #include <numbers>
 #include <stdexcept>
@@ -36,10 +48,11 @@ double sample_grid(const geom::ScalarGrid& g, const Eigen::Vector3d& p, Eigen::V
     a[k] = c - i0[k];
   }
   double v[2][2][2];
+  const float* base = g.values.get() + g.index(i0[0], i0[1], i0[2]);
+  const std::size_t sy = static_cast<std::size_t>(g.nx), sz = sy * static_cast<std::size_t>(g.ny);
   for (int dz = 0; dz < 2; ++dz)
     for (int dy = 0; dy < 2; ++dy)
-      for (int dx = 0; dx < 2; ++dx)
-        v[dz][dy][dx] = g.values[g.index(i0[0] + dx, i0[1] + dy, i0[2] + dz)];
+      for (int dx = 0; dx < 2; ++dx) v[dz][dy][dx] = base[dx + dy * sy + dz * sz];
   const auto lerp = [](double u, double w, double t) { return u + (w - u) * t; };
   double x00 = lerp(v[0][0][0], v[0][0][1], a[0]), x10 = lerp(v[0][1][0], v[0][1][1], a[0]);
   double x01 = lerp(v[1][0][0], v[1][0][1], a[0]), x11 = lerp(v[1][1][0], v[1][1][1], a[0]);
@@ -77,132 +90,233 @@ double ordered_sum(const std::vector<double>& parts) {
 
 }  // namespace
 
+namespace {
+
+// One view as the image kernel reads it.
+struct ImageView {
+  double r[9];  // world to camera, row-major
+  double t[3];
+  double fx, fy, cx, cy;
+  int width, height;
+  double tolerance;
+  double mask_k2;               // (mask_depth / (f ℓ))^2
+  double mask_gradient;         // scale * norm * 2 k^2
+  double orientation_gradient;  // scale * norm
+  const FitViewTile* tiles;
+  int tiles_x;
+  const OrientationSample* samples;
+  const float* mask_distance;
+  const float* silhouette_distance;
+  const float* depth;  // never null: one +inf when the view has no buffer
+  int depth_width, depth_height;
+  double inv_depth_step;
+};
+
+struct ImageJob {
+  const Points* points = nullptr;
+  int L = 0;
+  std::vector<ImageView> views;
+  bool orientation = false, mask = false;
+  Points* gradient = nullptr;
+  double* part_o = nullptr;  // per-strand sums
+  double* part_m = nullptr;
+  const std::atomic<bool>* cancel = nullptr;
+  std::atomic<bool>* stopped = nullptr;
+};
+
+// Per-strand work arrays of the kernel, padded for whole vectors.
+struct ImageScratch {
+  std::vector<double> u, v, z, iz, gu, gv, su, sv;
+  explicit ImageScratch(int n)
+      : u(n), v(n), z(n), iz(n), gu(n, 0.0), gv(n, 0.0), su(n, 0.0), sv(n, 0.0) {}
+};
+
+// Strands per block: every view is evaluated for a block before the next, with its points and
+// gradients in cache.
+constexpr Eigen::Index kImageBlock = 16;
+
+static_assert(sizeof(FitViewTile) == 16 && offsetof(FitViewTile, first) == 8 &&
+                  offsetof(FitViewTile, flags) == 12,
+              "the kernels read tiles as 32- and 64-bit words");
+static_assert(sizeof(OrientationSample) == 12, "the kernels read samples as floats");
+
+namespace isa_base {
+#define SS_LANES 2
+#include "core/fit/image_kernel.inl"
+#undef SS_LANES
+}  // namespace isa_base
+
+#if defined(__x86_64__)
+#pragma GCC push_options
+#pragma GCC target("avx2,fma")
+namespace isa_avx2 {
+#define SS_LANES 4
+#include "core/fit/image_kernel.inl"
+#undef SS_LANES
+}  // namespace isa_avx2
+#pragma GCC pop_options
+
+#pragma GCC push_options
+#pragma GCC target("avx512f,avx512dq,avx512bw,avx512vl,fma")
+namespace isa_avx512 {
+#define SS_LANES 8
+#include "core/fit/image_kernel.inl"
+#undef SS_LANES
+}  // namespace isa_avx512
+#pragma GCC pop_options
+#define SS_FIT_HAVE_X86_KERNELS 1
+#endif
+
+using RangeKernel = void (*)(const ImageJob&, Eigen::Index, Eigen::Index);
+
+RangeKernel range_kernel(SimdLevel wanted) {
+#ifdef SS_FIT_HAVE_X86_KERNELS
+  const SimdLevel level = effective_simd_level(wanted);
+  if (level >= SimdLevel::Avx512) return isa_avx512::image_range;
+  if (level >= SimdLevel::Avx2) return isa_avx2::image_range;
+#else
+  (void)wanted;
+#endif
+  return isa_base::image_range;
+}
+
+void check_view_planes(const FitView& view, int vi, bool orientation, bool mask, const char* who) {
+  const std::size_t n =
+      static_cast<std::size_t>(std::max(view.width, 0)) * std::max(view.height, 0);
+  const auto bad = [&](const std::string& what) {
+    return std::invalid_argument(std::string(who) + ": view " + std::to_string(vi) +
+                                 (view.camera.name.empty() ? "" : " (" + view.camera.name + ")") +
+                                 ": " + what);
+  };
+  if (view.width <= 0 || view.height <= 0)
+    throw bad("size " + std::to_string(view.width) + "x" + std::to_string(view.height));
+  const auto plane = [&](const char* name, std::size_t got) {
+    if (got != n)
+      throw bad(std::string(name) + " has " + std::to_string(got) + " pixels, the view " +
+                std::to_string(n));
+  };
+  if (orientation) {
+    plane("weight", view.weight.size());
+    plane("angle", view.angle.size());
+  }
+  if (mask) {
+    plane("mask_distance", view.mask_distance.size());
+    plane("silhouette_distance", view.silhouette_distance.size());
+  }
+  if (view.depth_step < 1 || view.depth_width < 0 || view.depth_height < 0 ||
+      view.depth.size() != static_cast<std::size_t>(view.depth_width) * view.depth_height)
+    throw bad("depth buffer of " + std::to_string(view.depth.size()) + " values for " +
+              std::to_string(view.depth_width) + "x" + std::to_string(view.depth_height));
+}
+
+ImageTermValues image_pass(const FitProblem& problem, const Points& points, int L,
+                           double length_scale, const VisibilityOptions& visibility,
+                           const ImageTermRequest& request, Points* gradient, ViewSubset subset,
+                           const std::atomic<bool>* cancel, const char* who) {
+  check_points(points, L, who);
+  ImageTermValues out;
+  const Eigen::Index S = points.rows() / L;
+  const std::vector<int> views = view_list(problem, subset, who);
+  if (S == 0 || views.empty() || (!request.orientation && !request.mask)) return out;
+  const double norm_o =
+      static_cast<double>(problem.views.size()) / views.size() / (static_cast<double>(S) * (L - 1));
+  const double norm_m = 1.0 / (static_cast<double>(points.rows()) * views.size());
+
+  // Views built by hand (not by build_fit_problem) get their index here.
+  std::vector<FitViewIndex> built(views.size());
+  ImageJob job;
+  std::vector<ImageView>& iv = job.views;
+  iv.resize(views.size());
+  static const float no_depth = std::numeric_limits<float>::infinity();
+  for (std::size_t k = 0; k < views.size(); ++k) {
+    const FitView& view = problem.views[static_cast<std::size_t>(views[k])];
+    check_view_planes(view, views[k], request.orientation, request.mask, who);
+    const FitViewIndex* index = &view.index;
+    if (!index->matches(view)) {
+      built[k] = index_fit_view(view);
+      index = &built[k];
+    }
+    ImageView& o = iv[k];
+    for (int a = 0; a < 3; ++a) {
+      for (int b = 0; b < 3; ++b) o.r[3 * a + b] = view.rotation(a, b);
+      o.t[a] = view.translation[a];
+    }
+    o.fx = view.camera.fx;
+    o.fy = view.camera.fy;
+    o.cx = view.camera.cx;
+    o.cy = view.camera.cy;
+    o.width = view.width;
+    o.height = view.height;
+    o.tolerance = visibility.tolerance;
+    const double k_mask = view.mask_depth / (view.camera.fx * length_scale);
+    o.mask_k2 = k_mask * k_mask;
+    o.mask_gradient = request.mask_scale * norm_m * 2 * o.mask_k2;
+    o.orientation_gradient = request.orientation_scale * norm_o;
+    o.tiles = index->tiles.data();
+    o.tiles_x = index->tiles_x;
+    o.samples = index->samples.data();
+    o.mask_distance = view.mask_distance.data();
+    o.silhouette_distance = view.silhouette_distance.data();
+    o.depth = view.depth.empty() ? &no_depth : view.depth.data();
+    o.depth_width = view.depth_width;
+    o.depth_height = view.depth_height;
+    o.inv_depth_step = 1.0 / view.depth_step;
+  }
+
+  std::vector<double> part_o(static_cast<std::size_t>(S), 0.0), part_m(part_o.size(), 0.0);
+  std::atomic<bool> stopped{false};
+  job.points = &points;
+  job.L = L;
+  job.orientation = request.orientation;
+  job.mask = request.mask;
+  job.gradient = gradient;
+  job.part_o = part_o.data();
+  job.part_m = part_m.data();
+  job.cancel = cancel;
+  job.stopped = &stopped;
+  const RangeKernel kernel = range_kernel(request.simd);
+  // Strands in small blocks, every view for a block before the next: the block's points and
+  // gradient rows are read and written once. Every strand's sums and gradient rows belong to
+  // one task and its views are added in order, so the result does not depend on the thread
+  // count.
+  tbb::parallel_for(tbb::blocked_range<Eigen::Index>(0, S, kImageBlock),
+                    [&](const auto& range) { kernel(job, range.begin(), range.end()); });
+  if (request.orientation) out.orientation = norm_o * ordered_sum(part_o);
+  if (request.mask) out.mask = norm_m * ordered_sum(part_m);
+  return out;
+}
+
+}  // namespace
+
+ImageTermValues image_terms(const FitProblem& problem, const Points& points, int L,
+                            double length_scale, const VisibilityOptions& visibility,
+                            const ImageTermRequest& request, Points* gradient, ViewSubset views,
+                            const std::atomic<bool>* cancel) {
+  return image_pass(problem, points, L, length_scale, visibility, request, gradient, views, cancel,
+                    "image_terms");
+}
+
 double orientation_term(const FitProblem& problem, const Points& points, int L,
                         const VisibilityOptions& visibility, double scale, Points* gradient,
                         ViewSubset subset, const std::atomic<bool>* cancel) {
-  check_points(points, L, "orientation_term");
-  const Eigen::Index S = points.rows() / L;
-  const std::vector<int> views = view_list(problem, subset, "orientation_term");
-  if (S == 0 || views.empty()) return 0.0;
-  const double norm =
-      static_cast<double>(problem.views.size()) / views.size() / (static_cast<double>(S) * (L - 1));
-  std::vector<double> part(static_cast<std::size_t>(S), 0.0);
-  // Views outside, strands inside: one view's planes stay in cache while every strand reads
-  // them. Each strand's partial sum and gradient rows belong to one task, and views are added
-  // in order, so the result does not depend on the thread count.
-  for (const int vi : views) {
-    if (cancel && cancel->load(std::memory_order_relaxed)) break;
-    const FitView& view = problem.views[static_cast<std::size_t>(vi)];
-    const double fx = view.camera.fx, fy = view.camera.fy, cx = view.camera.cx, cy = view.camera.cy;
-    tbb::parallel_for(tbb::blocked_range<Eigen::Index>(0, S, 16), [&](const auto& range) {
-      std::vector<Eigen::Vector3d> cam(static_cast<std::size_t>(L));
-      std::vector<Eigen::Vector2d> uv(static_cast<std::size_t>(L));
-      for (Eigen::Index s = range.begin(); s != range.end(); ++s) {
-        for (int l = 0; l < L; ++l) {
-          cam[l] = view.rotation * points.row(s * L + l).transpose() + view.translation;
-          uv[l] = {fx * cam[l].x() / cam[l].z() + cx, fy * cam[l].y() / cam[l].z() + cy};
-        }
-        double sum = 0;
-        for (int j = 0; j + 1 < L; ++j) {
-          const Eigen::Vector3d &c0 = cam[j], &c1 = cam[j + 1];
-          if (!(c0.z() > 1e-6) || !(c1.z() > 1e-6)) continue;
-          const Eigen::Vector2d mid = 0.5 * (uv[j] + uv[j + 1]);
-          if (!(mid.x() >= 0 && mid.y() >= 0 && mid.x() < view.width && mid.y() < view.height))
-            continue;
-          // The small depth buffer first: most points are hidden in most views.
-          const double zmid = 0.5 * (c0.z() + c1.z());
-          if (zmid > view.depth_at(mid.x(), mid.y()) + visibility.tolerance) continue;
-          const std::size_t pix =
-              static_cast<std::size_t>(mid.y()) * view.width + static_cast<std::size_t>(mid.x());
-          const float w = view.weight[pix];
-          if (!(w > 0)) continue;
-          const Eigen::Vector2d d = uv[j + 1] - uv[j];
-          const double r2 = d.squaredNorm();
-          if (!(r2 > 1e-12)) continue;
-          const double theta = std::atan2(d.x(), d.y());
-          double delta = theta - view.angle[pix];
-          delta -= std::numbers::pi * std::round(delta / std::numbers::pi);
-          sum += w * std::abs(delta);
-          if (!gradient) continue;
-          const double g = scale * norm * w * (delta > 0 ? 1.0 : (delta < 0 ? -1.0 : 0.0));
-          const Eigen::Vector2d gd = g * Eigen::Vector2d(d.y(), -d.x()) / r2;
-          const auto point_grad = [&](const Eigen::Vector3d& c) {
-            const double iz = 1.0 / c.z();
-            const Eigen::Vector3d gc(gd.x() * fx * iz, gd.y() * fy * iz,
-                                     -(gd.x() * fx * c.x() + gd.y() * fy * c.y()) * iz * iz);
-            return Eigen::Vector3d(view.rotation.transpose() * gc);
-          };
-          gradient->row(s * L + j + 1) += point_grad(c1).transpose();
-          gradient->row(s * L + j) -= point_grad(c0).transpose();
-        }
-        part[static_cast<std::size_t>(s)] += sum;
-      }
-    });
-  }
-  return norm * ordered_sum(part);
+  ImageTermRequest request;
+  request.mask = false;
+  request.orientation_scale = scale;
+  // The length scale only enters the mask term.
+  return image_pass(problem, points, L, 1.0, visibility, request, gradient, subset, cancel,
+                    "orientation_term")
+      .orientation;
 }
 
 double mask_term(const FitProblem& problem, const Points& points, int L, double length_scale,
                  const VisibilityOptions& visibility, double scale, Points* gradient,
                  ViewSubset subset, const std::atomic<bool>* cancel) {
-  check_points(points, L, "mask_term");
-  const Eigen::Index S = points.rows() / L;
-  const std::vector<int> views = view_list(problem, subset, "mask_term");
-  if (S == 0 || views.empty()) return 0.0;
-  const double norm = 1.0 / (static_cast<double>(points.rows()) * views.size());
-  std::vector<double> part(static_cast<std::size_t>(S), 0.0);
-  // Loop order and determinism as in orientation_term.
-  for (const int vi : views) {
-    if (cancel && cancel->load(std::memory_order_relaxed)) break;
-    const FitView& view = problem.views[static_cast<std::size_t>(vi)];
-    const double fx = view.camera.fx, fy = view.camera.fy;
-    const double k = view.mask_depth / (fx * length_scale);
-    tbb::parallel_for(tbb::blocked_range<Eigen::Index>(0, S, 16), [&](const auto& range) {
-      for (Eigen::Index s = range.begin(); s != range.end(); ++s) {
-        double sum = 0;
-        for (int l = 0; l < L; ++l) {
-          const Eigen::Index row = s * L + l;
-          const Eigen::Vector3d c = view.rotation * points.row(row).transpose() + view.translation;
-          if (!(c.z() > 1e-6)) continue;
-          const double u = fx * c.x() / c.z() + view.camera.cx,
-                       v = fy * c.y() / c.z() + view.camera.cy;
-          if (!(u >= 0 && v >= 0 && u < view.width && v < view.height)) continue;
-          const std::vector<float>& field = c.z() <= view.depth_at(u, v) + visibility.tolerance
-                                                ? view.mask_distance
-                                                : view.silhouette_distance;
-          // Bilinear on pixel centres, clamped at the border.
-          const double x = std::clamp(u - 0.5, 0.0, view.width - 1.0);
-          const double y = std::clamp(v - 0.5, 0.0, view.height - 1.0);
-          const int x0 = std::min(static_cast<int>(x), std::max(view.width - 2, 0));
-          const int y0 = std::min(static_cast<int>(y), std::max(view.height - 2, 0));
-          const int x1 = std::min(x0 + 1, view.width - 1), y1 = std::min(y0 + 1, view.height - 1);
-          const double ax = x - x0, ay = y - y0;
-          const float* r0 = field.data() + static_cast<std::size_t>(y0) * view.width;
-          const float* r1 = field.data() + static_cast<std::size_t>(y1) * view.width;
-          const double d00 = r0[x0], d10 = r0[x1], d01 = r1[x0], d11 = r1[x1];
-          if (d00 == 0 && d10 == 0 && d01 == 0 && d11 == 0) continue;
-          const double D =
-              (1 - ay) * ((1 - ax) * d00 + ax * d10) + ay * ((1 - ax) * d01 + ax * d11);
-          sum += k * k * D * D;
-          if (!gradient) continue;
-          // Clamped coordinates have no derivative along the clamped axis.
-          const double dDx = (u - 0.5 > 0 && u - 0.5 < view.width - 1.0)
-                                 ? (1 - ay) * (d10 - d00) + ay * (d11 - d01)
-                                 : 0.0;
-          const double dDy = (v - 0.5 > 0 && v - 0.5 < view.height - 1.0)
-                                 ? (1 - ax) * (d01 - d00) + ax * (d11 - d10)
-                                 : 0.0;
-          const double g = scale * norm * 2 * k * k * D;
-          const double iz = 1.0 / c.z();
-          const Eigen::Vector3d gc(g * dDx * fx * iz, g * dDy * fy * iz,
-                                   -g * (dDx * fx * c.x() + dDy * fy * c.y()) * iz * iz);
-          gradient->row(row) += (view.rotation.transpose() * gc).transpose();
-        }
-        part[static_cast<std::size_t>(s)] += sum;
-      }
-    });
-  }
-  return norm * ordered_sum(part);
+  ImageTermRequest request;
+  request.orientation = false;
+  request.mask_scale = scale;
+  return image_pass(problem, points, L, length_scale, visibility, request, gradient, subset, cancel,
+                    "mask_term")
+      .mask;
 }
 
 double chamfer_term(const FitProblem& problem, const Points& points, int L, double length_scale,
@@ -211,63 +325,118 @@ double chamfer_term(const FitProblem& problem, const Points& points, int L, doub
   const Eigen::Index M = problem.surface_samples.rows(), P = points.rows();
   if (M == 0 || P == 0) return 0.0;
   // Uniform grid over the points, about four points per occupied cell on hair-like sets.
-  const Eigen::RowVector3d lo = points.colwise().minCoeff(), hi = points.colwise().maxCoeff();
+  using Box = std::array<double, 6>;  // min x y z, max x y z
+  const double inf = std::numeric_limits<double>::infinity();
+  const Box box = tbb::parallel_reduce(
+      tbb::blocked_range<Eigen::Index>(0, P, 4096), Box{inf, inf, inf, -inf, -inf, -inf},
+      [&](const auto& range, Box b) {
+        for (Eigen::Index i = range.begin(); i != range.end(); ++i)
+          for (int a = 0; a < 3; ++a) {
+            b[a] = std::min(b[a], points(i, a));
+            b[3 + a] = std::max(b[3 + a], points(i, a));
+          }
+        return b;
+      },
+      [](Box a, const Box& b) {
+        for (int k = 0; k < 3; ++k)
+          a[k] = std::min(a[k], b[k]), a[3 + k] = std::max(a[3 + k], b[3 + k]);
+        return a;
+      });
+  const Eigen::RowVector3d lo(box[0], box[1], box[2]), hi(box[3], box[4], box[5]);
   const Eigen::RowVector3d extent = (hi - lo).cwiseMax(1e-9);
   const double volume = extent.prod();
   double cell = std::cbrt(volume / std::max<double>(1.0, P / 4.0));
   cell = std::max({cell, extent.maxCoeff() / 256.0, reach / 8, 1e-6});
   Eigen::Vector3i n;
   for (int a = 0; a < 3; ++a) n[a] = std::max(1, static_cast<int>(std::ceil(extent[a] / cell)));
-  const auto cell_of = [&](const Eigen::RowVector3d& p, int a) {
-    return std::clamp(static_cast<int>(std::floor((p[a] - lo[a]) / cell)), 0, n[a] - 1);
+  const auto cell_of = [&](double x, int a) {
+    return std::clamp(static_cast<int>(std::floor((x - lo[a]) / cell)), 0, n[a] - 1);
   };
   const std::size_t cells = static_cast<std::size_t>(n.x()) * n.y() * n.z();
-  std::vector<std::uint32_t> start(cells + 1, 0), order(static_cast<std::size_t>(P));
-  std::vector<std::uint32_t> id(static_cast<std::size_t>(P));
-  for (Eigen::Index i = 0; i < P; ++i) {
-    const Eigen::RowVector3d p = points.row(i);
-    id[i] =
-        static_cast<std::uint32_t>(cell_of(p, 0) + n.x() * (cell_of(p, 1) + n.y() * cell_of(p, 2)));
-    ++start[id[i] + 1];
-  }
+  // Kept between calls (per calling thread): fresh buffers of this size cost a page fault per
+  // 4 KiB page every iteration of a fit.
+  // (Named through references: inside the parallel loops a thread_local name would be the
+  // worker thread's own.)
+  thread_local std::vector<std::uint32_t> kept_id, kept_start, kept_order;
+  thread_local std::vector<double> kept_xyz;
+  std::vector<std::uint32_t>&id = kept_id, &start = kept_start, &order = kept_order;
+  std::vector<double>& xyz = kept_xyz;
+  id.resize(static_cast<std::size_t>(P));
+  tbb::parallel_for(tbb::blocked_range<Eigen::Index>(0, P, 4096), [&](const auto& range) {
+    for (Eigen::Index i = range.begin(); i != range.end(); ++i) {
+      const double* p = points.data() + 3 * i;
+      id[i] = static_cast<std::uint32_t>(cell_of(p[0], 0) +
+                                         n.x() * (cell_of(p[1], 1) + n.y() * cell_of(p[2], 2)));
+    }
+  });
+  // Counting sort by cell; the points' coordinates are copied in cell order so that a query
+  // reads each cell's points from consecutive memory.
+  start.assign(cells + 1, 0);
+  order.resize(static_cast<std::size_t>(P));
+  for (Eigen::Index i = 0; i < P; ++i) ++start[id[i] + 1];
   for (std::size_t c = 0; c < cells; ++c) start[c + 1] += start[c];
+  xyz.resize(3 * static_cast<std::size_t>(P));
   {
     std::vector<std::uint32_t> fill(start.begin(), start.end() - 1);
-    for (Eigen::Index i = 0; i < P; ++i) order[fill[id[i]]++] = static_cast<std::uint32_t>(i);
+    for (Eigen::Index i = 0; i < P; ++i) {
+      const std::uint32_t e = fill[id[i]]++;
+      order[e] = static_cast<std::uint32_t>(i);
+      std::copy_n(points.data() + 3 * i, 3, xyz.data() + 3 * std::size_t(e));
+    }
   }
   constexpr std::uint32_t kNone = std::numeric_limits<std::uint32_t>::max();
   std::vector<std::uint32_t> nearest(static_cast<std::size_t>(M));
   std::vector<double> dist2(static_cast<std::size_t>(M));
-  tbb::parallel_for(Eigen::Index(0), M, [&](Eigen::Index m) {
-    const Eigen::RowVector3d q = problem.surface_samples.row(m);
-    const int ci = cell_of(q, 0), cj = cell_of(q, 1), ck = cell_of(q, 2);
-    const double reach2 = reach * reach;
-    double best = reach2;
-    std::uint32_t best_i = kNone;
-    // Rings beyond reach + one cell cannot hold a point within reach.
-    const int max_ring = std::min(n.maxCoeff(), static_cast<int>(std::ceil(reach / cell)) + 1);
-    for (int r = 0; r <= max_ring; ++r) {
-      for (int k = ck - r; k <= ck + r; ++k) {
-        if (k < 0 || k >= n.z()) continue;
-        for (int j = cj - r; j <= cj + r; ++j) {
-          if (j < 0 || j >= n.y()) continue;
-          const bool face = std::abs(k - ck) == r || std::abs(j - cj) == r;
-          for (int i = ci - r; i <= ci + r; i += (face || r == 0) ? 1 : 2 * r) {
-            if (i < 0 || i >= n.x()) continue;
-            const std::size_t c = static_cast<std::size_t>(i) + n.x() * (j + n.y() * k);
-            for (std::uint32_t e = start[c]; e < start[c + 1]; ++e) {
-              const std::uint32_t pi = order[e];
-              const double d = (points.row(pi) - q).squaredNorm();
-              if (d < best || (d == best && best_i != kNone && pi < best_i)) best = d, best_i = pi;
+  tbb::parallel_for(tbb::blocked_range<Eigen::Index>(0, M, 64), [&](const auto& range) {
+    for (Eigen::Index m = range.begin(); m != range.end(); ++m) {
+      const double qx = problem.surface_samples(m, 0), qy = problem.surface_samples(m, 1),
+                   qz = problem.surface_samples(m, 2);
+      const int ci = cell_of(qx, 0), cj = cell_of(qy, 1), ck = cell_of(qz, 2);
+      // The query's distance to the faces of its own cell: every cell of ring r + 1 is at least
+      // r cells and this far away.
+      double margin = inf;
+      {
+        const double q[3] = {qx, qy, qz};
+        const int c[3] = {ci, cj, ck};
+        for (int a = 0; a < 3; ++a) {
+          const double below = q[a] - (lo[a] + c[a] * cell),
+                       above = lo[a] + (c[a] + 1) * cell - q[a];
+          margin = std::min({margin, std::max(below, 0.0), std::max(above, 0.0)});
+        }
+      }
+      const double reach2 = reach * reach;
+      double best = reach2;
+      std::uint32_t best_i = kNone;
+      // Rings beyond reach + one cell cannot hold a point within reach.
+      const int max_ring = std::min(n.maxCoeff(), static_cast<int>(std::ceil(reach / cell)) + 1);
+      for (int r = 0; r <= max_ring; ++r) {
+        for (int k = ck - r; k <= ck + r; ++k) {
+          if (k < 0 || k >= n.z()) continue;
+          for (int j = cj - r; j <= cj + r; ++j) {
+            if (j < 0 || j >= n.y()) continue;
+            const bool face = std::abs(k - ck) == r || std::abs(j - cj) == r;
+            for (int i = ci - r; i <= ci + r; i += (face || r == 0) ? 1 : 2 * r) {
+              if (i < 0 || i >= n.x()) continue;
+              const std::size_t c = static_cast<std::size_t>(i) + n.x() * (j + n.y() * k);
+              const double* p = xyz.data() + 3 * std::size_t(start[c]);
+              for (std::uint32_t e = start[c]; e < start[c + 1]; ++e, p += 3) {
+                const double dx = p[0] - qx, dy = p[1] - qy, dz = p[2] - qz;
+                const double d = dx * dx + dy * dy + dz * dz;
+                if (d < best || (d == best && best_i != kNone && order[e] < best_i)) {
+                  best = d;
+                  best_i = order[e];
+                }
+              }
             }
           }
         }
+        // Cells of the next ring lie at least r cells and the margin from the query.
+        const double bound = r * cell + margin;
+        if (best_i != kNone && best <= bound * bound) break;
       }
-      // Cells of the next ring lie at least r cells from the (clamped) query's cell.
-      if (best_i != kNone && best <= (r * cell) * (r * cell)) break;
+      nearest[m] = best_i;
+      dist2[m] = best;
     }
-    nearest[m] = best_i;
-    dist2[m] = best;
   });
   const double inv = 1.0 / (length_scale * length_scale * M);
   if (gradient)
@@ -285,29 +454,41 @@ double volume_term(const FitProblem& problem, const Points& points, int L, doubl
   const Eigen::Index S = points.rows() / L;
   if (S == 0 || problem.volume.empty()) return 0.0;
   const double norm = 1.0 / (static_cast<double>(S) * (L - 1) * length_scale * length_scale);
+  const geom::ScalarGrid& grid = problem.volume;
+  const Eigen::Vector3d box_lo = grid.origin.cast<double>();
+  const Eigen::Vector3d box_hi = grid.box_max().cast<double>();
   std::vector<double> part(static_cast<std::size_t>(S), 0.0);
-  tbb::parallel_for(Eigen::Index(0), S, [&](Eigen::Index s) {
-    double sum = 0;
-    for (int l = 1; l < L; ++l) {
-      const Eigen::Index row = s * L + l;
-      const Eigen::Vector3d p = points.row(row).transpose();
-      const Eigen::Vector3d box_lo = problem.volume.origin.cast<double>();
-      const Eigen::Vector3d box_hi = problem.volume.box_max().cast<double>();
-      const Eigen::Vector3d pc = p.cwiseMax(box_lo).cwiseMin(box_hi);
-      Eigen::Vector3d grad;
-      double phi = sample_grid(problem.volume, pc, &grad);
-      // Beyond the grid the distance keeps growing with the distance to the box.
-      const Eigen::Vector3d out = p - pc;
-      const double o = out.norm();
-      if (o > 0) {
-        phi += o;
-        grad += out / o;
+  tbb::parallel_for(tbb::blocked_range<Eigen::Index>(0, S, 16), [&](const auto& range) {
+    for (Eigen::Index s = range.begin(); s != range.end(); ++s) {
+      double sum = 0;
+      for (int l = 1; l < L; ++l) {
+        const Eigen::Index row = s * L + l;
+        const double* q = points.data() + 3 * row;
+        const Eigen::Vector3d p(q[0], q[1], q[2]);
+        const Eigen::Vector3d pc = p.cwiseMax(box_lo).cwiseMin(box_hi);
+        Eigen::Vector3d grad;
+        double phi = sample_grid(grid, pc, &grad);
+        // Beyond the grid the distance keeps growing with the distance to the box.
+        const Eigen::Vector3d out = p - pc;
+        if (out.x() != 0 || out.y() != 0 || out.z() != 0) {
+          const double o = out.norm();
+          if (o > 0) {
+            phi += o;
+            grad += out / o;
+          }
+        }
+        if (!(phi > 0)) continue;
+        sum += phi * phi;
+        if (gradient) {
+          const double g = scale * norm * 2 * phi;
+          double* d = gradient->data() + 3 * row;
+          d[0] += g * grad.x();
+          d[1] += g * grad.y();
+          d[2] += g * grad.z();
+        }
       }
-      if (!(phi > 0)) continue;
-      sum += phi * phi;
-      if (gradient) gradient->row(row) += (scale * norm * 2 * phi) * grad.transpose();
+      part[static_cast<std::size_t>(s)] = sum;
     }
-    part[static_cast<std::size_t>(s)] = sum;
   });
   return norm * ordered_sum(part);
 }

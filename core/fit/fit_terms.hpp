@@ -8,6 +8,7 @@
 // strand order).
 #include "core/fit/fit_problem.hpp"
 #include "core/fit/strand_param.hpp"
+#include "core/orientation/simd_level.hpp"
 
 #include <atomic>
 #include <span>
@@ -29,8 +30,9 @@ using ViewSubset = std::span<const int>;
 // distance |Δ| between the projected segment's angle (orientation-map convention: direction
 // (sin θ, cos θ), x right, y down) and the map's angle at that pixel, times the pixel's weight
 // (hair mask x normalised 1/Var^2). Sum divided by the segment count S (L - 1).
-// `cancel`, when given and set, is read before each view: the views left are skipped and the
-// value and gradient are partial (callers stopping on it discard them); the same for mask_term.
+// `cancel`, when given and set, is read before each view (of every block of strands): the views
+// left are skipped and the value and gradient are partial (callers stopping on it discard
+// them); the same for mask_term. Both are evaluated by image_terms.
 double orientation_term(const FitProblem& problem, const Points& points, int L,
                         const VisibilityOptions& visibility, double scale, Points* gradient,
                         ViewSubset views = {}, const std::atomic<bool>* cancel = nullptr);
@@ -43,6 +45,32 @@ double orientation_term(const FitProblem& problem, const Points& points, int L,
 double mask_term(const FitProblem& problem, const Points& points, int L, double length_scale,
                  const VisibilityOptions& visibility, double scale, Points* gradient,
                  ViewSubset views = {}, const std::atomic<bool>* cancel = nullptr);
+
+// Which image terms image_terms evaluates, and the factor of each one's gradient (the `scale`
+// of orientation_term and mask_term).
+struct ImageTermRequest {
+  bool orientation = true, mask = true;
+  double orientation_scale = 1, mask_scale = 1;
+  // The vector instructions of the inner loops (limited to what the CPU has); every level gives
+  // the same values up to rounding.
+  SimdLevel simd = SimdLevel::Best;
+};
+
+// The values of the two image terms (0 for one not requested).
+struct ImageTermValues {
+  double orientation = 0, mask = 0;
+};
+
+// Orientation and mask in one pass, each as orientation_term and mask_term define it (the same
+// values and gradients up to rounding): every point is projected once per view and the
+// gradients of both are added to *gradient (when not null). `cancel` is read before each view
+// of every block of strands; once set, the views left are skipped and the result is partial.
+// Throws std::invalid_argument for a view index out of range or a view whose planes do not
+// have its size.
+ImageTermValues image_terms(const FitProblem& problem, const Points& points, int L,
+                            double length_scale, const VisibilityOptions& visibility,
+                            const ImageTermRequest& request, Points* gradient,
+                            ViewSubset views = {}, const std::atomic<bool>* cancel = nullptr);
 
 // Chamfer, one way: the mean over the surface samples of (distance to the nearest strand point /
 // ℓ)^2. The nearest point is found on a uniform grid (exact; ties to the lower index) within

@@ -1,5 +1,6 @@
 #include "core/fit/strand_param.hpp"
 
+#include <tbb/blocked_range.h>
 #include <tbb/parallel_for.h>
 
 #include <algorithm>
@@ -75,14 +76,28 @@ StrandParam param_from_strands(const StrandSetData& strands,
 void param_points(const StrandParam& param, Points* points) {
   const Eigen::Index S = param.roots.rows(), L = param.points;
   points->resize(S * L, 3);
-  tbb::parallel_for(Eigen::Index(0), S, [&](Eigen::Index s) {
-    const Eigen::Matrix3d& F = param.frames[static_cast<std::size_t>(s)];
-    Eigen::RowVector3d p = param.roots.row(s);
-    points->row(s * L) = p;
-    Eigen::RowVector3d local = Eigen::RowVector3d::Zero();
-    for (Eigen::Index j = 0; j + 1 < L; ++j) {
-      local += param.offsets.row(s * (L - 1) + j);
-      points->row(s * L + j + 1) = p + (F * local.transpose()).transpose();
+  const double* offsets = param.offsets.data();
+  double* out = points->data();
+  tbb::parallel_for(tbb::blocked_range<Eigen::Index>(0, S, 64), [&](const auto& range) {
+    for (Eigen::Index s = range.begin(); s != range.end(); ++s) {
+      const Eigen::Matrix3d& F = param.frames[static_cast<std::size_t>(s)];
+      const double f00 = F(0, 0), f01 = F(0, 1), f02 = F(0, 2), f10 = F(1, 0), f11 = F(1, 1),
+                   f12 = F(1, 2), f20 = F(2, 0), f21 = F(2, 1), f22 = F(2, 2);
+      const double rx = param.roots(s, 0), ry = param.roots(s, 1), rz = param.roots(s, 2);
+      double* p = out + 3 * s * L;
+      const double* d = offsets + 3 * s * (L - 1);
+      p[0] = rx, p[1] = ry, p[2] = rz;
+      // The sum of the offsets in the root frame, turned to the world once per point.
+      double a = 0, b = 0, c = 0;
+      for (Eigen::Index j = 0; j + 1 < L; ++j) {
+        a += d[3 * j];
+        b += d[3 * j + 1];
+        c += d[3 * j + 2];
+        double* q = p + 3 * (j + 1);
+        q[0] = rx + (f00 * a + f01 * b + f02 * c);
+        q[1] = ry + (f10 * a + f11 * b + f12 * c);
+        q[2] = rz + (f20 * a + f21 * b + f22 * c);
+      }
     }
   });
 }
@@ -91,12 +106,25 @@ void param_offset_gradient(const StrandParam& param, const Points& point_gradien
                            Points* offset_gradient) {
   const Eigen::Index S = param.roots.rows(), L = param.points;
   offset_gradient->resize(S * (L - 1), 3);
-  tbb::parallel_for(Eigen::Index(0), S, [&](Eigen::Index s) {
-    const Eigen::Matrix3d Ft = param.frames[static_cast<std::size_t>(s)].transpose();
-    Eigen::Vector3d tail = Eigen::Vector3d::Zero();
-    for (Eigen::Index j = L - 2; j >= 0; --j) {
-      tail += point_gradient.row(s * L + j + 1).transpose();
-      offset_gradient->row(s * (L - 1) + j) = (Ft * tail).transpose();
+  const double* in = point_gradient.data();
+  double* out = offset_gradient->data();
+  tbb::parallel_for(tbb::blocked_range<Eigen::Index>(0, S, 64), [&](const auto& range) {
+    for (Eigen::Index s = range.begin(); s != range.end(); ++s) {
+      const Eigen::Matrix3d& F = param.frames[static_cast<std::size_t>(s)];
+      const double f00 = F(0, 0), f01 = F(0, 1), f02 = F(0, 2), f10 = F(1, 0), f11 = F(1, 1),
+                   f12 = F(1, 2), f20 = F(2, 0), f21 = F(2, 1), f22 = F(2, 2);
+      const double* g = in + 3 * s * L;
+      double* o = out + 3 * s * (L - 1);
+      double x = 0, y = 0, z = 0;
+      for (Eigen::Index j = L - 2; j >= 0; --j) {
+        x += g[3 * (j + 1)];
+        y += g[3 * (j + 1) + 1];
+        z += g[3 * (j + 1) + 2];
+        // F^T times the tail sum.
+        o[3 * j] = f00 * x + f10 * y + f20 * z;
+        o[3 * j + 1] = f01 * x + f11 * y + f21 * z;
+        o[3 * j + 2] = f02 * x + f12 * y + f22 * z;
+      }
     }
   });
 }

@@ -5,6 +5,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <functional>
 #include <limits>
@@ -42,6 +43,119 @@ const Fixture& fixture() {
     return x;
   }();
   return f;
+}
+
+// The image terms as fit_terms.hpp defines them, point by point in double with std::atan2 and
+// no tiles: what the vectorised pass must reproduce up to rounding.
+double reference_orientation(const FitProblem& problem, const Points& points, int L, double tol,
+                             double scale, Points* gradient) {
+  const Eigen::Index S = points.rows() / L;
+  const double norm = 1.0 / (static_cast<double>(S) * (L - 1));
+  double total = 0;
+  for (const FitView& view : problem.views) {
+    const double fx = view.camera.fx, fy = view.camera.fy, cx = view.camera.cx, cy = view.camera.cy;
+    for (Eigen::Index s = 0; s < S; ++s) {
+      std::vector<Eigen::Vector3d> cam(L);
+      std::vector<Eigen::Vector2d> uv(L);
+      for (int l = 0; l < L; ++l) {
+        cam[l] = view.rotation * points.row(s * L + l).transpose() + view.translation;
+        uv[l] = {fx * cam[l].x() / cam[l].z() + cx, fy * cam[l].y() / cam[l].z() + cy};
+      }
+      for (int j = 0; j + 1 < L; ++j) {
+        const Eigen::Vector3d &c0 = cam[j], &c1 = cam[j + 1];
+        if (!(c0.z() > 1e-6) || !(c1.z() > 1e-6)) continue;
+        const Eigen::Vector2d mid = 0.5 * (uv[j] + uv[j + 1]);
+        if (!(mid.x() >= 0 && mid.y() >= 0 && mid.x() < view.width && mid.y() < view.height))
+          continue;
+        if (0.5 * (c0.z() + c1.z()) > view.depth_at(mid.x(), mid.y()) + tol) continue;
+        const std::size_t pix =
+            static_cast<std::size_t>(mid.y()) * view.width + static_cast<std::size_t>(mid.x());
+        const double w = view.weight[pix];
+        if (!(w > 0)) continue;
+        const Eigen::Vector2d d = uv[j + 1] - uv[j];
+        const double r2 = d.squaredNorm();
+        if (!(r2 > 1e-12)) continue;
+        double delta = std::atan2(d.x(), d.y()) - view.angle[pix];
+        delta -= std::numbers::pi * std::round(delta / std::numbers::pi);
+        total += w * std::abs(delta);
+        if (!gradient) continue;
+        const double g = scale * norm * w * (delta > 0 ? 1.0 : (delta < 0 ? -1.0 : 0.0));
+        const Eigen::Vector2d gd = g * Eigen::Vector2d(d.y(), -d.x()) / r2;
+        const auto point_grad = [&](const Eigen::Vector3d& c) {
+          const double iz = 1.0 / c.z();
+          const Eigen::Vector3d gc(gd.x() * fx * iz, gd.y() * fy * iz,
+                                   -(gd.x() * fx * c.x() + gd.y() * fy * c.y()) * iz * iz);
+          return Eigen::Vector3d(view.rotation.transpose() * gc);
+        };
+        gradient->row(s * L + j + 1) += point_grad(c1).transpose();
+        gradient->row(s * L + j) -= point_grad(c0).transpose();
+      }
+    }
+  }
+  return norm * total;
+}
+
+double reference_mask(const FitProblem& problem, const Points& points, double length_scale,
+                      double tol, double scale, Points* gradient) {
+  const double norm = 1.0 / (static_cast<double>(points.rows()) * problem.views.size());
+  double total = 0;
+  for (const FitView& view : problem.views) {
+    const double fx = view.camera.fx, fy = view.camera.fy;
+    const double k = view.mask_depth / (fx * length_scale);
+    for (Eigen::Index row = 0; row < points.rows(); ++row) {
+      const Eigen::Vector3d c = view.rotation * points.row(row).transpose() + view.translation;
+      if (!(c.z() > 1e-6)) continue;
+      const double u = fx * c.x() / c.z() + view.camera.cx, v = fy * c.y() / c.z() + view.camera.cy;
+      if (!(u >= 0 && v >= 0 && u < view.width && v < view.height)) continue;
+      const std::vector<float>& field =
+          c.z() <= view.depth_at(u, v) + tol ? view.mask_distance : view.silhouette_distance;
+      const double x = std::clamp(u - 0.5, 0.0, view.width - 1.0);
+      const double y = std::clamp(v - 0.5, 0.0, view.height - 1.0);
+      const int x0 = std::min(static_cast<int>(x), std::max(view.width - 2, 0));
+      const int y0 = std::min(static_cast<int>(y), std::max(view.height - 2, 0));
+      const int x1 = std::min(x0 + 1, view.width - 1), y1 = std::min(y0 + 1, view.height - 1);
+      const double ax = x - x0, ay = y - y0;
+      const auto at = [&](int i, int j) -> double {
+        return field[static_cast<std::size_t>(j) * view.width + i];
+      };
+      const double d00 = at(x0, y0), d10 = at(x1, y0), d01 = at(x0, y1), d11 = at(x1, y1);
+      const double D = (1 - ay) * ((1 - ax) * d00 + ax * d10) + ay * ((1 - ax) * d01 + ax * d11);
+      total += k * k * D * D;
+      if (!gradient) continue;
+      const double dDx = (u - 0.5 > 0 && u - 0.5 < view.width - 1.0)
+                             ? (1 - ay) * (d10 - d00) + ay * (d11 - d01)
+                             : 0.0;
+      const double dDy = (v - 0.5 > 0 && v - 0.5 < view.height - 1.0)
+                             ? (1 - ax) * (d01 - d00) + ax * (d11 - d10)
+                             : 0.0;
+      const double g = scale * norm * 2 * k * k * D;
+      const double iz = 1.0 / c.z();
+      const Eigen::Vector3d gc(g * dDx * fx * iz, g * dDy * fy * iz,
+                               -g * (dDx * fx * c.x() + dDy * fy * c.y()) * iz * iz);
+      gradient->row(row) += (view.rotation.transpose() * gc).transpose();
+    }
+  }
+  return norm * total;
+}
+
+// Points that exercise every branch of the image terms: the fixture's strands, half of them
+// pushed out of the silhouettes and some behind the head.
+Points mixed_points(const Fixture& f) {
+  Points p = f.points;
+  for (Eigen::Index i = 0; i < p.rows(); ++i) {
+    const Eigen::Index s = i / f.L;
+    if (i % f.L == 0) continue;
+    const double t = (i % f.L) / 99.0;
+    if (s % 2) p.row(i) += Eigen::RowVector3d(0.03, 0.05, -0.02) * t;
+    if (s % 5 == 0) p.row(i) += Eigen::RowVector3d(0.0, -0.06, 0.04) * t;
+  }
+  return p;
+}
+
+void expect_close(const Points& a, const Points& b, double rel) {
+  const double scale = std::max(a.cwiseAbs().maxCoeff(), b.cwiseAbs().maxCoeff());
+  ASSERT_GT(scale, 0);
+  EXPECT_LE((a - b).cwiseAbs().maxCoeff(), rel * scale);
 }
 
 using PointTerm = std::function<double(const Points&, double, Points*)>;
@@ -199,6 +313,108 @@ TEST(FitTerms, OrientationUsesThePiPeriodicDistance) {
   EXPECT_NEAR(orientation_term(p, two, 2, {}, 1, nullptr), 10 * std::numbers::pi / 180, 1e-6);
   two << 0, 0.1, 0, 0, -0.1, 0;  // the reverse direction is the same orientation
   EXPECT_NEAR(orientation_term(p, two, 2, {}, 1, nullptr), 10 * std::numbers::pi / 180, 1e-6);
+}
+
+TEST(FitTerms, ImageTermsMatchThePointByPointDefinition) {
+  const Fixture& f = fixture();
+  const Points mixed = mixed_points(f);
+  const double tol = VisibilityOptions{}.tolerance;
+  // The fixture's strands, and the same points cut into strands of lengths that leave partial
+  // vectors at every SIMD width.
+  for (const int L : {100, 9, 3, 2}) {
+    const Points p = mixed.topRows(mixed.rows() / L * L);
+    for (const SimdLevel level : {SimdLevel::Sse2, SimdLevel::Avx2, SimdLevel::Avx512}) {
+      ImageTermRequest request;
+      request.orientation_scale = 1.3;
+      request.mask_scale = 0.7;
+      request.simd = level;
+      Points g = Points::Zero(p.rows(), 3), ref = g;
+      const ImageTermValues v = image_terms(f.problem, p, L, 0.01, {}, request, &g);
+      const double o_ref = reference_orientation(f.problem, p, L, tol, 1.3, &ref);
+      const double m_ref = reference_mask(f.problem, p, 0.01, tol, 0.7, &ref);
+      ASSERT_GT(o_ref, 0);
+      ASSERT_GT(m_ref, 0);
+      EXPECT_NEAR(v.orientation, o_ref, 1e-9 * o_ref) << L << " " << static_cast<int>(level);
+      EXPECT_NEAR(v.mask, m_ref, 1e-9 * m_ref) << L << " " << static_cast<int>(level);
+      expect_close(g, ref, 1e-9);
+    }
+  }
+}
+
+TEST(FitTerms, FusedImageTermsAgreeAtEverySimdLevel) {
+  const Fixture& f = fixture();
+  const Points p = mixed_points(f);
+  Points separate = Points::Zero(p.rows(), 3);
+  const double o = orientation_term(f.problem, p, f.L, {}, 2.0, &separate);
+  const double m = mask_term(f.problem, p, f.L, 0.01, {}, 0.5, &separate);
+  for (const SimdLevel level : {SimdLevel::Sse2, SimdLevel::Avx2, SimdLevel::Avx512}) {
+    ImageTermRequest request;
+    request.orientation_scale = 2.0;
+    request.mask_scale = 0.5;
+    request.simd = level;
+    Points fused = Points::Zero(p.rows(), 3);
+    const ImageTermValues v = image_terms(f.problem, p, f.L, 0.01, {}, request, &fused);
+    EXPECT_NEAR(v.orientation, o, 1e-12 * o) << static_cast<int>(level);
+    EXPECT_NEAR(v.mask, m, 1e-12 * m) << static_cast<int>(level);
+    expect_close(fused, separate, 1e-12);
+    // Without a gradient the values are the same.
+    const ImageTermValues w = image_terms(f.problem, p, f.L, 0.01, {}, request, nullptr);
+    EXPECT_EQ(w.orientation, v.orientation);
+    EXPECT_EQ(w.mask, v.mask);
+  }
+  // Only what is asked for.
+  ImageTermRequest only_mask;
+  only_mask.orientation = false;
+  const ImageTermValues v = image_terms(f.problem, p, f.L, 0.01, {}, only_mask, nullptr);
+  EXPECT_EQ(v.orientation, 0.0);
+  EXPECT_NEAR(v.mask, m, 1e-12 * m);
+}
+
+TEST(FitTerms, ViewIndexSummarisesThePlanes) {
+  const Fixture& f = fixture();
+  for (const FitView& view : f.problem.views) {
+    const FitViewIndex& index = view.index;
+    ASSERT_TRUE(index.matches(view));
+    constexpr int T = FitViewIndex::kTile;
+    std::size_t weighted = 0;
+    for (int ty = 0; ty < index.tiles_y; ++ty)
+      for (int tx = 0; tx < index.tiles_x; ++tx) {
+        const FitViewTile& tile = index.tiles[static_cast<std::size_t>(ty) * index.tiles_x + tx];
+        bool mask_zero = true, sil_zero = true, no_depth = true;
+        for (int y = std::max(0, ty * T - 1); y <= std::min(view.height - 1, ty * T + T); ++y)
+          for (int x = std::max(0, tx * T - 1); x <= std::min(view.width - 1, tx * T + T); ++x) {
+            const std::size_t p = static_cast<std::size_t>(y) * view.width + x;
+            mask_zero = mask_zero && view.mask_distance[p] == 0;
+            sil_zero = sil_zero && view.silhouette_distance[p] == 0;
+          }
+        EXPECT_EQ((tile.flags & FitViewIndex::kMaskZero) != 0, mask_zero);
+        EXPECT_EQ((tile.flags & FitViewIndex::kSilhouetteZero) != 0, sil_zero);
+        std::uint32_t k = tile.first;
+        for (int y = ty * T; y < std::min(view.height, ty * T + T); ++y)
+          for (int x = tx * T; x < std::min(view.width, tx * T + T); ++x) {
+            no_depth = no_depth && std::isinf(view.depth_at(x + 0.5, y + 0.5));
+            const std::size_t p = static_cast<std::size_t>(y) * view.width + x;
+            const bool bit = (tile.weighted >> ((y - ty * T) * T + (x - tx * T))) & 1;
+            ASSERT_EQ(bit, view.weight[p] > 0);
+            if (!bit) continue;
+            ++weighted;
+            const OrientationSample& s = index.samples[k++];
+            EXPECT_EQ(s.weight, view.weight[p]);
+            EXPECT_NEAR(s.sin_angle, std::sin(view.angle[p]), 1e-7);
+            EXPECT_NEAR(s.cos_angle, std::cos(view.angle[p]), 1e-7);
+          }
+        EXPECT_EQ((tile.flags & FitViewIndex::kNoDepth) != 0, no_depth);
+      }
+    EXPECT_EQ(weighted, index.samples.size());
+    EXPECT_GT(weighted, 0u);
+  }
+  // A view whose planes do not have its size is refused by name.
+  FitProblem p;
+  p.views = {f.problem.views[0]};
+  p.views[0].silhouette_distance.pop_back();
+  p.views[0].index = {};
+  EXPECT_THROW(mask_term(p, f.points, f.L, 0.01, {}, 1, nullptr), std::invalid_argument);
+  EXPECT_NO_THROW(orientation_term(p, f.points, f.L, {}, 1, nullptr));
 }
 
 TEST(FitTerms, RejectsPointsThatAreNotWholeStrands) {

@@ -1,0 +1,106 @@
+#include "core/fit/fit_view_index.hpp"
+
+#include "core/fit/fit_problem.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <stdexcept>
+#include <string>
+
+namespace ss::fit {
+
+bool FitViewIndex::matches(const FitView& view) const {
+  const std::size_t n = static_cast<std::size_t>(view.width) * view.height;
+  return width > 0 && width == view.width && height == view.height &&
+         tiles.size() == static_cast<std::size_t>(tiles_x) * tiles_y &&
+         tiles_x == (view.width + kTile - 1) / kTile &&
+         tiles_y == (view.height + kTile - 1) / kTile && view.weight.size() == n &&
+         view.angle.size() == n && view.mask_distance.size() == n &&
+         view.silhouette_distance.size() == n;
+}
+
+FitViewIndex index_fit_view(const FitView& view) {
+  const int W = view.width, H = view.height;
+  if (W <= 0 || H <= 0)
+    throw std::invalid_argument("index_fit_view: view size " + std::to_string(W) + "x" +
+                                std::to_string(H));
+  const std::size_t n = static_cast<std::size_t>(W) * H;
+  const auto check = [&](const char* what, std::size_t got) {
+    if (got != n)
+      throw std::invalid_argument("index_fit_view: " + std::string(what) + " has " +
+                                  std::to_string(got) + " pixels, the view " + std::to_string(n));
+  };
+  check("weight", view.weight.size());
+  check("angle", view.angle.size());
+  const bool has_mask = view.mask_distance.size() == n;
+  const bool has_silhouette = view.silhouette_distance.size() == n;
+  const bool has_depth =
+      view.depth_step >= 1 && view.depth_width >= 0 && view.depth_height >= 0 &&
+      view.depth.size() == static_cast<std::size_t>(view.depth_width) * view.depth_height;
+
+  constexpr int T = FitViewIndex::kTile;
+  FitViewIndex index;
+  index.width = W;
+  index.height = H;
+  index.tiles_x = (W + T - 1) / T;
+  index.tiles_y = (H + T - 1) / T;
+  index.tiles.resize(static_cast<std::size_t>(index.tiles_x) * index.tiles_y);
+
+  // Per row of tiles, whether each pixel column has a non-zero distance in the rows the grown
+  // tiles cover; then the grown tile is zero when its columns are.
+  std::vector<std::uint8_t> col_mask(static_cast<std::size_t>(W)), col_sil(col_mask.size());
+  for (int ty = 0; ty < index.tiles_y; ++ty) {
+    const int y_lo = std::max(0, ty * T - 1), y_hi = std::min(H - 1, ty * T + T);
+    std::fill(col_mask.begin(), col_mask.end(), 0);
+    std::fill(col_sil.begin(), col_sil.end(), 0);
+    for (int y = y_lo; y <= y_hi; ++y) {
+      const std::size_t row = static_cast<std::size_t>(y) * W;
+      for (int x = 0; x < W; ++x) {
+        col_mask[x] |= !has_mask || view.mask_distance[row + x] != 0;
+        col_sil[x] |= !has_silhouette || view.silhouette_distance[row + x] != 0;
+      }
+    }
+    for (int tx = 0; tx < index.tiles_x; ++tx) {
+      const int x_lo = std::max(0, tx * T - 1), x_hi = std::min(W - 1, tx * T + T);
+      bool mask_zero = true, sil_zero = true;
+      for (int x = x_lo; x <= x_hi; ++x) {
+        mask_zero = mask_zero && !col_mask[x];
+        sil_zero = sil_zero && !col_sil[x];
+      }
+      // depth_at at any point of pixel x reads column floor(x / step).
+      bool no_depth = has_depth;
+      for (int y = ty * T; no_depth && y < std::min(H, ty * T + T); ++y)
+        for (int x = tx * T; no_depth && x < std::min(W, tx * T + T); ++x)
+          no_depth = std::isinf(view.depth_at(x, y)) && view.depth_at(x, y) > 0;
+      FitViewTile& tile = index.tiles[static_cast<std::size_t>(ty) * index.tiles_x + tx];
+      tile.flags = (mask_zero ? FitViewIndex::kMaskZero : 0u) |
+                   (sil_zero ? FitViewIndex::kSilhouetteZero : 0u) |
+                   (no_depth ? FitViewIndex::kNoDepth : 0u);
+    }
+  }
+
+  // Weighted pixels, tile after tile, in bit order within a tile.
+  for (int ty = 0; ty < index.tiles_y; ++ty)
+    for (int tx = 0; tx < index.tiles_x; ++tx) {
+      FitViewTile& tile = index.tiles[static_cast<std::size_t>(ty) * index.tiles_x + tx];
+      tile.first = static_cast<std::uint32_t>(index.samples.size());
+      for (int dy = 0; dy < T; ++dy) {
+        const int y = ty * T + dy;
+        if (y >= H) break;
+        for (int dx = 0; dx < T; ++dx) {
+          const int x = tx * T + dx;
+          if (x >= W) break;
+          const std::size_t p = static_cast<std::size_t>(y) * W + x;
+          const float w = view.weight[p];
+          if (!(w > 0)) continue;
+          tile.weighted |= std::uint64_t(1) << (dy * T + dx);
+          const double a = view.angle[p];
+          index.samples.push_back(
+              {w, static_cast<float>(std::sin(a)), static_cast<float>(std::cos(a))});
+        }
+      }
+    }
+  return index;
+}
+
+}  // namespace ss::fit

@@ -1,0 +1,386 @@
+// The image terms' inner loops, included by fit_terms.cpp once per instruction set inside its
+// own namespace with SS_LANES defined: 2 (SSE2, the x86-64 baseline), 4 (AVX2 + FMA) or 8
+// (AVX-512), the doubles per vector. No include guard: it is meant to be included more than
+// once. Expects ImageView, ImageJob, ImageScratch, the FitViewIndex types, <immintrin.h> and
+// <cstring> to be available. Lanes that fail a test are carried as zeros; a group of lanes that
+// all fail skips the rest of its work.
+
+inline constexpr int N = SS_LANES;
+typedef double VD __attribute__((vector_size(8 * N)));
+typedef long long VL __attribute__((vector_size(8 * N)));  // lane masks: -1 / 0
+typedef unsigned long long VU __attribute__((vector_size(8 * N)));
+typedef int VI __attribute__((vector_size(4 * N)));
+
+inline VD load(const double* p) {
+  VD v;
+  std::memcpy(&v, p, sizeof(v));
+  return v;
+}
+inline void store(double* p, VD v) {
+  std::memcpy(p, &v, sizeof(v));
+}
+inline VD splat(double x) {
+  return VD{} + x;
+}
+inline VD vabs(VD x) {
+  return reinterpret_cast<VD>(reinterpret_cast<VL>(x) & 0x7fffffffffffffffLL);
+}
+inline VD zero_unless(VL m, VD x) {
+  return reinterpret_cast<VD>(m & reinterpret_cast<VL>(x));
+}
+inline VD vmin(VD a, VD b) {
+  return a < b ? a : b;
+}
+inline VD vmax(VD a, VD b) {
+  return a > b ? a : b;
+}
+inline VI to_int(VD x) {  // truncation; x finite and within int range
+  return __builtin_convertvector(x, VI);
+}
+inline VD to_double(VI x) {
+  return __builtin_convertvector(x, VD);
+}
+inline VL widen(VI x) {
+  return __builtin_convertvector(x, VL);
+}
+inline double hsum(VD v) {
+  double s = 0;
+  for (int k = 0; k < N; ++k) s += v[k];
+  return s;
+}
+
+#if SS_LANES == 8
+inline bool any(VL m) {
+  return _mm512_movepi64_mask(reinterpret_cast<__m512i>(m)) != 0;
+}
+inline VD gather(const float* p, VI i) {
+  typedef float VF __attribute__((vector_size(32)));
+  return __builtin_convertvector(
+      reinterpret_cast<VF>(_mm256_i32gather_ps(p, reinterpret_cast<__m256i>(i), 4)), VD);
+}
+inline VU gather(const std::uint64_t* p, VI i) {
+  // The masked form: the plain one starts from an undefined register, which GCC 12 warns about.
+  return reinterpret_cast<VU>(_mm512_mask_i32gather_epi64(
+      _mm512_setzero_si512(), static_cast<__mmask8>(0xff), reinterpret_cast<__m256i>(i), p, 8));
+}
+inline VI gather(const std::uint32_t* p, VI i) {
+  return reinterpret_cast<VI>(
+      _mm256_i32gather_epi32(reinterpret_cast<const int*>(p), reinterpret_cast<__m256i>(i), 4));
+}
+inline VU popcount(VU x) {
+  const __m512i v = reinterpret_cast<__m512i>(x);
+  const __m512i lut = _mm512_set4_epi32(0x04030302, 0x03020201, 0x03020201, 0x02010100);
+  const __m512i low = _mm512_set1_epi8(0x0f);
+  const __m512i lo = _mm512_and_si512(v, low), hi = _mm512_and_si512(_mm512_srli_epi16(v, 4), low);
+  const __m512i c = _mm512_add_epi8(_mm512_shuffle_epi8(lut, lo), _mm512_shuffle_epi8(lut, hi));
+  return reinterpret_cast<VU>(_mm512_sad_epu8(c, _mm512_setzero_si512()));
+}
+#elif SS_LANES == 4
+inline bool any(VL m) {
+  return _mm256_movemask_pd(reinterpret_cast<__m256d>(m)) != 0;
+}
+inline VD gather(const float* p, VI i) {
+  return _mm256_cvtps_pd(_mm_i32gather_ps(p, reinterpret_cast<__m128i>(i), 4));
+}
+inline VU gather(const std::uint64_t* p, VI i) {
+  return reinterpret_cast<VU>(_mm256_i32gather_epi64(reinterpret_cast<const long long*>(p),
+                                                     reinterpret_cast<__m128i>(i), 8));
+}
+inline VI gather(const std::uint32_t* p, VI i) {
+  return reinterpret_cast<VI>(
+      _mm_i32gather_epi32(reinterpret_cast<const int*>(p), reinterpret_cast<__m128i>(i), 4));
+}
+inline VU popcount(VU x) {
+  const __m256i v = reinterpret_cast<__m256i>(x);
+  const __m256i lut = _mm256_setr_epi8(0, 1, 1, 2, 1, 2, 2, 3, 1, 2, 2, 3, 2, 3, 3, 4, 0, 1, 1, 2,
+                                       1, 2, 2, 3, 1, 2, 2, 3, 2, 3, 3, 4);
+  const __m256i low = _mm256_set1_epi8(0x0f);
+  const __m256i lo = _mm256_and_si256(v, low), hi = _mm256_and_si256(_mm256_srli_epi16(v, 4), low);
+  const __m256i c = _mm256_add_epi8(_mm256_shuffle_epi8(lut, lo), _mm256_shuffle_epi8(lut, hi));
+  return reinterpret_cast<VU>(_mm256_sad_epu8(c, _mm256_setzero_si256()));
+}
+#elif SS_LANES == 2
+inline bool any(VL m) {
+  return (m[0] | m[1]) != 0;
+}
+inline VD gather(const float* p, VI i) {
+  return VD{p[i[0]], p[i[1]]};
+}
+inline VU gather(const std::uint64_t* p, VI i) {
+  return VU{p[i[0]], p[i[1]]};
+}
+inline VI gather(const std::uint32_t* p, VI i) {
+  return VI{static_cast<int>(p[i[0]]), static_cast<int>(p[i[1]])};
+}
+inline VU popcount(VU x) {
+  return VU{static_cast<unsigned long long>(__builtin_popcountll(x[0])),
+            static_cast<unsigned long long>(__builtin_popcountll(x[1]))};
+}
+#else
+#error "SS_LANES must be 2, 4 or 8"
+#endif
+
+// atan(s / c) in [-pi/2, pi/2] per lane, as periodic_atan.
+inline VD periodic_atan(VD s, VD c) {
+  constexpr double P0 = -8.750608600031904122785e-1, P1 = -1.615753718733365076637e1,
+                   P2 = -7.500855792314704667340e1, P3 = -1.228866684490136173410e2,
+                   P4 = -6.485021904942025371773e1;
+  constexpr double Q0 = 2.485846490142306297962e1, Q1 = 1.650270098316988542046e2,
+                   Q2 = 4.328810604912902668951e2, Q3 = 4.853903996359136964868e2,
+                   Q4 = 1.945506571482613964425e2;
+  const VD as = vabs(s), ac = vabs(c);
+  const VL steep = as > ac;
+  const VD num = steep ? ac : as, den = steep ? as : ac;
+  const VL ok = den > 0;
+  const VD t = zero_unless(ok, num / (ok ? den : splat(1.0)));
+  const VL big = t > 0.66;
+  const VD x = big ? (t - 1) / (t + 1) : t;
+  const VD y = zero_unless(big, splat(std::numbers::pi / 4));
+  const VD more = zero_unless(big, splat(0.5 * 6.123233995736765886130e-17));
+  const VD z = x * x;
+  const VD p = (((P0 * z + P1) * z + P2) * z + P3) * z + P4;
+  const VD q = ((((z + Q0) * z + Q1) * z + Q2) * z + Q3) * z + Q4;
+  VD a = y + ((x * (z * p / q) + x) + more);
+  a = steep ? std::numbers::pi / 2 - a : a;
+  return ((s < 0) ^ (c < 0)) ? -a : a;
+}
+
+// FitView::depth_at at the pixels (xi, yi) of the image, +inf outside the buffer.
+inline VD depth_at(const ImageView& view, VI xi, VI yi) {
+  // floor(x / step) for integer x: (x + 0.5) / step is at least 0.5 / step from an integer.
+  const VI i = to_int((to_double(xi) + 0.5) * view.inv_depth_step);
+  const VI j = to_int((to_double(yi) + 0.5) * view.inv_depth_step);
+  const VI in = (i < view.depth_width) & (j < view.depth_height);
+  const VD d = gather(view.depth, in & (j * view.depth_width + i));
+  return widen(in) ? d : std::numeric_limits<double>::infinity();
+}
+
+// Adds the strand's orientation and mask sums in `view` to *orientation_sum and *mask_sum
+// and, when job.gradient is set, their gradients to (gx, gy, gz). Points and gradients are
+// the strand's L values of the block's structure-of-arrays, padded to a multiple of N.
+inline void strand_in_view(const ImageJob& job, const ImageView& view, const double* px,
+                           const double* py, const double* pz, double* gx, double* gy, double* gz,
+                           ImageScratch& sc, double* orientation_sum, double* mask_sum) {
+  const int L = job.L;
+  double* u = sc.u.data();
+  double* v = sc.v.data();
+  double* z = sc.z.data();
+  double* iz = sc.iz.data();
+  double* gu = sc.gu.data();
+  double* gv = sc.gv.data();
+  const double* r = view.r;
+  for (int l = 0; l < L; l += N) {
+    const VD x = load(px + l), y = load(py + l), w = load(pz + l);
+    const VD cx = r[0] * x + r[1] * y + r[2] * w + view.t[0];
+    const VD cy = r[3] * x + r[4] * y + r[5] * w + view.t[1];
+    const VD cz = r[6] * x + r[7] * y + r[8] * w + view.t[2];
+    const VD inv = 1.0 / cz;
+    store(u + l, view.fx * cx * inv + view.cx);
+    store(v + l, view.fy * cy * inv + view.cy);
+    store(z + l, cz);
+    store(iz + l, inv);
+  }
+  // Padding points are behind the camera: they never count.
+  for (int l = L; l < L + 2 * N + 1; ++l) u[l] = v[l] = 0, z[l] = -1;
+  const VD W = splat(view.width), H = splat(view.height);
+  const std::uint64_t* tile_bits = reinterpret_cast<const std::uint64_t*>(view.tiles);
+  const int tx = view.tiles_x;
+  const bool grad = job.gradient != nullptr;
+  bool touched = false;
+
+  if (job.mask) {
+    VD sum = splat(0.0);
+    const int width = view.width, height = view.height;
+    const VI wm2 = VI{} + std::max(width - 2, 0), hm2 = VI{} + std::max(height - 2, 0);
+    const VI wm1 = VI{} + (width - 1), hm1 = VI{} + (height - 1);
+    for (int l = 0; l < L; l += N) {
+      const VD zl = load(z + l), ul = load(u + l), vl = load(v + l);
+      const VL act = (zl > 1e-6) & (ul >= 0) & (vl >= 0) & (ul < W) & (vl < H);
+      if (!any(act)) continue;
+      const VD us = zero_unless(act, ul), vs = zero_unless(act, vl);
+      const VI xi = to_int(us), yi = to_int(vs);
+      const VI tile = (yi >> 3) * tx + (xi >> 3);
+      const VL flags = reinterpret_cast<VL>(gather(tile_bits, tile * 2 + 1) >> 32);
+      // Inside the hair (and the person) every bilinear read is zero: no depth test needed.
+      constexpr long long both = FitViewIndex::kMaskZero | FitViewIndex::kSilhouetteZero;
+      const VL need = act & ((flags & both) != both);
+      if (!any(need)) continue;
+      // Bilinear on pixel centres, clamped at the border.
+      const VD xc = vmin(vmax(us - 0.5, splat(0.0)), W - 1.0);
+      const VD yc = vmin(vmax(vs - 0.5, splat(0.0)), H - 1.0);
+      VI x0 = to_int(xc), y0 = to_int(yc);
+      x0 = x0 < wm2 ? x0 : wm2;
+      y0 = y0 < hm2 ? y0 : hm2;
+      const VI x1 = x0 + 1 < wm1 ? x0 + 1 : wm1, y1 = y0 + 1 < hm1 ? y0 + 1 : hm1;
+      const VD ax = xc - to_double(x0), ay = yc - to_double(y0);
+      const VI r0 = y0 * width, r1 = y1 * width;
+      // The hair mask's distances are read before the depth test decides between them and the
+      // silhouette's (points hidden behind the head are few), so the reads overlap.
+      const VL may_m = need & ((flags & FitViewIndex::kMaskZero) == 0);
+      VD d00, d10, d01, d11;
+      {
+        const VI m = __builtin_convertvector(may_m, VI);
+        const float* f = view.mask_distance;
+        d00 = gather(f, m & (r0 + x0));
+        d10 = gather(f, m & (r0 + x1));
+        d01 = gather(f, m & (r1 + x0));
+        d11 = gather(f, m & (r1 + x1));
+      }
+      // Where the tile has no depth every point is seen.
+      VL seen = need;
+      const VL deep = need & ((flags & FitViewIndex::kNoDepth) == 0);
+      if (any(deep)) seen = ~deep | (zl <= depth_at(view, xi, yi) + view.tolerance);
+      const VL use_m = may_m & seen;
+      const VL use_s = need & ~seen & ((flags & FitViewIndex::kSilhouetteZero) == 0);
+      const VL use = use_m | use_s;
+      if (!any(use)) continue;
+      if (any(use_s)) {
+        const VI m = __builtin_convertvector(use_s, VI);
+        const float* f = view.silhouette_distance;
+        d00 = use_s ? gather(f, m & (r0 + x0)) : d00;
+        d10 = use_s ? gather(f, m & (r0 + x1)) : d10;
+        d01 = use_s ? gather(f, m & (r1 + x0)) : d01;
+        d11 = use_s ? gather(f, m & (r1 + x1)) : d11;
+      }
+      const VL nz = use & ((d00 != 0) | (d10 != 0) | (d01 != 0) | (d11 != 0));
+      if (!any(nz)) continue;
+      const VD D = (1 - ay) * ((1 - ax) * d00 + ax * d10) + ay * ((1 - ax) * d01 + ax * d11);
+      sum += zero_unless(nz, D * D);
+      if (!grad) continue;
+      // Clamped coordinates have no derivative along the clamped axis.
+      const VL free_x = (us - 0.5 > 0) & (us - 0.5 < W - 1.0);
+      const VL free_y = (vs - 0.5 > 0) & (vs - 0.5 < H - 1.0);
+      const VD dDx = zero_unless(free_x, (1 - ay) * (d10 - d00) + ay * (d11 - d01));
+      const VD dDy = zero_unless(free_y, (1 - ax) * (d01 - d00) + ax * (d11 - d10));
+      const VD g = zero_unless(nz, view.mask_gradient * D);
+      store(gu + l, load(gu + l) + g * dDx);
+      store(gv + l, load(gv + l) + g * dDy);
+      touched = true;
+    }
+    *mask_sum += view.mask_k2 * hsum(sum);
+  }
+
+  if (job.orientation) {
+    VD sum = splat(0.0);
+    // Per segment j, its contributions to dE/du and dE/dv of point j + 1 (minus those of point
+    // j) at index j + 1, so that lanes never add to the same point.
+    double* su = sc.su.data();
+    double* sv = sc.sv.data();
+    bool any_segment = false;
+    const float* samples = reinterpret_cast<const float*>(view.samples);
+    for (int j = 0; j + 1 < L; j += N) {
+      const VD z0 = load(z + j), z1 = load(z + j + 1);
+      const VD u0 = load(u + j), u1 = load(u + j + 1), v0 = load(v + j), v1 = load(v + j + 1);
+      const VD mx = 0.5 * (u0 + u1), my = 0.5 * (v0 + v1);
+      VL has = (z0 > 1e-6) & (z1 > 1e-6) & (mx >= 0) & (my >= 0) & (mx < W) & (my < H);
+      if (grad) {
+        store(su + j + 1, splat(0.0));
+        store(sv + j + 1, splat(0.0));
+      }
+      if (!any(has)) continue;
+      const VI xi = to_int(zero_unless(has, mx)), yi = to_int(zero_unless(has, my));
+      const VI tile = (yi >> 3) * tx + (xi >> 3);
+      const VU bit = __builtin_convertvector(((yi & 7) << 3) | (xi & 7), VU);
+      const VU weighted = gather(tile_bits, tile * 2);
+      // The weight bit first: it lives in a small table, the depth buffer is larger.
+      has &= reinterpret_cast<VL>((weighted >> bit) & 1) != 0;
+      if (!any(has)) continue;
+      const VU meta = gather(tile_bits, tile * 2 + 1);  // first | flags << 32
+      const VL deep = has & (reinterpret_cast<VL>((meta >> 32) & FitViewIndex::kNoDepth) == 0);
+      if (any(deep)) has &= ~deep | ~(0.5 * (z0 + z1) > depth_at(view, xi, yi) + view.tolerance);
+      const VD dx = u1 - u0, dy = v1 - v0;
+      const VD r2 = dx * dx + dy * dy;
+      has &= r2 > 1e-12;
+      if (!any(has)) continue;
+      const VU below = weighted & (((VU{} + 1) << bit) - 1);
+      const VI first = __builtin_convertvector(meta & 0xffffffffu, VI);
+      const VI idx = __builtin_convertvector(has, VI) &
+                     ((first + __builtin_convertvector(popcount(below), VI)) * 3);
+      const VD w = zero_unless(has, gather(samples, idx));
+      const VD sa = gather(samples, idx + 1), ca = gather(samples, idx + 2);
+      // sin and cos of (projected angle - map angle), times |d|.
+      const VD delta = periodic_atan(dx * ca - dy * sa, dy * ca + dx * sa);
+      sum += w * vabs(delta);
+      if (!grad) continue;
+      const VD sign = zero_unless(delta > 0, splat(1.0)) - zero_unless(delta < 0, splat(1.0));
+      const VD g = zero_unless(has, view.orientation_gradient * w * sign / (has ? r2 : 1.0));
+      store(su + j + 1, g * dy);
+      store(sv + j + 1, -g * dx);
+      any_segment = true;
+    }
+    *orientation_sum += hsum(sum);
+    if (any_segment) {
+      // No segment ends before the first point or after the last one.
+      su[0] = sv[0] = 0;
+      for (int l = L; l <= (L + N - 1) / N * N; ++l) su[l] = sv[l] = 0;
+      for (int l = 0; l < L; l += N) {
+        store(gu + l, load(gu + l) + (load(su + l) - load(su + l + 1)));
+        store(gv + l, load(gv + l) + (load(sv + l) - load(sv + l + 1)));
+      }
+      touched = true;
+    }
+  }
+
+  if (!touched) return;
+  // dE/du, dE/dv to the camera point, then to the world (R^T).
+  for (int l = 0; l < L; l += N) {
+    const VD a = load(gu + l), b = load(gv + l);
+    const VL m = (a != 0) | (b != 0);
+    if (!any(m)) continue;
+    store(gu + l, splat(0.0));
+    store(gv + l, splat(0.0));
+    const VD i = zero_unless(m, load(iz + l));
+    const VD cx = a * view.fx * i, cy = b * view.fy * i;
+    const VD cz = -(a * (load(u + l) - view.cx) + b * (load(v + l) - view.cy)) * i;
+    store(gx + l, load(gx + l) + (r[0] * cx + r[3] * cy + r[6] * cz));
+    store(gy + l, load(gy + l) + (r[1] * cx + r[4] * cy + r[7] * cz));
+    store(gz + l, load(gz + l) + (r[2] * cx + r[5] * cy + r[8] * cz));
+  }
+}
+
+// Every view for the strands of `range`, in blocks of kImageBlock strands.
+inline void image_range(const ImageJob& job, Eigen::Index begin, Eigen::Index end) {
+  const int L = job.L;
+  const int Lp = (L + N - 1) / N * N;
+  const std::size_t span = static_cast<std::size_t>(Lp) * kImageBlock;
+  std::vector<double> soa(6 * span, 0.0);
+  double *bx = soa.data(), *by = bx + span, *bz = by + span;
+  double *gx = bz + span, *gy = gx + span, *gz = gy + span;
+  ImageScratch scratch(L + 2 * N + 2);
+  const double* P = job.points->data();
+  for (Eigen::Index b = begin; b < end; b += kImageBlock) {
+    const Eigen::Index e = std::min(b + kImageBlock, end);
+    for (Eigen::Index s = b; s < e; ++s) {
+      const std::size_t o = static_cast<std::size_t>(s - b) * Lp;
+      const double* p = P + 3 * s * L;
+      for (int l = 0; l < L; ++l) {
+        bx[o + l] = p[3 * l];
+        by[o + l] = p[3 * l + 1];
+        bz[o + l] = p[3 * l + 2];
+      }
+    }
+    if (job.gradient) std::fill(gx, gx + 3 * span, 0.0);
+    for (const ImageView& view : job.views) {
+      if (job.stopped->load(std::memory_order_relaxed)) return;
+      if (job.cancel && job.cancel->load(std::memory_order_relaxed)) {
+        job.stopped->store(true, std::memory_order_relaxed);
+        return;
+      }
+      for (Eigen::Index s = b; s < e; ++s) {
+        const std::size_t o = static_cast<std::size_t>(s - b) * Lp;
+        strand_in_view(job, view, bx + o, by + o, bz + o, gx + o, gy + o, gz + o, scratch,
+                       &job.part_o[s], &job.part_m[s]);
+      }
+    }
+    if (!job.gradient) continue;
+    for (Eigen::Index s = b; s < e; ++s) {
+      const std::size_t o = static_cast<std::size_t>(s - b) * Lp;
+      double* g = job.gradient->data() + 3 * s * L;
+      for (int l = 0; l < L; ++l) {
+        g[3 * l] += gx[o + l];
+        g[3 * l + 1] += gy[o + l];
+        g[3 * l + 2] += gz[o + l];
+      }
+    }
+  }
+}
