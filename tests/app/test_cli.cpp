@@ -13,12 +13,6 @@ std::string studio() {
   return test::shell_quote(test::studio_binary().string());
 }
 
-int line_count(const std::string& text) {
-  int n = 0;
-  for (char c : text) n += c == '\n';
-  return n;
-}
-
 TEST(Cli, HelpListsSubcommandsAndEachHasHelp) {
   const auto help = test::run_command(studio() + " --help");
   EXPECT_EQ(help.exit_code, 0);
@@ -38,7 +32,7 @@ TEST(Cli, UnknownThingsFailWithOneLine) {
         "snapshot --demo wavy --orbit 1,2 --out a.png"}) {
     const auto r = test::run_command(studio() + " " + args);
     EXPECT_EQ(r.exit_code, 2) << args << ": " << r.output;
-    EXPECT_EQ(line_count(r.output), 1) << args << ": " << r.output;
+    EXPECT_EQ(test::line_count(r.output), 1) << args << ": " << r.output;
   }
 }
 
@@ -59,7 +53,7 @@ TEST(Cli, BadOutputOrProjectFailsAndOverwritesNothing) {
   const auto r1 =
       test::run_command(studio() + " snapshot --demo wavy --out /nonexistent/dir/a.png");
   EXPECT_EQ(r1.exit_code, 1) << r1.output;
-  EXPECT_EQ(line_count(r1.output), 1) << r1.output;
+  EXPECT_EQ(test::line_count(r1.output), 1) << r1.output;
   EXPECT_NE(r1.output.find("/nonexistent/dir"), std::string::npos);
 
   const auto corrupt = dir / "corrupt.ssproj";
@@ -70,7 +64,7 @@ TEST(Cli, BadOutputOrProjectFailsAndOverwritesNothing) {
       test::run_command(studio() + " snapshot --project " + test::shell_quote(corrupt.string()) +
                         " --out " + test::shell_quote(out.string()));
   EXPECT_EQ(r2.exit_code, 1) << r2.output;
-  EXPECT_EQ(line_count(r2.output), 1) << r2.output;
+  EXPECT_EQ(test::line_count(r2.output), 1) << r2.output;
   EXPECT_NE(r2.output.find("corrupt.ssproj"), std::string::npos) << r2.output;
   std::ifstream in(out);
   std::string kept((std::istreambuf_iterator<char>(in)), {});
@@ -105,7 +99,7 @@ TEST(Cli, ConvertBetweenStrandFormats) {
   r = test::run_command(studio() + " convert " + test::shell_quote((dir / "none.hair").string()) +
                         " " + test::shell_quote(back.string()));
   EXPECT_EQ(r.exit_code, 1) << r.output;
-  EXPECT_EQ(line_count(r.output), 1) << r.output;
+  EXPECT_EQ(test::line_count(r.output), 1) << r.output;
   EXPECT_NE(r.output.find("none.hair"), std::string::npos) << r.output;
 }
 

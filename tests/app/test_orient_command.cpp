@@ -43,13 +43,6 @@ Outcome orient(const std::vector<std::string>& args) {
   return r;
 }
 
-fs::path fresh_dir(const std::string& name) {
-  const fs::path dir = test::output_dir("orient_command") / name;
-  fs::remove_all(dir);
-  fs::create_directories(dir);
-  return dir;
-}
-
 Image8 stripes(int w, int h, double theta_deg) {
   const double t = theta_deg * std::numbers::pi / 180.0;
   Image8 im{w, h, 3, std::vector<std::uint8_t>(3 * static_cast<std::size_t>(w) * h)};
@@ -71,7 +64,7 @@ int lines(const std::string& s) {
 }
 
 TEST(OrientCommand, FolderWithMasksAndBadFiles) {
-  const fs::path dir = fresh_dir("folder");
+  const fs::path dir = test::fresh_output_dir("orient_command", "folder");
   const fs::path images = dir / "images", masks = dir / "masks", out = dir / "out";
   fs::create_directories(images);
   fs::create_directories(masks);
@@ -140,7 +133,7 @@ TEST(OrientCommand, FolderWithMasksAndBadFiles) {
 }
 
 TEST(OrientCommand, SingleImageForceAndSuccess) {
-  const fs::path dir = fresh_dir("single");
+  const fs::path dir = test::fresh_output_dir("orient_command", "single");
   write_png(dir / "photo.png", stripes(32, 24, 90.0));
   const fs::path out = dir / "out";
   const Outcome r = orient({"--image", (dir / "photo.png").string(), "--out", out.string()});
@@ -169,7 +162,7 @@ TEST(OrientCommand, SingleImageForceAndSuccess) {
 }
 
 TEST(OrientCommand, UsageErrors) {
-  const fs::path dir = fresh_dir("usage");
+  const fs::path dir = test::fresh_output_dir("orient_command", "usage");
   for (const std::vector<std::string>& args : std::vector<std::vector<std::string>>{
            {"--out", dir.string()},
            {"--images", dir.string()},

@@ -42,26 +42,14 @@ Outcome synth_capture(const std::vector<std::string>& args) {
   return r;
 }
 
-fs::path fresh_dir(const std::string& name) {
-  const fs::path dir = test::output_dir("synth_capture_command") / name;
-  fs::remove_all(dir);
-  return dir;
-}
-
-int line_count(const std::string& text) {
-  int n = 0;
-  for (char c : text) n += c == '\n';
-  return n;
-}
-
 TEST(SynthCaptureCommand, WritesTheFolder) {
-  const fs::path out = fresh_dir("wavy");
+  const fs::path out = test::absent_output_path("synth_capture_command", "wavy");
   const Outcome r = synth_capture({"--out", out.string(), "--views", "3", "--size", "80x64",
                                    "--style", "wavy", "--seed", "7", "--strands", "250"});
   ASSERT_EQ(r.code, 0) << r.err;
   EXPECT_NE(r.out.find("wrote " + out.string()), std::string::npos) << r.out;
   EXPECT_NE(r.out.find("3 views of 80x64, wavy, seed 7, 250 strands"), std::string::npos) << r.out;
-  EXPECT_EQ(line_count(r.out), 1) << r.out;
+  EXPECT_EQ(test::line_count(r.out), 1) << r.out;
   // Progress on stderr (not a terminal here: a line per tenth).
   EXPECT_NE(r.err.find("100%"), std::string::npos) << r.err;
 
@@ -87,7 +75,7 @@ TEST(SynthCaptureCommand, WritesTheFolder) {
 
 TEST(SynthCaptureCommand, Defaults) {
   // Everything but the size and strand count at its default: 32 views, straight, seed 1.
-  const fs::path out = fresh_dir("defaults");
+  const fs::path out = test::absent_output_path("synth_capture_command", "defaults");
   const Outcome r = synth_capture({"--out", out.string(), "--size", "24x16", "--strands", "40"});
   ASSERT_EQ(r.code, 0) << r.err;
   const auto meta = nlohmann::json::parse(read_file_bytes(out / "capture.json"));
@@ -112,7 +100,7 @@ TEST(SynthCaptureCommand, Help) {
 }
 
 TEST(SynthCaptureCommand, UsageErrorsExitTwoWithOneLine) {
-  const std::string out = fresh_dir("usage").string();
+  const std::string out = test::absent_output_path("synth_capture_command", "usage").string();
   for (const std::vector<std::string>& args :
        std::vector<std::vector<std::string>>{{},
                                              {"--views", "4"},
@@ -133,7 +121,7 @@ TEST(SynthCaptureCommand, UsageErrorsExitTwoWithOneLine) {
     for (const auto& a : args) joined += a + " ";
     const Outcome r = synth_capture(args);
     EXPECT_EQ(r.code, 2) << joined << ": " << r.err;
-    EXPECT_EQ(line_count(r.err), 1) << joined << ": " << r.err;
+    EXPECT_EQ(test::line_count(r.err), 1) << joined << ": " << r.err;
     EXPECT_NE(r.err.find("strand-studio synth-capture: "), std::string::npos) << r.err;
     EXPECT_TRUE(r.out.empty()) << joined;
   }
@@ -141,13 +129,13 @@ TEST(SynthCaptureCommand, UsageErrorsExitTwoWithOneLine) {
 }
 
 TEST(SynthCaptureCommand, WriteFailureExitsOneNamingTheFile) {
-  const fs::path dir = fresh_dir("failure");
+  const fs::path dir = test::absent_output_path("synth_capture_command", "failure");
   fs::create_directories(dir);
   const fs::path file = dir / "not_a_folder";
   write_file_atomic(file, std::string("x"));
   Outcome r = synth_capture({"--out", file.string(), "--views", "1", "--size", "16x16"});
   EXPECT_EQ(r.code, 1);
-  EXPECT_EQ(line_count(r.err), 1) << r.err;
+  EXPECT_EQ(test::line_count(r.err), 1) << r.err;
   EXPECT_NE(r.err.find(file.string()), std::string::npos) << r.err;
   // A folder where the capture's images/ should go is a file.
   const fs::path blocked = dir / "blocked";

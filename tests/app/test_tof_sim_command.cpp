@@ -18,20 +18,8 @@ test::CommandResult tof_sim(const std::string& args) {
   return test::run_command(test::shell_quote(test::studio_binary().string()) + " tof-sim " + args);
 }
 
-fs::path fresh_dir(const std::string& name) {
-  const fs::path dir = test::output_dir("tof_sim_command") / name;
-  fs::remove_all(dir);
-  return dir;
-}
-
-int line_count(const std::string& text) {
-  int n = 0;
-  for (char c : text) n += c == '\n';
-  return n;
-}
-
 TEST(TofSimCommand, WritesALoadableCapture) {
-  const fs::path out = fresh_dir("scan");
+  const fs::path out = test::absent_output_path("tof_sim_command", "scan");
   const auto r = tof_sim("--out " + test::shell_quote(out.string()) +
                          " --views 2 --frames 3 --seed 5 --style wavy");
   ASSERT_EQ(r.exit_code, 0) << r.output;
@@ -39,7 +27,7 @@ TEST(TofSimCommand, WritesALoadableCapture) {
       r.output.find("wrote " + out.string() + " (2 views x 3 frames of 176x144, wavy, seed 5"),
       std::string::npos)
       << r.output;
-  EXPECT_EQ(line_count(r.output), 1) << r.output;
+  EXPECT_EQ(test::line_count(r.output), 1) << r.output;
   for (const char* file : {"capture.json", "view_00/intrinsics.json", "view_01/depth_0002.png",
                            "view_01/amplitude_0002.png", "truth/surface.ply", "truth/poses.json"})
     EXPECT_TRUE(fs::is_regular_file(out / file)) << file;
@@ -76,27 +64,27 @@ TEST(TofSimCommand, Help) {
 }
 
 TEST(TofSimCommand, UsageErrorsExitTwoWithOneLine) {
-  const fs::path out = fresh_dir("usage");
+  const fs::path out = test::absent_output_path("tof_sim_command", "usage");
   const std::string o = "--out " + test::shell_quote(out.string());
   for (const std::string& args :
        {std::string(""), std::string("--views 2"), o + " --views 0", o + " --frames many",
         o + " --style bald", o + " --bogus", std::string("--out")}) {
     const auto r = tof_sim(args);
     EXPECT_EQ(r.exit_code, 2) << args << ": " << r.output;
-    EXPECT_EQ(line_count(r.output), 1) << args << ": " << r.output;
+    EXPECT_EQ(test::line_count(r.output), 1) << args << ": " << r.output;
     EXPECT_NE(r.output.find("strand-studio tof-sim: "), std::string::npos) << r.output;
   }
   EXPECT_FALSE(fs::exists(out));
 }
 
 TEST(TofSimCommand, WriteFailureExitsOneNamingTheFile) {
-  const fs::path dir = fresh_dir("failure");
+  const fs::path dir = test::absent_output_path("tof_sim_command", "failure");
   fs::create_directories(dir);
   const fs::path file = dir / "not_a_folder";
   write_file_atomic(file, std::string("x"));
   const auto r = tof_sim("--out " + test::shell_quote(file.string()) + " --views 1 --frames 1");
   EXPECT_EQ(r.exit_code, 1) << r.output;
-  EXPECT_EQ(line_count(r.output), 1) << r.output;
+  EXPECT_EQ(test::line_count(r.output), 1) << r.output;
   EXPECT_NE(r.output.find(file.string()), std::string::npos) << r.output;
 }
 

@@ -16,13 +16,6 @@ namespace fs = std::filesystem;
 namespace ss {
 namespace {
 
-fs::path fresh_dir(const std::string& name) {
-  fs::path dir = test::output_dir("atomic_file") / name;
-  fs::remove_all(dir);
-  fs::create_directories(dir);
-  return dir;
-}
-
 std::vector<std::uint8_t> bytes_of(const std::string& s) {
   return {s.begin(), s.end()};
 }
@@ -59,7 +52,7 @@ TEST(FileError, FormatsLocation) {
 }
 
 TEST(AtomicFile, WritesAndReadsBack) {
-  const fs::path dir = fresh_dir("basic");
+  const fs::path dir = test::fresh_output_dir("atomic_file", "basic");
   const fs::path path = dir / "a.bin";
   write_file_atomic(path, bytes_of("first version"));
   EXPECT_EQ(read_file_bytes(path), bytes_of("first version"));
@@ -71,7 +64,7 @@ TEST(AtomicFile, WritesAndReadsBack) {
 }
 
 TEST(AtomicFile, StreamsLargeAndSmallWrites) {
-  const fs::path dir = fresh_dir("stream");
+  const fs::path dir = test::fresh_output_dir("atomic_file", "stream");
   std::vector<std::uint8_t> expected(3'000'000);
   std::iota(expected.begin(), expected.end(), std::uint8_t{0});
   write_file_atomic(dir / "big.bin", [&](std::ostream& out) {
@@ -92,7 +85,7 @@ TEST(AtomicFile, StreamsLargeAndSmallWrites) {
 }
 
 TEST(AtomicFile, FailingWriterLeavesTargetUntouched) {
-  const fs::path dir = fresh_dir("failing");
+  const fs::path dir = test::fresh_output_dir("atomic_file", "failing");
   const fs::path path = dir / "keep.txt";
   write_file_atomic(path, std::string("precious"));
   try {
@@ -115,7 +108,7 @@ TEST(AtomicFile, FailingWriterLeavesTargetUntouched) {
 }
 
 TEST(AtomicFile, UnwritableTargetsThrow) {
-  const fs::path dir = fresh_dir("unwritable");
+  const fs::path dir = test::fresh_output_dir("atomic_file", "unwritable");
   write_file_atomic(dir / "plain", std::string("x"));
   EXPECT_THROW(write_file_atomic(dir / "plain" / "child", std::string("y")), FileError);
   EXPECT_THROW(write_file_atomic(dir / "no" / "such" / "dir", std::string("y")), FileError);
@@ -130,7 +123,7 @@ TEST(AtomicFile, UnwritableTargetsThrow) {
 }
 
 TEST(AtomicFile, KeepsPermissionsAndFollowsSymlinks) {
-  const fs::path dir = fresh_dir("perms");
+  const fs::path dir = test::fresh_output_dir("atomic_file", "perms");
   const fs::path path = dir / "conf";
   write_file_atomic(path, std::string("a"));
   fs::permissions(path, fs::perms::owner_read | fs::perms::owner_write | fs::perms::group_read);
@@ -145,7 +138,7 @@ TEST(AtomicFile, KeepsPermissionsAndFollowsSymlinks) {
 }
 
 TEST(AtomicFile, RemovesTemporariesOfDeadWritersOnly) {
-  const fs::path dir = fresh_dir("stale");
+  const fs::path dir = test::fresh_output_dir("atomic_file", "stale");
   const pid_t dead = dead_pid();
   const std::string dead_tmp = ".data.bin.tmp-" + std::to_string(dead) + "-0123abcd";
   const std::string live_tmp = ".data.bin.tmp-" + std::to_string(::getppid()) + "-89abcdef";
@@ -170,7 +163,7 @@ TEST(AtomicFile, RemovesTemporariesOfDeadWritersOnly) {
 }
 
 TEST(AtomicFile, ReadErrorsNameTheFile) {
-  const fs::path dir = fresh_dir("read");
+  const fs::path dir = test::fresh_output_dir("atomic_file", "read");
   try {
     read_file_bytes(dir / "missing.bin");
     ADD_FAILURE() << "no exception";

@@ -22,13 +22,6 @@ using nlohmann::json;
 namespace ss {
 namespace {
 
-fs::path fresh_dir(const std::string& name) {
-  fs::path dir = test::output_dir("autosave_store") / name;
-  fs::remove_all(dir);
-  fs::create_directories(dir);
-  return dir;
-}
-
 Scene small_scene(const std::string& name) {
   Scene s;
   const NodeId group = s.add("Group", Payload());
@@ -98,7 +91,7 @@ TEST(AutosaveStore, DefaultDirectoryFollowsTheEnvironment) {
 }
 
 TEST(AutosaveStore, CleanSessionLeavesNothingBehind) {
-  const fs::path dir = fresh_dir("clean") / "nested" / "autosave";
+  const fs::path dir = test::fresh_output_dir("autosave_store", "clean") / "nested" / "autosave";
   AutosaveStore store(dir);
   EXPECT_THROW(store.save(small_scene("x"), {}), FileError);  // no session yet
   store.begin_session();
@@ -124,7 +117,7 @@ TEST(AutosaveStore, CleanSessionLeavesNothingBehind) {
 }
 
 TEST(AutosaveStore, CrashedSessionIsOfferedForRestore) {
-  const fs::path dir = fresh_dir("crash");
+  const fs::path dir = test::fresh_output_dir("autosave_store", "crash");
   const pid_t child = ::fork();
   ASSERT_GE(child, 0);
   if (child == 0) {
@@ -167,7 +160,7 @@ TEST(AutosaveStore, CrashedSessionIsOfferedForRestore) {
 }
 
 TEST(AutosaveStore, LockOfADeadPidIsRecoverable) {
-  const fs::path dir = fresh_dir("dead_pid");
+  const fs::path dir = test::fresh_output_dir("autosave_store", "dead_pid");
   const pid_t dead = dead_pid();
   const Scene scene = small_scene("Left by a dead process");
   plant_session(dir, dead, json{{"pid", dead}}, &scene);
@@ -182,7 +175,7 @@ TEST(AutosaveStore, LockOfADeadPidIsRecoverable) {
 }
 
 TEST(AutosaveStore, LockOfALiveSessionIsNotRecoverable) {
-  const fs::path dir = fresh_dir("live");
+  const fs::path dir = test::fresh_output_dir("autosave_store", "live");
   // Our own live session, seen by a second store in the same process.
   AutosaveStore first(dir);
   first.begin_session();
@@ -225,7 +218,7 @@ TEST(AutosaveStore, LockOfALiveSessionIsNotRecoverable) {
 }
 
 TEST(AutosaveStore, ReusedPidOrRebootIsACrash) {
-  const fs::path dir = fresh_dir("reused");
+  const fs::path dir = test::fresh_output_dir("autosave_store", "reused");
   const Scene scene = small_scene("From an earlier boot");
   // Our pid, but another start time: a previous process that happened to have our pid.
   plant_session(dir, ::getpid(), json{{"pid", ::getpid()}, {"start_time", "1"}}, &scene);
@@ -247,7 +240,7 @@ TEST(AutosaveStore, ReusedPidOrRebootIsACrash) {
 }
 
 TEST(AutosaveStore, OtherHostsAndEmptyLocks) {
-  const fs::path dir = fresh_dir("hosts");
+  const fs::path dir = test::fresh_output_dir("autosave_store", "hosts");
   const pid_t dead = dead_pid();
   const Scene scene = small_scene("Elsewhere");
   plant_session(dir, dead, json{{"pid", dead}, {"host", "some-other-machine-xyz"}}, &scene);
@@ -262,7 +255,7 @@ TEST(AutosaveStore, OtherHostsAndEmptyLocks) {
 }
 
 TEST(AutosaveStore, NewestCrashedSessionFirstOthersLater) {
-  const fs::path dir = fresh_dir("several");
+  const fs::path dir = test::fresh_output_dir("autosave_store", "several");
   const pid_t older = dead_pid(), newer = dead_pid();
   const Scene a = small_scene("Older crash"), b = small_scene("Newer crash");
   plant_session(dir, older, json{{"pid", older}}, &a);
@@ -291,7 +284,7 @@ TEST(AutosaveStore, NewestCrashedSessionFirstOthersLater) {
 }
 
 TEST(AutosaveStore, UnusableFolderThrows) {
-  const fs::path dir = fresh_dir("unusable");
+  const fs::path dir = test::fresh_output_dir("autosave_store", "unusable");
   std::ofstream(dir / "file") << "x";
   AutosaveStore store(dir / "file" / "autosave");
   EXPECT_THROW(store.begin_session(), FileError);

@@ -13,13 +13,6 @@ namespace fs = std::filesystem;
 namespace ss {
 namespace {
 
-fs::path fresh_dir(const std::string& name) {
-  const fs::path d = test::output_dir("capture_folder") / name;
-  fs::remove_all(d);
-  fs::create_directories(d);
-  return d;
-}
-
 Camera camera(const std::string& name, double angle) {
   Camera c;
   c.name = name;
@@ -48,7 +41,7 @@ void write_text(const fs::path& p, const std::string& text) {
 
 // Three cameras, two of which have images; one stray image; Neural Haircut mask names.
 fs::path make_capture(const std::string& name) {
-  const fs::path d = fresh_dir(name);
+  const fs::path d = test::fresh_output_dir("capture_folder", name);
   CameraRigData rig;
   rig.cameras = {camera("view_000.png", 0.0), camera("view_001.png", 0.5),
                  camera("view_002.png", 1.0)};
@@ -134,7 +127,7 @@ TEST(CaptureFolder, ClearErrorsForUnusableFolders) {
     }
     return std::string("no error");
   };
-  const fs::path none = fresh_dir("none");
+  const fs::path none = test::fresh_output_dir("capture_folder", "none");
   EXPECT_NE(message(none / "missing").find("not a folder"), std::string::npos);
   EXPECT_NE(message(none).find("no images/ folder"), std::string::npos);
   write_image(none / "images" / "a.png");

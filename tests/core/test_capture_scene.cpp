@@ -17,13 +17,6 @@ namespace {
 
 constexpr int kW = 8, kH = 6;
 
-fs::path fresh_dir(const std::string& name) {
-  const fs::path d = test::output_dir("capture_scene") / name;
-  fs::remove_all(d);
-  fs::create_directories(d);
-  return d;
-}
-
 Image8 image(int channels, std::uint8_t value, int w = kW, int h = kH) {
   return {w, h, channels,
           std::vector<std::uint8_t>(static_cast<std::size_t>(w) * h * channels, value)};
@@ -36,7 +29,7 @@ void put(const fs::path& p, const Image8& img) {
 
 // Two views: view_000 with every plane, view_001 with broken ones.
 fs::path make_capture(const std::string& name) {
-  const fs::path d = fresh_dir(name);
+  const fs::path d = test::fresh_output_dir("capture_scene", name);
   CameraRigData rig;
   for (int i = 0; i < 2; ++i) {
     Camera c;

@@ -22,13 +22,6 @@ namespace {
 
 using Bytes = std::vector<std::uint8_t>;
 
-fs::path fresh_dir(const std::string& name) {
-  const fs::path d = test::output_dir("colmap_model") / name;
-  fs::remove_all(d);
-  fs::create_directories(d);
-  return d;
-}
-
 void spit(const fs::path& p, const std::string& text) {
   // A new file each time: ext4 flushes a file truncated and rewritten in place on close, which
   // makes thousands of rewrites slow.
@@ -256,7 +249,8 @@ void expect_same_camera(const Camera& a, const Camera& b) {
 
 TEST(ColmapModel, TextAndBinaryGiveTheSameRig) {
   const TModel m = sample_model();
-  const fs::path text = fresh_dir("text"), bin = fresh_dir("bin");
+  const fs::path text = test::fresh_output_dir("colmap_model", "text"),
+                 bin = test::fresh_output_dir("colmap_model", "bin");
   write_text(text, m);
   write_binary(bin, m);
   const ColmapModel a = read_colmap_model(text, "/data/images");
@@ -331,7 +325,7 @@ TEST(ColmapModel, TextAndBinaryGiveTheSameRig) {
 }
 
 TEST(ColmapModel, HandWrittenTextFile) {
-  const fs::path dir = fresh_dir("hand");
+  const fs::path dir = test::fresh_output_dir("colmap_model", "hand");
   spit(dir / "cameras.txt",
        "# Camera list with one line of data per camera:\r\n"
        "#   CAMERA_ID, MODEL, WIDTH, HEIGHT, PARAMS[]\r\n"
@@ -366,7 +360,7 @@ TEST(ColmapModel, HandWrittenTextFile) {
 
 TEST(ColmapModel, FormatAndPathSelection) {
   TModel m = sample_model();
-  const fs::path dir = fresh_dir("both");
+  const fs::path dir = test::fresh_output_dir("colmap_model", "both");
   write_text(dir, m);
   m.cameras[0].params[0] = 999;  // the binary copy differs, to tell them apart
   write_binary(dir, m);
@@ -379,7 +373,7 @@ TEST(ColmapModel, FormatAndPathSelection) {
   EXPECT_EQ(read_colmap_model(dir).rig.cameras[0].fx, 500.5);  // no complete binary set
 
   EXPECT_THROW(read_colmap_model(dir / "nothing_here"), FileError);
-  const fs::path empty = fresh_dir("empty");
+  const fs::path empty = test::fresh_output_dir("colmap_model", "empty");
   EXPECT_THROW(read_colmap_model(empty), FileError);
   spit(empty / "notes.txt", std::string("x"));
   EXPECT_THROW(read_colmap_model(empty / "notes.txt"), FileError);
@@ -447,7 +441,7 @@ TEST(ColmapModel, BadTextLinesNameTheLine) {
       {"points3D.txt", "7 1 2 3 10 20 30 0.5 2 0\n", 1, "which has 0"},
       {"points3D.txt", pts + "\n7 1 2 3 10 20 30 0.5\n", 4, "duplicate point id 7"},
   };
-  const fs::path dir = fresh_dir("bad_text");
+  const fs::path dir = test::fresh_output_dir("colmap_model", "bad_text");
   for (const Case& c : cases) {
     SCOPED_TRACE(c.content);
     spit(dir / "cameras.txt", cams);
@@ -464,7 +458,7 @@ TEST(ColmapModel, BadTextLinesNameTheLine) {
 
 TEST(ColmapModel, TruncatedBinaryAtEveryCut) {
   const TModel m = sample_model();
-  const fs::path dir = fresh_dir("cut");
+  const fs::path dir = test::fresh_output_dir("colmap_model", "cut");
   const std::map<std::string, Bytes> files = {{"cameras.bin", cameras_bin(m)},
                                               {"images.bin", images_bin(m)},
                                               {"points3D.bin", points_bin(m)}};
@@ -491,7 +485,7 @@ TEST(ColmapModel, TruncatedBinaryAtEveryCut) {
 }
 
 TEST(ColmapModel, HostileBinaryFields) {
-  const fs::path dir = fresh_dir("hostile");
+  const fs::path dir = test::fresh_output_dir("colmap_model", "hostile");
   struct Case {
     const char* file;
     std::function<void(TModel&)> edit;
@@ -567,7 +561,7 @@ TEST(ColmapModel, HostileBinaryFields) {
 TEST(ColmapModel, RandomDamageGivesFileErrorOrModel) {
   // Whatever a damaged model holds, the reader either returns a model or throws FileError.
   const TModel m = sample_model();
-  const fs::path dir = fresh_dir("damage");
+  const fs::path dir = test::fresh_output_dir("colmap_model", "damage");
   const std::map<std::string, Bytes> files = {{"cameras.bin", cameras_bin(m)},
                                               {"images.bin", images_bin(m)},
                                               {"points3D.bin", points_bin(m)}};
@@ -619,7 +613,7 @@ TEST(ColmapModel, WriteTextRoundTrip) {
     rig.cameras.push_back(make_camera(model, rng, i++));
   rig.cameras[1].fx = 1.0 / 3.0;
   rig.cameras[2].translation.x() = 1e-300;
-  const fs::path dir = fresh_dir("roundtrip") / "sparse" / "0";
+  const fs::path dir = test::fresh_output_dir("colmap_model", "roundtrip") / "sparse" / "0";
   write_colmap_text(rig, dir);
 
   const std::string cameras = slurp(dir / "cameras.txt");
@@ -660,7 +654,7 @@ TEST(ColmapModel, WriteTextRoundTrip) {
   }
 
   // Writing what was read gives the same files.
-  const fs::path again = fresh_dir("roundtrip_again");
+  const fs::path again = test::fresh_output_dir("colmap_model", "roundtrip_again");
   write_colmap_text(back.rig, again);
   EXPECT_EQ(slurp(again / "cameras.txt"), cameras);
   EXPECT_EQ(slurp(again / "images.txt"), slurp(dir / "images.txt"));
@@ -689,7 +683,7 @@ TEST(ColmapModel, WriteRejectsUnrepresentableCameras) {
   };
   for (const auto& [edit, what] : cases) {
     SCOPED_TRACE(what);
-    const fs::path dir = fresh_dir("reject");
+    const fs::path dir = test::fresh_output_dir("colmap_model", "reject");
     CameraRigData rig;
     rig.cameras.push_back(make_camera(CameraModel::OpenCV, rng, 0));
     rig.cameras.push_back(make_camera(CameraModel::OpenCV, rng, 1));
@@ -710,7 +704,7 @@ TEST(ColmapModel, WriteRejectsUnrepresentableCameras) {
   rig.cameras[0].name.clear();
   rig.cameras[0].image_path = "/x/y/shot.jpg";
   rig.cameras[1].name.clear();
-  const fs::path dir = fresh_dir("names");
+  const fs::path dir = test::fresh_output_dir("colmap_model", "names");
   write_colmap_text(rig, dir);
   const ColmapModel back = read_colmap_model(dir);
   EXPECT_EQ(back.rig.cameras[0].name, "shot.jpg");

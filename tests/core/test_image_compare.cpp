@@ -13,13 +13,6 @@ namespace fs = std::filesystem;
 namespace ss {
 namespace {
 
-fs::path fresh_dir(const std::string& name) {
-  fs::path dir = test::output_dir("image_compare") / name;
-  fs::remove_all(dir);
-  fs::create_directories(dir);
-  return dir;
-}
-
 Image8 gradient(int w, int h, int channels) {
   Image8 im{w, h, channels, {}};
   im.pixels.resize(im.expected_size());
@@ -123,7 +116,7 @@ TEST(ImageCompare, DifferentSizesCompareOverTheUnion) {
 
 TEST(ImageCompare, GoldenMismatchWritesActualExpectedAndDiff) {
   NoGoldenUpdate guard;
-  const fs::path dir = fresh_dir("mismatch");
+  const fs::path dir = test::fresh_output_dir("image_compare", "mismatch");
   const fs::path golden = dir / "golden" / "view.png";
   fs::create_directories(golden.parent_path());
   const Image8 expected = gradient(32, 32, 3);
@@ -157,7 +150,7 @@ TEST(ImageCompare, GoldenMismatchWritesActualExpectedAndDiff) {
 
 TEST(ImageCompare, MissingGoldenIsAFailureUnlessUpdating) {
   NoGoldenUpdate guard;
-  const fs::path dir = fresh_dir("missing");
+  const fs::path dir = test::fresh_output_dir("image_compare", "missing");
   const fs::path golden = dir / "golden" / "new_view.png";
   const Image8 actual = gradient(8, 8, 4);
   const std::string message = check_against_golden(actual, golden, dir / "out", "new_view");

@@ -22,13 +22,6 @@ namespace {
 
 using Bytes = std::vector<std::uint8_t>;
 
-fs::path fresh_dir(const std::string& name) {
-  const fs::path d = test::output_dir("neus_cameras") / name;
-  fs::remove_all(d);
-  fs::create_directories(d);
-  return d;
-}
-
 void spit(const fs::path& p, const Bytes& bytes) {
   // A new file each time: ext4 flushes a file truncated and rewritten in place on close, which
   // makes thousands of rewrites slow.
@@ -185,7 +178,7 @@ TEST(NeusCameras, DecomposesSyntheticProjections) {
     entries.push_back({"world_mat_inv_" + n, npy(world_mat(truth[i]).inverse())});
     entries.push_back({"camera_mat_" + n, npy(Eigen::Matrix4d::Identity())});
   }
-  const fs::path file = fresh_dir("synthetic") / "cameras_sphere.npz";
+  const fs::path file = test::fresh_output_dir("neus_cameras", "synthetic") / "cameras_sphere.npz";
   spit(file, npz(entries));
 
   const CameraRigData norm = read_neus_cameras(file, 800, 600);
@@ -265,7 +258,7 @@ TEST(NeusCameras, Float32AndWithoutScaleMats) {
     f4.push_back({"world_mat_" + std::to_string(i), npy(world_mat(truth[i]), true)});
     f8.push_back({"world_mat_" + std::to_string(i), npy(world_mat(truth[i]))});
   }
-  const fs::path dir = fresh_dir("f4");
+  const fs::path dir = test::fresh_output_dir("neus_cameras", "f4");
   spit(dir / "f4.npz", npz(f4));
   spit(dir / "f8.npz", npz(f8));
   const CameraRigData a = read_neus_cameras(dir / "f4.npz", 64, 48);
@@ -289,7 +282,7 @@ TEST(NeusCameras, ImageFolder) {
   std::vector<Entry> entries;
   for (std::size_t i = 0; i < truth.size(); ++i)
     entries.push_back({"world_mat_" + std::to_string(i), npy(world_mat(truth[i]))});
-  const fs::path dir = fresh_dir("images");
+  const fs::path dir = test::fresh_output_dir("neus_cameras", "images");
   spit(dir / "cameras.npz", npz(entries));
   const fs::path images = dir / "image";
   fs::create_directories(images / "d.png");  // a folder, not an image
@@ -342,7 +335,7 @@ TEST(NeusCameras, BadArchives) {
       {{{"camera_mat_0", npy(P0)}}, "no world_mat_0"},
       {{{"world_mat_00", npy(P0)}}, "no world_mat_0"},
   };
-  const fs::path dir = fresh_dir("bad");
+  const fs::path dir = test::fresh_output_dir("neus_cameras", "bad");
   for (const Case& c : cases) {
     SCOPED_TRACE(c.what);
     const fs::path file = dir / "cameras.npz";

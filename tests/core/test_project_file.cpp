@@ -23,13 +23,6 @@ using nlohmann::json;
 namespace ss {
 namespace {
 
-fs::path fresh_dir(const std::string& name) {
-  fs::path dir = test::output_dir("project_file") / name;
-  fs::remove_all(dir);
-  fs::create_directories(dir);
-  return dir;
-}
-
 std::vector<std::uint8_t> slurp(const fs::path& p) {
   return read_file_bytes(p);
 }
@@ -396,7 +389,7 @@ TEST(Crc32, MatchesTheStandardCheckValue) {
 }
 
 TEST(ProjectFile, RoundTripsEveryNodeKind) {
-  const fs::path dir = fresh_dir("round_trip");
+  const fs::path dir = test::fresh_output_dir("project_file", "round_trip");
   FullScene f;
   build_full_scene(f);
   const fs::path path = dir / "scene.ssproj";
@@ -425,7 +418,7 @@ TEST(ProjectFile, RoundTripsEveryNodeKind) {
 }
 
 TEST(ProjectFile, EmptySceneAndMissingStudioSection) {
-  const fs::path dir = fresh_dir("empty");
+  const fs::path dir = test::fresh_output_dir("project_file", "empty");
   Scene empty;
   save_project(empty, dir / "empty.ssproj");
   Scene loaded;
@@ -436,7 +429,7 @@ TEST(ProjectFile, EmptySceneAndMissingStudioSection) {
 }
 
 TEST(ProjectFile, ReportsProgressUpToTheFileSize) {
-  const fs::path dir = fresh_dir("progress");
+  const fs::path dir = test::fresh_output_dir("project_file", "progress");
   Scene s;
   s.add("Hair", std::shared_ptr<const StrandSetData>(
                     std::make_shared<StrandSetData>(StrandSetData::uniform(3000, 100))));
@@ -458,7 +451,7 @@ TEST(ProjectFile, ReportsProgressUpToTheFileSize) {
 }
 
 TEST(ProjectFile, TruncatedFilesAreRejectedAndLeaveTheSceneUnchanged) {
-  const fs::path dir = fresh_dir("truncated");
+  const fs::path dir = test::fresh_output_dir("project_file", "truncated");
   FullScene f;
   build_full_scene(f);
   const fs::path good = dir / "good.ssproj";
@@ -480,7 +473,7 @@ TEST(ProjectFile, TruncatedFilesAreRejectedAndLeaveTheSceneUnchanged) {
 }
 
 TEST(ProjectFile, FlippedBytesFailTheChecks) {
-  const fs::path dir = fresh_dir("flipped");
+  const fs::path dir = test::fresh_output_dir("project_file", "flipped");
   FullScene f;
   build_full_scene(f);
   const fs::path good = dir / "good.ssproj";
@@ -511,7 +504,7 @@ TEST(ProjectFile, FlippedBytesFailTheChecks) {
 }
 
 TEST(ProjectFile, ForgedManifestsAreValidated) {
-  const fs::path dir = fresh_dir("forged");
+  const fs::path dir = test::fresh_output_dir("project_file", "forged");
   FullScene f;
   build_full_scene(f);
   const fs::path good = dir / "good.ssproj";
@@ -625,7 +618,7 @@ TEST(ProjectFile, ForgedManifestsAreValidated) {
 }
 
 TEST(ProjectFile, RefusesToSaveInconsistentData) {
-  const fs::path dir = fresh_dir("refuse");
+  const fs::path dir = test::fresh_output_dir("project_file", "refuse");
   Scene s;
   auto broken = std::make_shared<StrandSetData>(StrandSetData::uniform(4, 5));
   broken->colors = PointMatrix::Zero(3, 3);  // not one per point
@@ -651,7 +644,7 @@ TEST(ProjectFile, RefusesToSaveInconsistentData) {
 }
 
 TEST(ProjectFile, UnwritableDestinationsThrowAndWriteNothing) {
-  const fs::path dir = fresh_dir("unwritable");
+  const fs::path dir = test::fresh_output_dir("project_file", "unwritable");
   FullScene f;
   build_full_scene(f);
   // A parent that is a regular file, and a parent that does not exist.
@@ -670,7 +663,7 @@ TEST(ProjectFile, ReadOnlyDirectoryThrowsAndWritesNothing) {
   FullScene f;
   build_full_scene(f);
   // Meaningless for root, who may write anyway.
-  const fs::path ro = fresh_dir("read_only");
+  const fs::path ro = test::fresh_output_dir("project_file", "read_only");
   fs::create_directories(ro);
   fs::permissions(ro, fs::perms::owner_read | fs::perms::owner_exec);
   if (::access(ro.c_str(), W_OK) == 0) {
@@ -683,7 +676,7 @@ TEST(ProjectFile, ReadOnlyDirectoryThrowsAndWritesNothing) {
 }
 
 TEST(ProjectFile, MissingAndForeignFiles) {
-  const fs::path dir = fresh_dir("foreign");
+  const fs::path dir = test::fresh_output_dir("project_file", "foreign");
   const std::string missing = load_error(dir / "nope.ssproj");
   EXPECT_NE(missing.find("cannot open"), std::string::npos) << missing;
   spit(dir / "text.ssproj", std::vector<std::uint8_t>(100, 'a'));
@@ -695,7 +688,7 @@ TEST(ProjectFile, MissingAndForeignFiles) {
 }
 
 TEST(ProjectFile, KilledSaveKeepsThePreviousProject) {
-  const fs::path dir = fresh_dir("killed");
+  const fs::path dir = test::fresh_output_dir("project_file", "killed");
   const fs::path path = dir / "scene.ssproj";
   FullScene small;
   build_full_scene(small);
@@ -742,7 +735,7 @@ TEST(ProjectFile, KilledSaveKeepsThePreviousProject) {
 }
 
 TEST(ProjectFile, TenThousandStrandsSaveAndLoadQuickly) {
-  const fs::path dir = fresh_dir("speed");
+  const fs::path dir = test::fresh_output_dir("project_file", "speed");
   Scene s;
   auto hair = std::make_shared<StrandSetData>(StrandSetData::uniform(10000, 100));
   hair->positions.setRandom();

@@ -30,12 +30,6 @@ namespace {
 namespace fs = std::filesystem;
 constexpr double kDeg = M_PI / 180;
 
-fs::path fresh_dir(const std::string& name) {
-  const fs::path dir = test::output_dir("synth_capture") / name;
-  fs::remove_all(dir);
-  return dir;
-}
-
 TEST(SynthCaptureCameras, SpiralAroundTheTarget) {
   const Eigen::Vector3d target(0.01, -0.05, 0.02);
   const double radius = 0.3, fov = 38 * kDeg;
@@ -125,7 +119,7 @@ SynthCaptureOptions small_capture(const fs::path& out) {
 }
 
 TEST(SynthCapture, WritesAFolderThatReadsBack) {
-  const fs::path out = fresh_dir("small");
+  const fs::path out = test::absent_output_path("synth_capture", "small");
   SynthCaptureOptions o = small_capture(out);
   std::vector<double> fractions;
   o.on_progress = [&](double f, const std::string& status) {
@@ -237,14 +231,14 @@ TEST(SynthCapture, WritesAFolderThatReadsBack) {
 }
 
 TEST(SynthCapture, SameFilesForAnyThreadCount) {
-  SynthCaptureOptions o = small_capture(fresh_dir("parallel"));
+  SynthCaptureOptions o = small_capture(test::absent_output_path("synth_capture", "parallel"));
   o.views = 3;
   o.width = 96;
   o.height = 72;
   o.style = HairPreset::Curly;
   write_synthetic_capture(o);
   const fs::path parallel = o.out;
-  o.out = fresh_dir("serial");
+  o.out = test::absent_output_path("synth_capture", "serial");
   {
     tbb::global_control one(tbb::global_control::max_allowed_parallelism, 1);
     write_synthetic_capture(o);
@@ -261,7 +255,7 @@ TEST(SynthCapture, SameFilesForAnyThreadCount) {
 }
 
 TEST(SynthCapture, CancelStopsBetweenViews) {
-  SynthCaptureOptions o = small_capture(fresh_dir("cancelled"));
+  SynthCaptureOptions o = small_capture(test::absent_output_path("synth_capture", "cancelled"));
   o.views = 6;
   JobProgress progress;
   o.progress = &progress;
@@ -285,7 +279,7 @@ TEST(SynthCapture, CancelStopsBetweenViews) {
   early.request_cancel();
   o.progress = &early;
   o.on_progress = nullptr;
-  o.out = fresh_dir("cancelled_early");
+  o.out = test::absent_output_path("synth_capture", "cancelled_early");
   const SynthCaptureResult none = write_synthetic_capture(o);
   EXPECT_TRUE(none.cancelled);
   EXPECT_EQ(none.views_written, 0);
@@ -293,7 +287,7 @@ TEST(SynthCapture, CancelStopsBetweenViews) {
 }
 
 TEST(SynthCapture, RejectsBadOptions) {
-  SynthCaptureOptions o = small_capture(fresh_dir("bad"));
+  SynthCaptureOptions o = small_capture(test::absent_output_path("synth_capture", "bad"));
   SynthCaptureOptions bad = o;
   bad.out.clear();
   EXPECT_THROW(write_synthetic_capture(bad), std::invalid_argument);

@@ -17,6 +17,19 @@ std::filesystem::path own_output_dir(const std::string& test_name) {
   return dir;
 }
 
+std::filesystem::path fresh_output_dir(const std::string& test_name, const std::string& name) {
+  const std::filesystem::path dir = output_dir(test_name) / name;
+  std::filesystem::remove_all(dir);
+  std::filesystem::create_directories(dir);
+  return dir;
+}
+
+std::filesystem::path absent_output_path(const std::string& test_name, const std::string& name) {
+  const std::filesystem::path path = output_dir(test_name) / name;
+  std::filesystem::remove_all(path);
+  return path;
+}
+
 std::filesystem::path golden_dir() {
   return SS_GOLDEN_DIR;
 }
@@ -53,6 +66,12 @@ std::string shell_quote(const std::string& text) {
   std::string out = "'";
   for (char c : text) out += c == '\'' ? std::string("'\\''") : std::string(1, c);
   return out + "'";
+}
+
+int line_count(const std::string& text) {
+  int n = 0;
+  for (char c : text) n += c == '\n';
+  return n;
 }
 
 }  // namespace ss::test

@@ -10,6 +10,11 @@ std::filesystem::path output_dir(const std::string& test_name);
 // output_dir(test_name) / the running GoogleTest test's name: ctest runs each test in its own
 // process, several at once, so files a test rewrites must not be shared with its neighbours.
 std::filesystem::path own_output_dir(const std::string& test_name);
+// output_dir(test_name) / name, emptied (created if missing): a folder a test fills afresh.
+std::filesystem::path fresh_output_dir(const std::string& test_name, const std::string& name);
+// output_dir(test_name) / name with nothing there: for a command that must create it itself (or,
+// on bad input, must not).
+std::filesystem::path absent_output_path(const std::string& test_name, const std::string& name);
 // tests/golden in the source tree.
 std::filesystem::path golden_dir();
 // ../shared/thirdparty next to the project, when it exists (tests must skip without it).
@@ -29,5 +34,7 @@ struct CommandResult {
 CommandResult run_command(const std::string& command_line);
 // The command line quoted for the shell.
 std::string shell_quote(const std::string& text);
+// Lines in a command's output (newline characters).
+int line_count(const std::string& text);
 
 }  // namespace ss::test
