@@ -229,6 +229,15 @@ Eigen::Isometry3d read_pose(const json& rows, const fs::path& path, const std::s
   return pose;
 }
 
+// A one-channel PNG; FileError naming `what` otherwise.
+Image16 read_grey_png16(const fs::path& path, const std::string& what) {
+  Image16 image = read_png16(path);
+  if (image.channels != 1)
+    throw FileError(path, what + " must be a grey PNG, the file has " +
+                              std::to_string(image.channels) + " channels");
+  return image;
+}
+
 TofFrame read_frame(const fs::path& view_dir, const TofIntrinsics& k, int f) {
   const fs::path depth_path = view_dir / tof_frame_file_name("depth", f);
   const fs::path amplitude_path = view_dir / tof_frame_file_name("amplitude", f);
@@ -236,17 +245,11 @@ TofFrame read_frame(const fs::path& view_dir, const TofIntrinsics& k, int f) {
   if (bits != 16)
     throw FileError(depth_path, "depth must be a 16-bit PNG (millimetres), the file has " +
                                     std::to_string(bits) + "-bit samples");
-  const Image16 depth = read_png16(depth_path);
-  if (depth.channels != 1)
-    throw FileError(depth_path, "depth must be a grey PNG, the file has " +
-                                    std::to_string(depth.channels) + " channels");
+  const Image16 depth = read_grey_png16(depth_path, "depth");
   if (depth.width != k.width || depth.height != k.height)
     throw FileError(depth_path, "is " + size_text(depth.width, depth.height) + " but the view's " +
                                     kIntrinsicsFile + " says " + size_text(k.width, k.height));
-  const Image16 amplitude = read_png16(amplitude_path);
-  if (amplitude.channels != 1)
-    throw FileError(amplitude_path, "amplitude must be a grey PNG, the file has " +
-                                        std::to_string(amplitude.channels) + " channels");
+  const Image16 amplitude = read_grey_png16(amplitude_path, "amplitude");
   if (amplitude.width != depth.width || amplitude.height != depth.height)
     throw FileError(amplitude_path, "is " + size_text(amplitude.width, amplitude.height) + " but " +
                                         depth_path.filename().string() + " is " +

@@ -14,6 +14,7 @@
 #include <filesystem>
 #include <functional>
 #include <string>
+#include <utility>
 
 namespace fs = std::filesystem;
 
@@ -199,35 +200,23 @@ TEST(TofCaptureIo, BadFoldersNameTheFile) {
     fs::remove(dir / "view_01" / "intrinsics.json");
     return dir / "view_01" / "intrinsics.json";
   });
-  check("malformed_intrinsics", [](const fs::path& dir) {
-    write_text(dir / "view_00" / "intrinsics.json", "{\"width\": 20, \"height\": ");
-    return dir / "view_00" / "intrinsics.json";
-  });
-  check("nan_intrinsics", [](const fs::path& dir) {
-    write_text(dir / "view_00" / "intrinsics.json",
-               R"({"width": 20, "height": 16, "fx": NaN, "fy": 26.5, "cx": 10, "cy": 8})");
-    return dir / "view_00" / "intrinsics.json";
-  });
-  check("negative_focal_length", [](const fs::path& dir) {
-    write_text(dir / "view_00" / "intrinsics.json",
-               R"({"width": 20, "height": 16, "fx": -25, "fy": 26.5, "cx": 10, "cy": 8})");
-    return dir / "view_00" / "intrinsics.json";
-  });
-  check("negative_principal_point", [](const fs::path& dir) {
-    write_text(dir / "view_00" / "intrinsics.json",
-               R"({"width": 20, "height": 16, "fx": 25, "fy": 26.5, "cx": -10, "cy": 8})");
-    return dir / "view_00" / "intrinsics.json";
-  });
-  check("missing_key", [](const fs::path& dir) {
-    write_text(dir / "view_00" / "intrinsics.json",
-               R"({"width": 20, "height": 16, "fx": 25, "fy": 26.5, "cx": 10})");
-    return dir / "view_00" / "intrinsics.json";
-  });
-  check("string_value", [](const fs::path& dir) {
-    write_text(dir / "view_00" / "intrinsics.json",
-               R"({"width": 20, "height": "16", "fx": 25, "fy": 26.5, "cx": 10, "cy": 8})");
-    return dir / "view_00" / "intrinsics.json";
-  });
+  // Bad intrinsics of the first view: each is named by that file.
+  const std::pair<const char*, const char*> bad_intrinsics[] = {
+      {"malformed_intrinsics", "{\"width\": 20, \"height\": "},
+      {"nan_intrinsics",
+       R"({"width": 20, "height": 16, "fx": NaN, "fy": 26.5, "cx": 10, "cy": 8})"},
+      {"negative_focal_length",
+       R"({"width": 20, "height": 16, "fx": -25, "fy": 26.5, "cx": 10, "cy": 8})"},
+      {"negative_principal_point",
+       R"({"width": 20, "height": 16, "fx": 25, "fy": 26.5, "cx": -10, "cy": 8})"},
+      {"missing_key", R"({"width": 20, "height": 16, "fx": 25, "fy": 26.5, "cx": 10})"},
+      {"string_value", R"({"width": 20, "height": "16", "fx": 25, "fy": 26.5, "cx": 10, "cy": 8})"},
+  };
+  for (const auto& [name, json] : bad_intrinsics)
+    check(name, [json = std::string(json)](const fs::path& dir) {
+      write_text(dir / "view_00" / "intrinsics.json", json);
+      return dir / "view_00" / "intrinsics.json";
+    });
   check("size_not_matching_intrinsics", [](const fs::path& dir) {
     write_text(dir / "view_01" / "intrinsics.json",
                R"({"width": 21, "height": 16, "fx": 25, "fy": 26.5, "cx": 10, "cy": 8})");
