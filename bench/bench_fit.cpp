@@ -45,6 +45,19 @@ const Setup& setup() {
   return s;
 }
 
+// The strands a fit has after 100 iterations (batches of 8 views) from the generic groom: most
+// points inside the hair masks, where the orientation term does most of the work.
+const StrandParam& fitted() {
+  static const StrandParam param = [] {
+    FitOptions o;
+    o.iterations = 100;
+    o.views_per_iteration = 8;
+    o.snapshot_every = 0;
+    return run_fit(setup().problem, setup().initial, o).param;
+  }();
+  return param;
+}
+
 double process_cpu_ms() {
   timespec ts{};
   clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &ts);
@@ -62,7 +75,8 @@ void timed(benchmark::State& state, F&& body) {
   state.counters["cpu_ms"] = cpu / static_cast<double>(state.iterations());
 }
 
-// One Adam iteration; range(0) = views per iteration (0 = all 32).
+// One Adam iteration; range(0) = views per iteration (0 = all 32), range(1) = 0 from the
+// generic groom (where a fit starts), 1 from the strands after 100 iterations.
 void BM_FitIteration(benchmark::State& state) {
   const Setup& s = setup();
   FitOptions o;
@@ -70,7 +84,7 @@ void BM_FitIteration(benchmark::State& state) {
   o.views_per_iteration = static_cast<int>(state.range(0));
   o.snapshot_every = 0;
   const std::vector<double> rest(s.initial.strand_count(), mean_segment_length(s.initial));
-  StrandParam param = s.initial;
+  StrandParam param = state.range(1) ? fitted() : s.initial;
   Points grad(param.offsets.rows(), 3);
   int it = 0;
   timed(state, [&] {
@@ -87,33 +101,44 @@ void BM_FitIteration(benchmark::State& state) {
                                                       : static_cast<double>(s.problem.views.size());
 }
 
+// The points of range(0) as BM_FitIteration's range(1).
+Points state_points(const benchmark::State& state) {
+  Points points = setup().points;
+  if (state.range(0)) param_points(fitted(), &points);
+  return points;
+}
+
 void BM_OrientationTerm(benchmark::State& state) {
   const Setup& s = setup();
-  Points g = Points::Zero(s.points.rows(), 3);
+  const Points points = state_points(state);
+  Points g = Points::Zero(points.rows(), 3);
   timed(state,
-        [&] { benchmark::DoNotOptimize(orientation_term(s.problem, s.points, 100, {}, 1, &g)); });
+        [&] { benchmark::DoNotOptimize(orientation_term(s.problem, points, 100, {}, 1, &g)); });
 }
 
 void BM_MaskTerm(benchmark::State& state) {
   const Setup& s = setup();
-  Points g = Points::Zero(s.points.rows(), 3);
+  const Points points = state_points(state);
+  Points g = Points::Zero(points.rows(), 3);
   timed(state,
-        [&] { benchmark::DoNotOptimize(mask_term(s.problem, s.points, 100, 0.01, {}, 1, &g)); });
+        [&] { benchmark::DoNotOptimize(mask_term(s.problem, points, 100, 0.01, {}, 1, &g)); });
 }
 
 void BM_ChamferTerm(benchmark::State& state) {
   const Setup& s = setup();
-  Points g = Points::Zero(s.points.rows(), 3);
+  const Points points = state_points(state);
+  Points g = Points::Zero(points.rows(), 3);
   timed(state,
-        [&] { benchmark::DoNotOptimize(chamfer_term(s.problem, s.points, 100, 0.01, 1, &g)); });
+        [&] { benchmark::DoNotOptimize(chamfer_term(s.problem, points, 100, 0.01, 1, &g)); });
 }
 
 // Both image terms in the one pass evaluate_fit makes (orientation and mask with gradients).
 void BM_ImageTerms(benchmark::State& state) {
   const Setup& s = setup();
-  Points g = Points::Zero(s.points.rows(), 3);
+  const Points points = state_points(state);
+  Points g = Points::Zero(points.rows(), 3);
   timed(state, [&] {
-    benchmark::DoNotOptimize(image_terms(s.problem, s.points, 100, 0.01, {}, {}, &g).mask);
+    benchmark::DoNotOptimize(image_terms(s.problem, points, 100, 0.01, {}, {}, &g).mask);
   });
 }
 
@@ -164,15 +189,17 @@ BENCHMARK(BM_FitCancelLatency)->Unit(benchmark::kMillisecond)->UseManualTime()->
 // Warmed up: a fit runs many iterations, and the first one also faults in the buffers the
 // evaluation keeps between calls.
 BENCHMARK(BM_FitIteration)
-    ->Arg(0)
-    ->Arg(8)
+    ->Args({0, 0})
+    ->Args({8, 0})
+    ->Args({0, 1})
+    ->Args({8, 1})
     ->Unit(benchmark::kMillisecond)
     ->UseRealTime()
     ->MinWarmUpTime(1.0);
-BENCHMARK(BM_OrientationTerm)->Unit(benchmark::kMillisecond)->UseRealTime();
-BENCHMARK(BM_MaskTerm)->Unit(benchmark::kMillisecond)->UseRealTime();
-BENCHMARK(BM_ChamferTerm)->Unit(benchmark::kMillisecond)->UseRealTime();
-BENCHMARK(BM_ImageTerms)->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK(BM_OrientationTerm)->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK(BM_MaskTerm)->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK(BM_ChamferTerm)->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK(BM_ImageTerms)->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond)->UseRealTime();
 BENCHMARK(BM_OtherTerms)->Unit(benchmark::kMillisecond)->UseRealTime();
 
 }  // namespace

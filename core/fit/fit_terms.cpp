@@ -104,6 +104,8 @@ struct ImageView {
   double orientation_gradient;  // scale * norm
   const FitViewTile* tiles;
   int tiles_x;
+  const std::uint32_t* mask_open_sums;  // FitViewIndex's summed-area tables
+  const std::uint32_t* weighted_sums;
   const OrientationSample* samples;
   const float* mask_distance;
   const float* silhouette_distance;
@@ -127,8 +129,18 @@ struct ImageJob {
 // Per-strand work arrays of the kernel, padded for whole vectors.
 struct ImageScratch {
   std::vector<double> u, v, z, iz, gu, gv, su, sv;
+  std::vector<std::uint8_t> mask_chunk, weighted_chunk;  // per chunk of points: term has reads
   explicit ImageScratch(int n)
-      : u(n), v(n), z(n), iz(n), gu(n, 0.0), gv(n, 0.0), su(n, 0.0), sv(n, 0.0) {}
+      : u(n),
+        v(n),
+        z(n),
+        iz(n),
+        gu(n, 0.0),
+        gv(n, 0.0),
+        su(n, 0.0),
+        sv(n, 0.0),
+        mask_chunk(n),
+        weighted_chunk(n) {}
 };
 
 // Strands per block: every view is evaluated for a block before the next, with its points and
@@ -190,6 +202,10 @@ void check_view_planes(const FitView& view, int vi, bool orientation, bool mask,
   };
   if (view.width <= 0 || view.height <= 0)
     throw bad("size " + std::to_string(view.width) + "x" + std::to_string(view.height));
+  // The mask term reads a 2 x 2 footprint of its distance planes.
+  if (mask && (view.width < 2 || view.height < 2))
+    throw bad("size " + std::to_string(view.width) + "x" + std::to_string(view.height) +
+              ": the mask term needs at least 2x2 pixels");
   const auto plane = [&](const char* name, std::size_t got) {
     if (got != n)
       throw bad(std::string(name) + " has " + std::to_string(got) + " pixels, the view " +
@@ -254,6 +270,8 @@ ImageTermValues image_pass(const FitProblem& problem, const Points& points, int 
     o.orientation_gradient = request.orientation_scale * norm_o;
     o.tiles = index->tiles.data();
     o.tiles_x = index->tiles_x;
+    o.mask_open_sums = index->mask_open_sums.data();
+    o.weighted_sums = index->weighted_sums.data();
     o.samples = index->samples.data();
     o.mask_distance = view.mask_distance.data();
     o.silhouette_distance = view.silhouette_distance.data();
@@ -324,7 +342,8 @@ double chamfer_term(const FitProblem& problem, const Points& points, int L, doub
   check_points(points, L, "chamfer_term");
   const Eigen::Index M = problem.surface_samples.rows(), P = points.rows();
   if (M == 0 || P == 0) return 0.0;
-  // Uniform grid over the points, about four points per occupied cell on hair-like sets.
+  // Uniform grid over the points, about eight points per cell of their box (more per occupied
+  // cell on hair-like sets): finer cells cost more in visits than they save in distances.
   using Box = std::array<double, 6>;  // min x y z, max x y z
   const double inf = std::numeric_limits<double>::infinity();
   const Box box = tbb::parallel_reduce(
@@ -345,7 +364,7 @@ double chamfer_term(const FitProblem& problem, const Points& points, int L, doub
   const Eigen::RowVector3d lo(box[0], box[1], box[2]), hi(box[3], box[4], box[5]);
   const Eigen::RowVector3d extent = (hi - lo).cwiseMax(1e-9);
   const double volume = extent.prod();
-  double cell = std::cbrt(volume / std::max<double>(1.0, P / 4.0));
+  double cell = std::cbrt(volume / std::max<double>(1.0, P / 8.0));
   cell = std::max({cell, extent.maxCoeff() / 256.0, reach / 8, 1e-6});
   Eigen::Vector3i n;
   for (int a = 0; a < 3; ++a) n[a] = std::max(1, static_cast<int>(std::ceil(extent[a] / cell)));
@@ -373,18 +392,72 @@ double chamfer_term(const FitProblem& problem, const Points& points, int L, doub
   // reads each cell's points from consecutive memory.
   start.assign(cells + 1, 0);
   order.resize(static_cast<std::size_t>(P));
-  for (Eigen::Index i = 0; i < P; ++i) ++start[id[i] + 1];
-  for (std::size_t c = 0; c < cells; ++c) start[c + 1] += start[c];
   xyz.resize(3 * static_cast<std::size_t>(P));
   {
+    const std::uint32_t* cell_id = id.data();
+    std::uint32_t* first = start.data();
+    std::uint32_t* sorted = order.data();
+    double* sorted_xyz = xyz.data();
+    for (Eigen::Index i = 0; i < P; ++i) ++first[cell_id[i] + 1];
+    for (std::size_t c = 0; c < cells; ++c) first[c + 1] += first[c];
     std::vector<std::uint32_t> fill(start.begin(), start.end() - 1);
+    std::uint32_t* next = fill.data();
+    const double* src = points.data();
     for (Eigen::Index i = 0; i < P; ++i) {
-      const std::uint32_t e = fill[id[i]]++;
-      order[e] = static_cast<std::uint32_t>(i);
-      std::copy_n(points.data() + 3 * i, 3, xyz.data() + 3 * std::size_t(e));
+      const std::uint32_t e = next[cell_id[i]]++;
+      sorted[e] = static_cast<std::uint32_t>(i);
+      double* dst = sorted_xyz + 3 * std::size_t(e);
+      dst[0] = src[3 * i];
+      dst[1] = src[3 * i + 1];
+      dst[2] = src[3 * i + 2];
     }
   }
   constexpr std::uint32_t kNone = std::numeric_limits<std::uint32_t>::max();
+  // Rings beyond reach + one cell cannot hold a point within reach.
+  const int max_ring = std::min(n.maxCoeff(), static_cast<int>(std::ceil(reach / cell)) + 1);
+  // Blocks of kBlock^3 cells and, per block, the Chebyshev distance in blocks to the nearest
+  // block holding a point (capped): cells in blocks k apart are at least kBlock (k - 1) + 1
+  // rings apart, so a query starts at the first ring that can hold a point and gives up at
+  // once when none is within reach.
+  constexpr int kBlock = 4;
+  const Eigen::Vector3i nb = (n.array() + kBlock - 1) / kBlock;
+  const int far_blocks = (max_ring - 1) / kBlock + 2;  // rings from here on are beyond max_ring
+  thread_local std::vector<std::uint8_t> kept_block_distance, kept_grown, kept_previous;
+  std::vector<std::uint8_t>&block_distance = kept_block_distance, &grown = kept_grown,
+  &previous = kept_previous;
+  const std::size_t blocks = static_cast<std::size_t>(nb.x()) * nb.y() * nb.z();
+  const auto block_index = [&](int i, int j, int k) {
+    return static_cast<std::size_t>(i) + nb.x() * (static_cast<std::size_t>(j) + nb.y() * k);
+  };
+  grown.assign(blocks, 0);
+  for (int k = 0; k < n.z(); ++k)
+    for (int j = 0; j < n.y(); ++j)
+      for (int i = 0; i < n.x(); ++i) {
+        const std::size_t c = static_cast<std::size_t>(i) + n.x() * (j + n.y() * k);
+        if (start[c + 1] > start[c]) grown[block_index(i / kBlock, j / kBlock, k / kBlock)] = 1;
+      }
+  block_distance.resize(blocks);
+  for (std::size_t b = 0; b < blocks; ++b)
+    block_distance[b] = grown[b] ? 0 : static_cast<std::uint8_t>(far_blocks);
+  // The blocks within Chebyshev distance d + 1 are those within d grown by one block along
+  // each axis in turn.
+  for (int d = 1; d < far_blocks; ++d) {
+    for (int axis = 0; axis < 3; ++axis) {
+      previous = grown;
+      const std::size_t stride = axis == 0 ? 1 : axis == 1 ? nb.x() : std::size_t(nb.x()) * nb.y();
+      for (int k = 0; k < nb.z(); ++k)
+        for (int j = 0; j < nb.y(); ++j)
+          for (int i = 0; i < nb.x(); ++i) {
+            const int at = axis == 0 ? i : axis == 1 ? j : k;
+            const std::size_t b = block_index(i, j, k);
+            grown[b] = previous[b] | (at > 0 ? previous[b - stride] : 0) |
+                       (at + 1 < nb[axis] ? previous[b + stride] : 0);
+          }
+    }
+    for (std::size_t b = 0; b < blocks; ++b)
+      if (grown[b] && block_distance[b] == far_blocks)
+        block_distance[b] = static_cast<std::uint8_t>(d);
+  }
   std::vector<std::uint32_t> nearest(static_cast<std::size_t>(M));
   std::vector<double> dist2(static_cast<std::size_t>(M));
   tbb::parallel_for(tbb::blocked_range<Eigen::Index>(0, M, 64), [&](const auto& range) {
@@ -407,9 +480,9 @@ double chamfer_term(const FitProblem& problem, const Points& points, int L, doub
       const double reach2 = reach * reach;
       double best = reach2;
       std::uint32_t best_i = kNone;
-      // Rings beyond reach + one cell cannot hold a point within reach.
-      const int max_ring = std::min(n.maxCoeff(), static_cast<int>(std::ceil(reach / cell)) + 1);
-      for (int r = 0; r <= max_ring; ++r) {
+      const int db = block_distance[block_index(ci / kBlock, cj / kBlock, ck / kBlock)];
+      const int first_ring = db == 0 ? 0 : kBlock * (db - 1) + 1;
+      for (int r = first_ring; r <= max_ring; ++r) {
         for (int k = ck - r; k <= ck + r; ++k) {
           if (k < 0 || k >= n.z()) continue;
           for (int j = cj - r; j <= cj + r; ++j) {
@@ -418,6 +491,13 @@ double chamfer_term(const FitProblem& problem, const Points& points, int L, doub
             for (int i = ci - r; i <= ci + r; i += (face || r == 0) ? 1 : 2 * r) {
               if (i < 0 || i >= n.x()) continue;
               const std::size_t c = static_cast<std::size_t>(i) + n.x() * (j + n.y() * k);
+              if (start[c] == start[c + 1]) continue;
+              // A cell farther than the best so far cannot hold the nearest point (the margin
+              // keeps ties with a lower index, whatever the rounding).
+              const double bx = std::max({lo[0] + i * cell - qx, qx - lo[0] - (i + 1) * cell, 0.0});
+              const double by = std::max({lo[1] + j * cell - qy, qy - lo[1] - (j + 1) * cell, 0.0});
+              const double bz = std::max({lo[2] + k * cell - qz, qz - lo[2] - (k + 1) * cell, 0.0});
+              if (bx * bx + by * by + bz * bz > best * (1 + 1e-9)) continue;
               const double* p = xyz.data() + 3 * std::size_t(start[c]);
               for (std::uint32_t e = start[c]; e < start[c + 1]; ++e, p += 3) {
                 const double dx = p[0] - qx, dy = p[1] - qy, dz = p[2] - qz;

@@ -65,8 +65,8 @@ struct ImageTermValues {
 // values and gradients up to rounding): every point is projected once per view and the
 // gradients of both are added to *gradient (when not null). `cancel` is read before each view
 // of every block of strands; once set, the views left are skipped and the result is partial.
-// Throws std::invalid_argument for a view index out of range or a view whose planes do not
-// have its size.
+// Throws std::invalid_argument for a view index out of range, a view whose planes do not have
+// its size, or (with the mask term) a view narrower or lower than 2 pixels.
 ImageTermValues image_terms(const FitProblem& problem, const Points& points, int L,
                             double length_scale, const VisibilityOptions& visibility,
                             const ImageTermRequest& request, Points* gradient,

@@ -14,7 +14,9 @@ bool FitViewIndex::matches(const FitView& view) const {
   return width > 0 && width == view.width && height == view.height &&
          tiles.size() == static_cast<std::size_t>(tiles_x) * tiles_y &&
          tiles_x == (view.width + kTile - 1) / kTile &&
-         tiles_y == (view.height + kTile - 1) / kTile && view.weight.size() == n &&
+         tiles_y == (view.height + kTile - 1) / kTile &&
+         mask_open_sums.size() == (tiles.size() + tiles_x + tiles_y + 1) &&
+         weighted_sums.size() == mask_open_sums.size() && view.weight.size() == n &&
          view.angle.size() == n && view.mask_distance.size() == n &&
          view.silhouette_distance.size() == n;
 }
@@ -99,6 +101,19 @@ FitViewIndex index_fit_view(const FitView& view) {
               {w, static_cast<float>(std::sin(a)), static_cast<float>(std::cos(a))});
         }
       }
+    }
+  const std::size_t w = static_cast<std::size_t>(index.tiles_x) + 1;
+  index.mask_open_sums.assign(w * (index.tiles_y + 1), 0);
+  index.weighted_sums.assign(index.mask_open_sums.size(), 0);
+  constexpr std::uint32_t both = FitViewIndex::kMaskZero | FitViewIndex::kSilhouetteZero;
+  for (int ty = 0; ty < index.tiles_y; ++ty)
+    for (int tx = 0; tx < index.tiles_x; ++tx) {
+      const FitViewTile& tile = index.tiles[static_cast<std::size_t>(ty) * index.tiles_x + tx];
+      const std::size_t at = (ty + 1) * w + tx + 1, up = ty * w + tx + 1, left = at - 1;
+      index.mask_open_sums[at] = index.mask_open_sums[up] + index.mask_open_sums[left] -
+                                 index.mask_open_sums[up - 1] + ((tile.flags & both) != both);
+      index.weighted_sums[at] = index.weighted_sums[up] + index.weighted_sums[left] -
+                                index.weighted_sums[up - 1] + (tile.weighted != 0);
     }
   return index;
 }

@@ -6,6 +6,7 @@
 // silhouette distance is zero over the tile grown by one pixel on every side, which is the
 // footprint of a bilinear read at any point of the tile, and that the depth buffer has no
 // surface behind the tile.
+#include <cstddef>
 #include <cstdint>
 #include <vector>
 
@@ -32,6 +33,19 @@ struct FitViewIndex {
   int tiles_x = 0, tiles_y = 0;
   std::vector<FitViewTile> tiles;          // tiles_x * tiles_y, row-major
   std::vector<OrientationSample> samples;  // the weighted pixels, tile after tile
+  // Summed-area tables over the tiles, (tiles_x + 1) x (tiles_y + 1), row-major, entry (x, y)
+  // counting the tiles left of x and above y: of tiles where a mask read may be non-zero (not
+  // both kMaskZero and kSilhouetteZero), and of tiles with a weighted pixel. A strand whose
+  // projection lies in tiles that count zero needs no per-point work for that term.
+  std::vector<std::uint32_t> mask_open_sums, weighted_sums;
+
+  // The tiles [x0, x1] x [y0, y1] (inclusive) counted in `sums`.
+  static std::uint32_t count(const std::uint32_t* sums, int tiles_x, int x0, int y0, int x1,
+                             int y1) {
+    const std::size_t w = static_cast<std::size_t>(tiles_x) + 1;
+    return sums[(y1 + 1) * w + x1 + 1] - sums[y0 * w + x1 + 1] - sums[(y1 + 1) * w + x0] +
+           sums[y0 * w + x0];
+  }
 
   // True when built for a view of this size with planes of the matching sizes.
   bool matches(const FitView& view) const;

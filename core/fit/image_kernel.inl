@@ -49,24 +49,59 @@ inline double hsum(VD v) {
   return s;
 }
 
+#if !defined(SS_VECTOR_GATHER) || SS_LANES == 2
+inline VD gather(const float* p, VI i) {
+  VD d;
+  for (int k = 0; k < N; ++k) d[k] = p[i[k]];
+  return d;
+}
+inline VI gather(const std::uint32_t* p, VI i) {
+  VI d;
+  for (int k = 0; k < N; ++k) d[k] = static_cast<int>(p[i[k]]);
+  return d;
+}
+#endif
+// p[i] and p[i + 1] per lane, as one 8-byte read each.
+inline void gather_pair(const float* p, VI i, VD* first, VD* second) {
+  for (int k = 0; k < N; ++k) {
+    float two[2];
+    std::memcpy(two, p + i[k], sizeof(two));
+    (*first)[k] = two[0];
+    (*second)[k] = two[1];
+  }
+}
+#if !defined(SS_VECTOR_GATHER64) || SS_LANES == 2
+inline VU gather(const std::uint64_t* p, VI i) {
+  VU d;
+  for (int k = 0; k < N; ++k) d[k] = p[i[k]];
+  return d;
+}
+#endif
+
 #if SS_LANES == 8
 inline bool any(VL m) {
   return _mm512_movepi64_mask(reinterpret_cast<__m512i>(m)) != 0;
 }
+#ifdef SS_VECTOR_GATHER
 inline VD gather(const float* p, VI i) {
   typedef float VF __attribute__((vector_size(32)));
   return __builtin_convertvector(
       reinterpret_cast<VF>(_mm256_i32gather_ps(p, reinterpret_cast<__m256i>(i), 4)), VD);
 }
+#endif
+#ifdef SS_VECTOR_GATHER64
 inline VU gather(const std::uint64_t* p, VI i) {
   // The masked form: the plain one starts from an undefined register, which GCC 12 warns about.
   return reinterpret_cast<VU>(_mm512_mask_i32gather_epi64(
       _mm512_setzero_si512(), static_cast<__mmask8>(0xff), reinterpret_cast<__m256i>(i), p, 8));
 }
+#endif
+#ifdef SS_VECTOR_GATHER
 inline VI gather(const std::uint32_t* p, VI i) {
   return reinterpret_cast<VI>(
       _mm256_i32gather_epi32(reinterpret_cast<const int*>(p), reinterpret_cast<__m256i>(i), 4));
 }
+#endif
 inline VU popcount(VU x) {
   const __m512i v = reinterpret_cast<__m512i>(x);
   const __m512i lut = _mm512_set4_epi32(0x04030302, 0x03020201, 0x03020201, 0x02010100);
@@ -79,17 +114,23 @@ inline VU popcount(VU x) {
 inline bool any(VL m) {
   return _mm256_movemask_pd(reinterpret_cast<__m256d>(m)) != 0;
 }
+#ifdef SS_VECTOR_GATHER
 inline VD gather(const float* p, VI i) {
   return _mm256_cvtps_pd(_mm_i32gather_ps(p, reinterpret_cast<__m128i>(i), 4));
 }
+#endif
+#ifdef SS_VECTOR_GATHER64
 inline VU gather(const std::uint64_t* p, VI i) {
   return reinterpret_cast<VU>(_mm256_i32gather_epi64(reinterpret_cast<const long long*>(p),
                                                      reinterpret_cast<__m128i>(i), 8));
 }
+#endif
+#ifdef SS_VECTOR_GATHER
 inline VI gather(const std::uint32_t* p, VI i) {
   return reinterpret_cast<VI>(
       _mm_i32gather_epi32(reinterpret_cast<const int*>(p), reinterpret_cast<__m128i>(i), 4));
 }
+#endif
 inline VU popcount(VU x) {
   const __m256i v = reinterpret_cast<__m256i>(x);
   const __m256i lut = _mm256_setr_epi8(0, 1, 1, 2, 1, 2, 2, 3, 1, 2, 2, 3, 2, 3, 3, 4, 0, 1, 1, 2,
@@ -102,15 +143,6 @@ inline VU popcount(VU x) {
 #elif SS_LANES == 2
 inline bool any(VL m) {
   return (m[0] | m[1]) != 0;
-}
-inline VD gather(const float* p, VI i) {
-  return VD{p[i[0]], p[i[1]]};
-}
-inline VU gather(const std::uint64_t* p, VI i) {
-  return VU{p[i[0]], p[i[1]]};
-}
-inline VI gather(const std::uint32_t* p, VI i) {
-  return VI{static_cast<int>(p[i[0]]), static_cast<int>(p[i[1]])};
 }
 inline VU popcount(VU x) {
   return VU{static_cast<unsigned long long>(__builtin_popcountll(x[0])),
@@ -131,10 +163,12 @@ inline VD periodic_atan(VD s, VD c) {
   const VD as = vabs(s), ac = vabs(c);
   const VL steep = as > ac;
   const VD num = steep ? ac : as, den = steep ? as : ac;
+  // t = num / den in [0, 1]; above 0.66, x = (t - 1) / (t + 1) = (num - den) / (num + den):
+  // one division either way.
+  const VL big = num > 0.66 * den;
   const VL ok = den > 0;
-  const VD t = zero_unless(ok, num / (ok ? den : splat(1.0)));
-  const VL big = t > 0.66;
-  const VD x = big ? (t - 1) / (t + 1) : t;
+  const VD x =
+      zero_unless(ok, (big ? num - den : num) / (ok ? (big ? num + den : den) : splat(1.0)));
   const VD y = zero_unless(big, splat(std::numbers::pi / 4));
   const VD more = zero_unless(big, splat(0.5 * 6.123233995736765886130e-17));
   const VD z = x * x;
@@ -188,12 +222,58 @@ inline void strand_in_view(const ImageJob& job, const ImageView& view, const dou
   const bool grad = job.gradient != nullptr;
   bool touched = false;
 
-  if (job.mask) {
+  // Per chunk of kChunk points, the tiles under it: its points in front of the camera clamped
+  // to the image, and for its segments also the next chunk's first point (a midpoint lies
+  // between its ends). A chunk with nothing to read there skips the term's per-point work.
+  constexpr int kChunk = 32;
+  static_assert(kChunk % N == 0, "groups of lanes never straddle chunks");
+  const int chunks = (L + kChunk - 1) / kChunk;
+  std::uint8_t* mask_chunk = sc.mask_chunk.data();
+  std::uint8_t* weighted_chunk = sc.weighted_chunk.data();
+  bool mask_open = false, weighted = false;
+  for (int c = 0; c < chunks; ++c) {
+    constexpr double inf = std::numeric_limits<double>::infinity();
+    VD u_lo = splat(inf), v_lo = splat(inf), u_hi = splat(-inf), v_hi = splat(-inf);
+    for (int l = c * kChunk; l < std::min((c + 1) * kChunk, L); l += N) {
+      const VL front = load(z + l) > 1e-6;
+      const VD ul = load(u + l), vl = load(v + l);
+      u_lo = vmin(u_lo, front ? ul : inf);
+      v_lo = vmin(v_lo, front ? vl : inf);
+      u_hi = vmax(u_hi, front ? ul : -inf);
+      v_hi = vmax(v_hi, front ? vl : -inf);
+    }
+    double box[4] = {inf, inf, -inf, -inf};  // u, v low; u, v high
+    for (int k = 0; k < N; ++k) {
+      box[0] = std::min(box[0], u_lo[k]), box[1] = std::min(box[1], v_lo[k]);
+      box[2] = std::max(box[2], u_hi[k]), box[3] = std::max(box[3], v_hi[k]);
+    }
+    const auto open = [&](const double* b, const std::uint32_t* sums) {
+      // NaN bounds (coordinates overflowing) leave the term on.
+      if (!(b[0] == b[0] && b[1] == b[1] && b[2] == b[2] && b[3] == b[3])) return true;
+      if (b[2] < 0 || b[3] < 0 || b[0] >= view.width || b[1] >= view.height) return false;
+      const int x0 = static_cast<int>(std::max(b[0], 0.0)) >> 3;
+      const int y0 = static_cast<int>(std::max(b[1], 0.0)) >> 3;
+      const int x1 = static_cast<int>(std::min(b[2], view.width - 1.0)) >> 3;
+      const int y1 = static_cast<int>(std::min(b[3], view.height - 1.0)) >> 3;
+      return FitViewIndex::count(sums, tx, x0, y0, x1, y1) > 0;
+    };
+    mask_chunk[c] = job.mask && open(box, view.mask_open_sums);
+    const int next = (c + 1) * kChunk;
+    if (next < L && z[next] > 1e-6) {
+      box[0] = std::min(box[0], u[next]), box[1] = std::min(box[1], v[next]);
+      box[2] = std::max(box[2], u[next]), box[3] = std::max(box[3], v[next]);
+    }
+    weighted_chunk[c] = job.orientation && open(box, view.weighted_sums);
+    mask_open |= mask_chunk[c] != 0;
+    weighted |= weighted_chunk[c] != 0;
+  }
+
+  if (mask_open) {
     VD sum = splat(0.0);
     const int width = view.width, height = view.height;
     const VI wm2 = VI{} + std::max(width - 2, 0), hm2 = VI{} + std::max(height - 2, 0);
-    const VI wm1 = VI{} + (width - 1), hm1 = VI{} + (height - 1);
     for (int l = 0; l < L; l += N) {
+      if (!mask_chunk[l / kChunk]) continue;
       const VD zl = load(z + l), ul = load(u + l), vl = load(v + l);
       const VL act = (zl > 1e-6) & (ul >= 0) & (vl >= 0) & (ul < W) & (vl < H);
       if (!any(act)) continue;
@@ -211,9 +291,10 @@ inline void strand_in_view(const ImageJob& job, const ImageView& view, const dou
       VI x0 = to_int(xc), y0 = to_int(yc);
       x0 = x0 < wm2 ? x0 : wm2;
       y0 = y0 < hm2 ? y0 : hm2;
-      const VI x1 = x0 + 1 < wm1 ? x0 + 1 : wm1, y1 = y0 + 1 < hm1 ? y0 + 1 : hm1;
       const VD ax = xc - to_double(x0), ay = yc - to_double(y0);
-      const VI r0 = y0 * width, r1 = y1 * width;
+      // The footprint's corners are (x0, y0) and (x0 + 1, y0 + 1): views are at least 2 x 2
+      // pixels, so each row's two corners are one 8-byte read.
+      const VI r0 = y0 * width + x0, r1 = r0 + width;
       // The hair mask's distances are read before the depth test decides between them and the
       // silhouette's (points hidden behind the head are few), so the reads overlap.
       const VL may_m = need & ((flags & FitViewIndex::kMaskZero) == 0);
@@ -221,10 +302,8 @@ inline void strand_in_view(const ImageJob& job, const ImageView& view, const dou
       {
         const VI m = __builtin_convertvector(may_m, VI);
         const float* f = view.mask_distance;
-        d00 = gather(f, m & (r0 + x0));
-        d10 = gather(f, m & (r0 + x1));
-        d01 = gather(f, m & (r1 + x0));
-        d11 = gather(f, m & (r1 + x1));
+        gather_pair(f, m & r0, &d00, &d10);
+        gather_pair(f, m & r1, &d01, &d11);
       }
       // Where the tile has no depth every point is seen.
       VL seen = need;
@@ -237,10 +316,13 @@ inline void strand_in_view(const ImageJob& job, const ImageView& view, const dou
       if (any(use_s)) {
         const VI m = __builtin_convertvector(use_s, VI);
         const float* f = view.silhouette_distance;
-        d00 = use_s ? gather(f, m & (r0 + x0)) : d00;
-        d10 = use_s ? gather(f, m & (r0 + x1)) : d10;
-        d01 = use_s ? gather(f, m & (r1 + x0)) : d01;
-        d11 = use_s ? gather(f, m & (r1 + x1)) : d11;
+        VD s00, s10, s01, s11;
+        gather_pair(f, m & r0, &s00, &s10);
+        gather_pair(f, m & r1, &s01, &s11);
+        d00 = use_s ? s00 : d00;
+        d10 = use_s ? s10 : d10;
+        d01 = use_s ? s01 : d01;
+        d11 = use_s ? s11 : d11;
       }
       const VL nz = use & ((d00 != 0) | (d10 != 0) | (d01 != 0) | (d11 != 0));
       if (!any(nz)) continue;
@@ -260,7 +342,7 @@ inline void strand_in_view(const ImageJob& job, const ImageView& view, const dou
     *mask_sum += view.mask_k2 * hsum(sum);
   }
 
-  if (job.orientation) {
+  if (weighted) {
     VD sum = splat(0.0);
     // Per segment j, its contributions to dE/du and dE/dv of point j + 1 (minus those of point
     // j) at index j + 1, so that lanes never add to the same point.
@@ -277,7 +359,7 @@ inline void strand_in_view(const ImageJob& job, const ImageView& view, const dou
         store(su + j + 1, splat(0.0));
         store(sv + j + 1, splat(0.0));
       }
-      if (!any(has)) continue;
+      if (!weighted_chunk[j / kChunk] || !any(has)) continue;
       const VI xi = to_int(zero_unless(has, mx)), yi = to_int(zero_unless(has, my));
       const VI tile = (yi >> 3) * tx + (xi >> 3);
       const VU bit = __builtin_convertvector(((yi & 7) << 3) | (xi & 7), VU);
@@ -296,8 +378,10 @@ inline void strand_in_view(const ImageJob& job, const ImageView& view, const dou
       const VI first = __builtin_convertvector(meta & 0xffffffffu, VI);
       const VI idx = __builtin_convertvector(has, VI) &
                      ((first + __builtin_convertvector(popcount(below), VI)) * 3);
-      const VD w = zero_unless(has, gather(samples, idx));
-      const VD sa = gather(samples, idx + 1), ca = gather(samples, idx + 2);
+      VD w, sa;
+      gather_pair(samples, idx, &w, &sa);
+      w = zero_unless(has, w);
+      const VD ca = gather(samples, idx + 2);
       // sin and cos of (projected angle - map angle), times |d|.
       const VD delta = periodic_atan(dx * ca - dy * sa, dy * ca + dx * sa);
       sum += w * vabs(delta);

@@ -407,6 +407,27 @@ TEST(FitTerms, ViewIndexSummarisesThePlanes) {
       }
     EXPECT_EQ(weighted, index.samples.size());
     EXPECT_GT(weighted, 0u);
+    // The summed-area tables count, over any rectangle of tiles, the tiles with a weighted
+    // pixel and those where a mask read may be non-zero.
+    const auto counted = [&](int x0, int y0, int x1, int y1, bool mask) {
+      std::uint32_t n = 0;
+      for (int ty = y0; ty <= y1; ++ty)
+        for (int tx = x0; tx <= x1; ++tx) {
+          const FitViewTile& t = index.tiles[static_cast<std::size_t>(ty) * index.tiles_x + tx];
+          constexpr std::uint32_t both = FitViewIndex::kMaskZero | FitViewIndex::kSilhouetteZero;
+          n += mask ? (t.flags & both) != both : t.weighted != 0;
+        }
+      return n;
+    };
+    for (int r = 0; r < 40; ++r) {
+      const int x0 = (r * 37) % index.tiles_x, y0 = (r * 53) % index.tiles_y;
+      const int x1 = std::min(index.tiles_x - 1, x0 + r % 7),
+                y1 = std::min(index.tiles_y - 1, y0 + r % 5);
+      EXPECT_EQ(FitViewIndex::count(index.mask_open_sums.data(), index.tiles_x, x0, y0, x1, y1),
+                counted(x0, y0, x1, y1, true));
+      EXPECT_EQ(FitViewIndex::count(index.weighted_sums.data(), index.tiles_x, x0, y0, x1, y1),
+                counted(x0, y0, x1, y1, false));
+    }
   }
   // A view whose planes do not have its size is refused by name.
   FitProblem p;
@@ -415,6 +436,61 @@ TEST(FitTerms, ViewIndexSummarisesThePlanes) {
   p.views[0].index = {};
   EXPECT_THROW(mask_term(p, f.points, f.L, 0.01, {}, 1, nullptr), std::invalid_argument);
   EXPECT_NO_THROW(orientation_term(p, f.points, f.L, {}, 1, nullptr));
+  // The mask term reads 2 x 2 footprints: a view one pixel wide is refused, not overrun.
+  FitProblem thin;
+  thin.views.resize(1);
+  FitView& v = thin.views[0];
+  v.camera = f.problem.views[0].camera;
+  v.width = 1;
+  v.height = 9;
+  v.weight.assign(9, 0.0f);
+  v.angle.assign(9, 0.0f);
+  v.mask_distance.assign(9, 1.0f);
+  v.silhouette_distance.assign(9, 1.0f);
+  try {
+    mask_term(thin, f.points, f.L, 0.01, {}, 1, nullptr);
+    ADD_FAILURE() << "a 1x9 view was accepted";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("2x2"), std::string::npos) << e.what();
+  }
+  EXPECT_NO_THROW(orientation_term(thin, f.points, f.L, {}, 1, nullptr));
+}
+
+// The grid search is exact: the chamfer value and gradient equal an all-pairs search, with
+// strands far from some samples (nothing within reach) and near others.
+TEST(FitTerms, ChamferMatchesAnAllPairsSearch) {
+  const Fixture& f = fixture();
+  const Points points = mixed_points(f);
+  const double reach = 0.05, ell = 0.01;
+  const Eigen::Index M = f.problem.surface_samples.rows();
+  ASSERT_GT(M, 100);
+  double total = 0;
+  Points expected = Points::Zero(points.rows(), 3);
+  int far = 0;
+  for (Eigen::Index m = 0; m < M; ++m) {
+    const Eigen::RowVector3d q = f.problem.surface_samples.row(m);
+    double best = reach * reach;
+    Eigen::Index best_i = -1;
+    for (Eigen::Index i = 0; i < points.rows(); ++i) {
+      const double d = (points.row(i) - q).squaredNorm();
+      if (d < best) best = d, best_i = i;
+    }
+    total += best;
+    far += best_i < 0;
+    if (best_i >= 0 && best_i % f.L != 0)
+      expected.row(best_i) += 2.0 / (ell * ell * M) * (points.row(best_i) - q);
+  }
+  Points g = Points::Zero(points.rows(), 3);
+  EXPECT_NEAR(chamfer_term(f.problem, points, f.L, ell, 1, &g, reach), total / (ell * ell * M),
+              1e-12 * total / (ell * ell * M));
+  expect_close(g, expected, 1e-12);
+  // Strands moved away: most samples have nothing within reach.
+  Points away = points;
+  away.col(1).array() += 1.0;
+  EXPECT_NEAR(chamfer_term(f.problem, away, f.L, ell, 1, nullptr, reach),
+              reach * reach / (ell * ell), 1e-9);
+  EXPECT_GT(far, 0);
+  EXPECT_LT(far, M / 2);
 }
 
 TEST(FitTerms, RejectsPointsThatAreNotWholeStrands) {
