@@ -134,7 +134,7 @@ FitResult run_fit(const FitProblem& problem, const StrandParam& initial, const F
   const Eigen::Index n = pca ? S * K : S * D;
   Eigen::VectorXd m = Eigen::VectorXd::Zero(n), v = Eigen::VectorXd::Zero(n);
   Points grad(param.offsets.rows(), 3);
-  Eigen::VectorXd gtheta(n);
+  Eigen::VectorXd gtheta(pca ? n : 0);
   StrandSetData snapshot;
   const auto cancel_requested = [&] {
     return options.cancel && options.cancel->load(std::memory_order_relaxed);
@@ -145,7 +145,7 @@ FitResult run_fit(const FitProblem& problem, const StrandParam& initial, const F
     double lr = options.learning_rate;
     for (double f : options.milestones)
       if (it >= static_cast<int>(std::lround(f * options.iterations))) lr *= options.gamma;
-    grad.setZero();
+    // evaluate_fit writes every entry of grad.
     const std::vector<int> views =
         iteration_views(problem.views.size(), options.views_per_iteration, it);
     const FitTerms terms = evaluate_fit(problem, param, rest, options, &grad, views);
@@ -160,9 +160,10 @@ FitResult run_fit(const FitProblem& problem, const StrandParam& initial, const F
         gtheta.segment(s * K, K) =
             unit * (B.transpose() * Eigen::Map<const Eigen::VectorXd>(grad.data() + s * D, D));
       });
-    } else {
-      gtheta = unit * Eigen::Map<const Eigen::VectorXd>(grad.data(), n);
     }
+    // Without the subspace, dE/dθ is unit times the offsets' gradient, read in place.
+    const double* g_in = pca ? gtheta.data() : grad.data();
+    const double g_scale = pca ? 1.0 : unit;
     const double b1t = 1 - std::pow(options.beta1, it + 1),
                  b2t = 1 - std::pow(options.beta2, it + 1);
     const double step = lr * unit;
@@ -170,7 +171,7 @@ FitResult run_fit(const FitProblem& problem, const StrandParam& initial, const F
     // coeff is column-major S x K: element (s, k) at s + k S; gtheta holds (s, k) at s K + k.
     tbb::parallel_for(Eigen::Index(0), S, [&](Eigen::Index s) {
       for (Eigen::Index e = s * (pca ? K : D); e < (s + 1) * (pca ? K : D); ++e) {
-        const double g = gtheta[e];
+        const double g = g_scale * g_in[e];
         m[e] = options.beta1 * m[e] + (1 - options.beta1) * g;
         v[e] = options.beta2 * v[e] + (1 - options.beta2) * g * g;
         const double delta = step * (m[e] / b1t) / (std::sqrt(v[e] / b2t) + options.epsilon);

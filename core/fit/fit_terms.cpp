@@ -106,6 +106,9 @@ struct ImageView {
   int tiles_x;
   const std::uint32_t* mask_open_sums;  // FitViewIndex's summed-area tables
   const std::uint32_t* weighted_sums;
+  const std::uint32_t* silhouette_open_sums;
+  const float* block_max_depth;
+  int blocks_x;
   const OrientationSample* samples;
   const float* mask_distance;
   const float* silhouette_distance;
@@ -272,6 +275,9 @@ ImageTermValues image_pass(const FitProblem& problem, const Points& points, int 
     o.tiles_x = index->tiles_x;
     o.mask_open_sums = index->mask_open_sums.data();
     o.weighted_sums = index->weighted_sums.data();
+    o.silhouette_open_sums = index->silhouette_open_sums.data();
+    o.block_max_depth = index->block_max_depth.data();
+    o.blocks_x = index->blocks_x;
     o.samples = index->samples.data();
     o.mask_distance = view.mask_distance.data();
     o.silhouette_distance = view.silhouette_distance.data();

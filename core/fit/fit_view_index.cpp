@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <stdexcept>
 #include <string>
 
@@ -16,8 +17,12 @@ bool FitViewIndex::matches(const FitView& view) const {
          tiles_x == (view.width + kTile - 1) / kTile &&
          tiles_y == (view.height + kTile - 1) / kTile &&
          mask_open_sums.size() == (tiles.size() + tiles_x + tiles_y + 1) &&
-         weighted_sums.size() == mask_open_sums.size() && view.weight.size() == n &&
-         view.angle.size() == n && view.mask_distance.size() == n &&
+         weighted_sums.size() == mask_open_sums.size() &&
+         silhouette_open_sums.size() == mask_open_sums.size() &&
+         blocks_x == (view.width + kDepthBlock - 1) / kDepthBlock &&
+         blocks_y == (view.height + kDepthBlock - 1) / kDepthBlock &&
+         block_max_depth.size() == static_cast<std::size_t>(blocks_x) * blocks_y &&
+         view.weight.size() == n && view.angle.size() == n && view.mask_distance.size() == n &&
          view.silhouette_distance.size() == n;
 }
 
@@ -105,6 +110,7 @@ FitViewIndex index_fit_view(const FitView& view) {
   const std::size_t w = static_cast<std::size_t>(index.tiles_x) + 1;
   index.mask_open_sums.assign(w * (index.tiles_y + 1), 0);
   index.weighted_sums.assign(index.mask_open_sums.size(), 0);
+  index.silhouette_open_sums.assign(index.mask_open_sums.size(), 0);
   constexpr std::uint32_t both = FitViewIndex::kMaskZero | FitViewIndex::kSilhouetteZero;
   for (int ty = 0; ty < index.tiles_y; ++ty)
     for (int tx = 0; tx < index.tiles_x; ++tx) {
@@ -114,7 +120,34 @@ FitViewIndex index_fit_view(const FitView& view) {
                                  index.mask_open_sums[up - 1] + ((tile.flags & both) != both);
       index.weighted_sums[at] = index.weighted_sums[up] + index.weighted_sums[left] -
                                 index.weighted_sums[up - 1] + (tile.weighted != 0);
+      index.silhouette_open_sums[at] =
+          index.silhouette_open_sums[up] + index.silhouette_open_sums[left] -
+          index.silhouette_open_sums[up - 1] + ((tile.flags & FitViewIndex::kSilhouetteZero) == 0);
     }
+
+  constexpr int B = FitViewIndex::kDepthBlock;
+  index.blocks_x = (W + B - 1) / B;
+  index.blocks_y = (H + B - 1) / B;
+  index.block_max_depth.assign(static_cast<std::size_t>(index.blocks_x) * index.blocks_y,
+                               std::numeric_limits<float>::infinity());
+  if (has_depth && view.depth_width > 0 && view.depth_height > 0)
+    for (int by = 0; by < index.blocks_y; ++by)
+      for (int bx = 0; bx < index.blocks_x; ++bx) {
+        // The depth pixels under the block's image pixels: columns floor(x / step).
+        const int i0 = bx * B / view.depth_step,
+                  i1 = (std::min(W, bx * B + B) - 1) / view.depth_step;
+        const int j0 = by * B / view.depth_step,
+                  j1 = (std::min(H, by * B + B) - 1) / view.depth_step;
+        float deepest = -std::numeric_limits<float>::infinity();
+        for (int j = j0; j <= j1; ++j)
+          for (int i = i0; i <= i1; ++i)
+            deepest = i < view.depth_width && j < view.depth_height
+                          ? std::max(deepest,
+                                     view.depth[static_cast<std::size_t>(j) * view.depth_width + i])
+                          : std::numeric_limits<float>::infinity();
+        // A NaN depth is skipped: no point counts as seen in front of it either.
+        index.block_max_depth[static_cast<std::size_t>(by) * index.blocks_x + bx] = deepest;
+      }
   return index;
 }
 

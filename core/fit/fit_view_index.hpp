@@ -38,6 +38,14 @@ struct FitViewIndex {
   // both kMaskZero and kSilhouetteZero), and of tiles with a weighted pixel. A strand whose
   // projection lies in tiles that count zero needs no per-point work for that term.
   std::vector<std::uint32_t> mask_open_sums, weighted_sums;
+  // The same for tiles where the silhouette distance may be non-zero (not kSilhouetteZero).
+  std::vector<std::uint32_t> silhouette_open_sums;
+  // Per block of kDepthBlock x kDepthBlock pixels (row-major, blocks_x per row), the largest
+  // FitView::depth_at over its pixels in the image (+inf where some has no surface): a strand
+  // farther than that everywhere under it is hidden in the whole block.
+  static constexpr int kDepthBlock = 16;
+  int blocks_x = 0, blocks_y = 0;
+  std::vector<float> block_max_depth;
 
   // The tiles [x0, x1] x [y0, y1] (inclusive) counted in `sums`.
   static std::uint32_t count(const std::uint32_t* sums, int tiles_x, int x0, int y0, int x1,

@@ -43,6 +43,19 @@ inline VD to_double(VI x) {
 inline VL widen(VI x) {
   return __builtin_convertvector(x, VL);
 }
+// The smallest and largest lane, by halving.
+inline double hmin(VD x) {
+#if SS_LANES == 8
+  x = vmin(x, __builtin_shufflevector(x, x, 4, 5, 6, 7, 0, 1, 2, 3));
+  x = vmin(x, __builtin_shufflevector(x, x, 2, 3, 0, 1, 6, 7, 4, 5));
+#elif SS_LANES == 4
+  x = vmin(x, __builtin_shufflevector(x, x, 2, 3, 0, 1));
+#endif
+  return x[0] < x[1] ? x[0] : x[1];
+}
+inline double hmax(VD x) {
+  return -hmin(-x);
+}
 inline double hsum(VD v) {
   double s = 0;
   for (int k = 0; k < N; ++k) s += v[k];
@@ -231,22 +244,21 @@ inline void strand_in_view(const ImageJob& job, const ImageView& view, const dou
   std::uint8_t* mask_chunk = sc.mask_chunk.data();
   std::uint8_t* weighted_chunk = sc.weighted_chunk.data();
   bool mask_open = false, weighted = false;
+  constexpr double inf = std::numeric_limits<double>::infinity();
   for (int c = 0; c < chunks; ++c) {
-    constexpr double inf = std::numeric_limits<double>::infinity();
     VD u_lo = splat(inf), v_lo = splat(inf), u_hi = splat(-inf), v_hi = splat(-inf);
+    VD z_lo = splat(inf);
     for (int l = c * kChunk; l < std::min((c + 1) * kChunk, L); l += N) {
-      const VL front = load(z + l) > 1e-6;
+      const VD zl = load(z + l);
+      const VL front = zl > 1e-6;
+      z_lo = vmin(z_lo, front ? zl : inf);
       const VD ul = load(u + l), vl = load(v + l);
       u_lo = vmin(u_lo, front ? ul : inf);
       v_lo = vmin(v_lo, front ? vl : inf);
       u_hi = vmax(u_hi, front ? ul : -inf);
       v_hi = vmax(v_hi, front ? vl : -inf);
     }
-    double box[4] = {inf, inf, -inf, -inf};  // u, v low; u, v high
-    for (int k = 0; k < N; ++k) {
-      box[0] = std::min(box[0], u_lo[k]), box[1] = std::min(box[1], v_lo[k]);
-      box[2] = std::max(box[2], u_hi[k]), box[3] = std::max(box[3], v_hi[k]);
-    }
+    double box[4] = {hmin(u_lo), hmin(v_lo), hmax(u_hi), hmax(v_hi)};  // low u, v; high u, v
     const auto open = [&](const double* b, const std::uint32_t* sums) {
       // NaN bounds (coordinates overflowing) leave the term on.
       if (!(b[0] == b[0] && b[1] == b[1] && b[2] == b[2] && b[3] == b[3])) return true;
@@ -258,12 +270,34 @@ inline void strand_in_view(const ImageJob& job, const ImageView& view, const dou
       return FitViewIndex::count(sums, tx, x0, y0, x1, y1) > 0;
     };
     mask_chunk[c] = job.mask && open(box, view.mask_open_sums);
+    double nearest = hmin(z_lo);
     const int next = (c + 1) * kChunk;
     if (next < L && z[next] > 1e-6) {
       box[0] = std::min(box[0], u[next]), box[1] = std::min(box[1], v[next]);
       box[2] = std::max(box[2], u[next]), box[3] = std::max(box[3], v[next]);
+      nearest = std::min(nearest, z[next]);
     }
     weighted_chunk[c] = job.orientation && open(box, view.weighted_sums);
+    // A chunk behind the surfaces everywhere under it is hidden: no orientation, and its mask
+    // reads are of the silhouette's distance.
+    if ((mask_chunk[c] || weighted_chunk[c]) && box[2] >= 0 && box[3] >= 0 && box[0] < view.width &&
+        box[1] < view.height) {
+      constexpr int B = FitViewIndex::kDepthBlock;
+      const int x0 = static_cast<int>(std::max(box[0], 0.0));
+      const int y0 = static_cast<int>(std::max(box[1], 0.0));
+      const int x1 = static_cast<int>(std::min(box[2], view.width - 1.0));
+      const int y1 = static_cast<int>(std::min(box[3], view.height - 1.0));
+      double deepest = -inf;
+      for (int by = y0 / B; by <= y1 / B && nearest > deepest + view.tolerance; ++by)
+        for (int bx = x0 / B; bx <= x1 / B; ++bx)
+          deepest =
+              std::max(deepest, static_cast<double>(view.block_max_depth[by * view.blocks_x + bx]));
+      if (nearest > deepest + view.tolerance) {
+        weighted_chunk[c] = 0;
+        mask_chunk[c] = mask_chunk[c] && FitViewIndex::count(view.silhouette_open_sums, tx, x0 >> 3,
+                                                             y0 >> 3, x1 >> 3, y1 >> 3);
+      }
+    }
     mask_open |= mask_chunk[c] != 0;
     weighted |= weighted_chunk[c] != 0;
   }

@@ -427,7 +427,28 @@ TEST(FitTerms, ViewIndexSummarisesThePlanes) {
                 counted(x0, y0, x1, y1, true));
       EXPECT_EQ(FitViewIndex::count(index.weighted_sums.data(), index.tiles_x, x0, y0, x1, y1),
                 counted(x0, y0, x1, y1, false));
+      std::uint32_t silhouette_open = 0;
+      for (int ty = y0; ty <= y1; ++ty)
+        for (int tx = x0; tx <= x1; ++tx)
+          silhouette_open += (index.tiles[static_cast<std::size_t>(ty) * index.tiles_x + tx].flags &
+                              FitViewIndex::kSilhouetteZero) == 0;
+      EXPECT_EQ(
+          FitViewIndex::count(index.silhouette_open_sums.data(), index.tiles_x, x0, y0, x1, y1),
+          silhouette_open);
     }
+    // Each depth block holds the largest depth seen at its pixels.
+    constexpr int B = FitViewIndex::kDepthBlock;
+    ASSERT_EQ(index.block_max_depth.size(),
+              static_cast<std::size_t>(index.blocks_x) * index.blocks_y);
+    for (int by = 0; by < index.blocks_y; ++by)
+      for (int bx = 0; bx < index.blocks_x; ++bx) {
+        float deepest = -std::numeric_limits<float>::infinity();
+        for (int y = by * B; y < std::min(view.height, by * B + B); ++y)
+          for (int x = bx * B; x < std::min(view.width, bx * B + B); ++x)
+            deepest = std::max(deepest, view.depth_at(x + 0.5, y + 0.5));
+        EXPECT_EQ(index.block_max_depth[static_cast<std::size_t>(by) * index.blocks_x + bx],
+                  deepest);
+      }
   }
   // A view whose planes do not have its size is refused by name.
   FitProblem p;
