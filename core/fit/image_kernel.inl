@@ -62,18 +62,14 @@ inline double hsum(VD v) {
   return s;
 }
 
-#if !defined(SS_VECTOR_GATHER) || SS_LANES == 2
+// Table reads lane by lane: the planes are far larger than the caches, and on Zen 4 plain
+// loads were measured faster than the vector gather instructions on these misses (the mask
+// term 176 -> 139 ms with 32 views).
 inline VD gather(const float* p, VI i) {
   VD d;
   for (int k = 0; k < N; ++k) d[k] = p[i[k]];
   return d;
 }
-inline VI gather(const std::uint32_t* p, VI i) {
-  VI d;
-  for (int k = 0; k < N; ++k) d[k] = static_cast<int>(p[i[k]]);
-  return d;
-}
-#endif
 // p[i] and p[i + 1] per lane, as one 8-byte read each.
 inline void gather_pair(const float* p, VI i, VD* first, VD* second) {
   for (int k = 0; k < N; ++k) {
@@ -83,38 +79,16 @@ inline void gather_pair(const float* p, VI i, VD* first, VD* second) {
     (*second)[k] = two[1];
   }
 }
-#if !defined(SS_VECTOR_GATHER64) || SS_LANES == 2
 inline VU gather(const std::uint64_t* p, VI i) {
   VU d;
   for (int k = 0; k < N; ++k) d[k] = p[i[k]];
   return d;
 }
-#endif
 
 #if SS_LANES == 8
 inline bool any(VL m) {
   return _mm512_movepi64_mask(reinterpret_cast<__m512i>(m)) != 0;
 }
-#ifdef SS_VECTOR_GATHER
-inline VD gather(const float* p, VI i) {
-  typedef float VF __attribute__((vector_size(32)));
-  return __builtin_convertvector(
-      reinterpret_cast<VF>(_mm256_i32gather_ps(p, reinterpret_cast<__m256i>(i), 4)), VD);
-}
-#endif
-#ifdef SS_VECTOR_GATHER64
-inline VU gather(const std::uint64_t* p, VI i) {
-  // The masked form: the plain one starts from an undefined register, which GCC 12 warns about.
-  return reinterpret_cast<VU>(_mm512_mask_i32gather_epi64(
-      _mm512_setzero_si512(), static_cast<__mmask8>(0xff), reinterpret_cast<__m256i>(i), p, 8));
-}
-#endif
-#ifdef SS_VECTOR_GATHER
-inline VI gather(const std::uint32_t* p, VI i) {
-  return reinterpret_cast<VI>(
-      _mm256_i32gather_epi32(reinterpret_cast<const int*>(p), reinterpret_cast<__m256i>(i), 4));
-}
-#endif
 inline VU popcount(VU x) {
   const __m512i v = reinterpret_cast<__m512i>(x);
   const __m512i lut = _mm512_set4_epi32(0x04030302, 0x03020201, 0x03020201, 0x02010100);
@@ -127,23 +101,6 @@ inline VU popcount(VU x) {
 inline bool any(VL m) {
   return _mm256_movemask_pd(reinterpret_cast<__m256d>(m)) != 0;
 }
-#ifdef SS_VECTOR_GATHER
-inline VD gather(const float* p, VI i) {
-  return _mm256_cvtps_pd(_mm_i32gather_ps(p, reinterpret_cast<__m128i>(i), 4));
-}
-#endif
-#ifdef SS_VECTOR_GATHER64
-inline VU gather(const std::uint64_t* p, VI i) {
-  return reinterpret_cast<VU>(_mm256_i32gather_epi64(reinterpret_cast<const long long*>(p),
-                                                     reinterpret_cast<__m128i>(i), 8));
-}
-#endif
-#ifdef SS_VECTOR_GATHER
-inline VI gather(const std::uint32_t* p, VI i) {
-  return reinterpret_cast<VI>(
-      _mm_i32gather_epi32(reinterpret_cast<const int*>(p), reinterpret_cast<__m128i>(i), 4));
-}
-#endif
 inline VU popcount(VU x) {
   const __m256i v = reinterpret_cast<__m256i>(x);
   const __m256i lut = _mm256_setr_epi8(0, 1, 1, 2, 1, 2, 2, 3, 1, 2, 2, 3, 2, 3, 3, 4, 0, 1, 1, 2,
