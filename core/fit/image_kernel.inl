@@ -216,15 +216,23 @@ inline void strand_in_view(const ImageJob& job, const ImageView& view, const dou
       v_hi = vmax(v_hi, front ? vl : -inf);
     }
     double box[4] = {hmin(u_lo), hmin(v_lo), hmax(u_hi), hmax(v_hi)};  // low u, v; high u, v
+    // The box's pixels clamped to the image (x0, y0, x1, y1); false when it misses the image.
+    const auto pixels = [&](const double* b, int* p) {
+      if (!(b[2] >= 0 && b[3] >= 0 && b[0] < view.width && b[1] < view.height)) return false;
+      p[0] = static_cast<int>(std::max(b[0], 0.0));
+      p[1] = static_cast<int>(std::max(b[1], 0.0));
+      p[2] = static_cast<int>(std::min(b[2], view.width - 1.0));
+      p[3] = static_cast<int>(std::min(b[3], view.height - 1.0));
+      return true;
+    };
+    const auto tiles_counted = [&](const int* p, const std::uint32_t* sums) {
+      return FitViewIndex::count(sums, tx, p[0] >> 3, p[1] >> 3, p[2] >> 3, p[3] >> 3);
+    };
     const auto open = [&](const double* b, const std::uint32_t* sums) {
       // NaN bounds (coordinates overflowing) leave the term on.
       if (!(b[0] == b[0] && b[1] == b[1] && b[2] == b[2] && b[3] == b[3])) return true;
-      if (b[2] < 0 || b[3] < 0 || b[0] >= view.width || b[1] >= view.height) return false;
-      const int x0 = static_cast<int>(std::max(b[0], 0.0)) >> 3;
-      const int y0 = static_cast<int>(std::max(b[1], 0.0)) >> 3;
-      const int x1 = static_cast<int>(std::min(b[2], view.width - 1.0)) >> 3;
-      const int y1 = static_cast<int>(std::min(b[3], view.height - 1.0)) >> 3;
-      return FitViewIndex::count(sums, tx, x0, y0, x1, y1) > 0;
+      int p[4];
+      return pixels(b, p) && tiles_counted(p, sums) > 0;
     };
     mask_chunk[c] = job.mask && open(box, view.mask_open_sums);
     double nearest = hmin(z_lo);
@@ -237,22 +245,17 @@ inline void strand_in_view(const ImageJob& job, const ImageView& view, const dou
     weighted_chunk[c] = job.orientation && open(box, view.weighted_sums);
     // A chunk behind the surfaces everywhere under it is hidden: no orientation, and its mask
     // reads are of the silhouette's distance.
-    if ((mask_chunk[c] || weighted_chunk[c]) && box[2] >= 0 && box[3] >= 0 && box[0] < view.width &&
-        box[1] < view.height) {
+    int p[4];
+    if ((mask_chunk[c] || weighted_chunk[c]) && pixels(box, p)) {
       constexpr int B = FitViewIndex::kDepthBlock;
-      const int x0 = static_cast<int>(std::max(box[0], 0.0));
-      const int y0 = static_cast<int>(std::max(box[1], 0.0));
-      const int x1 = static_cast<int>(std::min(box[2], view.width - 1.0));
-      const int y1 = static_cast<int>(std::min(box[3], view.height - 1.0));
       double deepest = -inf;
-      for (int by = y0 / B; by <= y1 / B && nearest > deepest + view.tolerance; ++by)
-        for (int bx = x0 / B; bx <= x1 / B; ++bx)
+      for (int by = p[1] / B; by <= p[3] / B && nearest > deepest + view.tolerance; ++by)
+        for (int bx = p[0] / B; bx <= p[2] / B; ++bx)
           deepest =
               std::max(deepest, static_cast<double>(view.block_max_depth[by * view.blocks_x + bx]));
       if (nearest > deepest + view.tolerance) {
         weighted_chunk[c] = 0;
-        mask_chunk[c] = mask_chunk[c] && FitViewIndex::count(view.silhouette_open_sums, tx, x0 >> 3,
-                                                             y0 >> 3, x1 >> 3, y1 >> 3);
+        mask_chunk[c] = mask_chunk[c] && tiles_counted(p, view.silhouette_open_sums) > 0;
       }
     }
     mask_open |= mask_chunk[c] != 0;
