@@ -398,72 +398,18 @@ double chamfer_term(const FitProblem& problem, const Points& points, int L, doub
   // reads each cell's points from consecutive memory.
   start.assign(cells + 1, 0);
   order.resize(static_cast<std::size_t>(P));
+  for (Eigen::Index i = 0; i < P; ++i) ++start[id[i] + 1];
+  for (std::size_t c = 0; c < cells; ++c) start[c + 1] += start[c];
   xyz.resize(3 * static_cast<std::size_t>(P));
   {
-    const std::uint32_t* cell_id = id.data();
-    std::uint32_t* first = start.data();
-    std::uint32_t* sorted = order.data();
-    double* sorted_xyz = xyz.data();
-    for (Eigen::Index i = 0; i < P; ++i) ++first[cell_id[i] + 1];
-    for (std::size_t c = 0; c < cells; ++c) first[c + 1] += first[c];
     std::vector<std::uint32_t> fill(start.begin(), start.end() - 1);
-    std::uint32_t* next = fill.data();
-    const double* src = points.data();
     for (Eigen::Index i = 0; i < P; ++i) {
-      const std::uint32_t e = next[cell_id[i]]++;
-      sorted[e] = static_cast<std::uint32_t>(i);
-      double* dst = sorted_xyz + 3 * std::size_t(e);
-      dst[0] = src[3 * i];
-      dst[1] = src[3 * i + 1];
-      dst[2] = src[3 * i + 2];
+      const std::uint32_t e = fill[id[i]]++;
+      order[e] = static_cast<std::uint32_t>(i);
+      std::copy_n(points.data() + 3 * i, 3, xyz.data() + 3 * std::size_t(e));
     }
   }
   constexpr std::uint32_t kNone = std::numeric_limits<std::uint32_t>::max();
-  // Rings beyond reach + one cell cannot hold a point within reach.
-  const int max_ring = std::min(n.maxCoeff(), static_cast<int>(std::ceil(reach / cell)) + 1);
-  // Blocks of kBlock^3 cells and, per block, the Chebyshev distance in blocks to the nearest
-  // block holding a point (capped): cells in blocks k apart are at least kBlock (k - 1) + 1
-  // rings apart, so a query starts at the first ring that can hold a point and gives up at
-  // once when none is within reach.
-  constexpr int kBlock = 4;
-  const Eigen::Vector3i nb = (n.array() + kBlock - 1) / kBlock;
-  const int far_blocks = (max_ring - 1) / kBlock + 2;  // rings from here on are beyond max_ring
-  thread_local std::vector<std::uint8_t> kept_block_distance, kept_grown, kept_previous;
-  std::vector<std::uint8_t>&block_distance = kept_block_distance, &grown = kept_grown,
-  &previous = kept_previous;
-  const std::size_t blocks = static_cast<std::size_t>(nb.x()) * nb.y() * nb.z();
-  const auto block_index = [&](int i, int j, int k) {
-    return static_cast<std::size_t>(i) + nb.x() * (static_cast<std::size_t>(j) + nb.y() * k);
-  };
-  grown.assign(blocks, 0);
-  for (int k = 0; k < n.z(); ++k)
-    for (int j = 0; j < n.y(); ++j)
-      for (int i = 0; i < n.x(); ++i) {
-        const std::size_t c = static_cast<std::size_t>(i) + n.x() * (j + n.y() * k);
-        if (start[c + 1] > start[c]) grown[block_index(i / kBlock, j / kBlock, k / kBlock)] = 1;
-      }
-  block_distance.resize(blocks);
-  for (std::size_t b = 0; b < blocks; ++b)
-    block_distance[b] = grown[b] ? 0 : static_cast<std::uint8_t>(far_blocks);
-  // The blocks within Chebyshev distance d + 1 are those within d grown by one block along
-  // each axis in turn.
-  for (int d = 1; d < far_blocks; ++d) {
-    for (int axis = 0; axis < 3; ++axis) {
-      previous = grown;
-      const std::size_t stride = axis == 0 ? 1 : axis == 1 ? nb.x() : std::size_t(nb.x()) * nb.y();
-      for (int k = 0; k < nb.z(); ++k)
-        for (int j = 0; j < nb.y(); ++j)
-          for (int i = 0; i < nb.x(); ++i) {
-            const int at = axis == 0 ? i : axis == 1 ? j : k;
-            const std::size_t b = block_index(i, j, k);
-            grown[b] = previous[b] | (at > 0 ? previous[b - stride] : 0) |
-                       (at + 1 < nb[axis] ? previous[b + stride] : 0);
-          }
-    }
-    for (std::size_t b = 0; b < blocks; ++b)
-      if (grown[b] && block_distance[b] == far_blocks)
-        block_distance[b] = static_cast<std::uint8_t>(d);
-  }
   std::vector<std::uint32_t> nearest(static_cast<std::size_t>(M));
   std::vector<double> dist2(static_cast<std::size_t>(M));
   tbb::parallel_for(tbb::blocked_range<Eigen::Index>(0, M, 64), [&](const auto& range) {
@@ -486,9 +432,9 @@ double chamfer_term(const FitProblem& problem, const Points& points, int L, doub
       const double reach2 = reach * reach;
       double best = reach2;
       std::uint32_t best_i = kNone;
-      const int db = block_distance[block_index(ci / kBlock, cj / kBlock, ck / kBlock)];
-      const int first_ring = db == 0 ? 0 : kBlock * (db - 1) + 1;
-      for (int r = first_ring; r <= max_ring; ++r) {
+      // Rings beyond reach + one cell cannot hold a point within reach.
+      const int max_ring = std::min(n.maxCoeff(), static_cast<int>(std::ceil(reach / cell)) + 1);
+      for (int r = 0; r <= max_ring; ++r) {
         for (int k = ck - r; k <= ck + r; ++k) {
           if (k < 0 || k >= n.z()) continue;
           for (int j = cj - r; j <= cj + r; ++j) {
