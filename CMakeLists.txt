@@ -48,6 +48,10 @@ find_path(SS_IMGUI_BACKEND_HEADERS imgui_impl_opengl3.h PATHS /usr/include/imgui
 # ---- core: scene graph, formats, solvers. No GL, no ImGui. ----
 file(GLOB_RECURSE SS_CORE_SOURCES CONFIGURE_DEPENDS core/*.cpp)
 add_library(ss_core STATIC ${SS_CORE_SOURCES})
+# Lets the Adam loop's square roots vectorise (sqrt of a negative never happens there); no
+# contraction into FMAs, so that every instruction set rounds as the scalar code does.
+set_source_files_properties(core/fit/adam.cpp PROPERTIES COMPILE_OPTIONS
+                            "-fno-math-errno;-ffp-contract=off")
 target_include_directories(ss_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_compile_definitions(ss_core PUBLIC _USE_MATH_DEFINES)
 target_include_directories(ss_core SYSTEM PUBLIC ${SS_OPENCV_INCLUDE_DIR})

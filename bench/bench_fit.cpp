@@ -1,12 +1,15 @@
 // Fit figures: one iteration (every term with its gradient, the chain to the offsets and the
 // Adam step) for 10k strands x 100 points against 32 views at 1024², all views per iteration
-// and batches of 8; each image term alone and both in one pass; the chamfer term; and the rest
-// of an iteration's work. The views are rendered from the straight demo hairstyle
-// (render_fit_views) and the strands are the generic groom, as a fit starts. The CPU
-// time of the whole process per iteration is reported as a counter: on a machine shared with
-// other work, wall time overstates the cost and cpu_ms / 2 is what two free cores take.
+// and batches of 8; each image term alone and both in one pass; the chamfer term; the rest of
+// an iteration's work; and the Adam update against the plain loop it replaced. The views are
+// rendered from the straight demo hairstyle (render_fit_views) and the strands are the generic
+// groom, as a fit starts. The CPU time of the whole process per iteration is reported as a counter:
+// on a machine shared with other work, wall time overstates the cost and cpu_ms / 2 is what two
+// free cores take.
 #include <benchmark/benchmark.h>
+#include <tbb/parallel_for.h>
 
+#include "core/fit/adam.hpp"
 #include "core/fit/fit_init.hpp"
 #include "core/fit/fit_solver.hpp"
 #include "core/fit/fit_synthetic.hpp"
@@ -14,6 +17,7 @@
 #include <algorithm>
 #include <atomic>
 #include <chrono>
+#include <cmath>
 #include <ctime>
 #include <thread>
 
@@ -86,15 +90,19 @@ void BM_FitIteration(benchmark::State& state) {
   const std::vector<double> rest(s.initial.strand_count(), mean_segment_length(s.initial));
   StrandParam param = state.range(1) ? fitted() : s.initial;
   Points grad(param.offsets.rows(), 3);
+  const std::size_t n = static_cast<std::size_t>(grad.size());
+  std::vector<double> m(n, 0.0), v(n, 0.0);
   int it = 0;
   timed(state, [&] {
     const std::vector<int> views =
         iteration_views(s.problem.views.size(), o.views_per_iteration, it++);
-    grad.setZero();
     const FitTerms t = evaluate_fit(s.problem, param, rest, o, &grad, views);
     benchmark::DoNotOptimize(t.total);
-    // The Adam step's cost is one pass over the offsets; a plain step stands in for it.
-    param.offsets -= 1e-6 * grad;
+    AdamStep a;
+    a.step = 1e-6;  // small: the state stays where it was measured
+    a.bias1 = 1 - std::pow(a.beta1, it);
+    a.bias2 = 1 - std::pow(a.beta2, it);
+    adam_update(a, grad.data(), m.data(), v.data(), param.offsets.data(), n);
   });
   state.counters["strands"] = static_cast<double>(s.initial.strand_count());
   state.counters["views"] = o.views_per_iteration > 0 ? o.views_per_iteration
@@ -157,6 +165,32 @@ void BM_OtherTerms(benchmark::State& state) {
   });
 }
 
+// The Adam update of 10k strands x 99 offsets: range(0) = 0 for the plain loop run_fit had
+// (scalar square roots and divisions, one task per strand), 1 for adam_update.
+void BM_AdamUpdate(benchmark::State& state) {
+  const std::size_t n = 10000 * 99 * 3;
+  std::vector<double> g(n), m(n, 0.0), v(n, 0.0), x(n, 0.0);
+  for (std::size_t e = 0; e < n; ++e) g[e] = std::sin(0.001 * static_cast<double>(e));
+  AdamStep a;
+  a.bias1 = 1 - a.beta1;
+  a.bias2 = 1 - a.beta2;
+  timed(state, [&] {
+    if (state.range(0)) {
+      adam_update(a, g.data(), m.data(), v.data(), x.data(), n);
+      return;
+    }
+    tbb::parallel_for(std::size_t(0), n / 297, [&](std::size_t s) {
+      for (std::size_t e = s * 297; e < (s + 1) * 297; ++e) {
+        const double ge = a.gradient_scale * g[e];
+        m[e] = a.beta1 * m[e] + (1 - a.beta1) * ge;
+        v[e] = a.beta2 * v[e] + (1 - a.beta2) * ge * ge;
+        x[e] -= a.step * (m[e] / a.bias1) / (std::sqrt(v[e] / a.bias2) + a.epsilon);
+      }
+    });
+  });
+  benchmark::DoNotOptimize(x.data());
+}
+
 // Cancel latency: a fit over all 32 views per iteration is cancelled at a point that varies
 // with the repetition (inside an iteration); the time from raising the flag to run_fit's return.
 void BM_FitCancelLatency(benchmark::State& state) {
@@ -201,6 +235,7 @@ BENCHMARK(BM_MaskTerm)->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond)->UseRealTi
 BENCHMARK(BM_ChamferTerm)->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond)->UseRealTime();
 BENCHMARK(BM_ImageTerms)->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond)->UseRealTime();
 BENCHMARK(BM_OtherTerms)->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK(BM_AdamUpdate)->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond)->UseRealTime();
 
 }  // namespace
 }  // namespace ss::fit

@@ -1,5 +1,7 @@
 #include "core/fit/fit_solver.hpp"
 
+#include "core/fit/adam.hpp"
+
 #include <tbb/parallel_for.h>
 
 #include <chrono>
@@ -153,34 +155,28 @@ FitResult run_fit(const FitProblem& problem, const StrandParam& initial, const F
       result.cancelled = true;
       break;
     }
-    // Gradient wrt the scaled parameters θ = x / unit: dE/dθ = unit dE/dx.
+    // Gradient wrt the scaled parameters θ = x / unit: dE/dθ = unit dE/dx. With the subspace,
+    // gtheta is laid out as coeff (column-major S x K); without it, the offsets' gradient is
+    // read in place.
     if (pca) {
       const Eigen::MatrixXd& B = options.prior->basis;
       tbb::parallel_for(Eigen::Index(0), S, [&](Eigen::Index s) {
-        gtheta.segment(s * K, K) =
+        const Eigen::VectorXd r =
             unit * (B.transpose() * Eigen::Map<const Eigen::VectorXd>(grad.data() + s * D, D));
+        for (Eigen::Index k = 0; k < K; ++k) gtheta[s + k * S] = r[k];
       });
     }
-    // Without the subspace, dE/dθ is unit times the offsets' gradient, read in place.
+    AdamStep adam;
+    adam.beta1 = options.beta1;
+    adam.beta2 = options.beta2;
+    adam.epsilon = options.epsilon;
+    adam.step = lr * unit;
+    adam.bias1 = 1 - std::pow(options.beta1, it + 1);
+    adam.bias2 = 1 - std::pow(options.beta2, it + 1);
+    adam.gradient_scale = pca ? 1.0 : unit;
     const double* g_in = pca ? gtheta.data() : grad.data();
-    const double g_scale = pca ? 1.0 : unit;
-    const double b1t = 1 - std::pow(options.beta1, it + 1),
-                 b2t = 1 - std::pow(options.beta2, it + 1);
-    const double step = lr * unit;
     double* x = pca ? coeff.data() : param.offsets.data();
-    // coeff is column-major S x K: element (s, k) at s + k S; gtheta holds (s, k) at s K + k.
-    tbb::parallel_for(Eigen::Index(0), S, [&](Eigen::Index s) {
-      for (Eigen::Index e = s * (pca ? K : D); e < (s + 1) * (pca ? K : D); ++e) {
-        const double g = g_scale * g_in[e];
-        m[e] = options.beta1 * m[e] + (1 - options.beta1) * g;
-        v[e] = options.beta2 * v[e] + (1 - options.beta2) * g * g;
-        const double delta = step * (m[e] / b1t) / (std::sqrt(v[e] / b2t) + options.epsilon);
-        if (pca)
-          x[s + (e - s * K) * S] -= delta;
-        else
-          x[e] -= delta;
-      }
-    });
+    adam_update(adam, g_in, m.data(), v.data(), x, static_cast<std::size_t>(n));
     if (pca) pca_decode(*options.prior, coeff, &param);
     const double seconds =
         std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
