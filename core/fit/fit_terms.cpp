@@ -120,6 +120,7 @@ struct ImageView {
 struct ImageJob {
   const Points* points = nullptr;
   int L = 0;
+  const Eigen::Index* order = nullptr;  // the strands in the order they are evaluated
   std::vector<ImageView> views;
   bool orientation = false, mask = false;
   Points* gradient = nullptr;
@@ -147,8 +148,8 @@ struct ImageScratch {
 };
 
 // Strands per block: every view is evaluated for a block before the next, with its points and
-// gradients in cache.
-constexpr Eigen::Index kImageBlock = 16;
+// gradients in cache (64 strands: ~320 KB of scratch, within the L2 of current cores).
+constexpr Eigen::Index kImageBlock = 64;
 
 static_assert(sizeof(FitViewTile) == 16 && offsetof(FitViewTile, first) == 8 &&
                   offsetof(FitViewTile, flags) == 12,
@@ -228,6 +229,44 @@ void check_view_planes(const FitView& view, int vi, bool orientation, bool mask,
               std::to_string(view.depth_width) + "x" + std::to_string(view.depth_height));
 }
 
+// The strands in Morton order of their roots (the first point of each): strands evaluated
+// one after the other project near each other in every view and share its tables' cache lines.
+// Non-finite roots sort as the box's corner.
+std::vector<Eigen::Index> root_order(const Points& points, int L) {
+  const Eigen::Index S = points.rows() / L;
+  Eigen::Vector3d lo = Eigen::Vector3d::Constant(std::numeric_limits<double>::infinity());
+  Eigen::Vector3d hi = -lo;
+  for (Eigen::Index s = 0; s < S; ++s) {
+    const Eigen::Vector3d r = points.row(s * L).transpose();
+    if (!r.allFinite()) continue;
+    lo = lo.cwiseMin(r);
+    hi = hi.cwiseMax(r);
+  }
+  std::vector<std::pair<std::uint32_t, Eigen::Index>> keyed(static_cast<std::size_t>(S));
+  const auto spread = [](std::uint32_t x) {  // the 10 bits of x to every third bit
+    x &= 0x3ff;
+    x = (x | (x << 16)) & 0x030000ff;
+    x = (x | (x << 8)) & 0x0300f00f;
+    x = (x | (x << 4)) & 0x030c30c3;
+    x = (x | (x << 2)) & 0x09249249;
+    return x;
+  };
+  for (Eigen::Index s = 0; s < S; ++s) {
+    std::uint32_t code = 0;
+    for (int a = 0; a < 3; ++a) {
+      const double extent = hi[a] - lo[a];
+      const double t = extent > 0 ? (points(s * L, a) - lo[a]) / extent : 0.0;
+      const double q = std::clamp(t == t ? t : 0.0, 0.0, 1.0) * 1023.0;
+      code |= spread(static_cast<std::uint32_t>(q)) << a;
+    }
+    keyed[static_cast<std::size_t>(s)] = {code, s};
+  }
+  std::sort(keyed.begin(), keyed.end());
+  std::vector<Eigen::Index> order(keyed.size());
+  for (std::size_t k = 0; k < keyed.size(); ++k) order[k] = keyed[k].second;
+  return order;
+}
+
 ImageTermValues image_pass(const FitProblem& problem, const Points& points, int L,
                            double length_scale, const VisibilityOptions& visibility,
                            const ImageTermRequest& request, Points* gradient, ViewSubset subset,
@@ -299,10 +338,12 @@ ImageTermValues image_pass(const FitProblem& problem, const Points& points, int 
   job.cancel = cancel;
   job.stopped = &stopped;
   const RangeKernel kernel = range_kernel(request.simd);
-  // Strands in small blocks, every view for a block before the next: the block's points and
-  // gradient rows are read and written once. Every strand's sums and gradient rows belong to
-  // one task and its views are added in order, so the result does not depend on the thread
-  // count.
+  // Strands in blocks of neighbours, every view for a block before the next: the block's points
+  // and gradient rows are read and written once. Every strand's sums and gradient rows belong to
+  // one task and its views are added in order, so the result depends neither on the thread
+  // count nor on the order.
+  const std::vector<Eigen::Index> order = root_order(points, L);
+  job.order = order.data();
   tbb::parallel_for(tbb::blocked_range<Eigen::Index>(0, S, kImageBlock),
                     [&](const auto& range) { kernel(job, range.begin(), range.end()); });
   if (request.orientation) out.orientation = norm_o * ordered_sum(part_o);

@@ -416,7 +416,7 @@ inline void strand_in_view(const ImageJob& job, const ImageView& view, const dou
   }
 }
 
-// Every view for the strands of `range`, in blocks of kImageBlock strands.
+// Every view for the strands job.order[range], in blocks of kImageBlock strands.
 inline void image_range(const ImageJob& job, Eigen::Index begin, Eigen::Index end) {
   const int L = job.L;
   const int Lp = (L + N - 1) / N * N;
@@ -430,7 +430,7 @@ inline void image_range(const ImageJob& job, Eigen::Index begin, Eigen::Index en
     const Eigen::Index e = std::min(b + kImageBlock, end);
     for (Eigen::Index s = b; s < e; ++s) {
       const std::size_t o = static_cast<std::size_t>(s - b) * Lp;
-      const double* p = P + 3 * s * L;
+      const double* p = P + 3 * job.order[s] * L;
       for (int l = 0; l < L; ++l) {
         bx[o + l] = p[3 * l];
         by[o + l] = p[3 * l + 1];
@@ -447,13 +447,13 @@ inline void image_range(const ImageJob& job, Eigen::Index begin, Eigen::Index en
       for (Eigen::Index s = b; s < e; ++s) {
         const std::size_t o = static_cast<std::size_t>(s - b) * Lp;
         strand_in_view(job, view, bx + o, by + o, bz + o, gx + o, gy + o, gz + o, scratch,
-                       &job.part_o[s], &job.part_m[s]);
+                       &job.part_o[job.order[s]], &job.part_m[job.order[s]]);
       }
     }
     if (!job.gradient) continue;
     for (Eigen::Index s = b; s < e; ++s) {
       const std::size_t o = static_cast<std::size_t>(s - b) * Lp;
-      double* g = job.gradient->data() + 3 * s * L;
+      double* g = job.gradient->data() + 3 * job.order[s] * L;
       for (int l = 0; l < L; ++l) {
         g[3 * l] += gx[o + l];
         g[3 * l + 1] += gy[o + l];
