@@ -7,6 +7,7 @@
 // baking a frame to disk and measuring it do), so every frame starts with cold caches.
 #include <benchmark/benchmark.h>
 
+#include "bench/cpu_time.hpp"
 #include "core/anim/motion_presets.hpp"
 #include "core/dynamics/hair_animation.hpp"
 #include "core/synthetic/hairstyle.hpp"
@@ -14,12 +15,13 @@
 
 #include <tbb/global_control.h>
 
-#include <ctime>
 #include <memory>
 #include <vector>
 
 namespace ss {
 namespace {
+
+using bench::process_cpu_ms;
 
 struct Setup {
   StrandSetData hair;
@@ -42,12 +44,6 @@ const Setup& setup() {
     return r;
   }();
   return s;
-}
-
-double process_cpu_ms() {
-  timespec ts{};
-  clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &ts);
-  return 1e3 * static_cast<double>(ts.tv_sec) + 1e-6 * static_cast<double>(ts.tv_nsec);
 }
 
 void BM_HairDynamicsFrame(benchmark::State& state) {

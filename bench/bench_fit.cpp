@@ -9,6 +9,7 @@
 #include <benchmark/benchmark.h>
 #include <tbb/parallel_for.h>
 
+#include "bench/cpu_time.hpp"
 #include "core/fit/adam.hpp"
 #include "core/fit/fit_init.hpp"
 #include "core/fit/fit_solver.hpp"
@@ -18,11 +19,12 @@
 #include <atomic>
 #include <chrono>
 #include <cmath>
-#include <ctime>
 #include <thread>
 
 namespace ss::fit {
 namespace {
+
+using bench::timed;
 
 struct Setup {
   SyntheticFitScene scene;
@@ -60,23 +62,6 @@ const StrandParam& fitted() {
     return run_fit(setup().problem, setup().initial, o).param;
   }();
   return param;
-}
-
-double process_cpu_ms() {
-  timespec ts{};
-  clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &ts);
-  return 1e3 * static_cast<double>(ts.tv_sec) + 1e-6 * static_cast<double>(ts.tv_nsec);
-}
-
-template <class F>
-void timed(benchmark::State& state, F&& body) {
-  double cpu = 0;
-  for (auto _ : state) {
-    const double c0 = process_cpu_ms();
-    body();
-    cpu += process_cpu_ms() - c0;
-  }
-  state.counters["cpu_ms"] = cpu / static_cast<double>(state.iterations());
 }
 
 // One Adam iteration; range(0) = views per iteration (0 = all 32), range(1) = 0 from the

@@ -7,15 +7,17 @@
 // for the parallel parts.
 #include <benchmark/benchmark.h>
 
+#include "bench/cpu_time.hpp"
 #include "core/geom/hair_volume.hpp"
 #include "core/groom/groom.hpp"
 #include "core/synthetic/demo_scene.hpp"
 
-#include <ctime>
 #include <memory>
 
 namespace ss {
 namespace {
+
+using bench::timed;
 
 struct Demo {
   Scene scene;
@@ -36,24 +38,6 @@ struct Demo {
 const Demo& demo() {
   static const Demo d;
   return d;
-}
-
-double process_cpu_ms() {
-  timespec ts{};
-  clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &ts);
-  return 1e3 * static_cast<double>(ts.tv_sec) + 1e-6 * static_cast<double>(ts.tv_nsec);
-}
-
-// Runs `body` once per iteration and reports the process CPU time per iteration.
-template <class F>
-void timed(benchmark::State& state, F&& body) {
-  double cpu = 0;
-  for (auto _ : state) {
-    const double c0 = process_cpu_ms();
-    body();
-    cpu += process_cpu_ms() - c0;
-  }
-  state.counters["cpu_ms"] = cpu / static_cast<double>(state.iterations());
 }
 
 // A guide edit: every guide's tip half swept sideways by `amount` metres.
