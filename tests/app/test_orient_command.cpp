@@ -4,43 +4,24 @@
 #include "core/io/orientation_map_file.hpp"
 #include "core/io/png_image.hpp"
 #include "core/orientation/orientation_map.hpp"
+#include "support/captured_run.hpp"
 #include "support/test_paths.hpp"
 
 #include <gtest/gtest.h>
 
 #include <cmath>
 #include <fstream>
-#include <iostream>
 #include <numbers>
-#include <sstream>
 
 namespace fs = std::filesystem;
 
 namespace ss {
 namespace {
 
-struct Outcome {
-  int code = -1;
-  std::string out, err;
-};
+using test::Outcome;
 
 Outcome orient(const std::vector<std::string>& args) {
-  std::ostringstream out, err;
-  auto* old_out = std::cout.rdbuf(out.rdbuf());
-  auto* old_err = std::cerr.rdbuf(err.rdbuf());
-  Outcome r;
-  try {
-    r.code = cli::run_orient(args);
-  } catch (...) {
-    std::cout.rdbuf(old_out);
-    std::cerr.rdbuf(old_err);
-    throw;
-  }
-  std::cout.rdbuf(old_out);
-  std::cerr.rdbuf(old_err);
-  r.out = out.str();
-  r.err = err.str();
-  return r;
+  return test::run_captured(cli::run_orient, args);
 }
 
 Image8 stripes(int w, int h, double theta_deg) {

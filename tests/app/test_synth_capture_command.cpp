@@ -4,42 +4,23 @@
 #include "core/io/colmap_model.hpp"
 #include "core/io/hair_file.hpp"
 #include "core/io/png_image.hpp"
+#include "support/captured_run.hpp"
 #include "support/test_paths.hpp"
 
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
 #include <filesystem>
-#include <iostream>
-#include <sstream>
 
 namespace fs = std::filesystem;
 
 namespace ss {
 namespace {
 
-struct Outcome {
-  int code = -1;
-  std::string out, err;
-};
+using test::Outcome;
 
 Outcome synth_capture(const std::vector<std::string>& args) {
-  std::ostringstream out, err;
-  auto* old_out = std::cout.rdbuf(out.rdbuf());
-  auto* old_err = std::cerr.rdbuf(err.rdbuf());
-  Outcome r;
-  try {
-    r.code = cli::run_synth_capture(args);
-  } catch (...) {
-    std::cout.rdbuf(old_out);
-    std::cerr.rdbuf(old_err);
-    throw;
-  }
-  std::cout.rdbuf(old_out);
-  std::cerr.rdbuf(old_err);
-  r.out = out.str();
-  r.err = err.str();
-  return r;
+  return test::run_captured(cli::run_synth_capture, args);
 }
 
 TEST(SynthCaptureCommand, WritesTheFolder) {
