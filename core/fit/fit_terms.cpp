@@ -134,6 +134,8 @@ struct ImageJob {
 struct ImageScratch {
   std::vector<double> u, v, z, iz, gu, gv, su, sv;
   std::vector<std::uint8_t> mask_chunk, weighted_chunk;  // per chunk of points: term has reads
+  std::vector<int> sample_at;                            // per segment: its orientation sample
+  std::vector<std::uint8_t> group_has;                   // per group of lanes: some sample
   explicit ImageScratch(int n)
       : u(n),
         v(n),
@@ -144,7 +146,9 @@ struct ImageScratch {
         su(n, 0.0),
         sv(n, 0.0),
         mask_chunk(n),
-        weighted_chunk(n) {}
+        weighted_chunk(n),
+        sample_at(n),
+        group_has(n) {}
 };
 
 // Strands per block: every view is evaluated for a block before the next, with its points and

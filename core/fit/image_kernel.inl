@@ -337,23 +337,28 @@ inline void strand_in_view(const ImageJob& job, const ImageView& view, const dou
   }
 
   if (weighted) {
-    VD sum = splat(0.0);
+    // Two passes: the first finds each segment's sample (through the tile table and the depth
+    // test), the second reads the samples and does the arithmetic. The second pass's reads
+    // depend on no branch taken on table data, so the reads of successive groups overlap.
+    int* sample_at = sc.sample_at.data();  // 3 x sample index per segment, -1 where none
+    std::uint8_t* group_has = sc.group_has.data();
     // Per segment j, its contributions to dE/du and dE/dv of point j + 1 (minus those of point
     // j) at index j + 1, so that lanes never add to the same point.
     double* su = sc.su.data();
     double* sv = sc.sv.data();
-    bool any_segment = false;
-    const float* samples = reinterpret_cast<const float*>(view.samples);
+    const VI none = VI{} - 1;
     for (int j = 0; j + 1 < L; j += N) {
-      const VD z0 = load(z + j), z1 = load(z + j + 1);
-      const VD u0 = load(u + j), u1 = load(u + j + 1), v0 = load(v + j), v1 = load(v + j + 1);
-      const VD mx = 0.5 * (u0 + u1), my = 0.5 * (v0 + v1);
-      VL has = (z0 > 1e-6) & (z1 > 1e-6) & (mx >= 0) & (my >= 0) & (mx < W) & (my < H);
+      group_has[j / N] = 0;
       if (grad) {
         store(su + j + 1, splat(0.0));
         store(sv + j + 1, splat(0.0));
       }
-      if (!weighted_chunk[j / kChunk] || !any(has)) continue;
+      if (!weighted_chunk[j / kChunk]) continue;
+      const VD z0 = load(z + j), z1 = load(z + j + 1);
+      const VD u0 = load(u + j), u1 = load(u + j + 1), v0 = load(v + j), v1 = load(v + j + 1);
+      const VD mx = 0.5 * (u0 + u1), my = 0.5 * (v0 + v1);
+      VL has = (z0 > 1e-6) & (z1 > 1e-6) & (mx >= 0) & (my >= 0) & (mx < W) & (my < H);
+      if (!any(has)) continue;
       const VI xi = to_int(zero_unless(has, mx)), yi = to_int(zero_unless(has, my));
       const VI tile = (yi >> 3) * tx + (xi >> 3);
       const VU bit = __builtin_convertvector(((yi & 7) << 3) | (xi & 7), VU);
@@ -365,21 +370,36 @@ inline void strand_in_view(const ImageJob& job, const ImageView& view, const dou
       const VL deep = has & (reinterpret_cast<VL>((meta >> 32) & FitViewIndex::kNoDepth) == 0);
       if (any(deep)) has &= ~deep | ~(0.5 * (z0 + z1) > depth_at(view, xi, yi) + view.tolerance);
       const VD dx = u1 - u0, dy = v1 - v0;
-      const VD r2 = dx * dx + dy * dy;
-      has &= r2 > 1e-12;
+      has &= dx * dx + dy * dy > 1e-12;
       if (!any(has)) continue;
       const VU below = weighted & (((VU{} + 1) << bit) - 1);
       const VI first = __builtin_convertvector(meta & 0xffffffffu, VI);
-      const VI idx = __builtin_convertvector(has, VI) &
-                     ((first + __builtin_convertvector(popcount(below), VI)) * 3);
+      const VI at = (first + __builtin_convertvector(popcount(below), VI)) * 3;
+      const VI lanes = __builtin_convertvector(has, VI);
+      const VI kept = (lanes & at) | (~lanes & none);
+      std::memcpy(sample_at + j, &kept, sizeof(kept));
+      group_has[j / N] = 1;
+    }
+    VD sum = splat(0.0);
+    bool any_segment = false;
+    const float* samples = reinterpret_cast<const float*>(view.samples);
+    for (int j = 0; j + 1 < L; j += N) {
+      if (!group_has[j / N]) continue;
+      VI at;
+      std::memcpy(&at, sample_at + j, sizeof(at));
+      const VI lanes = at >= 0;
+      const VL has = widen(lanes);
+      const VI idx = lanes & at;
       VD w, sa;
       gather_pair(samples, idx, &w, &sa);
       w = zero_unless(has, w);
       const VD ca = gather(samples, idx + 2);
+      const VD dx = load(u + j + 1) - load(u + j), dy = load(v + j + 1) - load(v + j);
       // sin and cos of (projected angle - map angle), times |d|.
       const VD delta = periodic_atan(dx * ca - dy * sa, dy * ca + dx * sa);
       sum += w * vabs(delta);
       if (!grad) continue;
+      const VD r2 = dx * dx + dy * dy;
       const VD sign = zero_unless(delta > 0, splat(1.0)) - zero_unless(delta < 0, splat(1.0));
       const VD g = zero_unless(has, view.orientation_gradient * w * sign / (has ? r2 : 1.0));
       store(su + j + 1, g * dy);
