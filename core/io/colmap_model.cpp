@@ -2,6 +2,7 @@
 
 #include "core/io/atomic_file.hpp"
 #include "core/io/file_error.hpp"
+#include "core/io/text_words.hpp"
 
 #include <algorithm>
 #include <bit>
@@ -164,19 +165,6 @@ std::string_view trim(std::string_view s) {
   return s;
 }
 
-std::vector<std::string_view> split(std::string_view s) {
-  std::vector<std::string_view> out;
-  std::size_t i = 0;
-  while (i < s.size()) {
-    while (i < s.size() && (s[i] == ' ' || s[i] == '\t')) ++i;
-    std::size_t j = i;
-    while (j < s.size() && s[j] != ' ' && s[j] != '\t') ++j;
-    if (j > i) out.push_back(s.substr(i, j - i));
-    i = j;
-  }
-  return out;
-}
-
 std::string quoted(std::string_view token) {
   constexpr std::size_t kMax = 40;
   std::string s(token.substr(0, kMax));
@@ -264,7 +252,7 @@ void read_cameras_text(const fs::path& path, RawModel& m) {
   TextFile f(path);
   std::string_view line;
   while (f.next_data(line)) {
-    const std::vector<std::string_view> tok = split(line);
+    const std::vector<std::string_view> tok = split_words(line);
     if (tok.size() < 4) f.fail("expected CAMERA_ID MODEL WIDTH HEIGHT PARAMS[]");
     const auto id = static_cast<std::uint32_t>(f.integer(tok[0], "camera id", 0, kU32Max));
     const std::optional<CameraModel> model = camera_model_from_name(tok[1]);
@@ -292,7 +280,7 @@ void read_images_text(const fs::path& path, RawModel& m) {
   TextFile f(path);
   std::string_view line;
   while (f.next_data(line)) {
-    const std::vector<std::string_view> tok = split(line);
+    const std::vector<std::string_view> tok = split_words(line);
     if (tok.size() < 10) f.fail("expected IMAGE_ID QW QX QY QZ TX TY TZ CAMERA_ID NAME");
     ImageRecord im;
     im.id = static_cast<std::uint32_t>(f.integer(tok[0], "image id", 0, kU32Max));
@@ -313,7 +301,7 @@ void read_images_text(const fs::path& path, RawModel& m) {
     // The 2D points are on the very next line, which may be empty (or missing at the end).
     std::string_view points;
     if (f.next(points)) {
-      const std::vector<std::string_view> p = split(trim(points));
+      const std::vector<std::string_view> p = split_words(trim(points));
       if (p.size() % 3 != 0)
         f.fail("POINTS2D line has " + std::to_string(p.size()) +
                " values, not (X, Y, POINT3D_ID) triples; every image line must be followed by "
@@ -346,7 +334,7 @@ void read_points_text(const fs::path& path, RawModel& m) {
   TextFile f(path);
   std::string_view line;
   while (f.next_data(line)) {
-    const std::vector<std::string_view> tok = split(line);
+    const std::vector<std::string_view> tok = split_words(line);
     if (tok.size() < 8 || (tok.size() - 8) % 2 != 0)
       f.fail("expected POINT3D_ID X Y Z R G B ERROR then (IMAGE_ID, POINT2D_IDX) pairs");
     const std::uint64_t id = f.unsigned_integer(tok[0], "point id");

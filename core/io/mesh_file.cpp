@@ -2,6 +2,8 @@
 
 #include "core/io/atomic_file.hpp"
 #include "core/io/file_error.hpp"
+#include "core/io/ply_reader.hpp"
+#include "core/io/text_words.hpp"
 
 #include <algorithm>
 #include <array>
@@ -18,8 +20,6 @@
 
 namespace ss {
 
-static_assert(std::endian::native == std::endian::little, "the PLY reader assumes little endian");
-
 namespace {
 
 namespace fs = std::filesystem;
@@ -29,18 +29,6 @@ std::string lower_extension(const fs::path& path) {
   std::transform(ext.begin(), ext.end(), ext.begin(),
                  [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
   return ext;
-}
-
-std::vector<std::string_view> split_words(std::string_view line) {
-  std::vector<std::string_view> out;
-  std::size_t i = 0;
-  while (i < line.size()) {
-    while (i < line.size() && (line[i] == ' ' || line[i] == '\t' || line[i] == '\r')) ++i;
-    const std::size_t start = i;
-    while (i < line.size() && line[i] != ' ' && line[i] != '\t' && line[i] != '\r') ++i;
-    if (i > start) out.push_back(line.substr(start, i - start));
-  }
-  return out;
 }
 
 bool parse_double(std::string_view s, double* v) {
@@ -103,231 +91,26 @@ MeshData to_mesh(const Soup& soup, const fs::path& path) {
 
 // ---- PLY ----
 
-enum class Type { I8, U8, I16, U16, I32, U32, F32, F64 };
-
-std::size_t size_of(Type t) {
-  switch (t) {
-    case Type::I8:
-    case Type::U8:
-      return 1;
-    case Type::I16:
-    case Type::U16:
-      return 2;
-    case Type::I32:
-    case Type::U32:
-    case Type::F32:
-      return 4;
-    case Type::F64:
-      return 8;
-  }
-  return 0;
-}
-
-bool parse_type(std::string_view s, Type* t) {
-  static const std::pair<std::string_view, Type> kNames[] = {
-      {"char", Type::I8},   {"int8", Type::I8},     {"uchar", Type::U8},   {"uint8", Type::U8},
-      {"short", Type::I16}, {"int16", Type::I16},   {"ushort", Type::U16}, {"uint16", Type::U16},
-      {"int", Type::I32},   {"int32", Type::I32},   {"uint", Type::U32},   {"uint32", Type::U32},
-      {"float", Type::F32}, {"float32", Type::F32}, {"double", Type::F64}, {"float64", Type::F64}};
-  for (const auto& [n, v] : kNames)
-    if (n == s) return *t = v, true;
-  return false;
-}
-
-struct Property {
-  std::string name;
-  Type type = Type::F32;
-  bool list = false;
-  Type count_type = Type::U8;
-};
-
-struct Element {
-  std::string name;
-  std::uint64_t count = 0;
-  std::vector<Property> props;
-};
-
-double read_binary(const std::uint8_t* p, Type t) {
-  switch (t) {
-    case Type::I8:
-      return static_cast<std::int8_t>(*p);
-    case Type::U8:
-      return *p;
-    case Type::I16: {
-      std::int16_t v;
-      std::memcpy(&v, p, 2);
-      return v;
-    }
-    case Type::U16: {
-      std::uint16_t v;
-      std::memcpy(&v, p, 2);
-      return v;
-    }
-    case Type::I32: {
-      std::int32_t v;
-      std::memcpy(&v, p, 4);
-      return v;
-    }
-    case Type::U32: {
-      std::uint32_t v;
-      std::memcpy(&v, p, 4);
-      return v;
-    }
-    case Type::F32: {
-      float v;
-      std::memcpy(&v, p, 4);
-      return v;
-    }
-    case Type::F64: {
-      double v;
-      std::memcpy(&v, p, 8);
-      return v;
-    }
-  }
-  return 0;
-}
-
-// Reads the values of a PLY body one at a time, ASCII or binary, with error locations.
-class PlyBody {
- public:
-  PlyBody(const std::vector<std::uint8_t>& bytes, std::size_t start, bool binary, std::size_t line,
-          const fs::path& path)
-      : bytes_(bytes), pos_(start), binary_(binary), line_(line), path_(path) {}
-
-  double value(Type t) {
-    if (binary_) {
-      const std::size_t n = size_of(t);
-      if (bytes_.size() - pos_ < n)
-        throw FileError::at_offset(path_, pos_, "file ends inside the body");
-      const double v = read_binary(bytes_.data() + pos_, t);
-      pos_ += n;
-      return v;
-    }
-    const std::string_view word = next_word();
-    double v = 0;
-    if (!parse_double(word, &v))
-      throw FileError::at_line(path_, line_, "'" + std::string(word) + "' is not a number");
-    return v;
-  }
-  std::size_t remaining() const { return bytes_.size() - pos_; }
-  [[noreturn]] void fail(const std::string& msg) const {
-    if (binary_) throw FileError::at_offset(path_, pos_, msg);
-    throw FileError::at_line(path_, line_, msg);
-  }
-
- private:
-  std::string_view next_word() {
-    while (pos_ < bytes_.size() && (bytes_[pos_] == ' ' || bytes_[pos_] == '\t' ||
-                                    bytes_[pos_] == '\r' || bytes_[pos_] == '\n')) {
-      if (bytes_[pos_] == '\n') ++line_;
-      ++pos_;
-    }
-    if (pos_ >= bytes_.size()) throw FileError::at_line(path_, line_, "file ends inside the body");
-    const std::size_t start = pos_;
-    while (pos_ < bytes_.size() && bytes_[pos_] != ' ' && bytes_[pos_] != '\t' &&
-           bytes_[pos_] != '\r' && bytes_[pos_] != '\n')
-      ++pos_;
-    return std::string_view(reinterpret_cast<const char*>(bytes_.data()) + start, pos_ - start);
-  }
-
-  const std::vector<std::uint8_t>& bytes_;
-  std::size_t pos_;
-  bool binary_;
-  std::size_t line_;
-  const fs::path& path_;
-};
-
 MeshData read_ply(const fs::path& path, const std::vector<std::uint8_t>& bytes) {
-  // Header.
-  std::size_t pos = 0, line = 0;
-  std::vector<Element> elements;
-  int format = -1;  // 0 ascii, 1 binary little endian
-  bool ended = false;
-  while (!ended) {
-    if (pos >= bytes.size()) throw FileError::at_line(path, line + 1, "header without end_header");
-    const std::size_t eol = std::find(bytes.begin() + static_cast<std::ptrdiff_t>(pos), bytes.end(),
-                                      std::uint8_t('\n')) -
-                            bytes.begin();
-    if (eol >= bytes.size()) throw FileError::at_line(path, line + 1, "header without end_header");
-    const std::string_view text(reinterpret_cast<const char*>(bytes.data()) + pos, eol - pos);
-    pos = eol + 1;
-    ++line;
-    const auto w = split_words(text);
-    if (line == 1) {
-      if (w.size() != 1 || w[0] != "ply") throw FileError::at_line(path, 1, "not a PLY file");
-      continue;
-    }
-    if (w.empty() || w[0] == "comment" || w[0] == "obj_info") continue;
-    if (w[0] == "format") {
-      if (w.size() < 2) throw FileError::at_line(path, line, "format without a name");
-      if (w[1] == "ascii")
-        format = 0;
-      else if (w[1] == "binary_little_endian")
-        format = 1;
-      else
-        throw FileError::at_line(path, line, "unsupported PLY format '" + std::string(w[1]) + "'");
-    } else if (w[0] == "element") {
-      long long count = 0;
-      if (w.size() != 3 || !parse_i64(w[2], &count) || count < 0)
-        throw FileError::at_line(path, line, "bad element declaration");
-      elements.push_back({std::string(w[1]), static_cast<std::uint64_t>(count), {}});
-    } else if (w[0] == "property") {
-      if (elements.empty()) throw FileError::at_line(path, line, "property before any element");
-      Property p;
-      if (w.size() == 5 && w[1] == "list") {
-        p.list = true;
-        if (!parse_type(w[2], &p.count_type) || !parse_type(w[3], &p.type) ||
-            p.count_type == Type::F32 || p.count_type == Type::F64)
-          throw FileError::at_line(path, line, "bad list property types");
-        p.name = std::string(w[4]);
-      } else if (w.size() == 3) {
-        if (!parse_type(w[1], &p.type))
-          throw FileError::at_line(path, line, "unknown property type '" + std::string(w[1]) + "'");
-        p.name = std::string(w[2]);
-      } else {
-        throw FileError::at_line(path, line, "bad property declaration");
-      }
-      elements.back().props.push_back(p);
-    } else if (w[0] == "end_header") {
-      ended = true;
-    } else {
-      throw FileError::at_line(path, line, "unknown header line '" + std::string(w[0]) + "'");
-    }
-  }
-  if (format < 0) throw FileError(path, "PLY header has no format line");
-  const bool binary = format == 1;
-
-  // Counts bounded by what the body can hold before anything is allocated.
-  const std::size_t body = bytes.size() - pos;
-  for (const Element& e : elements) {
-    std::size_t min_bytes = 0;
-    for (const Property& p : e.props)
-      min_bytes += binary ? size_of(p.list ? p.count_type : p.type) : 2;
-    if (min_bytes == 0 && e.count > 0)
-      throw FileError::at_line(path, line, "element '" + e.name + "' has no properties");
-    if (e.count > body / std::max<std::size_t>(min_bytes, 1))
-      throw FileError::at_line(path, line,
-                               "element '" + e.name + "' declares " + std::to_string(e.count) +
-                                   " entries, more than the " + std::to_string(body) +
-                                   "-byte body can hold");
-  }
+  const PlyHeader header = read_ply_header(bytes, path);
+  const std::vector<PlyElement>& elements = header.elements;
 
   Soup soup;
-  PlyBody in(bytes, pos, binary, line + 1, path);
+  PlyBody in(bytes, header, path);
   bool have_vertices = false;
   std::uint64_t vertex_count = 0;
   std::vector<std::uint32_t> ids;
   std::size_t face_number = 0;
-  for (const Element& e : elements) {
+  for (const PlyElement& e : elements) {
     if (e.name == "vertex") {
       int ix = -1, iy = -1, iz = -1, il = -1;
       for (std::size_t i = 0; i < e.props.size(); ++i) {
-        const Property& p = e.props[i];
+        const PlyProperty& p = e.props[i];
         if (p.list) continue;
         if (p.name == "x") ix = static_cast<int>(i);
         if (p.name == "y") iy = static_cast<int>(i);
         if (p.name == "z") iz = static_cast<int>(i);
-        if (p.name == "label" && p.type != Type::F32 && p.type != Type::F64)
+        if (p.name == "label" && p.type != PlyType::F32 && p.type != PlyType::F64)
           il = static_cast<int>(i);
       }
       if (ix < 0 || iy < 0 || iz < 0) throw FileError(path, "vertex element without x, y and z");
@@ -337,7 +120,7 @@ MeshData read_ply(const fs::path& path, const std::vector<std::uint8_t>& bytes) 
       soup.labels.assign(e.count, il >= 0 ? 0 : -1);
       for (std::uint64_t v = 0; v < e.count; ++v)
         for (std::size_t i = 0; i < e.props.size(); ++i) {
-          const Property& p = e.props[i];
+          const PlyProperty& p = e.props[i];
           if (p.list) {
             const double n = in.value(p.count_type);
             if (n < 0 || n > static_cast<double>(in.remaining())) in.fail("bad list length");
@@ -367,7 +150,7 @@ MeshData read_ply(const fs::path& path, const std::vector<std::uint8_t>& bytes) 
       if (!have_vertices) throw FileError(path, "face element before the vertex element");
       for (std::uint64_t f = 0; f < e.count; ++f, ++face_number)
         for (std::size_t i = 0; i < e.props.size(); ++i) {
-          const Property& p = e.props[i];
+          const PlyProperty& p = e.props[i];
           if (!p.list) {
             in.value(p.type);
             continue;
@@ -392,7 +175,7 @@ MeshData read_ply(const fs::path& path, const std::vector<std::uint8_t>& bytes) 
         }
     } else {
       for (std::uint64_t r = 0; r < e.count; ++r)
-        for (const Property& p : e.props) {
+        for (const PlyProperty& p : e.props) {
           if (!p.list) {
             in.value(p.type);
             continue;
@@ -491,7 +274,10 @@ void write_mesh_file(const fs::path& path, const MeshData& data) {
     }
     for (const auto fh : mesh.faces()) {
       text += "f";
-      for (const auto vh : mesh.fv_range(fh)) text += " " + std::to_string(vh.idx() + 1);
+      for (const auto vh : mesh.fv_range(fh)) {
+        text += ' ';
+        text += std::to_string(vh.idx() + 1);
+      }
       text += "\n";
     }
     write_file_atomic(path, text);

@@ -2,6 +2,7 @@
 
 #include "core/io/atomic_file.hpp"
 #include "core/io/file_error.hpp"
+#include "core/io/text_words.hpp"
 
 #include <charconv>
 #include <cmath>
@@ -11,19 +12,6 @@
 namespace ss {
 
 namespace {
-
-std::vector<std::string_view> split(std::string_view line) {
-  std::vector<std::string_view> out;
-  std::size_t i = 0;
-  while (i < line.size()) {
-    while (i < line.size() && (line[i] == ' ' || line[i] == '\t' || line[i] == '\r')) ++i;
-    std::size_t j = i;
-    while (j < line.size() && line[j] != ' ' && line[j] != '\t' && line[j] != '\r') ++j;
-    if (j > i) out.push_back(line.substr(i, j - i));
-    i = j;
-  }
-  return out;
-}
 
 bool to_float(std::string_view s, float* v) {
   if (!s.empty() && s[0] == '+') s.remove_prefix(1);
@@ -53,7 +41,7 @@ StrandSetData parse_obj_polylines(std::string_view text, const std::filesystem::
     ++line_no;
     if (const auto hash = line.find('#'); hash != std::string_view::npos)
       line = line.substr(0, hash);
-    const auto w = split(line);
+    const auto w = split_words(line);
     if (w.empty()) continue;
     if (w[0] == "v") {
       // x y z, x y z w, or x y z r g b

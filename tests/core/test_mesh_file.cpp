@@ -117,7 +117,7 @@ TEST(MeshFile, BadInputNamesTheFileAndPlace) {
   EXPECT_NE(error_of(text("big.ply",
                           "ply\nformat binary_little_endian 1.0\nelement vertex 4000000000\n"
                           "property float x\nproperty float y\nproperty float z\nend_header\n"))
-                .find("more than"),
+                .find("does not fit"),
             std::string::npos);
   EXPECT_NE(
       error_of(text("be.ply", "ply\nformat binary_big_endian 1.0\nend_header\n")).find("be.ply:2"),
