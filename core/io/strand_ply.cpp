@@ -5,10 +5,7 @@
 #include "core/io/ply_reader.hpp"
 
 #include <algorithm>
-#include <bit>
-#include <charconv>
 #include <cmath>
-#include <cstring>
 #include <limits>
 #include <string>
 #include <string_view>
