@@ -1,11 +1,11 @@
 // Fit figures: one iteration (every term with its gradient, the chain to the offsets and the
 // Adam step) for 10k strands x 100 points against 32 views at 1024², all views per iteration
-// and batches of 8; each image term alone and both in one pass; the chamfer term; the rest of
-// an iteration's work; and the Adam update against the plain loop it replaced. The views are
-// rendered from the straight demo hairstyle (render_fit_views) and the strands are the generic
-// groom, as a fit starts. The CPU time of the whole process per iteration is reported as a counter:
-// on a machine shared with other work, wall time overstates the cost and cpu_ms / 2 is what two
-// free cores take.
+// and batches of 8; a whole 400-iteration fit with every view; each image term alone and both
+// in one pass; the chamfer term; the rest of an iteration's work; and the Adam update against
+// the plain loop it replaced. The views are rendered from the straight demo hairstyle
+// (render_fit_views) and the strands are the generic groom, as a fit starts. The CPU time of the
+// whole process per iteration is reported as a counter: on a machine shared with other work,
+// wall time overstates the cost and cpu_ms / 2 is what two free cores take.
 #include <benchmark/benchmark.h>
 #include <tbb/parallel_for.h>
 
@@ -92,6 +92,30 @@ void BM_FitIteration(benchmark::State& state) {
   state.counters["strands"] = static_cast<double>(s.initial.strand_count());
   state.counters["views"] = o.views_per_iteration > 0 ? o.views_per_iteration
                                                       : static_cast<double>(s.problem.views.size());
+}
+
+// A whole fit as `strand-studio fit` runs it with every view in every iteration: 400
+// iterations from the generic groom, the time per iteration averaged over the fit (the report's
+// seconds per iteration), with the first ten and the rest as counters.
+void BM_WholeFit(benchmark::State& state) {
+  const Setup& s = setup();
+  FitOptions o;
+  o.iterations = 400;
+  o.views_per_iteration = 0;
+  o.snapshot_every = 0;
+  for (auto _ : state) {
+    const FitResult r = run_fit(s.problem, s.initial, o);
+    const std::vector<double>& t = r.seconds;
+    const auto mean = [&](std::size_t a, std::size_t b) {
+      double sum = 0;
+      for (std::size_t i = a; i < b; ++i) sum += t[i];
+      return sum / static_cast<double>(b - a);
+    };
+    state.SetIterationTime(mean(0, t.size()));
+    state.counters["first10_s"] = mean(0, 10);
+    state.counters["after50_s"] = mean(50, t.size());
+    state.counters["slowest_s"] = *std::max_element(t.begin(), t.end());
+  }
 }
 
 // The points of range(0) as BM_FitIteration's range(1).
@@ -215,6 +239,7 @@ BENCHMARK(BM_FitIteration)
     ->Unit(benchmark::kMillisecond)
     ->UseRealTime()
     ->MinWarmUpTime(1.0);
+BENCHMARK(BM_WholeFit)->Unit(benchmark::kMillisecond)->UseManualTime()->Iterations(1);
 BENCHMARK(BM_OrientationTerm)->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond)->UseRealTime();
 BENCHMARK(BM_MaskTerm)->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond)->UseRealTime();
 BENCHMARK(BM_ChamferTerm)->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond)->UseRealTime();
