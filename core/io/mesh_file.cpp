@@ -120,9 +120,7 @@ MeshData read_ply(const fs::path& path, const std::vector<std::uint8_t>& bytes) 
         for (std::size_t i = 0; i < e.props.size(); ++i) {
           const PlyProperty& p = e.props[i];
           if (p.list) {
-            const double n = in.value(p.count_type);
-            if (n < 0 || n > static_cast<double>(in.remaining())) in.fail("bad list length");
-            for (std::size_t k = 0; k < static_cast<std::size_t>(n); ++k) in.value(p.type);
+            in.skip(p);
             continue;
           }
           const double x = in.value(p.type);
@@ -149,17 +147,11 @@ MeshData read_ply(const fs::path& path, const std::vector<std::uint8_t>& bytes) 
       for (std::uint64_t f = 0; f < e.count; ++f, ++face_number)
         for (std::size_t i = 0; i < e.props.size(); ++i) {
           const PlyProperty& p = e.props[i];
-          if (!p.list) {
-            in.value(p.type);
-            continue;
-          }
-          const double n = in.value(p.count_type);
-          if (n < 0 || n > static_cast<double>(in.remaining())) in.fail("bad list length");
-          const auto count = static_cast<std::size_t>(n);
           if (static_cast<int>(i) != il) {
-            for (std::size_t k = 0; k < count; ++k) in.value(p.type);
+            in.skip(p);
             continue;
           }
+          const std::size_t count = in.list_length(p);
           if (count < 3) in.fail("face " + std::to_string(f) + " has fewer than 3 vertices");
           ids.resize(count);
           for (std::size_t k = 0; k < count; ++k) {
@@ -173,15 +165,7 @@ MeshData read_ply(const fs::path& path, const std::vector<std::uint8_t>& bytes) 
         }
     } else {
       for (std::uint64_t r = 0; r < e.count; ++r)
-        for (const PlyProperty& p : e.props) {
-          if (!p.list) {
-            in.value(p.type);
-            continue;
-          }
-          const double n = in.value(p.count_type);
-          if (n < 0 || n > static_cast<double>(in.remaining())) in.fail("bad list length");
-          for (std::size_t k = 0; k < static_cast<std::size_t>(n); ++k) in.value(p.type);
-        }
+        for (const PlyProperty& p : e.props) in.skip(p);
     }
   }
   if (!have_vertices) throw FileError(path, "no vertex element");

@@ -201,6 +201,20 @@ double PlyBody::value(PlyType t) {
   return 0;
 }
 
+std::size_t PlyBody::list_length(const PlyProperty& p) {
+  const double n = value(p.count_type);  // an integer type: the header refuses float counts
+  if (n < 0) fail("negative list length");
+  if (n > static_cast<double>(remaining() / (ascii_ ? 1 : ply_size_of(p.type))))
+    fail("truncated: list longer than the rest of the file (" +
+         std::to_string(static_cast<std::uint64_t>(n)) + " values; the file ends first)");
+  return static_cast<std::size_t>(n);
+}
+
+void PlyBody::skip(const PlyProperty& p) {
+  const std::size_t n = p.list ? list_length(p) : 1;
+  for (std::size_t k = 0; k < n; ++k) value(p.type);
+}
+
 void PlyBody::skip_space() {
   while (at_ < b_.size()) {
     const char c = static_cast<char>(b_[at_]);

@@ -68,6 +68,10 @@ class PlyBody {
   // True when nothing but white space (ASCII) is left.
   bool at_end();
   double value(PlyType t);
+  // Reads the length of list property p and checks that so many values can follow.
+  std::size_t list_length(const PlyProperty& p);
+  // Reads past one value of p, all of a list's values included.
+  void skip(const PlyProperty& p);
 
  private:
   void skip_space();

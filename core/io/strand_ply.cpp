@@ -26,7 +26,6 @@ StrandSetData parse_strand_ply(std::span<const std::uint8_t> bytes,
                                const std::filesystem::path& name) {
   const PlyHeader header = read_ply_header(bytes, name);
   const std::vector<PlyElement>& elements = header.elements;
-  const bool ascii = header.ascii;
   const std::size_t line = header.lines;
 
   const PlyElement* vertex = nullptr;
@@ -86,11 +85,7 @@ StrandSetData parse_strand_ply(std::span<const std::uint8_t> bytes,
           vals[i] = body.value(p.type);
           continue;
         }
-        const std::int64_t n = whole(body.value(p.count_type));
-        if (n < 0) body.fail("negative list length");
-        if (static_cast<std::uint64_t>(n) > body.remaining() / (ascii ? 1 : ply_size_of(p.type)))
-          body.fail("truncated: list longer than the rest of the file");
-        for (std::int64_t j = 0; j < n; ++j) body.value(p.type);
+        body.skip(p);
       }
       if (is_vertex) {
         const auto row = static_cast<Eigen::Index>(r);

@@ -114,6 +114,36 @@ TEST(PlyReader, AsciiValuesAreCheckedAgainstTheirType) {
   EXPECT_EQ(error_of("+7\n", PlyType::U8), "");
 }
 
+TEST(PlyReader, ListsAreSkippedOrBoundedByTheRestOfTheFile) {
+  const std::string head =
+      "ply\nformat ascii 1.0\nelement f 1\nproperty list char int i\nproperty uchar k\n"
+      "end_header\n";
+  const auto body_of = [&](const std::string& body, std::vector<std::uint8_t>* b) {
+    *b = bytes_of(head + body);
+    return PlyBody(*b, read_ply_header(*b, "t.ply"), "t.ply");
+  };
+  std::vector<std::uint8_t> b;
+  PlyBody in = body_of("3 10 20 30 5\n", &b);
+  const PlyHeader h = read_ply_header(b, "t.ply");
+  in.skip(h.elements[0].props[0]);
+  EXPECT_EQ(in.value(PlyType::U8), 5);
+  PlyBody again = body_of("3 10 20 30 5\n", &b);
+  EXPECT_EQ(again.list_length(h.elements[0].props[0]), 3u);
+  EXPECT_EQ(again.value(PlyType::I32), 10);
+  const auto error_of = [&](const std::string& body) -> std::string {
+    PlyBody bad = body_of(body, &b);
+    try {
+      bad.skip(h.elements[0].props[0]);
+    } catch (const FileError& e) {
+      return e.what();
+    }
+    return "";
+  };
+  EXPECT_NE(error_of("9 1 2\n").find("t.ply:7: truncated: list longer than the rest of the file"),
+            std::string::npos);
+  EXPECT_NE(error_of("-2 1 2\n").find("negative list length"), std::string::npos);
+}
+
 TEST(PlyReader, BadHeadersNameTheLine) {
   EXPECT_NE(header_error("plx\n").find("t.ply:1: not a PLY file"), std::string::npos);
   EXPECT_NE(header_error("ply\nformat ascii 1.0\n").find("t.ply:3: truncated header"),
