@@ -92,7 +92,6 @@ TEST(FitCommand, GrowInitialisation) {
 TEST(FitCommand, UsageErrors) {
   const std::string out = (test::output_dir("fit_command") / "x.hair").string();
   EXPECT_EQ(fit({"--iterations", "3", "--out", out}).code, 2);
-  EXPECT_EQ(fit({"--capture", capture().string(), "--out", out}).code, 2);
   EXPECT_EQ(fit({"--capture", capture().string(), "--iterations", "3"}).code, 2);
   const Outcome r =
       fit({"--capture", capture().string(), "--iterations", "3", "--out", out, "--init", "truth"});
@@ -102,7 +101,10 @@ TEST(FitCommand, UsageErrors) {
   EXPECT_EQ(fit({"--capture", capture().string(), "--iterations", "3", "--out", "a.txt"}).code, 2);
   EXPECT_EQ(
       fit({"--capture", capture().string(), "--iterations", "3", "--out", out, "--bogus"}).code, 2);
-  EXPECT_EQ(fit({"--help"}).code, 0);
+  const Outcome help = fit({"--help"});
+  EXPECT_EQ(help.code, 0);
+  // --iterations may be left out: the fit's one set of defaults (fit::FitJobOptions) applies.
+  EXPECT_NE(help.out.find("default 400"), std::string::npos) << help.out;
 }
 
 TEST(FitCommand, BadInputNamesTheFile) {
