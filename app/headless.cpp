@@ -13,6 +13,12 @@
 #include "app/gui_frame.hpp"
 #include "app/resources.hpp"
 #include "app/studio.hpp"
+#include "app/workspace_registry.hpp"
+#include "app/workspaces/animate_workspace.hpp"
+#include "app/workspaces/capture_workspace.hpp"
+#include "app/workspaces/fit_workspace.hpp"
+#include "app/workspaces/groom_workspace.hpp"
+#include "app/workspaces/scan_workspace.hpp"
 #include "core/io/atomic_file.hpp"
 #include "render/gui_backend.hpp"
 #include "render/offscreen/offscreen_context.hpp"
@@ -35,8 +41,8 @@ void configure_view(Studio& studio, const SnapshotRequest& request) {
   ViewSettings& settings = studio.viewport().settings[static_cast<int>(request.workspace)];
   if (request.strand_style) settings.strand_style = *request.strand_style;
   settings.mip_filter = request.mip_filter;
-  studio.capture().image_view = request.image_view;
-  studio.capture().toggles = request.layers;
+  studio.module<CaptureWorkspace>().state().image_view = request.image_view;
+  studio.module<CaptureWorkspace>().state().toggles = request.layers;
   if (request.camera >= 0) {
     const Node* rig_node = studio.scene().first_of_kind(NodeKind::CameraRig);
     const auto rig = rig_node ? rig_node->as<CameraRigData>() : nullptr;
@@ -44,7 +50,7 @@ void configure_view(Studio& studio, const SnapshotRequest& request) {
       throw std::runtime_error("--camera " + std::to_string(request.camera) + ": the scene has " +
                                std::to_string(rig ? rig->cameras.size() : 0) + " cameras");
     if (request.image_view)
-      studio.capture().camera = request.camera;
+      studio.module<CaptureWorkspace>().state().camera = request.camera;
     else
       studio.viewport().rig_camera = request.camera;
   } else if (request.orbit) {
@@ -59,7 +65,8 @@ void configure_view(Studio& studio, const SnapshotRequest& request) {
 }
 
 void start_bake(Studio& studio, const SnapshotRequest& request) {
-  AnimateViewState& st = studio.animate();
+  AnimateWorkspace& animate = studio.module<AnimateWorkspace>();
+  AnimateViewState& st = animate.state();
   anim::MotionPreset preset;
   if (anim::parse_motion_preset(request.track, &preset)) {
     const std::size_t frames = st.preset.frames;
@@ -68,17 +75,18 @@ void start_bake(Studio& studio, const SnapshotRequest& request) {
     st.use_scene_track = false;
   } else {
     const std::size_t before = studio.messages().size();
-    studio.import_pose_track(request.track);
+    animate.import_pose_track(request.track);
     for (std::size_t i = before; i < studio.messages().size(); ++i)
       if (studio.messages()[i].level == Message::Error)
         throw std::runtime_error("--track " + request.track + ": " + studio.messages()[i].text +
                                  " (or give a preset: nod, shake, turn, walk)");
   }
-  studio.bake_animation();
+  animate.bake_animation();
 }
 
 void show_baked_frame(Studio& studio, const SnapshotRequest& request) {
-  AnimateViewState& st = studio.animate();
+  AnimateWorkspace& animate = studio.module<AnimateWorkspace>();
+  AnimateViewState& st = animate.state();
   if (!st.cache) {
     for (const Message& m : studio.messages())
       if (m.level == Message::Error) throw std::runtime_error(m.text);
@@ -89,11 +97,11 @@ void show_baked_frame(Studio& studio, const SnapshotRequest& request) {
     st.trail_guides.clear();
     for (int i = 0; i < std::min(12, guides); ++i) st.trail_guides.push_back(i * guides / 12);
   }
-  studio.show_animation_frame(*request.animate_frame);
+  animate.show_animation_frame(*request.animate_frame);
 }
 
 void check_scan_done(Studio& studio) {
-  if (studio.scan().result) return;
+  if (studio.module<ScanWorkspace>().state().result) return;
   for (const Message& m : studio.messages())
     if (m.level == Message::Error) throw std::runtime_error(m.text);
   throw std::runtime_error("the scan did not finish");
@@ -104,8 +112,8 @@ void check_scan_done(Studio& studio) {
 // jobs (none in a fit snapshot) are left to the caller's loop.
 template <class Frame>
 void wait_for_fit_pause(Studio& studio, const Frame& frame) {
-  const auto run = studio.fit().run;
-  while (studio.fit_busy() && !(run && run->at_pause.load())) {
+  const auto run = studio.module<FitWorkspace>().state().run;
+  while (studio.module<FitWorkspace>().busy() && !(run && run->at_pause.load())) {
     frame();
     studio.tick(0.0, false);
     std::this_thread::sleep_for(std::chrono::milliseconds(5));
@@ -156,22 +164,22 @@ Image8 render_snapshot(const SnapshotRequest& request, SnapshotTimings* timings)
   configure_view(studio, request);
   if (!request.scan.empty()) {
     const std::size_t before = studio.messages().size();
-    studio.open_scan_capture(request.scan);
-    if (studio.scan().folder.empty())
+    studio.module<ScanWorkspace>().open_scan_capture(request.scan);
+    if (studio.module<ScanWorkspace>().state().folder.empty())
       throw std::runtime_error(studio.messages().size() > before ? studio.messages().back().text
                                                                  : "cannot open the scan");
-    studio.scan().options.max_refine_iterations = request.scan_iterations;
-    studio.start_scan();
+    studio.module<ScanWorkspace>().state().options.max_refine_iterations = request.scan_iterations;
+    studio.module<ScanWorkspace>().start_scan();
   }
-  if (request.compute_maps) studio.compute_orientation_maps();
-  if (request.fibres) studio.generate_fibres();
+  if (request.compute_maps) studio.module<CaptureWorkspace>().compute_orientation_maps();
+  if (request.fibres) studio.module<GroomWorkspace>().generate_fibres();
   if (request.animate_frame) start_bake(studio, request);
   if (request.fit_iteration) {
-    FitViewState& fit = studio.fit();
-    fit.options.iterations = 2 * *request.fit_iteration;
-    fit.init.strands = request.fit_strands;
-    fit.options.snapshot_every = 1;
-    studio.start_fit();
+    FitViewState& fit = studio.module<FitWorkspace>().state();
+    fit.job.solver.iterations = 2 * *request.fit_iteration;
+    fit.job.init_options.strands = request.fit_strands;
+    fit.job.solver.snapshot_every = 1;
+    studio.module<FitWorkspace>().start_fit();
     if (!fit.run)
       throw std::runtime_error("--fit-iteration needs a capture folder (--capture DIR)");
     fit.run->pause_at = *request.fit_iteration;
@@ -199,23 +207,19 @@ Image8 render_snapshot(const SnapshotRequest& request, SnapshotTimings* timings)
     while (!request.fit_iteration) {
       frame();
       studio.tick(0.0, false);
-      if (studio.jobs().idle() && !studio.capture_busy() && !studio.groom_busy() &&
-          !studio.animate_busy() && !studio.scan_busy())
-        break;
+      if (studio.jobs().idle() && !studio.workspaces_busy()) break;
       studio.jobs().wait_all();
     }
     if (request.animate_frame) show_baked_frame(studio, request);
     if (!request.scan.empty()) check_scan_done(studio);
     for (int i = 0; i < kWarmupFrames; ++i) frame();
     image = read_default_framebuffer(request.width, request.height);
-    if (request.fit_iteration) studio.cancel_fit();
+    if (request.fit_iteration) studio.module<FitWorkspace>().cancel_fit();
   } else {
     if (request.fit_iteration) wait_for_fit_pause(studio, [] {});
     while (!request.fit_iteration) {
       studio.tick(0.0, false);
-      if (studio.jobs().idle() && !studio.groom_busy() && !studio.animate_busy() &&
-          !studio.scan_busy())
-        break;
+      if (studio.jobs().idle() && !studio.workspaces_busy()) break;
       studio.jobs().wait_all();
     }
     if (request.animate_frame) show_baked_frame(studio, request);
@@ -242,7 +246,7 @@ int run_headless_demo(const std::filesystem::path& out_dir, const std::string& p
     report["preset"] = preset;
     report["size"] = {width, height};
     std::string table;
-    for (Workspace w : kWorkspaces) {
+    for (Workspace w : all_workspaces()) {
       SnapshotRequest request;
       request.demo = preset;
       request.workspace = w;

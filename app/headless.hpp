@@ -5,6 +5,7 @@
 #include <optional>
 #include <string>
 
+#include "core/capture/capture_composite.hpp"
 #include "core/io/png_image.hpp"
 #include "panels/studio_context.hpp"
 

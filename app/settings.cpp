@@ -68,13 +68,21 @@ StudioSettings load_settings(const std::filesystem::path& dir, std::string* warn
     Workspace w;
     if (parse_workspace(j.value("workspace", std::string("groom")), &w)) s.workspace = w;
     if (j.contains("view") && j["view"].is_object())
-      for (Workspace k : kWorkspaces)
+      for (Workspace k : all_workspaces())
         if (j["view"].contains(workspace_id(k)))
           view_from_json(j["view"][workspace_id(k)], &s.view[static_cast<int>(k)]);
     s.last_directory = j.value("last_directory", std::string());
     s.autosave_idle_seconds = std::clamp(j.value("autosave_idle_seconds", 2.0), 0.5, 3600.0);
     s.autosave_interval_seconds =
         std::clamp(j.value("autosave_interval_seconds", 30.0), 1.0, 36000.0);
+    s.ui_scale = std::clamp(j.value("ui_scale", 1.f), 0.5f, 3.f);
+    if (j.contains("panels") && j["panels"].is_object()) {
+      const auto& p = j["panels"];
+      // 0 keeps the automatic width; dragged widths are kept within the screen by the layout.
+      s.panels.left = std::clamp(p.value("left", 0.f), 0.f, 4000.f);
+      s.panels.right = std::clamp(p.value("right", 0.f), 0.f, 4000.f);
+      s.panels.outliner_share = std::clamp(p.value("outliner_share", 0.4f), 0.15f, 0.85f);
+    }
   } catch (const std::exception& e) {
     if (warning) *warning = path.string() + ": settings ignored (" + e.what() + ")";
     return StudioSettings{};
@@ -89,11 +97,15 @@ void save_settings(const std::filesystem::path& dir, const StudioSettings& s) {
   j["window_width"] = s.window_width;
   j["window_height"] = s.window_height;
   j["workspace"] = workspace_id(s.workspace);
-  for (Workspace k : kWorkspaces)
+  for (Workspace k : all_workspaces())
     j["view"][workspace_id(k)] = view_to_json(s.view[static_cast<int>(k)]);
   j["last_directory"] = s.last_directory;
   j["autosave_idle_seconds"] = s.autosave_idle_seconds;
   j["autosave_interval_seconds"] = s.autosave_interval_seconds;
+  j["ui_scale"] = s.ui_scale;
+  j["panels"] = {{"left", s.panels.left},
+                 {"right", s.panels.right},
+                 {"outliner_share", s.panels.outliner_share}};
   write_file_atomic(dir / "settings.json", j.dump(2) + "\n");
 }
 

@@ -4,6 +4,8 @@
 #include <filesystem>
 #include <string>
 
+#include "app/workspace_registry.hpp"
+#include "panels/panels.hpp"
 #include "panels/studio_context.hpp"
 
 namespace ss {
@@ -17,6 +19,8 @@ struct StudioSettings {
       default_view_settings(Workspace::Fit), default_view_settings(Workspace::Animate),
       default_view_settings(Workspace::Scan)};
   std::string last_directory;
+  float ui_scale = 1.f;  // text and widget sizes (high-DPI screens), 0.5 .. 3
+  PanelWidths panels;    // side column widths as last dragged
   double autosave_idle_seconds = 2.0;
   double autosave_interval_seconds = 30.0;
 };

@@ -2,8 +2,13 @@
 
 #include <imgui.h>
 
+#include <cmath>
 #include <stdexcept>
 
+#include "app/workspace_registry.hpp"
+#include "app/workspaces/capture_workspace.hpp"
+#include "core/capture/capture_folder.hpp"
+#include "core/capture/capture_scene.hpp"
 #include "core/io/gltf_export.hpp"
 #include "core/io/project_file.hpp"
 #include "core/synthetic/demo_scene.hpp"
@@ -12,27 +17,27 @@
 
 namespace ss {
 
-namespace {
-
-// A consistent copy of the scene for a job on another thread: payloads are shared, immutable.
 std::shared_ptr<Scene> snapshot_of(const Scene& scene) {
   auto copy = std::make_shared<Scene>(scene);
   copy->set_observer(nullptr);
   return copy;
 }
 
-}  // namespace
-
 Studio::Studio(RenderEngine& engine, StudioOptions options)
     : engine_(engine), options_(std::move(options)), jobs_(std::max(1u, options_.worker_threads)) {
   std::string warning;
   settings_ = load_settings(options_.config_dir, &warning);
   if (!warning.empty()) post(Message::Warning, warning);
+  for (const WorkspaceEntry& entry : workspace_registry()) {
+    modules_.push_back(entry.make(*this));
+    module_list_.push_back(modules_.back().get());
+  }
   workspace_ = settings_.workspace;
   for (int i = 0; i < kWorkspaceCount; ++i) viewport_.settings[i] = settings_.view[i];
   if (!settings_.last_directory.empty()) file_dialog_.directory = settings_.last_directory;
   viewport_.orbit.azimuth = 0.55f;
   viewport_.orbit.elevation = 0.12f;
+  make_shortcuts();
   if (!options_.autosave_dir.empty()) {
     try {
       autosave_ = std::make_unique<AutosaveStore>(options_.autosave_dir);
@@ -49,9 +54,17 @@ Studio::~Studio() {
   jobs_.cancel_all();
 }
 
+WorkspaceModule& Studio::module(Workspace w) {
+  for (WorkspaceModule* m : module_list_)
+    if (m->info().id == w) return *m;
+  throw std::logic_error("no module for a registered workspace");
+}
+
 StudioContext Studio::context() {
-  return {scene_,   undo_,  jobs_,    engine_, *this, workspace_, viewport_, file_dialog_,
-          capture_, groom_, animate_, fit_,    scan_, messages_,  keys_};
+  return {scene_,    undo_,        jobs_,        engine_,
+          *this,     workspace_,   module_list_, module(workspace_),
+          viewport_, file_dialog_, messages_,    keys_,
+          shortcuts_};
 }
 
 void Studio::post(Message::Level level, std::string text) {
@@ -69,29 +82,7 @@ void Studio::replace_scene(Scene&& scene, std::filesystem::path path) {
   autosaved_version_ = scene_.version();
   engine_.collect_garbage(scene_);
   viewport_.rig_camera = -1;
-  capture_.picture.reset();
-  capture_.camera = 0;
-  capture_.problems.clear();
-  capture_requested_key_ = 0;
-  groom_.guide = groom_.point = -1;
-  groom_.fibres_node = 0;
-  groom_.fibres_key = 0;
-  groom_.volume.reset();
-  groom_.surfaces.reset();
-  groom_.scalp.reset();
-  fibre_generator_.reset();
-  animate_.cache.reset();
-  animate_.display.reset();
-  animate_.shown_strands.reset();
-  animate_.shown_frame = -1;
-  animate_.playing = false;
-  animate_.frame = 0;
-  animate_.trail_guides.clear();
-  ++animate_.display_version;
-  fit_.run.reset();
-  fit_.fit_node = 0;
-  fit_.initial.reset();
-  fit_.shown_version = 0;
+  for (WorkspaceModule* m : module_list_) m->on_scene_replaced();
   frame_all();
 }
 
@@ -108,6 +99,48 @@ void Studio::load_demo_now(const std::string& preset_name, std::uint64_t seed) {
 void Studio::install_demo(Scene&& demo, const std::string& preset) {
   replace_scene(std::move(demo), {});
   post(Message::Info, "Loaded the " + preset + " demo");
+}
+
+bool Studio::open_capture_now(const std::filesystem::path& folder, std::string* error) {
+  try {
+    const CaptureFolder capture = scan_capture_folder(folder);
+    std::vector<std::string> problems = capture.problems;
+    Scene scene;
+    add_capture_to_scene(scene, capture, problems);
+    install_capture(std::move(scene), folder, std::move(problems));
+    return true;
+  } catch (const std::exception& e) {
+    if (error) *error = e.what();
+    return false;
+  }
+}
+
+void Studio::install_capture(Scene&& scene, const std::filesystem::path& folder,
+                             std::vector<std::string> problems) {
+  replace_scene(std::move(scene), {});
+  module_of<CaptureWorkspace>().on_capture_opened(folder, std::move(problems));
+}
+
+void Studio::open_capture(const std::filesystem::path& folder) {
+  if (busy_loading_) return;
+  busy_loading_ = true;
+  load_job_ =
+      jobs_.submit("Open capture " + folder.filename().string(),
+                   [this, folder](JobProgress& progress) -> JobCompletion {
+                     progress.set_status("reading cameras");
+                     const CaptureFolder capture = scan_capture_folder(folder);
+                     auto problems = std::make_shared<std::vector<std::string>>(capture.problems);
+                     auto scene = std::make_shared<Scene>();
+                     progress.set_status("reading masks and maps");
+                     add_capture_to_scene(*scene, capture, *problems, [&progress](double f) {
+                       progress.set_fraction(f);
+                       return !progress.cancelled();
+                     });
+                     return [this, scene, folder, problems] {
+                       busy_loading_ = false;
+                       install_capture(std::move(*scene), folder, std::move(*problems));
+                     };
+                   });
 }
 
 void Studio::install_project(Scene&& scene, const std::filesystem::path& path,
@@ -241,97 +274,144 @@ void Studio::delete_selection() {
 
 nlohmann::json Studio::studio_state() const {
   const OrbitCamera& o = viewport_.orbit;
-  const GroomViewState& g = groom_;
+  nlohmann::json workspaces = nlohmann::json::object();
+  for (const WorkspaceModule* m : module_list_) workspaces[m->info().key] = m->save_state();
   return {{"workspace", workspace_id(workspace_)},
           {"orbit",
            {{"target", {o.target.x(), o.target.y(), o.target.z()}},
             {"azimuth", o.azimuth},
             {"elevation", o.elevation},
             {"distance", o.distance}}},
-          {"groom",
-           {{"fibre_count", g.fibre_count},
-            {"live", g.fibres_live},
-            {"root_seed", g.root_seed},
-            {"weighting", groom::fibre_weighting_name(g.binding.weighting)},
-            {"neighbours", g.binding.neighbours},
-            {"clump", g.fibres.clump},
-            {"clump_profile", g.fibres.clump_profile},
-            {"frizz", g.fibres.frizz},
-            {"frizz_wavelength", g.fibres.frizz_wavelength},
-            {"length_variation", g.fibres.length_variation},
-            {"seed", g.fibres.seed}}}};
+          {"workspaces", std::move(workspaces)}};
 }
 
-void Studio::apply_studio_state(const nlohmann::json& state) {
+void Studio::apply_view_state(const nlohmann::json& state) {
   try {
     Workspace w;
     if (state.contains("workspace") && parse_workspace(state["workspace"].get<std::string>(), &w))
       workspace_ = w;
-    if (state.contains("orbit")) {
-      const auto& o = state["orbit"];
-      const auto t = o.at("target");
-      OrbitCamera cam = viewport_.orbit;
-      cam.target = {t.at(0).get<float>(), t.at(1).get<float>(), t.at(2).get<float>()};
-      cam.azimuth = o.at("azimuth").get<float>();
-      cam.elevation = o.at("elevation").get<float>();
-      cam.distance = o.at("distance").get<float>();
-      if (cam.target.allFinite() && std::isfinite(cam.azimuth) && std::isfinite(cam.elevation) &&
-          std::isfinite(cam.distance) && cam.distance > 0)
-        viewport_.orbit = cam;
-    }
-    if (state.contains("groom")) apply_groom_state(state["groom"]);
+    if (!state.contains("orbit")) return;
+    const auto& o = state["orbit"];
+    const auto t = o.at("target");
+    OrbitCamera cam = viewport_.orbit;
+    cam.target = {t.at(0).get<float>(), t.at(1).get<float>(), t.at(2).get<float>()};
+    cam.azimuth = o.at("azimuth").get<float>();
+    cam.elevation = o.at("elevation").get<float>();
+    cam.distance = o.at("distance").get<float>();
+    if (cam.target.allFinite() && std::isfinite(cam.azimuth) && std::isfinite(cam.elevation) &&
+        std::isfinite(cam.distance) && cam.distance > 0)
+      viewport_.orbit = cam;
   } catch (const std::exception&) {
     post(Message::Warning, "the project's view state was unreadable; using the default view");
   }
 }
 
-void Studio::apply_groom_state(const nlohmann::json& j) {
-  // Options are validated one by one so a project from a newer version keeps what it can.
-  GroomViewState g = groom_;
-  auto number = [&](const char* key, auto& out, double lo, double hi) {
-    if (!j.contains(key) || !j[key].is_number()) return;
-    const double v = j[key].get<double>();
-    if (std::isfinite(v) && v >= lo && v <= hi)
-      out = static_cast<std::remove_reference_t<decltype(out)>>(v);
+void Studio::apply_workspace_state(WorkspaceModule& module, const nlohmann::json* state) {
+  module.reset_state();
+  if (!state) return;  // saved before this workspace kept a state: its defaults
+  try {
+    module.load_state(*state);
+  } catch (const std::exception& e) {
+    module.reset_state();
+    post(Message::Warning, std::string("the project's ") + module.info().name +
+                               " settings were unreadable (" + e.what() + "); using the defaults");
+  }
+}
+
+void Studio::apply_studio_state(const nlohmann::json& state) {
+  if (!state.is_object()) {
+    if (!state.is_null())
+      post(Message::Warning, "the project's studio section was unreadable; using the defaults");
+    for (WorkspaceModule* m : module_list_) apply_workspace_state(*m, nullptr);
+    return;
+  }
+  apply_view_state(state);
+  const nlohmann::json* saved = state.contains("workspaces") && state["workspaces"].is_object()
+                                    ? &state["workspaces"]
+                                    : nullptr;
+  for (WorkspaceModule* m : module_list_) {
+    const char* key = m->info().key;
+    const nlohmann::json* own = saved && saved->contains(key) ? &(*saved)[key] : nullptr;
+    // Projects written before the workspace modules kept the groom options at the top level.
+    if (!saved && state.contains(key)) own = &state[key];
+    apply_workspace_state(*m, own);
+  }
+}
+
+void Studio::make_shortcuts() {
+  const auto row = [](const char* id, Key key, bool ctrl, bool shift, const char* action,
+                      std::function<void()> run, ShortcutScope scope = ShortcutScope::Window) {
+    return Shortcut{id, key, ctrl, shift, scope, action, std::move(run), {}};
   };
-  number("fibre_count", g.fibre_count, 1, 4'000'000);
-  number("root_seed", g.root_seed, 0, 1e18);
-  number("neighbours", g.binding.neighbours, 1, 4);
-  number("clump", g.fibres.clump, 0, 1);
-  number("clump_profile", g.fibres.clump_profile, 1e-3, 100);
-  number("frizz", g.fibres.frizz, 0, 1);
-  number("frizz_wavelength", g.fibres.frizz_wavelength, 1e-4, 10);
-  number("length_variation", g.fibres.length_variation, 0, 0.99);
-  number("seed", g.fibres.seed, 0, 1e18);
-  if (j.contains("live") && j["live"].is_boolean()) g.fibres_live = j["live"].get<bool>();
-  if (j.contains("weighting") && j["weighting"].is_string())
-    groom::parse_fibre_weighting(j["weighting"].get<std::string>(), &g.binding.weighting);
-  groom_ = std::move(g);
+  const auto view = [this](float azimuth, float elevation) {
+    return [this, azimuth, elevation] {
+      viewport_.rig_camera = -1;
+      viewport_.orbit.azimuth = azimuth;
+      viewport_.orbit.elevation = elevation;
+    };
+  };
+  shortcuts_ = {
+      row("new", Key::N, true, false, "New scene", [this] { new_scene(); }),
+      row("open", Key::O, true, false, "Open a project", [this] { open_project_dialog(); }),
+      row("save", Key::S, true, false, "Save the project", [this] { save_project_dialog(false); }),
+      row("save-as", Key::S, true, true, "Save the project as",
+          [this] { save_project_dialog(true); }),
+      row("quit", Key::Q, true, false, "Quit", [this] { request_quit(); }),
+      row("undo", Key::Z, true, false, "Undo", [this] { undo_.undo(); }),
+      row("redo", Key::Z, true, true, "Redo", [this] { undo_.redo(); }),
+      row("redo-y", Key::Y, true, false, "Redo", [this] { undo_.redo(); }),
+      row("delete", Key::Delete, false, false, "Delete the selected nodes",
+          [this] { delete_selection(); }),
+      row(
+          "frame-selection", Key::F, false, false, "Frame the selection",
+          [this] { frame_selection(); }, ShortcutScope::Viewport),
+      row(
+          "frame-all", Key::Home, false, false, "Frame everything", [this] { frame_all(); },
+          ShortcutScope::Viewport),
+      row("view-front", Key::Keypad1, false, false, "Front view", view(0.f, 0.f),
+          ShortcutScope::Viewport),
+      row("view-right", Key::Keypad3, false, false, "Right view", view(1.5707963f, 0.f),
+          ShortcutScope::Viewport),
+      row(
+          "view-top", Key::Keypad7, false, false, "Top view",
+          [this] { viewport_.rig_camera = -1, viewport_.orbit.elevation = 1.55f; },
+          ShortcutScope::Viewport),
+      row("help", Key::F1, false, false, "Show or hide this help",
+          [this] { viewport_.show_help = !viewport_.show_help; }),
+  };
+  // Ctrl+1.. switch workspaces in the registry's order.
+  for (std::size_t i = 0; i < module_list_.size() && i < 5; ++i) {
+    const WorkspaceInfo& info = module_list_[i]->info();
+    shortcuts_.push_back(row("", static_cast<Key>(static_cast<int>(Key::Digit1) + i), true, false,
+                             "", [this, w = info.id] { workspace_ = w; }));
+    shortcuts_.back().id = std::string("workspace.") + info.key;
+    shortcuts_.back().action = std::string(info.name) + " workspace";
+  }
+}
+
+void Studio::open_project_dialog() {
+  open_file_dialog(file_dialog_, "Open project", false, kProjectExtension,
+                   [this](const std::filesystem::path& p) { open_project(p); });
+}
+
+void Studio::save_project_dialog(bool always_ask) {
+  if (!project_path_.empty() && !always_ask)
+    save_project(project_path_);
+  else
+    open_file_dialog(file_dialog_, "Save project", true, kProjectExtension,
+                     [this](const std::filesystem::path& p) { save_project(p); });
+}
+
+bool Studio::dispatch_shortcut(const KeyEvent& event) {
+  const Shortcut* s = match_shortcut({&module(workspace_).shortcuts(), &shortcuts_}, event);
+  if (s) s->run();
+  return s != nullptr;
 }
 
 void Studio::handle_shortcuts() {
-  ImGuiIO& io = ImGui::GetIO();
+  const ImGuiIO& io = ImGui::GetIO();
   if (io.WantTextInput || file_dialog_.open) return;
-  const bool ctrl = io.KeyCtrl;
-  if (ctrl && key_pressed(ImGui::GetKeyIndex(ImGuiKey_Z)))
-    io.KeyShift ? undo_.redo() : undo_.undo();
-  if (ctrl && key_pressed(ImGui::GetKeyIndex(ImGuiKey_Y))) undo_.redo();
-  if (ctrl && key_pressed(keys_.n)) new_scene();
-  if (ctrl && key_pressed(keys_.q)) request_quit();
-  if (ctrl && key_pressed(keys_.o))
-    open_file_dialog(file_dialog_, "Open project", false, kProjectExtension,
-                     [this](const std::filesystem::path& p) { open_project(p); });
-  if (ctrl && key_pressed(keys_.s)) {
-    if (!project_path_.empty() && !io.KeyShift)
-      save_project(project_path_);
-    else
-      open_file_dialog(file_dialog_, "Save project", true, kProjectExtension,
-                       [this](const std::filesystem::path& p) { save_project(p); });
-  }
-  if (!ctrl && key_pressed(ImGui::GetKeyIndex(ImGuiKey_Delete))) delete_selection();
-  if (ctrl && keys_.digit1 >= 0)
-    for (int i = 0; i < kWorkspaceCount; ++i)
-      if (key_pressed(keys_.digit1 + i)) workspace_ = kWorkspaces[i];
+  for (const KeyEvent& e : pressed_keys(keys_, viewport_.hovered)) dispatch_shortcut(e);
 }
 
 bool Studio::restore_autosave(std::string* error) {
@@ -349,7 +429,13 @@ void Studio::discard_autosave() {
 }
 
 void Studio::draw_modals() {
-  if (offer_restore_) {
+  draw_restore_modal();
+  draw_quit_modal();
+}
+
+void Studio::draw_restore_modal() {
+  if (!offer_restore_) return;
+  {
     ImGui::OpenPopup("Restore unsaved work?");
     if (ImGui::BeginPopupModal("Restore unsaved work?", nullptr,
                                ImGuiWindowFlags_AlwaysAutoResize)) {
@@ -371,6 +457,9 @@ void Studio::draw_modals() {
       ImGui::EndPopup();
     }
   }
+}
+
+void Studio::draw_quit_modal() {
   if (quit_pending_) {
     ImGui::OpenPopup("Quit with unsaved changes?");
     if (ImGui::BeginPopupModal("Quit with unsaved changes?", nullptr,
@@ -379,11 +468,7 @@ void Studio::draw_modals() {
       if (ImGui::Button("Save", ImVec2(100, 0))) {
         quit_pending_ = false;
         ImGui::CloseCurrentPopup();
-        if (project_path_.empty())
-          open_file_dialog(file_dialog_, "Save project", true, kProjectExtension,
-                           [this](const std::filesystem::path& p) { save_project(p); });
-        else
-          save_project(project_path_);
+        save_project_dialog(false);
       }
       ImGui::SameLine();
       if (ImGui::Button("Quit without saving", ImVec2(160, 0))) {
@@ -401,73 +486,63 @@ void Studio::draw_modals() {
   }
 }
 
+void Studio::set_ui_scale(float scale) {
+  settings_.ui_scale = std::clamp(std::isfinite(scale) ? scale : 1.f, 0.5f, 3.f);
+}
+
+void Studio::apply_ui_scale() {
+  if (!base_style_) base_style_ = ImGui::GetStyle();
+  if (applied_ui_scale_ == settings_.ui_scale) return;
+  applied_ui_scale_ = settings_.ui_scale;
+  ImGui::GetStyle() = *base_style_;
+  ImGui::GetStyle().ScaleAllSizes(applied_ui_scale_);
+  ImGui::GetIO().FontGlobalScale = applied_ui_scale_;
+}
+
 void Studio::build_ui() {
+  apply_ui_scale();
   StudioContext ctx = context();
-  handle_shortcuts();
   const float menu_height = draw_main_menu(ctx);
-  const StudioLayout layout = compute_layout(ImGui::GetIO().DisplaySize, menu_height);
+  const StudioLayout layout =
+      compute_layout(ImGui::GetIO().DisplaySize, menu_height, settings_.panels, settings_.ui_scale);
   draw_workspace_bar(ctx, layout.workspace_bar);
   draw_outliner(ctx, layout.outliner);
-  switch (workspace_) {
-    case Workspace::Capture:
-      draw_capture_view(ctx, layout.workspace_panel);
-      break;
-    case Workspace::Groom:
-      draw_groom_view(ctx, layout.workspace_panel);
-      break;
-    case Workspace::Fit:
-      draw_fit_view(ctx, layout.workspace_panel);
-      break;
-    case Workspace::Animate:
-      draw_animate_view(ctx, layout.workspace_panel);
-      break;
-    case Workspace::Scan:
-      draw_scan_view(ctx, layout.workspace_panel);
-      break;
-  }
+  ctx.active.draw_panel(layout.workspace_panel);
   draw_viewport(ctx, layout.viewport);
   draw_inspector(ctx, layout.inspector);
   draw_status_bar(ctx, layout.status_bar);
-  draw_file_dialog(ctx);
+  drag_panel_borders(layout, settings_.panels, settings_.ui_scale);
+  draw_file_dialog(file_dialog_);
   draw_modals();
+  // After the viewport has said whether the mouse is over it.
+  handle_shortcuts();
 }
 
 void Studio::render_viewport(int width, int height) {
-  StudioContext ctx = context();
-  const ViewCamera camera = current_view_camera(ctx, width, height);
-  const bool animated = workspace_ == Workspace::Animate && animate_.display;
-  engine_.render(animated ? *animate_.display : scene_, camera,
-                 viewport_.settings[static_cast<int>(workspace_)]);
+  const ViewCamera camera = current_view_camera(scene_, viewport_, width, height);
+  WorkspaceModule& active = module(workspace_);
+  ViewSettings settings = viewport_.settings[static_cast<int>(workspace_)];
+  active.adjust_view_settings(settings);
+  const Scene* shown = active.display_scene();
+  engine_.render(shown ? *shown : scene_, camera, settings);
 }
 
 void Studio::tick(double now, bool user_active) {
   for (const JobOutcome& outcome : jobs_.poll()) {
     // A load that failed or was cancelled ran no completion: the studio is no longer loading.
     if (outcome.id == load_job_) busy_loading_ = false;
-    if (outcome.id == compose_job_) capture_.composing = false;
-    if (outcome.id == maps_job_) capture_.computing_maps = false;
-    if (outcome.id == fibre_job_) groom_.regenerating = false;
-    if (outcome.id == volume_job_) groom_.building_volume = false;
-    if (outcome.id == bake_job_) animate_.baking = false;
-    if (outcome.id == export_job_) animate_.exporting = false;
-    if (outcome.id == train_job_) animate_.training = false;
-    if (outcome.id == scan_job_) scan_.running = false;  // the scene keeps the last scan
-    if (outcome.id == fit_job_ && fit_.running) {
-      // Cancelled or failed: the strands stay at the last snapshot, as one undo step.
-      fit_.running = false;
-      fit_.preparing = false;
-      if (fit_.run) finish_fit(*fit_.run);
-    }
+    for (WorkspaceModule* m : module_list_) m->on_job_finished(outcome);
     if (outcome.cancelled)
       post(Message::Warning, outcome.name + ": cancelled");
     else if (!outcome.error.empty())
       post(Message::Error, outcome.name + ": " + outcome.error);
   }
   if (user_active) last_input_ = now;
-  update_capture_picture();
-  update_fibres();
-  update_animation(now);
-  update_fit_strands();
+  for (WorkspaceModule* m : module_list_) m->tick(now, m->info().id == workspace_);
+  autosave_if_idle(now);
+}
+
+void Studio::autosave_if_idle(double now) {
   if (!autosave_ || autosave_running_ || !undo_.dirty()) return;
   if (scene_.version() == autosaved_version_) return;
   if (now - last_input_ < settings_.autosave_idle_seconds) return;
@@ -492,10 +567,15 @@ void Studio::tick(double now, bool user_active) {
   });
 }
 
+bool Studio::workspaces_busy() const {
+  for (const WorkspaceModule* m : module_list_)
+    if (m->busy()) return true;
+  return false;
+}
+
 bool Studio::wants_continuous_frames() const {
-  return !jobs_.idle() || busy_loading_ || capture_busy() || groom_busy() ||
-         viewport_.camera_moving || offer_restore_ || quit_pending_ || animate_busy() ||
-         fit_busy() || (animate_.playing && workspace_ == Workspace::Animate);
+  return !jobs_.idle() || busy_loading_ || workspaces_busy() || viewport_.camera_moving ||
+         offer_restore_ || quit_pending_;
 }
 
 void Studio::shutdown(int window_width, int window_height) {

@@ -30,24 +30,15 @@ void on_glfw_error(int, const char* description) {
 }
 
 KeyBindings glfw_keys() {
+  // One GLFW key per Key, in the enum's order.
+  static constexpr int kGlfw[kKeyCount] = {
+      GLFW_KEY_F,      GLFW_KEY_F1,   GLFW_KEY_N,    GLFW_KEY_O,    GLFW_KEY_S,
+      GLFW_KEY_Q,      GLFW_KEY_B,    GLFW_KEY_D,    GLFW_KEY_G,    GLFW_KEY_M,
+      GLFW_KEY_R,      GLFW_KEY_W,    GLFW_KEY_X,    GLFW_KEY_Y,    GLFW_KEY_Z,
+      GLFW_KEY_DELETE, GLFW_KEY_HOME, GLFW_KEY_KP_1, GLFW_KEY_KP_3, GLFW_KEY_KP_7,
+      GLFW_KEY_1,      GLFW_KEY_2,    GLFW_KEY_3,    GLFW_KEY_4,    GLFW_KEY_5};
   KeyBindings k;
-  k.f = GLFW_KEY_F;
-  k.f1 = GLFW_KEY_F1;
-  k.n = GLFW_KEY_N;
-  k.o = GLFW_KEY_O;
-  k.s = GLFW_KEY_S;
-  k.q = GLFW_KEY_Q;
-  k.b = GLFW_KEY_B;
-  k.d = GLFW_KEY_D;
-  k.g = GLFW_KEY_G;
-  k.m = GLFW_KEY_M;
-  k.r = GLFW_KEY_R;
-  k.w = GLFW_KEY_W;
-  k.x = GLFW_KEY_X;
-  k.keypad1 = GLFW_KEY_KP_1;
-  k.keypad3 = GLFW_KEY_KP_3;
-  k.keypad7 = GLFW_KEY_KP_7;
-  k.digit1 = GLFW_KEY_1;
+  for (int i = 0; i < kKeyCount; ++i) k.native[static_cast<std::size_t>(i)] = kGlfw[i];
   return k;
 }
 

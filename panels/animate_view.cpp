@@ -4,6 +4,7 @@
 #include <cmath>
 #include <cstdio>
 
+#include "panels/animate_panel.hpp"
 #include "panels/panels.hpp"
 
 namespace ss {
@@ -12,7 +13,7 @@ namespace {
 
 constexpr float kDegrees = 57.2957795f;
 
-void motion_section(StudioContext& ctx) {
+void motion_section(AnimatePanelContext& ctx) {
   AnimateViewState& st = ctx.animate;
   const Node* scene_track = ctx.scene.first_of_kind(NodeKind::PoseTrack);
   int source = st.use_scene_track ? 1 : 0;
@@ -24,7 +25,7 @@ void motion_section(StudioContext& ctx) {
   st.use_scene_track = source == 1 && scene_track;
   ImGui::SameLine();
   if (ImGui::SmallButton("Import track...")) {
-    StudioCommands& commands = ctx.commands;
+    AnimateCommands& commands = ctx.commands;
     open_file_dialog(
         ctx.file_dialog, "Import pose track (.json, .csv, .gltf, .glb)", false, "",
         [&commands](const std::filesystem::path& p) { commands.import_pose_track(p); });
@@ -65,7 +66,7 @@ void motion_section(StudioContext& ctx) {
   ImGui::SliderFloat("Ease in (s)", &p.ease_in, 0.f, 2.f, "%.2f");
 }
 
-void driver_section(StudioContext& ctx) {
+void driver_section(AnimatePanelContext& ctx) {
   AnimateViewState& st = ctx.animate;
   dynamics::HairAnimationOptions& o = st.options;
   int driver = static_cast<int>(o.driver);
@@ -78,7 +79,7 @@ void driver_section(StudioContext& ctx) {
   if (ImGui::Button("Train model")) ctx.commands.train_inertial_model();
   if (st.training) ImGui::EndDisabled();
   ImGui::SameLine();
-  StudioCommands& commands = ctx.commands;
+  AnimateCommands& commands = ctx.commands;
   if (ImGui::Button("Load..."))
     open_file_dialog(
         ctx.file_dialog, "Load an inertial model", false, "",
@@ -105,7 +106,7 @@ void driver_section(StudioContext& ctx) {
   }
 }
 
-void dynamics_section(StudioContext& ctx) {
+void dynamics_section(AnimatePanelContext& ctx) {
   dynamics::HairAnimationOptions& o = ctx.animate.options;
   int guides = static_cast<int>(o.guide_count);
   if (ImGui::InputInt("Guides", &guides, 100, 1000))
@@ -122,7 +123,7 @@ void dynamics_section(StudioContext& ctx) {
   if (ImGui::SliderFloat("Settle (s)", &settle, 0.f, 3.f, "%.2f")) o.settle_seconds = settle;
 }
 
-void bake_section(StudioContext& ctx) {
+void bake_section(AnimatePanelContext& ctx) {
   AnimateViewState& st = ctx.animate;
   ImGui::SliderInt("Budget (MiB)", &st.budget_mib, 16, 8192);
   if (st.baking) ImGui::BeginDisabled();
@@ -153,7 +154,7 @@ void bake_section(StudioContext& ctx) {
               c->measures.max_segment_length_error, c->measures.max_penetration_m * 1e3);
 }
 
-void timeline_section(StudioContext& ctx) {
+void timeline_section(AnimatePanelContext& ctx) {
   AnimateViewState& st = ctx.animate;
   const auto& c = st.cache;
   const int count = c && !st.stale ? static_cast<int>(c->frame_count()) : 0;
@@ -182,7 +183,7 @@ void timeline_section(StudioContext& ctx) {
   if (count == 0) ImGui::EndDisabled();
 }
 
-void trails_section(StudioContext& ctx) {
+void trails_section(AnimatePanelContext& ctx) {
   AnimateViewState& st = ctx.animate;
   ImGui::Checkbox("Show trails", &st.show_trails);
   ImGui::SameLine();
@@ -209,11 +210,11 @@ void trails_section(StudioContext& ctx) {
   if (!st.trail_guides.empty()) ImGui::TextDisabled("%zu guides trailed", st.trail_guides.size());
 }
 
-void export_section(StudioContext& ctx) {
+void export_section(AnimatePanelContext& ctx) {
   AnimateViewState& st = ctx.animate;
   const bool ready = st.cache && !st.stale && !st.exporting;
   if (!ready) ImGui::BeginDisabled();
-  StudioCommands& commands = ctx.commands;
+  AnimateCommands& commands = ctx.commands;
   for (const char* format : {"hair", "ply"}) {
     char label[48];
     std::snprintf(label, sizeof(label), "Export .%s frames...", format);
@@ -241,7 +242,7 @@ void export_section(StudioContext& ctx) {
 
 }  // namespace
 
-void draw_animate_view(StudioContext& ctx, const Rect& rect) {
+void draw_animate_view(AnimatePanelContext& ctx, const Rect& rect) {
   begin_fixed_window("Animate", rect);
   // Room for the labels on the right of the narrow panel.
   ImGui::PushItemWidth(-ImGui::GetFontSize() * 7.5f);
@@ -256,7 +257,7 @@ void draw_animate_view(StudioContext& ctx, const Rect& rect) {
   ImGui::End();
 }
 
-void draw_animate_overlay(StudioContext& ctx, const ViewCamera& camera, ImVec2 origin) {
+void draw_animate_overlay(AnimatePanelContext& ctx, const ViewCamera& camera, ImVec2 origin) {
   const AnimateViewState& st = ctx.animate;
   const auto& c = st.cache;
   if (!st.show_trails || !c || st.stale || st.trail_guides.empty() || st.shown_frame < 0) return;

@@ -4,6 +4,7 @@
 #include <cstring>
 
 #include "core/capture/capture_scene.hpp"
+#include "panels/capture_panel.hpp"
 #include "panels/panels.hpp"
 
 namespace ss {
@@ -68,7 +69,7 @@ std::uint64_t capture_picture_key(const Scene& scene, const CaptureViewState& st
   return h;
 }
 
-void draw_camera_image(StudioContext& ctx, const Rect& rect) {
+void draw_camera_image(CapturePanelContext& ctx, const Rect& rect) {
   ImGui::PushStyleVar(ImGuiStyleVar_WindowPadding, ImVec2(0, 0));
   begin_fixed_window("Viewport", rect,
                      ImGuiWindowFlags_NoTitleBar | ImGuiWindowFlags_NoScrollbar |
@@ -118,7 +119,6 @@ void draw_camera_image(StudioContext& ctx, const Rect& rect) {
   }
   if (hovered && ImGui::IsMouseDoubleClicked(ImGuiMouseButton_Left))
     st.zoom = 0.f, st.centre = {-1, -1};
-  if (hovered && key_pressed(ctx.keys.f)) st.zoom = 0.f, st.centre = {-1, -1};
 
   const ImVec2 top_left(origin.x + w * 0.5f - centre.x() * zoom,
                         origin.y + h * 0.5f - centre.y() * zoom);

@@ -1,11 +1,12 @@
 // Capture workspace: the cameras of the scene's rig, the camera picture and its layers, and the
 // orientation maps.
 #include "core/capture/capture_scene.hpp"
+#include "panels/capture_panel.hpp"
 #include "panels/panels.hpp"
 
 namespace ss {
 
-void draw_capture_view(StudioContext& ctx, const Rect& rect) {
+void draw_capture_view(CapturePanelContext& ctx, const Rect& rect) {
   begin_fixed_window("Capture", rect);
   CaptureViewState& st = ctx.capture;
   if (ImGui::Button("Open capture folder..."))

@@ -29,8 +29,7 @@ void open_folder_dialog(FileDialogState& state, std::string title,
   state.file_name.clear();
 }
 
-void draw_file_dialog(StudioContext& ctx) {
-  FileDialogState& st = ctx.file_dialog;
+void draw_file_dialog(FileDialogState& st) {
   if (!st.open) return;
   const char* popup = "##file_dialog";
   if (!ImGui::IsPopupOpen(popup)) ImGui::OpenPopup(popup);

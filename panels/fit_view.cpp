@@ -5,6 +5,7 @@
 #include <cmath>
 #include <cstdio>
 
+#include "panels/fit_panel.hpp"
 #include "panels/panels.hpp"
 
 namespace ss {
@@ -22,22 +23,37 @@ constexpr TermColumn kTerms[] = {
     {"curvature", &fit::FitTerms::curvature},
 };
 
-void options_section(StudioContext& ctx) {
+// The scene's meshes as hair surfaces the fit can use instead of the visual hull.
+void surface_combo(FitPanelContext& ctx) {
   FitViewState& st = ctx.fit;
-  fit::FitOptions& o = st.options;
+  const Node* chosen = st.hair_mesh_node ? ctx.scene.find(st.hair_mesh_node) : nullptr;
+  if (!chosen || chosen->kind != NodeKind::Mesh) st.hair_mesh_node = 0, chosen = nullptr;
+  if (!ImGui::BeginCombo("Hair surface", chosen ? chosen->name.c_str() : "visual hull")) return;
+  if (ImGui::Selectable("visual hull", !chosen)) st.hair_mesh_node = 0;
+  for (NodeId id : ctx.scene.nodes_of_kind(NodeKind::Mesh))
+    if (ImGui::Selectable(ctx.scene.find(id)->name.c_str(), id == st.hair_mesh_node))
+      st.hair_mesh_node = id;
+  ImGui::EndCombo();
+}
+
+void options_section(FitPanelContext& ctx) {
+  FitViewState& st = ctx.fit;
+  fit::FitOptions& o = st.job.solver;
+  fit::InitOptions& init = st.job.init_options;
   ImGui::InputInt("Iterations", &o.iterations, 50, 500);
   o.iterations = std::clamp(o.iterations, 1, 1000000);
-  int strands = static_cast<int>(st.init.strands);
+  int strands = static_cast<int>(init.strands);
   if (ImGui::InputInt("Strands", &strands, 500, 5000))
-    st.init.strands = static_cast<std::size_t>(std::clamp(strands, 1, 200000));
-  int init = st.grow ? 1 : 0;
-  ImGui::RadioButton("Generic groom", &init, 0);
+    init.strands = static_cast<std::size_t>(std::clamp(strands, 1, 1000000));
+  int method = st.job.init == fit::InitMethod::Grow ? 1 : 0;
+  ImGui::RadioButton("Generic groom", &method, 0);
   ImGui::SameLine();
-  ImGui::RadioButton("Grow along maps", &init, 1);
-  st.grow = init == 1;
-  float length_cm = st.init.length * 100.f;
+  ImGui::RadioButton("Grow along maps", &method, 1);
+  st.job.init = method == 1 ? fit::InitMethod::Grow : fit::InitMethod::Groom;
+  float length_cm = init.length * 100.f;
   if (ImGui::SliderFloat("Length (cm)", &length_cm, 1.f, 80.f, "%.0f"))
-    st.init.length = length_cm / 100.f;
+    init.length = length_cm / 100.f;
+  surface_combo(ctx);
   float lr = static_cast<float>(o.learning_rate);
   if (ImGui::SliderFloat("Learning rate", &lr, 1e-4f, 0.2f, "%.4f", ImGuiSliderFlags_Logarithmic))
     o.learning_rate = lr;
@@ -58,9 +74,9 @@ void options_section(StudioContext& ctx) {
   }
 }
 
-void controls_section(StudioContext& ctx) {
+void controls_section(FitPanelContext& ctx) {
   FitViewState& st = ctx.fit;
-  const bool no_capture = ctx.capture.folder.empty();
+  const bool no_capture = ctx.capture_folder.empty();
   if (no_capture) {
     ImGui::TextWrapped("Open a capture folder (File > Open capture...) to fit strands to it.");
     return;
@@ -79,7 +95,7 @@ void controls_section(StudioContext& ctx) {
   }
 }
 
-void plots_section(StudioContext& ctx, const FitRun& run) {
+void plots_section(FitPanelContext& ctx, const FitRun& run) {
   std::lock_guard<std::mutex> lock(run.mutex);
   const std::size_t n = run.history.size();
   ImGui::Text("%s: iteration %zu / %d", run.status.c_str(), n, run.iterations);
@@ -114,7 +130,7 @@ void plots_section(StudioContext& ctx, const FitRun& run) {
   (void)ctx;
 }
 
-void error_section(StudioContext& ctx, FitRun& run) {
+void error_section(FitPanelContext& ctx, FitRun& run) {
   FitViewState& st = ctx.fit;
   const Node* rig_node = ctx.scene.first_of_kind(NodeKind::CameraRig);
   const auto rig = rig_node ? rig_node->as<CameraRigData>() : nullptr;
@@ -154,7 +170,7 @@ void metrics_section(const FitRun& run) {
 
 }  // namespace
 
-void draw_fit_view(StudioContext& ctx, const Rect& rect) {
+void draw_fit_view(FitPanelContext& ctx, const Rect& rect) {
   begin_fixed_window("Fit", rect);
   ImGui::PushItemWidth(-ImGui::GetFontSize() * 7.5f);
   controls_section(ctx);
@@ -185,7 +201,7 @@ void draw_fit_view(StudioContext& ctx, const Rect& rect) {
   ImGui::End();
 }
 
-void draw_fit_overlay(StudioContext& ctx, ImVec2 origin, float width) {
+void draw_fit_overlay(FitPanelContext& ctx, ImVec2 origin, float width) {
   const FitViewState& st = ctx.fit;
   if (!st.run || !st.show_error_image) return;
   const FitRun& run = *st.run;

@@ -3,6 +3,7 @@
 #include <cmath>
 
 #include "core/groom/guide_edit.hpp"
+#include "panels/groom_panel.hpp"
 #include "panels/panels.hpp"
 
 namespace ss {
@@ -34,7 +35,7 @@ NodeId scalp_mesh_node(const Scene& scene) {
   return 0;
 }
 
-void sync_groom_surfaces(StudioContext& ctx) {
+void sync_groom_surfaces(GroomPanelContext& ctx) {
   GroomViewState& st = ctx.groom;
   if (!st.surfaces) st.surfaces = std::make_shared<geom::SurfaceQuery>();
   try {
@@ -54,7 +55,7 @@ void sync_groom_surfaces(StudioContext& ctx) {
 namespace {
 
 // The first guide set, created (bound to the scalp mesh) when there is none and `create`.
-NodeId guide_set_node(StudioContext& ctx, bool create) {
+NodeId guide_set_node(GroomPanelContext& ctx, bool create) {
   if (const Node* g = ctx.scene.first_of_kind(NodeKind::GuideSet)) return g->id;
   if (!create) return 0;
   GuideSetData empty;
@@ -63,13 +64,14 @@ NodeId guide_set_node(StudioContext& ctx, bool create) {
   return ctx.scene.add("Guides", std::make_shared<const GuideSetData>(std::move(empty)));
 }
 
-geom::SurfaceHit pick_surface(const StudioContext& ctx, const ViewCamera& camera, ImVec2 local) {
+geom::SurfaceHit pick_surface(const GroomPanelContext& ctx, const ViewCamera& camera,
+                              ImVec2 local) {
   const Ray ray = camera.pick_ray(local.x, local.y);
   return ctx.groom.surfaces ? ctx.groom.surfaces->pick(ray.origin, ray.direction)
                             : geom::SurfaceHit{};
 }
 
-void add_drawn_guide(StudioContext& ctx) {
+void add_drawn_guide(GroomPanelContext& ctx) {
   GroomViewState& st = ctx.groom;
   if (st.stroke.size() < 2 || !st.scalp || st.scalp->empty()) {
     if (!st.scalp || st.scalp->empty())
@@ -115,7 +117,7 @@ bool nearest_point(const GuideSetData& guides, const ViewCamera& camera, ImVec2 
   return found;
 }
 
-void paint_scalp(StudioContext& ctx, const geom::SurfaceHit& hit) {
+void paint_scalp(GroomPanelContext& ctx, const geom::SurfaceHit& hit) {
   const GroomViewState& st = ctx.groom;
   if (!hit.valid()) return;
   const Node* node = ctx.scene.find(static_cast<NodeId>(hit.tag));
@@ -143,7 +145,8 @@ void paint_scalp(StudioContext& ctx, const geom::SurfaceHit& hit) {
 
 }  // namespace
 
-bool handle_groom_tool(StudioContext& ctx, const ViewCamera& camera, ImVec2 origin, bool hovered) {
+bool handle_groom_tool(GroomPanelContext& ctx, const ViewCamera& camera, ImVec2 origin,
+                       bool hovered) {
   GroomViewState& st = ctx.groom;
   if (st.tool == GroomTool::Select) return false;
   ImGuiIO& io = ImGui::GetIO();
@@ -245,7 +248,8 @@ bool handle_groom_tool(StudioContext& ctx, const ViewCamera& camera, ImVec2 orig
   return true;
 }
 
-void draw_groom_overlay(StudioContext& ctx, const ViewCamera& camera, ImVec2 origin, bool hovered) {
+void draw_groom_overlay(GroomPanelContext& ctx, const ViewCamera& camera, ImVec2 origin,
+                        bool hovered) {
   GroomViewState& st = ctx.groom;
   ImDrawList* draw = ImGui::GetWindowDrawList();
   if (st.tool == GroomTool::Draw && st.stroke_screen.size() >= 2)

@@ -1,6 +1,7 @@
 // Groom workspace: guide tools, edits of the selected guide, the scalp, and the fibres the guides
 // drive (regenerated live by the studio after every edit).
 #include "core/groom/guide_edit.hpp"
+#include "panels/groom_panel.hpp"
 #include "panels/panels.hpp"
 
 namespace ss {
@@ -18,9 +19,9 @@ GuideTarget first_guides(const Scene& scene) {
   return {node->id, node->as<GuideSetData>()};
 }
 
-enum class GuideOp { Resample, Smooth, Cut, Extend, Mirror, MirrorAll, Delete };
+}  // namespace
 
-void apply(StudioContext& ctx, GuideOp op) {
+void apply_guide_op(GroomPanelContext& ctx, GuideOp op) {
   GroomViewState& st = ctx.groom;
   const GuideTarget t = first_guides(ctx.scene);
   if (!t.guides) return;
@@ -77,42 +78,36 @@ void apply(StudioContext& ctx, GuideOp op) {
   ctx.undo.commit();
 }
 
-void tool_button(StudioContext& ctx, GroomTool tool, const char* key) {
-  const bool on = ctx.groom.tool == tool;
-  if (on) ImGui::PushStyleColor(ImGuiCol_Button, ImGui::GetStyleColorVec4(ImGuiCol_ButtonActive));
-  char label[48];
-  std::snprintf(label, sizeof(label), "%s (%s)", groom_tool_name(tool), key);
-  if (ImGui::Button(label)) ctx.groom.tool = tool;
-  if (on) ImGui::PopStyleColor();
+namespace {
+
+// "Resample (R)": a button's text with the chord of its shortcut, read from the module's table.
+std::string keyed(const GroomPanelContext& ctx, const char* text, const char* shortcut) {
+  const std::string chord = chord_of(ctx.shortcuts, shortcut);
+  return chord.empty() ? std::string(text) : std::string(text) + " (" + chord + ")";
 }
 
-void shortcuts(StudioContext& ctx) {
-  const ImGuiIO& io = ImGui::GetIO();
-  if (io.WantTextInput || io.KeyCtrl || ctx.file_dialog.open) return;
-  GroomViewState& st = ctx.groom;
-  const KeyBindings& k = ctx.keys;
-  if (key_pressed(k.q)) st.tool = GroomTool::Select;
-  if (key_pressed(k.d)) st.tool = GroomTool::Draw;
-  if (key_pressed(k.g)) st.tool = GroomTool::Move;
-  if (key_pressed(k.b)) st.tool = GroomTool::PaintScalp;
-  if (key_pressed(k.x)) apply(ctx, GuideOp::Delete);
-  if (key_pressed(k.m)) apply(ctx, io.KeyShift ? GuideOp::MirrorAll : GuideOp::Mirror);
-  if (key_pressed(k.r)) apply(ctx, GuideOp::Resample);
-  if (key_pressed(k.w)) apply(ctx, GuideOp::Smooth);
+bool keyed_button(const GroomPanelContext& ctx, const char* text, const char* shortcut) {
+  return ImGui::Button(keyed(ctx, text, shortcut).c_str());
+}
+
+void tool_button(GroomPanelContext& ctx, GroomTool tool, const char* shortcut) {
+  const bool on = ctx.groom.tool == tool;
+  if (on) ImGui::PushStyleColor(ImGuiCol_Button, ImGui::GetStyleColorVec4(ImGuiCol_ButtonActive));
+  if (keyed_button(ctx, groom_tool_name(tool), shortcut)) ctx.groom.tool = tool;
+  if (on) ImGui::PopStyleColor();
 }
 
 }  // namespace
 
-void draw_groom_view(StudioContext& ctx, const Rect& rect) {
+void draw_groom_view(GroomPanelContext& ctx, const Rect& rect) {
   begin_fixed_window("Groom", rect);
   GroomViewState& st = ctx.groom;
-  shortcuts(ctx);
-  tool_button(ctx, GroomTool::Select, "Q");
+  tool_button(ctx, GroomTool::Select, "groom.select");
   ImGui::SameLine();
-  tool_button(ctx, GroomTool::Draw, "D");
-  tool_button(ctx, GroomTool::Move, "G");
+  tool_button(ctx, GroomTool::Draw, "groom.draw");
+  tool_button(ctx, GroomTool::Move, "groom.move");
   ImGui::SameLine();
-  tool_button(ctx, GroomTool::PaintScalp, "B");
+  tool_button(ctx, GroomTool::PaintScalp, "groom.scalp");
   ImGui::SetNextItemWidth(rect.size.x * 0.45f);
   float offset_mm = st.offset * 1e3f;
   if (ImGui::DragFloat("offset (mm)", &offset_mm, 0.1f, 0.f, 30.f, "%.1f"))
@@ -136,28 +131,29 @@ void draw_groom_view(StudioContext& ctx, const Rect& rect) {
   ImGui::Text("%zu guides", count);
   if (t.guides) {
     ImGui::SameLine();
-    if (ImGui::SmallButton("Mirror all (Shift+M)")) apply(ctx, GuideOp::MirrorAll);
+    if (ImGui::SmallButton(keyed(ctx, "Mirror all", "groom.mirror-all").c_str()))
+      apply_guide_op(ctx, GuideOp::MirrorAll);
   }
   if (st.guide >= 0 && t.guides) {
     ImGui::Text("Guide %d, %u points%s", st.guide,
                 t.guides->curves.strand_size(static_cast<std::size_t>(st.guide)),
                 st.point >= 0 ? (", point " + std::to_string(st.point)).c_str() : "");
-    if (ImGui::Button("Resample (R)")) apply(ctx, GuideOp::Resample);
+    if (keyed_button(ctx, "Resample", "groom.resample")) apply_guide_op(ctx, GuideOp::Resample);
     ImGui::SameLine();
-    if (ImGui::Button("Smooth (W)")) apply(ctx, GuideOp::Smooth);
+    if (keyed_button(ctx, "Smooth", "groom.smooth")) apply_guide_op(ctx, GuideOp::Smooth);
     ImGui::SameLine();
-    if (ImGui::Button("Mirror (M)")) apply(ctx, GuideOp::Mirror);
-    if (ImGui::Button("Cut")) apply(ctx, GuideOp::Cut);
+    if (keyed_button(ctx, "Mirror", "groom.mirror")) apply_guide_op(ctx, GuideOp::Mirror);
+    if (ImGui::Button("Cut")) apply_guide_op(ctx, GuideOp::Cut);
     ImGui::SameLine();
     ImGui::SetNextItemWidth(rect.size.x * 0.3f);
     ImGui::SliderFloat("##cut", &st.cut_fraction, 0.1f, 0.95f, "keep %.2f");
-    if (ImGui::Button("Extend")) apply(ctx, GuideOp::Extend);
+    if (ImGui::Button("Extend")) apply_guide_op(ctx, GuideOp::Extend);
     ImGui::SameLine();
     float extend_mm = st.extend_length * 1e3f;
     ImGui::SetNextItemWidth(rect.size.x * 0.3f);
     if (ImGui::SliderFloat("##extend", &extend_mm, 1.f, 100.f, "+%.0f mm"))
       st.extend_length = extend_mm * 1e-3f;
-    if (ImGui::Button("Delete (X)")) apply(ctx, GuideOp::Delete);
+    if (keyed_button(ctx, "Delete", "groom.delete")) apply_guide_op(ctx, GuideOp::Delete);
     if (t.guides && st.guide >= 0) {
       ImGui::SameLine();
       const auto g = static_cast<Eigen::Index>(st.guide);
@@ -170,10 +166,11 @@ void draw_groom_view(StudioContext& ctx, const Rect& rect) {
                                         *t.guides, static_cast<std::size_t>(st.guide),
                                         Eigen::Vector3f(color[0], color[1], color[2]))));
       }
-      undo_commit_if_deactivated(ctx);
+      undo_commit_if_deactivated(ctx.undo);
     }
   } else {
-    ImGui::TextDisabled("Move tool (G): click a guide point to select it.");
+    ImGui::TextDisabled("%s: click a guide point to select it.",
+                        keyed(ctx, "Move tool", "groom.move").c_str());
   }
 
   ImGui::Separator();
@@ -190,11 +187,13 @@ void draw_groom_view(StudioContext& ctx, const Rect& rect) {
   ImGui::SameLine();
   ImGui::SetNextItemWidth(rect.size.x * 0.45f);
   ImGui::DragInt("count", &st.fibre_count, 100.f, 100, 200000);
-  const char* weightings[] = {"inverse distance", "inverse squared", "barycentric"};
-  int w = static_cast<int>(st.binding.weighting);
   ImGui::SetNextItemWidth(rect.size.x * 0.6f);
-  if (ImGui::Combo("weights", &w, weightings, 3))
-    st.binding.weighting = static_cast<groom::FibreWeighting>(w);
+  if (ImGui::BeginCombo("weights", groom::fibre_weighting_name(st.binding.weighting))) {
+    for (groom::FibreWeighting w : groom::kFibreWeightings)
+      if (ImGui::Selectable(groom::fibre_weighting_name(w), w == st.binding.weighting))
+        st.binding.weighting = w;
+    ImGui::EndCombo();
+  }
   ImGui::SetNextItemWidth(rect.size.x * 0.45f);
   ImGui::SliderFloat("clump", &st.fibres.clump, 0.f, 1.f);
   float frizz_mm = st.fibres.frizz * 1e3f;

@@ -114,31 +114,31 @@ void draw_inspector(StudioContext& ctx, const Rect& rect) {
     const std::string key = "transform:" + std::to_string(id);
     float translation[3] = {t.translation.x(), t.translation.y(), t.translation.z()};
     const bool moved = ImGui::DragFloat3("Location (m)", translation, 0.001f, 0, 0, "%.4f");
-    undo_begin_if_activated(ctx, "Move", key);
+    undo_begin_if_activated(ctx.undo, "Move", key);
     if (moved) {
       t.translation = {translation[0], translation[1], translation[2]};
       ctx.scene.set_transform(id, t);
     }
-    undo_commit_if_deactivated(ctx);
+    undo_commit_if_deactivated(ctx.undo);
     const Eigen::Vector3f euler = t.rotation.toRotationMatrix().eulerAngles(0, 1, 2) * kDegrees;
     float rotation[3] = {euler.x(), euler.y(), euler.z()};
     const bool rotated = ImGui::DragFloat3("Rotation (deg)", rotation, 0.5f, 0, 0, "%.1f");
-    undo_begin_if_activated(ctx, "Rotate", key);
+    undo_begin_if_activated(ctx.undo, "Rotate", key);
     if (rotated) {
       t.rotation = Eigen::AngleAxisf(rotation[0] / kDegrees, Eigen::Vector3f::UnitX()) *
                    Eigen::AngleAxisf(rotation[1] / kDegrees, Eigen::Vector3f::UnitY()) *
                    Eigen::AngleAxisf(rotation[2] / kDegrees, Eigen::Vector3f::UnitZ());
       ctx.scene.set_transform(id, t);
     }
-    undo_commit_if_deactivated(ctx);
+    undo_commit_if_deactivated(ctx.undo);
     float scale[3] = {t.scale.x(), t.scale.y(), t.scale.z()};
     const bool scaled = ImGui::DragFloat3("Scale", scale, 0.005f, 1e-4f, 1e4f, "%.3f");
-    undo_begin_if_activated(ctx, "Scale", key);
+    undo_begin_if_activated(ctx.undo, "Scale", key);
     if (scaled) {
       t.scale = {scale[0], scale[1], scale[2]};
       ctx.scene.set_transform(id, t);
     }
-    undo_commit_if_deactivated(ctx);
+    undo_commit_if_deactivated(ctx.undo);
   }
   if (ImGui::CollapsingHeader("Data", ImGuiTreeNodeFlags_DefaultOpen)) payload_summary(node);
   ImGui::PopID();

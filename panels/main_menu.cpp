@@ -5,6 +5,13 @@ namespace ss {
 
 namespace {
 
+// The chord of the studio's shortcut `id`, as a menu item shows it (the table is the only list).
+const char* hint(const StudioContext& ctx, const char* id) {
+  static std::string text;
+  text = chord_of(ctx.shortcuts, id);
+  return text.c_str();
+}
+
 void view_menu(StudioContext& ctx) {
   ViewSettings& s = ctx.viewport.settings[static_cast<int>(ctx.workspace)];
   if (ImGui::BeginMenu("Strands")) {
@@ -28,8 +35,13 @@ void view_menu(StudioContext& ctx) {
   ImGui::MenuItem("Grid", nullptr, &s.show_grid);
   ImGui::MenuItem("Axes", nullptr, &s.show_axes);
   ImGui::Separator();
-  if (ImGui::MenuItem("Frame selection", "F")) ctx.commands.frame_selection();
-  if (ImGui::MenuItem("Frame all", "Home")) ctx.commands.frame_all();
+  float scale = ctx.commands.ui_scale();
+  ImGui::SetNextItemWidth(120.f * ImGui::GetIO().FontGlobalScale);
+  if (ImGui::SliderFloat("UI scale", &scale, 0.5f, 3.f, "%.2fx")) ctx.commands.set_ui_scale(scale);
+  ImGui::Separator();
+  if (ImGui::MenuItem("Frame selection", hint(ctx, "frame-selection")))
+    ctx.commands.frame_selection();
+  if (ImGui::MenuItem("Frame all", hint(ctx, "frame-all"))) ctx.commands.frame_all();
   if (ImGui::BeginMenu("Look through camera")) {
     if (ImGui::MenuItem("Free orbit", nullptr, ctx.viewport.rig_camera < 0))
       ctx.viewport.rig_camera = -1;
@@ -50,8 +62,8 @@ float draw_main_menu(StudioContext& ctx) {
   if (!ImGui::BeginMainMenuBar()) return height;
   height = ImGui::GetWindowSize().y;
   if (ImGui::BeginMenu("File")) {
-    if (ImGui::MenuItem("New", "Ctrl+N")) ctx.commands.new_scene();
-    if (ImGui::MenuItem("Open...", "Ctrl+O"))
+    if (ImGui::MenuItem("New", hint(ctx, "new"))) ctx.commands.new_scene();
+    if (ImGui::MenuItem("Open...", hint(ctx, "open")))
       open_file_dialog(
           ctx.file_dialog, "Open project", false, ".ssproj",
           [&cmd = ctx.commands](const std::filesystem::path& p) { cmd.open_project(p); });
@@ -60,7 +72,7 @@ float draw_main_menu(StudioContext& ctx) {
           ctx.file_dialog, "Open a capture folder (images/, masks/, sparse/0/)",
           [&cmd = ctx.commands](const std::filesystem::path& p) { cmd.open_capture(p); });
     const bool has_path = !ctx.commands.project_path().empty();
-    if (ImGui::MenuItem("Save", "Ctrl+S")) {
+    if (ImGui::MenuItem("Save", hint(ctx, "save"))) {
       if (has_path)
         ctx.commands.save_project(ctx.commands.project_path());
       else
@@ -68,10 +80,11 @@ float draw_main_menu(StudioContext& ctx) {
             ctx.file_dialog, "Save project", true, ".ssproj",
             [&cmd = ctx.commands](const std::filesystem::path& p) { cmd.save_project(p); });
     }
-    if (ImGui::MenuItem("Save As...", "Ctrl+Shift+S"))
+    if (ImGui::MenuItem("Save As...", hint(ctx, "save-as")))
       open_file_dialog(
           ctx.file_dialog, "Save project", true, ".ssproj",
           [&cmd = ctx.commands](const std::filesystem::path& p) { cmd.save_project(p); });
+    for (WorkspaceModule* module : ctx.workspaces) module->draw_file_menu();
     if (ImGui::MenuItem("Export glTF..."))
       open_file_dialog(
           ctx.file_dialog, "Export glTF (.glb)", true, ".glb",
@@ -82,16 +95,19 @@ float draw_main_menu(StudioContext& ctx) {
       ImGui::EndMenu();
     }
     ImGui::Separator();
-    if (ImGui::MenuItem("Quit", "Ctrl+Q")) ctx.commands.request_quit();
+    if (ImGui::MenuItem("Quit", hint(ctx, "quit"))) ctx.commands.request_quit();
     ImGui::EndMenu();
   }
   if (ImGui::BeginMenu("Edit")) {
     const std::string undo = "Undo " + ctx.undo.undo_label();
     const std::string redo = "Redo " + ctx.undo.redo_label();
-    if (ImGui::MenuItem(undo.c_str(), "Ctrl+Z", false, ctx.undo.can_undo())) ctx.undo.undo();
-    if (ImGui::MenuItem(redo.c_str(), "Ctrl+Shift+Z", false, ctx.undo.can_redo())) ctx.undo.redo();
+    if (ImGui::MenuItem(undo.c_str(), hint(ctx, "undo"), false, ctx.undo.can_undo()))
+      ctx.undo.undo();
+    if (ImGui::MenuItem(redo.c_str(), hint(ctx, "redo"), false, ctx.undo.can_redo()))
+      ctx.undo.redo();
     ImGui::Separator();
-    if (ImGui::MenuItem("Delete selected", "Del", false, !ctx.scene.selection().empty()))
+    if (ImGui::MenuItem("Delete selected", hint(ctx, "delete"), false,
+                        !ctx.scene.selection().empty()))
       ctx.commands.delete_selection();
     if (ImGui::MenuItem("Select none")) ctx.scene.select_only(0);
     ImGui::EndMenu();
@@ -101,7 +117,7 @@ float draw_main_menu(StudioContext& ctx) {
     ImGui::EndMenu();
   }
   if (ImGui::BeginMenu("Help")) {
-    ImGui::MenuItem("Shortcuts", "F1", &ctx.viewport.show_help);
+    ImGui::MenuItem("Shortcuts", hint(ctx, "help"), &ctx.viewport.show_help);
     ImGui::EndMenu();
   }
   ImGui::EndMainMenuBar();
@@ -112,11 +128,13 @@ void draw_workspace_bar(StudioContext& ctx, const Rect& rect) {
   ImGui::PushStyleVar(ImGuiStyleVar_WindowPadding, ImVec2(6, 4));
   begin_fixed_window("##workspaces", rect,
                      ImGuiWindowFlags_NoTitleBar | ImGuiWindowFlags_NoScrollbar);
-  for (Workspace w : kWorkspaces) {
-    const bool active = ctx.workspace == w;
+  const float width = 90.f * ImGui::GetIO().FontGlobalScale;
+  for (WorkspaceModule* module : ctx.workspaces) {
+    const WorkspaceInfo& info = module->info();
+    const bool active = ctx.workspace == info.id;
     if (active)
       ImGui::PushStyleColor(ImGuiCol_Button, ImGui::GetStyleColorVec4(ImGuiCol_ButtonActive));
-    if (ImGui::Button(workspace_name(w), ImVec2(90, 0))) ctx.workspace = w;
+    if (ImGui::Button(info.name, ImVec2(width, 0))) ctx.commands.set_workspace(info.id);
     if (active) ImGui::PopStyleColor();
     ImGui::SameLine();
   }

@@ -1,22 +1,31 @@
 #pragma once
-// The studio's views. Each draws one fixed window of the layout from the context and issues edits
-// through the undo stack or commands through StudioCommands.
+// The studio's shell views. Each draws one window of the layout from the shell context and
+// issues edits through the undo stack or commands through StudioCommands; the workspaces' own
+// panels are declared in panels/*_panel.hpp.
 #include <imgui.h>
 
 #include "panels/studio_context.hpp"
+#include "panels/workspace_module.hpp"
 
 namespace ss {
 
-struct Rect {
-  ImVec2 pos, size;
+// Widths of the side columns, in pixels at UI scale 1; the user drags the borders to change them.
+struct PanelWidths {
+  float left = 0;               // 0: a fifth of the window, within [220, 340]
+  float right = 0;              // 0: the same as the left
+  float outliner_share = 0.4f;  // of the left column's height, above the workspace panel
 };
 
-// The fixed, docking-free layout, recomputed from the display size every frame.
+// The docking-free layout, recomputed from the display size every frame.
 struct StudioLayout {
   float menu_height = 0;
   Rect workspace_bar, outliner, workspace_panel, viewport, inspector, status_bar;
 };
-StudioLayout compute_layout(ImVec2 display, float menu_height);
+StudioLayout compute_layout(ImVec2 display, float menu_height, const PanelWidths& widths = {},
+                            float ui_scale = 1.f);
+// The draggable borders between the side columns and the viewport (and between the outliner and
+// the workspace panel); updates `widths` while one is dragged. Returns true while dragging.
+bool drag_panel_borders(const StudioLayout& layout, PanelWidths& widths, float ui_scale);
 
 // Menu bar; returns its height.
 float draw_main_menu(StudioContext& ctx);
@@ -25,33 +34,18 @@ void draw_outliner(StudioContext& ctx, const Rect& rect);
 void draw_inspector(StudioContext& ctx, const Rect& rect);
 void draw_viewport(StudioContext& ctx, const Rect& rect);
 void draw_status_bar(StudioContext& ctx, const Rect& rect);
-void draw_capture_view(StudioContext& ctx, const Rect& rect);
-void draw_groom_view(StudioContext& ctx, const Rect& rect);
-void draw_fit_view(StudioContext& ctx, const Rect& rect);
-void draw_scan_view(StudioContext& ctx, const Rect& rect);
-void draw_animate_view(StudioContext& ctx, const Rect& rect);
-// The Capture workspace's camera picture, drawn in the viewport's place.
-void draw_camera_image(StudioContext& ctx, const Rect& rect);
-// Camera `camera` of the scene's first rig (and that rig's id), or nullptr.
-const Camera* capture_camera(const Scene& scene, int camera, NodeId* rig_id);
-// Identifies everything the camera picture depends on: when it changes, the studio composes
-// the picture again. 0 when there is no such camera.
-std::uint64_t capture_picture_key(const Scene& scene, const CaptureViewState& state);
-// Groom tools in the viewport: returns true when the tool handled the mouse this frame.
-bool handle_groom_tool(StudioContext& ctx, const ViewCamera& camera, ImVec2 origin, bool hovered);
-void draw_groom_overlay(StudioContext& ctx, const ViewCamera& camera, ImVec2 origin, bool hovered);
-// Motion trails of the Animate workspace's trailed guides over the viewport picture.
-void draw_animate_overlay(StudioContext& ctx, const ViewCamera& camera, ImVec2 origin);
-// The Fit workspace's orientation-error image of one view, inset in the viewport.
-void draw_fit_overlay(StudioContext& ctx, ImVec2 origin, float width);
-// Brings the Groom tools' surface queries and scalp in step with the scene.
-void sync_groom_surfaces(StudioContext& ctx);
-// The mesh roots snap to: the guide set's mesh when it has a scalp, else the first with one.
-NodeId scalp_mesh_node(const Scene& scene);
-void draw_file_dialog(StudioContext& ctx);
+void draw_file_dialog(FileDialogState& state);
 void draw_help_overlay(StudioContext& ctx, const Rect& viewport);
+// What the help overlay (F1) lists: mouse gestures, then the studio's shortcut table, then each
+// workspace's, in the registry's order.
+struct HelpRow {
+  std::string section, keys, action;
+};
+std::vector<HelpRow> help_overlay_rows(const std::vector<Shortcut>& studio,
+                                       const std::vector<WorkspaceModule*>& workspaces);
 // The camera the viewport shows at width x height: the orbit camera or a rig camera.
-ViewCamera current_view_camera(const StudioContext& ctx, int width, int height);
+ViewCamera current_view_camera(const Scene& scene, const ViewportState& viewport, int width,
+                               int height);
 
 // Opens the file dialog for opening or saving a file with the given extension.
 void open_file_dialog(FileDialogState& state, std::string title, bool saving, std::string extension,
@@ -70,7 +64,7 @@ bool begin_fixed_window(const char* name, const Rect& rect, ImGuiWindowFlags ext
 
 // Undoable inline edits: call the first right after the widget (before applying its value) and
 // the second after applying, so a whole drag of the widget becomes one undo step.
-void undo_begin_if_activated(StudioContext& ctx, const char* label, const std::string& merge_key);
-void undo_commit_if_deactivated(StudioContext& ctx);
+void undo_begin_if_activated(UndoStack& undo, const char* label, const std::string& merge_key);
+void undo_commit_if_deactivated(UndoStack& undo);
 
 }  // namespace ss

@@ -6,12 +6,13 @@
 #include <cstdio>
 
 #include "panels/panels.hpp"
+#include "panels/scan_panel.hpp"
 
 namespace ss {
 
 namespace {
 
-void capture_section(StudioContext& ctx) {
+void capture_section(ScanPanelContext& ctx) {
   ScanViewState& st = ctx.scan;
   if (ImGui::Button("Open time-of-flight capture..."))
     open_folder_dialog(
@@ -27,7 +28,7 @@ void capture_section(StudioContext& ctx) {
               st.frames, st.has_truth ? ", with truth" : "");
 }
 
-void options_section(StudioContext& ctx) {
+void options_section(ScanPanelContext& ctx) {
   scan::ScanOptions& o = ctx.scan.options;
   ImGui::BeginDisabled(ctx.scan.running);
   ImGui::SetNextItemWidth(-1);
@@ -44,7 +45,7 @@ void options_section(StudioContext& ctx) {
   ImGui::EndDisabled();
 }
 
-void run_section(StudioContext& ctx, const std::vector<double>& eps, const std::string& stage,
+void run_section(ScanPanelContext& ctx, const std::vector<double>& eps, const std::string& stage,
                  double fraction) {
   ScanViewState& st = ctx.scan;
   if (st.folder.empty()) return;
@@ -67,7 +68,7 @@ void run_section(StudioContext& ctx, const std::vector<double>& eps, const std::
                    top * 1.1f, ImVec2(-1, 70));
 }
 
-void display_section(StudioContext& ctx) {
+void display_section(ScanPanelContext& ctx) {
   ScanViewState& st = ctx.scan;
   if (!st.result) return;
   ImGui::Separator();
@@ -149,7 +150,7 @@ void report_section(const scan::ScanReport& r) {
 
 }  // namespace
 
-void draw_scan_view(StudioContext& ctx, const Rect& rect) {
+void draw_scan_view(ScanPanelContext& ctx, const Rect& rect) {
   begin_fixed_window("Scan", rect);
   ScanViewState& st = ctx.scan;
   std::vector<double> eps;

@@ -43,54 +43,28 @@ std::uint64_t settings_key(std::uint64_t h, const ViewSettings& s) {
 
 }  // namespace
 
-ViewCamera current_view_camera(const StudioContext& ctx, int width, int height) {
-  if (ctx.viewport.rig_camera >= 0)
-    if (const Node* rig_node = ctx.scene.first_of_kind(NodeKind::CameraRig))
+ViewCamera current_view_camera(const Scene& scene, const ViewportState& viewport, int width,
+                               int height) {
+  if (viewport.rig_camera >= 0)
+    if (const Node* rig_node = scene.first_of_kind(NodeKind::CameraRig))
       if (auto rig = rig_node->as<CameraRigData>();
-          rig && ctx.viewport.rig_camera < static_cast<int>(rig->cameras.size())) {
-        const Camera& cam = rig->cameras[static_cast<std::size_t>(ctx.viewport.rig_camera)];
-        const Bounds b = scene_bounds(ctx.scene, true);
+          rig && viewport.rig_camera < static_cast<int>(rig->cameras.size())) {
+        const Camera& cam = rig->cameras[static_cast<std::size_t>(viewport.rig_camera)];
+        const Bounds b = scene_bounds(scene, true);
         const float d = b.empty() ? 1.f : (b.center() - cam.center().cast<float>()).norm();
         const float r = std::max(b.radius(), 0.1f);
         return view_from_camera(cam, width, height, std::max(1e-3f, d - 2.f * r), d + 4.f * r);
       }
-  return ctx.viewport.orbit.view(width, height);
+  return viewport.orbit.view(width, height);
 }
 
-void draw_viewport(StudioContext& ctx, const Rect& rect) {
-  if (ctx.workspace == Workspace::Capture && ctx.capture.image_view) {
-    draw_camera_image(ctx, rect);
-    draw_help_overlay(ctx, rect);
-    return;
-  }
-  ImGui::PushStyleVar(ImGuiStyleVar_WindowPadding, ImVec2(0, 0));
-  begin_fixed_window("Viewport", rect,
-                     ImGuiWindowFlags_NoTitleBar | ImGuiWindowFlags_NoScrollbar |
-                         ImGuiWindowFlags_NoScrollWithMouse);
-  ImGui::PopStyleVar();
-  const ImVec2 origin = ImGui::GetCursorScreenPos();
-  const ImVec2 avail = ImGui::GetContentRegionAvail();
-  const int width = std::max(1, static_cast<int>(avail.x));
-  const int height = std::max(1, static_cast<int>(avail.y));
-  ViewportState& vp = ctx.viewport;
-  vp.screen_x = origin.x;
-  vp.screen_y = origin.y;
-  vp.width = width;
-  vp.height = height;
+namespace {
 
-  ImGui::InvisibleButton("##canvas", ImVec2(static_cast<float>(width), static_cast<float>(height)),
-                         ImGuiButtonFlags_MouseButtonLeft | ImGuiButtonFlags_MouseButtonRight |
-                             ImGuiButtonFlags_MouseButtonMiddle);
-  const bool hovered = ImGui::IsItemHovered();
-  const bool active = ImGui::IsItemActive();
+// Orbit, pan and zoom from this frame's mouse input over the canvas.
+void move_camera(ViewportState& vp, bool tool_owns_left, bool hovered, int height) {
   ImGuiIO& io = ImGui::GetIO();
   vp.camera_moving = false;
-  // A Groom tool owns the left button (Alt gives it back to the camera, as in DCC tools).
-  const bool tool_owns_left =
-      ctx.workspace == Workspace::Groom && ctx.groom.tool != GroomTool::Select && !io.KeyAlt;
-  if (tool_owns_left)
-    handle_groom_tool(ctx, current_view_camera(ctx, width, height), origin, hovered);
-  if (active) {
+  if (ImGui::IsItemActive()) {
     const ImVec2 d = io.MouseDelta;
     const bool moved = d.x != 0.f || d.y != 0.f;
     const bool pan = ImGui::IsMouseDown(ImGuiMouseButton_Right) ||
@@ -112,39 +86,24 @@ void draw_viewport(StudioContext& ctx, const Rect& rect) {
     vp.orbit.zoom(io.MouseWheel);
     vp.camera_moving = true;
   }
-  const ViewCamera camera = current_view_camera(ctx, width, height);
+}
 
-  // A click without a drag selects what is under the cursor (nothing: clears the selection).
-  if (!tool_owns_left && ImGui::IsItemDeactivated() &&
-      ImGui::IsMouseReleased(ImGuiMouseButton_Left) &&
-      io.MouseDragMaxDistanceSqr[ImGuiMouseButton_Left] < 4.f) {
-    const auto hit = pick(ctx.scene, camera, io.MousePos.x - origin.x, io.MousePos.y - origin.y);
-    ctx.undo.begin("Select");
-    if (hit)
-      ctx.scene.select_only(hit->node);
-    else
-      ctx.scene.select_only(0);
-    ctx.undo.commit();
-  }
-  if (hovered && !io.WantTextInput) {
-    if (key_pressed(ctx.keys.f)) ctx.commands.frame_selection();
-    if (key_pressed(ImGui::GetKeyIndex(ImGuiKey_Home))) ctx.commands.frame_all();
-    if (key_pressed(ctx.keys.keypad1))
-      vp.rig_camera = -1, vp.orbit.azimuth = 0.f, vp.orbit.elevation = 0.f;
-    if (key_pressed(ctx.keys.keypad3))
-      vp.rig_camera = -1, vp.orbit.azimuth = 1.5707963f, vp.orbit.elevation = 0.f;
-    if (key_pressed(ctx.keys.keypad7)) vp.rig_camera = -1, vp.orbit.elevation = 1.55f;
-  }
+// A click without a drag selects what is under the cursor (nothing: clears the selection).
+void click_select(StudioContext& ctx, const ViewCamera& camera, ImVec2 origin) {
+  const ImGuiIO& io = ImGui::GetIO();
+  if (!ImGui::IsItemDeactivated() || !ImGui::IsMouseReleased(ImGuiMouseButton_Left) ||
+      io.MouseDragMaxDistanceSqr[ImGuiMouseButton_Left] >= 4.f)
+    return;
+  const auto hit = pick(ctx.scene, camera, io.MousePos.x - origin.x, io.MousePos.y - origin.y);
+  ctx.undo.begin("Select");
+  ctx.scene.select_only(hit ? hit->node : 0);
+  ctx.undo.commit();
+}
 
-  ViewSettings settings = vp.settings[static_cast<int>(ctx.workspace)];
-  if (ctx.workspace == Workspace::Capture) settings.highlight_camera = ctx.capture.camera;
-  if (ctx.workspace == Workspace::Groom) {
-    settings.highlight_guide = ctx.groom.guide;
-    settings.highlight_point = ctx.groom.point;
-  }
-  // Camera moves and continuous edits (a transform drag is an open undo step) draw reduced detail.
-  const bool interacting = vp.camera_moving || ctx.undo.in_step();
-  settings.strand_fraction = interacting ? vp.moving_strand_fraction : 1.f;
+// Renders the picture when anything it depends on changed.
+void render_if_changed(StudioContext& ctx, const ViewCamera& camera, int width, int height,
+                       const ViewSettings& settings) {
+  ViewportState& vp = ctx.viewport;
   std::uint64_t key = 0xcbf29ce484222325ull;
   key = mix(key, ctx.scene.version());
   key = fnv1a(key, camera.view.data(), sizeof(float) * 16);
@@ -152,66 +111,125 @@ void draw_viewport(StudioContext& ctx, const Rect& rect) {
   key = mix(key, width);
   key = mix(key, height);
   key = settings_key(key, settings);
-  // The Animate workspace draws the current frame of its bake in place of the rest groom.
-  const bool animated = ctx.workspace == Workspace::Animate && ctx.animate.display;
-  key = mix(key, animated ? ctx.animate.display_version : 0);
-  if (key != vp.rendered_key) {
-    ctx.engine.render(animated ? *ctx.animate.display : ctx.scene, camera, settings);
-    vp.rendered_key = key;
-    vp.last_render_ms = ctx.engine.stats().cpu_ms;
-  }
-  ImDrawList* draw = ImGui::GetWindowDrawList();
-  // The engine's target is bottom-up; flip it with the texture coordinates.
-  draw->AddImage(reinterpret_cast<ImTextureID>(ctx.engine.color_texture()), origin,
-                 ImVec2(origin.x + width, origin.y + height), ImVec2(0, 1), ImVec2(1, 0));
+  // A workspace may draw a scene of its own (the Animate workspace's current frame).
+  const Scene* shown = ctx.active.display_scene();
+  key = mix(key, shown ? ctx.active.display_version() : 0);
+  key = mix(key, static_cast<int>(ctx.workspace));
+  if (key == vp.rendered_key) return;
+  ctx.engine.render(shown ? *shown : ctx.scene, camera, settings);
+  vp.rendered_key = key;
+  vp.last_render_ms = ctx.engine.stats().cpu_ms;
+}
 
+void draw_picture_and_overlays(StudioContext& ctx, const ViewportFrame& frame,
+                               const ViewSettings& settings) {
+  ImDrawList* draw = ImGui::GetWindowDrawList();
+  const ImVec2 o = frame.origin;
+  // The engine's target is bottom-up; flip it with the texture coordinates.
+  draw->AddImage(reinterpret_cast<ImTextureID>(ctx.engine.color_texture()), o,
+                 ImVec2(o.x + frame.width, o.y + frame.height), ImVec2(0, 1), ImVec2(1, 0));
   const FrameStats& stats = ctx.engine.stats();
   char overlay[160];
   std::snprintf(overlay, sizeof(overlay), "%s  |  %.2fM segments%s",
-                vp.rig_camera >= 0 ? "Camera view" : "Orbit",
+                ctx.viewport.rig_camera >= 0 ? "Camera view" : "Orbit",
                 static_cast<double>(stats.segments_drawn) * 1e-6,
                 settings.strand_fraction < 1.f ? "  (moving: reduced detail)" : "");
-  draw->AddText(ImVec2(origin.x + 8, origin.y + 6), IM_COL32(230, 230, 230, 200), overlay);
-  if (ctx.workspace == Workspace::Groom) draw_groom_overlay(ctx, camera, origin, hovered);
-  if (ctx.workspace == Workspace::Animate) draw_animate_overlay(ctx, camera, origin);
-  if (ctx.workspace == Workspace::Fit) draw_fit_overlay(ctx, origin, static_cast<float>(width));
+  draw->AddText(ImVec2(o.x + 8, o.y + 6), IM_COL32(230, 230, 230, 200), overlay);
+  ctx.active.draw_viewport_overlay(frame);
+}
+
+}  // namespace
+
+void draw_viewport(StudioContext& ctx, const Rect& rect) {
+  ViewportState& vp = ctx.viewport;
+  if (ctx.active.replaces_viewport()) {
+    vp.hovered = ImGui::IsMouseHoveringRect(
+        rect.pos, ImVec2(rect.pos.x + rect.size.x, rect.pos.y + rect.size.y));
+    ctx.active.draw_viewport_replacement(rect);
+    draw_help_overlay(ctx, rect);
+    return;
+  }
+  ImGui::PushStyleVar(ImGuiStyleVar_WindowPadding, ImVec2(0, 0));
+  begin_fixed_window("Viewport", rect,
+                     ImGuiWindowFlags_NoTitleBar | ImGuiWindowFlags_NoScrollbar |
+                         ImGuiWindowFlags_NoScrollWithMouse);
+  ImGui::PopStyleVar();
+  const ImVec2 origin = ImGui::GetCursorScreenPos();
+  const ImVec2 avail = ImGui::GetContentRegionAvail();
+  const int width = std::max(1, static_cast<int>(avail.x));
+  const int height = std::max(1, static_cast<int>(avail.y));
+  vp.screen_x = origin.x;
+  vp.screen_y = origin.y;
+  vp.width = width;
+  vp.height = height;
+
+  ImGui::InvisibleButton("##canvas", ImVec2(static_cast<float>(width), static_cast<float>(height)),
+                         ImGuiButtonFlags_MouseButtonLeft | ImGuiButtonFlags_MouseButtonRight |
+                             ImGuiButtonFlags_MouseButtonMiddle);
+  const bool hovered = ImGui::IsItemHovered();
+  vp.hovered = hovered;
+  // A workspace tool owns the left button (Alt gives it back to the camera, as in DCC tools).
+  const bool tool_owns_left = ctx.active.tool_owns_mouse() && !ImGui::GetIO().KeyAlt;
+  const float w = static_cast<float>(width), h = static_cast<float>(height);
+  if (tool_owns_left) {
+    const ViewCamera before = current_view_camera(ctx.scene, vp, width, height);
+    ctx.active.handle_viewport_tool({before, origin, w, h, hovered});
+  }
+  move_camera(vp, tool_owns_left, hovered, height);
+  const ViewCamera camera = current_view_camera(ctx.scene, vp, width, height);
+  if (!tool_owns_left) click_select(ctx, camera, origin);
+
+  ViewSettings settings = vp.settings[static_cast<int>(ctx.workspace)];
+  ctx.active.adjust_view_settings(settings);
+  // Camera moves and continuous edits (a transform drag is an open undo step) draw reduced detail.
+  const bool interacting = vp.camera_moving || ctx.undo.in_step();
+  settings.strand_fraction = interacting ? vp.moving_strand_fraction : 1.f;
+  render_if_changed(ctx, camera, width, height, settings);
+  draw_picture_and_overlays(ctx, {camera, origin, w, h, hovered}, settings);
   ImGui::End();
   draw_help_overlay(ctx, rect);
 }
 
+std::vector<HelpRow> help_overlay_rows(const std::vector<Shortcut>& studio,
+                                       const std::vector<WorkspaceModule*>& workspaces) {
+  // Mouse gestures are not keys: they are listed beside the shortcut tables.
+  static constexpr const char* kGestures[][2] = {
+      {"Left drag / Middle drag", "Orbit"},
+      {"Right drag / Shift+Middle drag", "Pan"},
+      {"Wheel", "Zoom"},
+      {"Click", "Select (empty space clears)"},
+      {"Alt+drag", "Orbit while a workspace tool is active"},
+  };
+  std::vector<HelpRow> rows;
+  for (const auto& g : kGestures) rows.push_back({"Mouse", g[0], g[1]});
+  for (const Shortcut& s : studio) rows.push_back({"Studio", chord_label(s), s.action});
+  for (const WorkspaceModule* module : workspaces)
+    for (const Shortcut& s : module->shortcuts())
+      rows.push_back({module->info().name, chord_label(s), s.action});
+  return rows;
+}
+
 void draw_help_overlay(StudioContext& ctx, const Rect& viewport) {
-  if (key_pressed(ctx.keys.f1)) ctx.viewport.show_help = !ctx.viewport.show_help;
   if (!ctx.viewport.show_help) return;
   ImGui::SetNextWindowPos(ImVec2(viewport.pos.x + 16, viewport.pos.y + 30));
   ImGui::SetNextWindowBgAlpha(0.85f);
   if (ImGui::Begin("Shortcuts", &ctx.viewport.show_help,
                    ImGuiWindowFlags_AlwaysAutoResize | ImGuiWindowFlags_NoSavedSettings |
                        ImGuiWindowFlags_NoMove)) {
-    static constexpr const char* kRows[][2] = {
-        {"Left drag / Middle drag", "Orbit"},
-        {"Right drag / Shift+Middle drag", "Pan"},
-        {"Wheel", "Zoom"},
-        {"Click", "Select (empty space clears)"},
-        {"F / Home", "Frame selection / frame all"},
-        {"Numpad 1 / 3 / 7", "Front / right / top view"},
-        {"Ctrl+Z / Ctrl+Shift+Z, Ctrl+Y", "Undo / redo"},
-        {"Ctrl+N / Ctrl+O / Ctrl+S", "New / open / save"},
-        {"Delete", "Delete selected nodes"},
-        {"Ctrl+1..5", "Capture / Scan / Groom / Fit / Animate"},
-        {"Groom: Q / D / G / B", "Select / draw guide / move point / paint scalp"},
-        {"Groom: Alt+drag", "Orbit while a tool is active"},
-        {"Groom: X / M / Shift+M", "Delete / mirror guide / mirror all"},
-        {"Groom: R / W", "Resample / smooth guide"},
-        {"Capture image: wheel / drag / F", "Zoom at cursor / pan / fit"},
-        {"F1", "Toggle this help"},
-    };
     if (ImGui::BeginTable("keys", 2)) {
-      for (const auto& row : kRows) {
+      std::string section;
+      for (const HelpRow& row : help_overlay_rows(ctx.shortcuts, ctx.workspaces)) {
+        if (row.section != section) {
+          section = row.section;
+          ImGui::TableNextRow();
+          ImGui::TableNextColumn();
+          ImGui::TextDisabled("%s", section.c_str());
+        }
         ImGui::TableNextRow();
         ImGui::TableNextColumn();
-        ImGui::TextUnformatted(row[0]);
+        ImGui::TextUnformatted(row.keys.c_str());
         ImGui::TableNextColumn();
-        ImGui::TextUnformatted(row[1]);
+        ImGui::TextUnformatted(row.action.c_str());
       }
       ImGui::EndTable();
     }

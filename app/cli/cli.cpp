@@ -18,6 +18,7 @@
 #include "app/cli/train_dynamics_command.hpp"
 #include "app/headless.hpp"
 #include "app/window.hpp"
+#include "app/workspace_registry.hpp"
 #include "core/io/atomic_file.hpp"
 #include "core/io/png_image.hpp"
 #include "core/io/strand_file.hpp"
@@ -89,8 +90,8 @@ const std::vector<OptionSpec> kDemoOptions = {
 Workspace workspace_option(const Args& args) {
   Workspace w = Workspace::Groom;
   if (auto name = args.get("workspace"); name && !parse_workspace(*name, &w))
-    throw UsageError("--workspace: unknown workspace '" + *name +
-                     "' (capture, groom, fit, animate)");
+    throw UsageError("--workspace: unknown workspace '" + *name + "' (" + workspace_key_list() +
+                     ")");
   return w;
 }
 

@@ -27,6 +27,10 @@ enum class FibreWeighting : std::uint8_t {
   Barycentric,             // weights of the Delaunay triangle of guide roots holding the root
 };
 // "inverse-distance", "inverse-squared", "barycentric".
+// Every weighting, in the enum's order (menus list them from here).
+constexpr FibreWeighting kFibreWeightings[] = {FibreWeighting::InverseDistance,
+                                               FibreWeighting::InverseSquaredDistance,
+                                               FibreWeighting::Barycentric};
 const char* fibre_weighting_name(FibreWeighting weighting);
 // Parses a name of fibre_weighting_name; false (and *weighting untouched) for unknown names.
 bool parse_fibre_weighting(const std::string& name, FibreWeighting* weighting);

@@ -6,6 +6,7 @@
 #include <fstream>
 
 #include "app/studio.hpp"
+#include "app/workspaces/animate_workspace.hpp"
 #include "core/anim/pose_track_io.hpp"
 #include "core/io/strand_file.hpp"
 #include "render/offscreen/offscreen_context.hpp"
@@ -18,7 +19,7 @@ namespace {
 
 constexpr std::size_t kFrames = 16;
 
-class AnimateWorkspace : public ::testing::Test {
+class AnimateWorkspaceTest : public ::testing::Test {
  protected:
   void SetUp() override {
     context_ = create_offscreen_context(64, 64);
@@ -26,7 +27,7 @@ class AnimateWorkspace : public ::testing::Test {
     studio_ = std::make_unique<Studio>(*engine_, StudioOptions{});
     studio_->load_demo_now("straight");
     studio_->set_workspace(Workspace::Animate);
-    AnimateViewState& st = studio_->animate();
+    AnimateViewState& st = studio_->module<AnimateWorkspace>().state();
     st.preset = anim::motion_preset_params(anim::MotionPreset::Shake);
     st.preset.frames = kFrames;
     st.options.guide_count = 200;
@@ -37,29 +38,30 @@ class AnimateWorkspace : public ::testing::Test {
     context_.reset();
   }
   void settle() {
-    while (!studio_->jobs().idle() || studio_->animate_busy()) {
+    while (!studio_->jobs().idle() || studio_->module<AnimateWorkspace>().busy()) {
       studio_->jobs().wait_all();
       studio_->tick(0.0, false);
     }
     studio_->tick(0.0, false);
   }
   std::shared_ptr<const AnimationCache> bake() {
-    studio_->bake_animation();
-    EXPECT_TRUE(studio_->animate().baking);
+    studio_->module<AnimateWorkspace>().bake_animation();
+    EXPECT_TRUE(studio_->module<AnimateWorkspace>().state().baking);
     settle();
-    return studio_->animate().cache;
+    return studio_->module<AnimateWorkspace>().state().cache;
   }
   std::shared_ptr<const StrandSetData> shown() {
-    const auto& display = studio_->animate().display;
+    const auto& display = studio_->module<AnimateWorkspace>().state().display;
     if (!display) return nullptr;
-    return display->find(studio_->animate().cache->hair_node)->as<StrandSetData>();
+    return display->find(studio_->module<AnimateWorkspace>().state().cache->hair_node)
+        ->as<StrandSetData>();
   }
   std::unique_ptr<OffscreenContext> context_;
   std::unique_ptr<RenderEngine> engine_;
   std::unique_ptr<Studio> studio_;
 };
 
-TEST_F(AnimateWorkspace, BakeHoldsEveryFrameWithRootsOnTheMovingScalp) {
+TEST_F(AnimateWorkspaceTest, BakeHoldsEveryFrameWithRootsOnTheMovingScalp) {
   const auto cache = bake();
   ASSERT_TRUE(cache);
   ASSERT_EQ(cache->frame_count(), kFrames);
@@ -70,10 +72,10 @@ TEST_F(AnimateWorkspace, BakeHoldsEveryFrameWithRootsOnTheMovingScalp) {
   EXPECT_EQ(cache->guide_offsets.size(), 201u);
 
   // The displayed frame is the baked one, the head moved by the frame's pose, the rest untouched.
-  studio_->show_animation_frame(5.7);
-  EXPECT_EQ(studio_->animate().shown_frame, 5);
+  studio_->module<AnimateWorkspace>().show_animation_frame(5.7);
+  EXPECT_EQ(studio_->module<AnimateWorkspace>().state().shown_frame, 5);
   ASSERT_EQ(shown(), cache->frames[5]);
-  const Scene& display = *studio_->animate().display;
+  const Scene& display = *studio_->module<AnimateWorkspace>().state().display;
   ASSERT_FALSE(cache->head_meshes.empty());
   const NodeId head = cache->head_meshes.front();
   const Transform moved = display.find(head)->local;
@@ -87,17 +89,18 @@ TEST_F(AnimateWorkspace, BakeHoldsEveryFrameWithRootsOnTheMovingScalp) {
     EXPECT_LT((frame.root(s) - pose.apply(rest->root(s))).norm(), 1e-6f);
 }
 
-TEST_F(AnimateWorkspace, FramesBeyondTheBudgetAreRebuiltFromTheirGuides) {
+TEST_F(AnimateWorkspaceTest, FramesBeyondTheBudgetAreRebuiltFromTheirGuides) {
   const auto full = bake();
   ASSERT_TRUE(full);
-  studio_->animate().budget_mib = 16;  // one frame of 10k x 100 points (about 12 MiB)
+  studio_->module<AnimateWorkspace>().state().budget_mib =
+      16;  // one frame of 10k x 100 points (about 12 MiB)
   const auto small = bake();
   ASSERT_TRUE(small);
   EXPECT_LT(small->cached_frames, kFrames);
   EXPECT_LE(small->cached_bytes, small->budget_bytes);
   ASSERT_TRUE(small->follower);
   EXPECT_FALSE(small->frames[kFrames - 1]);
-  studio_->show_animation_frame(kFrames - 1);
+  studio_->module<AnimateWorkspace>().show_animation_frame(kFrames - 1);
   const auto rebuilt = shown();
   ASSERT_TRUE(rebuilt);
   const StrandSetData& expected = *full->frames[kFrames - 1];
@@ -105,9 +108,9 @@ TEST_F(AnimateWorkspace, FramesBeyondTheBudgetAreRebuiltFromTheirGuides) {
   EXPECT_LT((rebuilt->positions - expected.positions).cwiseAbs().maxCoeff(), 1e-5f);
 }
 
-TEST_F(AnimateWorkspace, PlaybackFollowsTheClockAndLoops) {
+TEST_F(AnimateWorkspaceTest, PlaybackFollowsTheClockAndLoops) {
   ASSERT_TRUE(bake());
-  AnimateViewState& st = studio_->animate();
+  AnimateViewState& st = studio_->module<AnimateWorkspace>().state();
   st.frame = 0;
   st.playing = true;
   st.loop = true;
@@ -130,35 +133,35 @@ TEST_F(AnimateWorkspace, PlaybackFollowsTheClockAndLoops) {
   EXPECT_FALSE(st.display);
 }
 
-TEST_F(AnimateWorkspace, AChangedHairstyleMakesTheBakeStale) {
+TEST_F(AnimateWorkspaceTest, AChangedHairstyleMakesTheBakeStale) {
   const auto cache = bake();
   ASSERT_TRUE(cache);
-  studio_->show_animation_frame(3);
-  ASSERT_TRUE(studio_->animate().display);
+  studio_->module<AnimateWorkspace>().show_animation_frame(3);
+  ASSERT_TRUE(studio_->module<AnimateWorkspace>().state().display);
   auto edited = std::make_shared<StrandSetData>(*cache->rest);
   edited->positions.array() += 0.001f;
   studio_->undo().begin("Move hair");
   studio_->scene().set_payload(cache->hair_node, std::shared_ptr<const StrandSetData>(edited));
   studio_->undo().commit();
   studio_->tick(0.0, false);
-  EXPECT_TRUE(studio_->animate().stale);
-  EXPECT_FALSE(studio_->animate().display);
+  EXPECT_TRUE(studio_->module<AnimateWorkspace>().state().stale);
+  EXPECT_FALSE(studio_->module<AnimateWorkspace>().state().display);
   studio_->undo().undo();
   studio_->tick(0.0, false);
-  EXPECT_FALSE(studio_->animate().stale);
-  EXPECT_TRUE(studio_->animate().display);
+  EXPECT_FALSE(studio_->module<AnimateWorkspace>().state().stale);
+  EXPECT_TRUE(studio_->module<AnimateWorkspace>().state().display);
 }
 
-TEST_F(AnimateWorkspace, ImportedTracksDriveTheBakeAndBadOnesAreReported) {
+TEST_F(AnimateWorkspaceTest, ImportedTracksDriveTheBakeAndBadOnesAreReported) {
   const fs::path dir = test::output_dir("animate_workspace");
-  PoseTrackData track = anim::make_motion_track(studio_->animate().preset);
+  PoseTrackData track = anim::make_motion_track(studio_->module<AnimateWorkspace>().state().preset);
   track.rotations.resize(9);
   track.translations.resize(9);
   anim::write_pose_track(dir / "nine.json", track);
   const std::size_t nodes = studio_->scene().size();
-  studio_->import_pose_track(dir / "nine.json");
+  studio_->module<AnimateWorkspace>().import_pose_track(dir / "nine.json");
   EXPECT_EQ(studio_->scene().size(), nodes + 1);
-  EXPECT_TRUE(studio_->animate().use_scene_track);
+  EXPECT_TRUE(studio_->module<AnimateWorkspace>().state().use_scene_track);
   const auto cache = bake();
   ASSERT_TRUE(cache);
   EXPECT_EQ(cache->frame_count(), 9u);
@@ -168,7 +171,7 @@ TEST_F(AnimateWorkspace, ImportedTracksDriveTheBakeAndBadOnesAreReported) {
     bad << "frame,qw,qx,qy,qz,tx,ty,tz\n0,1,0,0,0,0,0,0\n1,nan,0,0,0,0,0,0\n";
   }
   const std::size_t messages = studio_->messages().size();
-  studio_->import_pose_track(dir / "bad.csv");
+  studio_->module<AnimateWorkspace>().import_pose_track(dir / "bad.csv");
   EXPECT_EQ(studio_->scene().size(), nodes + 1);
   ASSERT_GT(studio_->messages().size(), messages);
   EXPECT_EQ(studio_->messages().back().level, Message::Error);
@@ -176,16 +179,16 @@ TEST_F(AnimateWorkspace, ImportedTracksDriveTheBakeAndBadOnesAreReported) {
       << studio_->messages().back().text;
 }
 
-TEST_F(AnimateWorkspace, ExportWritesEveryBakedFrame) {
-  studio_->animate().budget_mib = 16;  // exports rebuilt frames too
+TEST_F(AnimateWorkspaceTest, ExportWritesEveryBakedFrame) {
+  studio_->module<AnimateWorkspace>().state().budget_mib = 16;  // exports rebuilt frames too
   const auto cache = bake();
   ASSERT_TRUE(cache);
   const fs::path out = test::output_dir("animate_workspace") / "frames";
   fs::remove_all(out);
-  studio_->export_animation(out, "hair");
-  EXPECT_TRUE(studio_->animate().exporting);
+  studio_->module<AnimateWorkspace>().export_animation(out, "hair");
+  EXPECT_TRUE(studio_->module<AnimateWorkspace>().state().exporting);
   settle();
-  EXPECT_FALSE(studio_->animate().exporting);
+  EXPECT_FALSE(studio_->module<AnimateWorkspace>().state().exporting);
   StrandImportOptions as_stored;
   as_stored.scale = 1.f;
   as_stored.up = 'y';
@@ -194,32 +197,32 @@ TEST_F(AnimateWorkspace, ExportWritesEveryBakedFrame) {
     std::snprintf(name, sizeof(name), "frame_%04zu.hair", f);
     ASSERT_TRUE(fs::exists(out / name)) << name;
     const StrandSetData read = read_strands(out / name, as_stored);
-    studio_->show_animation_frame(static_cast<double>(f));
+    studio_->module<AnimateWorkspace>().show_animation_frame(static_cast<double>(f));
     const auto expected = shown();
     ASSERT_EQ(read.positions.rows(), expected->positions.rows());
     EXPECT_LT((read.positions - expected->positions).cwiseAbs().maxCoeff(), 1e-6f);
   }
   EXPECT_FALSE(fs::exists(out / "frame_0016.hair"));
   const fs::path glb = test::output_dir("animate_workspace") / "baked.glb";
-  studio_->export_animation(glb, "gltf");
+  studio_->module<AnimateWorkspace>().export_animation(glb, "gltf");
   settle();
   EXPECT_TRUE(fs::exists(glb));
   EXPECT_GT(fs::file_size(glb), 100000u);
   EXPECT_NE(studio_->messages().back().text.find("16 animated frames"), std::string::npos)
       << studio_->messages().back().text;
-  studio_->export_animation(out, "fbx");
+  studio_->module<AnimateWorkspace>().export_animation(out, "fbx");
   EXPECT_EQ(studio_->messages().back().level, Message::Error);
 }
 
-TEST_F(AnimateWorkspace, TrainsTheInertialModelAndBakesWithIt) {
-  AnimateViewState& st = studio_->animate();
+TEST_F(AnimateWorkspaceTest, TrainsTheInertialModelAndBakesWithIt) {
+  AnimateViewState& st = studio_->module<AnimateWorkspace>().state();
   dynamics::InertialTrainOptions& t = st.train_options;
   t.hidden = {16};
   t.epochs = 2;
   t.batches_per_epoch = 20;
   t.training_guides = 24;
   t.timing_frames = 0;
-  studio_->train_inertial_model();
+  studio_->module<AnimateWorkspace>().train_inertial_model();
   EXPECT_TRUE(st.training);
   settle();
   EXPECT_FALSE(st.training);
@@ -233,13 +236,13 @@ TEST_F(AnimateWorkspace, TrainsTheInertialModelAndBakesWithIt) {
   EXPECT_LT(cache->measures.max_segment_length_error, 1e-3);
   // Saved and loaded back, the model is the same network.
   const fs::path file = test::output_dir("animate_workspace") / "model.ssnn";
-  studio_->save_inertial_model(file);
+  studio_->module<AnimateWorkspace>().save_inertial_model(file);
   const auto trained = st.model;
-  studio_->load_inertial_model(file);
+  studio_->module<AnimateWorkspace>().load_inertial_model(file);
   ASSERT_NE(st.model, trained);
   EXPECT_EQ(st.model->parameter_count(), trained->parameter_count());
   std::ofstream(file, std::ios::trunc) << "not a model";
-  studio_->load_inertial_model(file);
+  studio_->module<AnimateWorkspace>().load_inertial_model(file);
   EXPECT_EQ(studio_->messages().back().level, Message::Error);
   EXPECT_NE(studio_->messages().back().text.find("model.ssnn"), std::string::npos);
 }

@@ -6,6 +6,7 @@
 #include <numbers>
 
 #include "app/studio.hpp"
+#include "app/workspaces/capture_workspace.hpp"
 #include "core/capture/capture_scene.hpp"
 #include "core/io/colmap_model.hpp"
 #include "core/io/png_image.hpp"
@@ -76,7 +77,8 @@ class CaptureWorkspaceTest : public ::testing::Test {
     context_.reset();
   }
   void settle(Studio& studio) {
-    for (int i = 0; i < 20 && !(studio.jobs().idle() && !studio.capture_busy()); ++i) {
+    for (int i = 0; i < 20 && !(studio.jobs().idle() && !studio.module<CaptureWorkspace>().busy());
+         ++i) {
       studio.jobs().wait_all();
       studio.tick(0.0, false);
     }
@@ -94,10 +96,10 @@ TEST_F(CaptureWorkspaceTest, MapsAreComputedAsAJobAndShownPerPixel) {
   const NodeId rig = studio.scene().first_of_kind(NodeKind::CameraRig)->id;
   EXPECT_TRUE(find_camera_layers(studio.scene(), rig, 0).hair_mask);
 
-  studio.compute_orientation_maps();
-  EXPECT_TRUE(studio.capture().computing_maps);
+  studio.module<CaptureWorkspace>().compute_orientation_maps();
+  EXPECT_TRUE(studio.module<CaptureWorkspace>().state().computing_maps);
   settle(studio);
-  EXPECT_FALSE(studio.capture().computing_maps);
+  EXPECT_FALSE(studio.module<CaptureWorkspace>().state().computing_maps);
   const CameraLayers l0 = find_camera_layers(studio.scene(), rig, 0);
   const CameraLayers l1 = find_camera_layers(studio.scene(), rig, 1);
   ASSERT_TRUE(l0.orientation && l0.variance && l1.orientation);
@@ -119,7 +121,7 @@ TEST_F(CaptureWorkspaceTest, MapsAreComputedAsAJobAndShownPerPixel) {
 
   // The camera picture is composed off the UI thread and read per pixel.
   studio.set_workspace(Workspace::Capture);
-  CaptureViewState& view = studio.capture();
+  CaptureViewState& view = studio.module<CaptureWorkspace>().state();
   view.image_view = true;
   view.camera = 0;
   view.toggles.orientation = true;

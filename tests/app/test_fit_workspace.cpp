@@ -7,6 +7,7 @@
 #include <thread>
 
 #include "app/studio.hpp"
+#include "app/workspaces/fit_workspace.hpp"
 #include "core/synthetic/synth_capture.hpp"
 #include "render/offscreen/offscreen_context.hpp"
 #include "support/test_paths.hpp"
@@ -33,7 +34,7 @@ const fs::path& small_capture() {
   return dir;
 }
 
-class FitWorkspace : public ::testing::Test {
+class FitWorkspaceTest : public ::testing::Test {
  protected:
   void SetUp() override {
     context_ = create_offscreen_context(64, 64);
@@ -42,10 +43,10 @@ class FitWorkspace : public ::testing::Test {
     std::string error;
     ASSERT_TRUE(studio_->open_capture_now(small_capture(), &error)) << error;
     studio_->set_workspace(Workspace::Fit);
-    FitViewState& fit = studio_->fit();
-    fit.init.strands = 300;
-    fit.options.iterations = 12;
-    fit.options.snapshot_every = 3;
+    FitViewState& fit = studio_->module<FitWorkspace>().state();
+    fit.job.init_options.strands = 300;
+    fit.job.solver.iterations = 12;
+    fit.job.solver.snapshot_every = 3;
   }
   void TearDown() override {
     studio_.reset();
@@ -53,7 +54,7 @@ class FitWorkspace : public ::testing::Test {
     context_.reset();
   }
   void settle() {
-    while (!studio_->jobs().idle() || studio_->fit_busy()) {
+    while (!studio_->jobs().idle() || studio_->module<FitWorkspace>().busy()) {
       studio_->jobs().wait_all();
       studio_->tick(0.0, false);
     }
@@ -76,11 +77,11 @@ class FitWorkspace : public ::testing::Test {
   std::unique_ptr<Studio> studio_;
 };
 
-TEST_F(FitWorkspace, RunsToTheEndAsOneUndoStepWithLossAndMetrics) {
-  studio_->start_fit();
-  ASSERT_TRUE(studio_->fit_busy());
+TEST_F(FitWorkspaceTest, RunsToTheEndAsOneUndoStepWithLossAndMetrics) {
+  studio_->module<FitWorkspace>().start_fit();
+  ASSERT_TRUE(studio_->module<FitWorkspace>().busy());
   settle();
-  const FitViewState& fit = studio_->fit();
+  const FitViewState& fit = studio_->module<FitWorkspace>().state();
   ASSERT_TRUE(fit.run);
   {
     std::lock_guard<std::mutex> lock(fit.run->mutex);
@@ -102,10 +103,10 @@ TEST_F(FitWorkspace, RunsToTheEndAsOneUndoStepWithLossAndMetrics) {
   EXPECT_EQ(result->strand_count(), 300u);
   EXPECT_NE(result, fit.initial);
   // Before / after.
-  studio_->fit().show_before = true;
+  studio_->module<FitWorkspace>().state().show_before = true;
   studio_->tick(0.0, false);
   EXPECT_EQ(studio_->scene().find(fit.fit_node)->as<StrandSetData>(), fit.initial);
-  studio_->fit().show_before = false;
+  studio_->module<FitWorkspace>().state().show_before = false;
   studio_->tick(0.0, false);
   EXPECT_EQ(studio_->scene().find(fit.fit_node)->as<StrandSetData>(), result);
   // Undo takes the fit back to where it started, then removes the Fit node.
@@ -116,10 +117,10 @@ TEST_F(FitWorkspace, RunsToTheEndAsOneUndoStepWithLossAndMetrics) {
   EXPECT_FALSE(studio_->scene().contains(fit.fit_node));
 }
 
-TEST_F(FitWorkspace, PausesBetweenIterationsAndCancelsQuickly) {
-  studio_->fit().options.iterations = 400;
-  studio_->start_fit();
-  FitRun& run = *studio_->fit().run;
+TEST_F(FitWorkspaceTest, PausesBetweenIterationsAndCancelsQuickly) {
+  studio_->module<FitWorkspace>().state().job.solver.iterations = 400;
+  studio_->module<FitWorkspace>().start_fit();
+  FitRun& run = *studio_->module<FitWorkspace>().state().run;
   run.pause_at = 4;
   ASSERT_TRUE(tick_until([&] { return run.at_pause.load(); }));
   std::size_t done = 0;
@@ -133,17 +134,17 @@ TEST_F(FitWorkspace, PausesBetweenIterationsAndCancelsQuickly) {
     std::lock_guard<std::mutex> lock(run.mutex);
     EXPECT_EQ(run.history.size(), done);  // paused means paused
   }
-  studio_->set_fit_paused(false);
+  studio_->module<FitWorkspace>().set_fit_paused(false);
   ASSERT_TRUE(tick_until([&] {
     std::lock_guard<std::mutex> lock(run.mutex);
     return run.history.size() >= done + 3;
   }));
   const auto start = Clock::now();
-  studio_->cancel_fit();
+  studio_->module<FitWorkspace>().cancel_fit();
   studio_->jobs().wait_all();
   EXPECT_LT(std::chrono::duration<double>(Clock::now() - start).count(), 0.5);
   studio_->tick(0.0, false);
-  EXPECT_FALSE(studio_->fit_busy());
+  EXPECT_FALSE(studio_->module<FitWorkspace>().busy());
   // The strands stay at the last snapshot, as one undo step.
   EXPECT_EQ(studio_->undo().undo_label(), "Fit strands");
 }
@@ -153,8 +154,8 @@ TEST(FitWorkspaceWithoutCapture, SaysWhatIsMissing) {
   auto engine = create_gl_engine(fs::path(SS_SOURCE_DIR) / "resources" / "shaders");
   Studio studio(*engine, {});
   studio.load_demo_now("straight");
-  studio.start_fit();
-  EXPECT_FALSE(studio.fit_busy());
+  studio.module<FitWorkspace>().start_fit();
+  EXPECT_FALSE(studio.module<FitWorkspace>().busy());
   ASSERT_FALSE(studio.messages().empty());
   EXPECT_NE(studio.messages().back().text.find("capture"), std::string::npos);
 }

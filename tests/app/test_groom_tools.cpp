@@ -4,6 +4,7 @@
 
 #include "app/gui_frame.hpp"
 #include "app/studio.hpp"
+#include "app/workspaces/groom_workspace.hpp"
 #include "core/groom/guide_edit.hpp"
 #include "render/gui_backend.hpp"
 #include "render/offscreen/offscreen_context.hpp"
@@ -73,7 +74,7 @@ TEST_F(GroomToolsTest, RecordedDragDrawsAGuideOnTheScalp) {
     const float t = static_cast<float>(i) / 24.f;
     drag.push_back(screen(Eigen::Vector3f(0.01f + 0.072f * t, 0.112f - 0.122f * t, 0.01f)));
   }
-  studio_->groom().tool = GroomTool::Draw;
+  studio_->module<GroomWorkspace>().state().tool = GroomTool::Draw;
   frame(drag[0].x(), drag[0].y(), false);
   for (const Eigen::Vector2f& p : drag) frame(p.x(), p.y(), true);
   frame(drag.back().x(), drag.back().y(), false);
@@ -82,8 +83,9 @@ TEST_F(GroomToolsTest, RecordedDragDrawsAGuideOnTheScalp) {
   auto g = guides();
   ASSERT_EQ(g->curves.strand_count(), before + 1);
   const std::size_t index = before;
-  EXPECT_EQ(studio_->groom().guide, static_cast<int>(index));
-  EXPECT_EQ(g->curves.strand_size(index), static_cast<std::uint32_t>(studio_->groom().points));
+  EXPECT_EQ(studio_->module<GroomWorkspace>().state().guide, static_cast<int>(index));
+  EXPECT_EQ(g->curves.strand_size(index),
+            static_cast<std::uint32_t>(studio_->module<GroomWorkspace>().state().points));
   // Rooted on a scalp face of the head.
   const auto head = studio_->scene().find(g->mesh)->as<MeshData>();
   ASSERT_GE(g->root_faces[index], 0);
@@ -109,16 +111,16 @@ TEST_F(GroomToolsTest, MoveDragsAControlPointAsOneUndoStep) {
   const groom::Polyline curve = groom::guide_curve(*g, 3);
   const std::size_t k = curve.size() / 2;
   const Eigen::Vector2f from = screen(curve[k]);
-  studio_->groom().tool = GroomTool::Move;
+  studio_->module<GroomWorkspace>().state().tool = GroomTool::Move;
   frame(from.x(), from.y(), false);
   frame(from.x(), from.y(), true);
   for (int i = 1; i <= 10; ++i) frame(from.x() + 3.f * i, from.y(), true);
   frame(from.x() + 30.f, from.y(), false);
-  EXPECT_EQ(studio_->groom().guide, 3);
+  EXPECT_EQ(studio_->module<GroomWorkspace>().state().guide, 3);
   const groom::Polyline moved = groom::guide_curve(*guides(), 3);
   EXPECT_EQ(moved.front(), curve.front());  // the root stays
-  EXPECT_GT((moved[static_cast<std::size_t>(studio_->groom().point)] -
-             curve[static_cast<std::size_t>(studio_->groom().point)])
+  EXPECT_GT((moved[static_cast<std::size_t>(studio_->module<GroomWorkspace>().state().point)] -
+             curve[static_cast<std::size_t>(studio_->module<GroomWorkspace>().state().point)])
                 .norm(),
             0.005f);
   EXPECT_EQ(studio_->undo().undo_label(), "Move guide point");

@@ -7,6 +7,7 @@
 #include <thread>
 
 #include "app/studio.hpp"
+#include "app/workspaces/scan_workspace.hpp"
 #include "core/scan/tof_capture_io.hpp"
 #include "core/scan/tof_simulator.hpp"
 #include "render/offscreen/offscreen_context.hpp"
@@ -28,15 +29,15 @@ fs::path small_capture() {
   return d;
 }
 
-class ScanWorkspace : public ::testing::Test {
+class ScanWorkspaceTest : public ::testing::Test {
  protected:
   void SetUp() override {
     context_ = create_offscreen_context(64, 64);
     engine_ = create_gl_engine(fs::path(SS_SOURCE_DIR) / "resources" / "shaders");
     studio_ = std::make_unique<Studio>(*engine_, StudioOptions{});
     studio_->new_scene();
-    studio_->open_scan_capture(small_capture());
-    ScanViewState& st = studio_->scan();
+    studio_->module<ScanWorkspace>().open_scan_capture(small_capture());
+    ScanViewState& st = studio_->module<ScanWorkspace>().state();
     st.options.max_refine_iterations = 2;
     st.options.poisson_depth = 7;
   }
@@ -46,7 +47,7 @@ class ScanWorkspace : public ::testing::Test {
     context_.reset();
   }
   void settle() {
-    while (!studio_->jobs().idle() || studio_->scan_busy()) {
+    while (!studio_->jobs().idle() || studio_->module<ScanWorkspace>().busy()) {
       studio_->jobs().wait_all();
       studio_->tick(0.0, false);
     }
@@ -57,13 +58,13 @@ class ScanWorkspace : public ::testing::Test {
   std::unique_ptr<Studio> studio_;
 };
 
-TEST_F(ScanWorkspace, ScansIntoTheSceneAsOneUndoStep) {
-  ScanViewState& st = studio_->scan();
+TEST_F(ScanWorkspaceTest, ScansIntoTheSceneAsOneUndoStep) {
+  ScanViewState& st = studio_->module<ScanWorkspace>().state();
   EXPECT_EQ(st.views, 4);
   EXPECT_TRUE(st.has_truth);
   EXPECT_EQ(studio_->workspace(), Workspace::Scan);
-  studio_->start_scan();
-  EXPECT_TRUE(studio_->scan_busy());
+  studio_->module<ScanWorkspace>().start_scan();
+  EXPECT_TRUE(studio_->module<ScanWorkspace>().busy());
   settle();
   ASSERT_TRUE(st.result) << (studio_->messages().empty() ? "" : studio_->messages().back().text);
   ASSERT_EQ(st.view_nodes.size(), 4u);
@@ -85,16 +86,16 @@ TEST_F(ScanWorkspace, ScansIntoTheSceneAsOneUndoStep) {
   // Registered / refined: the view nodes change, the undo history does not.
   const auto refined = scene.find(st.view_nodes[1])->as<MeshData>();
   const Transform refined_place = scene.find(st.view_nodes[1])->local;
-  studio_->show_scan_refined(false);
+  studio_->module<ScanWorkspace>().show_scan_refined(false);
   EXPECT_NE(scene.find(st.view_nodes[1])->as<MeshData>(), refined);
   EXPECT_FALSE(
       scene.find(st.view_nodes[1])->local.translation.isApprox(refined_place.translation, 1e-7f));
   EXPECT_EQ(studio_->undo().undo_label(), "Scan");
-  studio_->show_scan_refined(true);
+  studio_->module<ScanWorkspace>().show_scan_refined(true);
   EXPECT_EQ(scene.find(st.view_nodes[1])->as<MeshData>(), refined);
 
   // To Groom: the scan mesh is the visible surface.
-  studio_->send_scan_to_groom();
+  studio_->module<ScanWorkspace>().send_scan_to_groom();
   EXPECT_EQ(studio_->workspace(), Workspace::Groom);
   for (NodeId id : scene.nodes_of_kind(NodeKind::Mesh))
     EXPECT_EQ(scene.find(id)->visible, id == st.mesh_node) << scene.find(id)->name;
@@ -103,22 +104,23 @@ TEST_F(ScanWorkspace, ScansIntoTheSceneAsOneUndoStep) {
   EXPECT_FALSE(scene.contains(st.mesh_node));
 }
 
-TEST_F(ScanWorkspace, CancelStopsTheScan) {
-  studio_->scan().options.max_refine_iterations = 15;
-  studio_->start_scan();
+TEST_F(ScanWorkspaceTest, CancelStopsTheScan) {
+  studio_->module<ScanWorkspace>().state().options.max_refine_iterations = 15;
+  studio_->module<ScanWorkspace>().start_scan();
   std::this_thread::sleep_for(std::chrono::milliseconds(300));
   const auto t0 = std::chrono::steady_clock::now();
-  studio_->cancel_scan();
+  studio_->module<ScanWorkspace>().cancel_scan();
   settle();
   EXPECT_LT(std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count(), 3.0);
-  EXPECT_FALSE(studio_->scan_busy());
-  EXPECT_FALSE(studio_->scan().result);
+  EXPECT_FALSE(studio_->module<ScanWorkspace>().busy());
+  EXPECT_FALSE(studio_->module<ScanWorkspace>().state().result);
   EXPECT_EQ(studio_->scene().nodes_of_kind(NodeKind::Mesh).size(), 0u);
 }
 
-TEST_F(ScanWorkspace, AFolderWithoutCaptureIsReported) {
+TEST_F(ScanWorkspaceTest, AFolderWithoutCaptureIsReported) {
   const std::size_t before = studio_->messages().size();
-  studio_->open_scan_capture(test::output_dir("scan_workspace") / "nothing-here");
+  studio_->module<ScanWorkspace>().open_scan_capture(test::output_dir("scan_workspace") /
+                                                     "nothing-here");
   ASSERT_GT(studio_->messages().size(), before);
   EXPECT_EQ(studio_->messages().back().level, Message::Error);
   EXPECT_NE(studio_->messages().back().text.find("capture.json"), std::string::npos);

@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include "app/headless.hpp"
+#include "app/workspace_registry.hpp"
 #include "core/io/image_compare.hpp"
 #include "core/scan/tof_capture_io.hpp"
 #include "core/scan/tof_simulator.hpp"
@@ -35,7 +36,7 @@ TEST_P(GoldenWorkspace, DemoWithUiMatchesGolden) {
   check_golden(request, std::string("demo_") + workspace_id(GetParam()));
 }
 
-INSTANTIATE_TEST_SUITE_P(Workspaces, GoldenWorkspace, ::testing::ValuesIn(kWorkspaces),
+INSTANTIATE_TEST_SUITE_P(Workspaces, GoldenWorkspace, ::testing::ValuesIn(all_workspaces()),
                          [](const auto& info) { return std::string(workspace_name(info.param)); });
 
 TEST(GoldenSnapshot, CurlyThroughRigCameraWithoutUi) {

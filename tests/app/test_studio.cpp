@@ -5,6 +5,7 @@
 
 #include "app/resources.hpp"
 #include "app/studio.hpp"
+#include "app/workspaces/groom_workspace.hpp"
 #include "core/io/autosave_store.hpp"
 #include "core/io/project_file.hpp"
 #include "render/offscreen/offscreen_context.hpp"
@@ -132,14 +133,14 @@ TEST_F(StudioTest, GroomOptionsAndFibresTravelWithTheProject) {
   std::filesystem::remove(path);
   Studio studio(*engine_, {});
   studio.load_demo_now("straight");
-  studio.groom().fibre_count = 2000;
-  studio.groom().fibres.clump = 0.4f;
-  studio.groom().binding.weighting = groom::FibreWeighting::Barycentric;
-  studio.generate_fibres();
+  studio.module<GroomWorkspace>().state().fibre_count = 2000;
+  studio.module<GroomWorkspace>().state().fibres.clump = 0.4f;
+  studio.module<GroomWorkspace>().state().binding.weighting = groom::FibreWeighting::Barycentric;
+  studio.module<GroomWorkspace>().generate_fibres();
   studio.tick(0.0, false);
-  EXPECT_TRUE(studio.groom_busy());
+  EXPECT_TRUE(studio.module<GroomWorkspace>().busy());
   finish_jobs(studio);
-  const Node* fibres = studio.scene().find(studio.groom().fibres_node);
+  const Node* fibres = studio.scene().find(studio.module<GroomWorkspace>().state().fibres_node);
   ASSERT_NE(fibres, nullptr);
   EXPECT_EQ(fibres->as<StrandSetData>()->strand_count(), 2000u);
   EXPECT_EQ(studio.undo().undo_label(), "Generate fibres");  // regrowing is not a step
@@ -149,13 +150,14 @@ TEST_F(StudioTest, GroomOptionsAndFibresTravelWithTheProject) {
   Studio other(*engine_, {});
   std::string error;
   ASSERT_TRUE(other.open_project_now(path, &error)) << error;
-  EXPECT_EQ(other.groom().fibre_count, 2000);
-  EXPECT_FLOAT_EQ(other.groom().fibres.clump, 0.4f);
-  EXPECT_EQ(other.groom().binding.weighting, groom::FibreWeighting::Barycentric);
+  EXPECT_EQ(other.module<GroomWorkspace>().state().fibre_count, 2000);
+  EXPECT_FLOAT_EQ(other.module<GroomWorkspace>().state().fibres.clump, 0.4f);
+  EXPECT_EQ(other.module<GroomWorkspace>().state().binding.weighting,
+            groom::FibreWeighting::Barycentric);
   // The reopened fibres are adopted and regrown from the same guides and options.
   other.tick(0.0, false);
   finish_jobs(other);
-  const Node* again = other.scene().find(other.groom().fibres_node);
+  const Node* again = other.scene().find(other.module<GroomWorkspace>().state().fibres_node);
   ASSERT_NE(again, nullptr);
   EXPECT_EQ(again->name, "Fibres");
   EXPECT_EQ(again->as<StrandSetData>()->positions, fibres->as<StrandSetData>()->positions);

@@ -2,6 +2,7 @@
 #include <gtest/gtest.h>
 
 #include "app/headless.hpp"
+#include "app/workspace_registry.hpp"
 #include "core/io/image_compare.hpp"
 #include "support/test_paths.hpp"
 

@@ -1,16 +1,11 @@
-// The Studio's Scan work: a time-of-flight capture (docs/scan-format.md) to one labelled mesh of
-// body and hairstyle, as a job with progress and cancel; its views and mesh in the scene.
+#include "app/workspaces/scan_workspace.hpp"
+
 #include <cstdio>
+#include <fstream>
 
 #include "app/resources.hpp"
-#include "app/studio.hpp"
 #include "core/io/file_error.hpp"
 #include "core/scan/tof_capture_io.hpp"
-#include "panels/panels.hpp"
-
-#include <nlohmann/json.hpp>
-
-#include <fstream>
 
 namespace ss {
 
@@ -75,7 +70,91 @@ bool read_capture_outline(const std::filesystem::path& folder, int* views, int* 
 
 }  // namespace
 
-void Studio::open_scan_capture(const std::filesystem::path& folder) {
+ViewSettings ScanWorkspace::view_defaults() {
+  ViewSettings s;
+  s.show_cameras = false;
+  s.show_guides = false;
+  return s;
+}
+
+ScanWorkspace::ScanWorkspace(WorkspaceHost& host) : host_(host) {}
+
+void ScanWorkspace::on_scene_replaced() {
+  // A new scene restarts node ids: every id of the old scan would name an unrelated node.
+  if (state_.running) host_.jobs().cancel(scan_job_);
+  state_.running = false;
+  state_.run.reset();
+  state_.result.reset();
+  state_.registered_meshes.clear();
+  state_.refined_meshes.clear();
+  state_.registered_places.clear();
+  state_.refined_places.clear();
+  state_.group_node = 0;
+  state_.view_nodes.clear();
+  state_.mesh_node = 0;
+  state_.shown_refined = state_.show_refined;
+}
+
+std::vector<NodeId> ScanWorkspace::referenced_nodes() const {
+  std::vector<NodeId> ids;
+  for (NodeId id : state_.view_nodes)
+    if (id) ids.push_back(id);
+  for (NodeId id : {state_.group_node, state_.mesh_node})
+    if (id) ids.push_back(id);
+  return ids;
+}
+
+void ScanWorkspace::on_job_finished(const JobOutcome& outcome) {
+  if (outcome.id == scan_job_) state_.running = false;  // the scene keeps the last scan
+}
+
+void ScanWorkspace::draw_panel(const Rect& rect) {
+  ScanPanelContext ctx{host_.scene(),       host_.undo(), host_.viewport(),
+                       host_.file_dialog(), state_,       *this};
+  draw_scan_view(ctx, rect);
+}
+
+nlohmann::json ScanWorkspace::save_state() const {
+  return {{"version", 1},
+          {"folder", state_.folder.string()},
+          {"iterations", state_.options.max_refine_iterations},
+          {"poisson_depth", state_.options.poisson_depth},
+          {"show_refined", state_.show_refined},
+          {"show_views", state_.show_views}};
+}
+
+void ScanWorkspace::load_state(const nlohmann::json& j) {
+  if (j.value("version", 0) != 1) throw std::runtime_error("unknown version");
+  const int iterations = j.at("iterations").get<int>();
+  const int depth = j.at("poisson_depth").get<int>();
+  if (iterations < 0 || iterations > 50 || depth < 5 || depth > 10)
+    throw std::runtime_error("options out of range");
+  const std::filesystem::path folder = j.at("folder").get<std::string>();
+  state_.options.max_refine_iterations = iterations;
+  state_.options.poisson_depth = depth;
+  state_.show_refined = j.at("show_refined").get<bool>();
+  state_.show_views = j.at("show_views").get<bool>();
+  state_.folder.clear();
+  // The capture's outline is read again; a folder that is gone is reported, not fatal.
+  if (!folder.empty() && std::filesystem::exists(folder / "capture.json")) {
+    std::string error;
+    bool truth = false;
+    if (read_capture_outline(folder, &state_.views, &state_.frames, &truth, &error)) {
+      state_.folder = folder;
+      state_.has_truth = truth;
+    }
+  }
+}
+
+void ScanWorkspace::reset_state() {
+  const ScanViewState defaults;
+  state_.folder.clear();
+  state_.options = defaults.options;
+  state_.show_refined = defaults.show_refined;
+  state_.show_views = defaults.show_views;
+}
+
+void ScanWorkspace::open_scan_capture(const std::filesystem::path& folder) {
   std::string error;
   int views = 0, frames = 0;
   bool truth = false;
@@ -83,29 +162,29 @@ void Studio::open_scan_capture(const std::filesystem::path& folder) {
     post(Message::Error, "Scan: " + error);
     return;
   }
-  scan_.folder = folder;
-  scan_.views = views;
-  scan_.frames = frames;
-  scan_.has_truth = truth;
-  workspace_ = Workspace::Scan;
+  state_.folder = folder;
+  state_.views = views;
+  state_.frames = frames;
+  state_.has_truth = truth;
+  host_.set_workspace(Workspace::Scan);
   post(Message::Info, "Scan: " + std::to_string(views) + " views in " + folder.filename().string() +
                           (truth ? " (with truth)" : ""));
 }
 
-void Studio::start_scan() {
-  if (scan_.running) return;
-  if (scan_.folder.empty()) {
+void ScanWorkspace::start_scan() {
+  if (state_.running) return;
+  if (state_.folder.empty()) {
     post(Message::Warning, "Scan: open a time-of-flight capture first");
     return;
   }
   auto run = std::make_shared<ScanRun>();
-  scan_.run = run;
-  scan_.running = true;
-  const std::filesystem::path folder = scan_.folder;
-  scan::ScanOptions options = scan_.options;
+  state_.run = run;
+  state_.running = true;
+  const std::filesystem::path folder = state_.folder;
+  scan::ScanOptions options = state_.options;
   options.poisson_helper = poisson_helper_path();
-  scan_job_ =
-      jobs_.submit("Scan", [this, run, folder, options](JobProgress& progress) -> JobCompletion {
+  scan_job_ = host_.jobs().submit(
+      "Scan", [this, run, folder, options](JobProgress& progress) -> JobCompletion {
         progress.set_status("reading the capture");
         {
           std::lock_guard<std::mutex> lock(run->mutex);
@@ -169,49 +248,50 @@ void Studio::start_scan() {
           ++run->version;
         }
         return [this, result, registered, refined] {
-          scan_.running = false;
-          scan_.registered_meshes = *registered;
-          scan_.refined_meshes = *refined;
+          state_.running = false;
+          state_.registered_meshes = *registered;
+          state_.refined_meshes = *refined;
           finish_scan(result);
         };
       });
 }
 
-void Studio::cancel_scan() {
-  if (!scan_.running) return;
-  jobs_.cancel(scan_job_);
+void ScanWorkspace::cancel_scan() {
+  if (!state_.running) return;
+  host_.jobs().cancel(scan_job_);
 }
 
-void Studio::finish_scan(std::shared_ptr<const scan::ScanResult> result) {
-  scan_.result = result;
-  scan_.registered_places.clear();
-  scan_.refined_places.clear();
+void ScanWorkspace::finish_scan(std::shared_ptr<const scan::ScanResult> result) {
+  state_.result = result;
+  state_.registered_places.clear();
+  state_.refined_places.clear();
   for (std::size_t v = 0; v < result->views.size(); ++v) {
-    scan_.registered_places.push_back(place(result->common_to_output * result->initial_poses[v]));
-    scan_.refined_places.push_back(place(result->common_to_output * result->final_poses[v]));
+    state_.registered_places.push_back(place(result->common_to_output * result->initial_poses[v]));
+    state_.refined_places.push_back(place(result->common_to_output * result->final_poses[v]));
   }
-  undo_.begin("Scan");
-  if (scan_.group_node && scene_.contains(scan_.group_node)) scene_.remove(scan_.group_node);
-  scan_.group_node = scene_.add("Scan", Payload());
-  scan_.view_nodes.assign(result->views.size(), 0);
-  const bool refined = scan_.show_refined;
+  host_.undo().begin("Scan");
+  if (state_.group_node && host_.scene().contains(state_.group_node))
+    host_.scene().remove(state_.group_node);
+  state_.group_node = host_.scene().add("Scan", Payload());
+  state_.view_nodes.assign(result->views.size(), 0);
+  const bool refined = state_.show_refined;
   for (std::size_t v = 0; v < result->views.size(); ++v) {
-    const auto& mesh = refined ? scan_.refined_meshes[v] : scan_.registered_meshes[v];
+    const auto& mesh = refined ? state_.refined_meshes[v] : state_.registered_meshes[v];
     if (!mesh) continue;
     char name[32];
     std::snprintf(name, sizeof name, "View %zu", v);
-    scan_.view_nodes[v] =
-        scene_.add(name, mesh, scan_.group_node,
-                   refined ? scan_.refined_places[v] : scan_.registered_places[v]);
-    scene_.set_visible(scan_.view_nodes[v], scan_.show_views);
+    state_.view_nodes[v] =
+        host_.scene().add(name, mesh, state_.group_node,
+                          refined ? state_.refined_places[v] : state_.registered_places[v]);
+    host_.scene().set_visible(state_.view_nodes[v], state_.show_views);
   }
-  scan_.mesh_node =
-      scene_.add("Scan mesh", std::make_shared<const MeshData>(result->mesh), scan_.group_node);
+  state_.mesh_node = host_.scene().add("Scan mesh", std::make_shared<const MeshData>(result->mesh),
+                                       state_.group_node);
   // The views and the mesh overlap: one of the two is shown.
-  scene_.set_visible(scan_.mesh_node, !scan_.show_views);
-  undo_.commit();
-  scan_.shown_refined = refined;
-  frame_all();
+  host_.scene().set_visible(state_.mesh_node, !state_.show_views);
+  host_.undo().commit();
+  state_.shown_refined = refined;
+  host_.frame_all();
   const scan::ScanReport& r = result->report;
   char text[200];
   std::snprintf(text, sizeof text, "Scan: eps %.2f -> %.2f cm, %zu triangles", r.eps_before_cm,
@@ -220,36 +300,39 @@ void Studio::finish_scan(std::shared_ptr<const scan::ScanResult> result) {
   for (const std::string& w : r.warnings) post(Message::Warning, "Scan: " + w);
 }
 
-void Studio::show_scan_refined(bool refined) {
-  scan_.show_refined = refined;
-  if (!scan_.result || refined == scan_.shown_refined) return;
-  scan_.shown_refined = refined;
+void ScanWorkspace::show_scan_refined(bool refined) {
+  state_.show_refined = refined;
+  if (!state_.result || refined == state_.shown_refined) return;
+  state_.shown_refined = refined;
   // A view setting: the nodes show the other stage of the same scan, outside the undo history.
-  undo_.untracked([&] {
-    for (std::size_t v = 0; v < scan_.view_nodes.size(); ++v) {
-      const NodeId id = scan_.view_nodes[v];
-      if (!id || !scene_.contains(id)) continue;
-      scene_.set_payload(id, refined ? scan_.refined_meshes[v] : scan_.registered_meshes[v]);
-      scene_.set_transform(id, refined ? scan_.refined_places[v] : scan_.registered_places[v]);
+  host_.undo().untracked([&] {
+    for (std::size_t v = 0; v < state_.view_nodes.size(); ++v) {
+      const NodeId id = state_.view_nodes[v];
+      if (!id || !host_.scene().contains(id)) continue;
+      host_.scene().set_payload(id,
+                                refined ? state_.refined_meshes[v] : state_.registered_meshes[v]);
+      host_.scene().set_transform(id,
+                                  refined ? state_.refined_places[v] : state_.registered_places[v]);
     }
   });
 }
 
-void Studio::send_scan_to_groom() {
-  if (!scan_.mesh_node || !scene_.contains(scan_.mesh_node)) {
+void ScanWorkspace::send_scan_to_groom() {
+  if (!state_.mesh_node || !host_.scene().contains(state_.mesh_node)) {
     post(Message::Warning, "Scan: no scan mesh in the scene; run a scan first");
     return;
   }
-  undo_.begin("Send scan to Groom");
-  for (NodeId id : scene_.nodes_of_kind(NodeKind::Mesh))
-    if (id != scan_.mesh_node && scene_.find(id)->visible) scene_.set_visible(id, false);
-  scene_.set_visible(scan_.mesh_node, true);
-  if (scan_.group_node && scene_.contains(scan_.group_node))
-    scene_.set_visible(scan_.group_node, true);
-  scene_.set_selected(scan_.mesh_node, true);
-  undo_.commit();
-  scan_.show_views = false;
-  workspace_ = Workspace::Groom;
+  host_.undo().begin("Send scan to Groom");
+  for (NodeId id : host_.scene().nodes_of_kind(NodeKind::Mesh))
+    if (id != state_.mesh_node && host_.scene().find(id)->visible)
+      host_.scene().set_visible(id, false);
+  host_.scene().set_visible(state_.mesh_node, true);
+  if (state_.group_node && host_.scene().contains(state_.group_node))
+    host_.scene().set_visible(state_.group_node, true);
+  host_.scene().set_selected(state_.mesh_node, true);
+  host_.undo().commit();
+  state_.show_views = false;
+  host_.set_workspace(Workspace::Groom);
   post(Message::Info,
        "Groom: guides are drawn on the scan mesh; paint a scalp on it with the scalp brush to "
        "root them");

@@ -1,9 +1,8 @@
-// The Studio's capture work: opening a capture folder, computing orientation maps and composing
-// the Capture view's camera picture, each as a job off the UI thread.
+#include "app/workspaces/capture_workspace.hpp"
+
 #include <cmath>
 #include <numbers>
 
-#include "app/studio.hpp"
 #include "core/capture/capture_folder.hpp"
 #include "core/capture/capture_scene.hpp"
 #include "core/capture/undistort.hpp"
@@ -12,7 +11,6 @@
 #include "core/orientation/orientation_error.hpp"
 #include "core/orientation/orientation_map.hpp"
 #include "core/synthetic/capture_render.hpp"
-#include "panels/panels.hpp"
 
 namespace ss {
 
@@ -75,58 +73,118 @@ Image8 to_image8(const RgbImage& rgb) {
 
 }  // namespace
 
-bool Studio::open_capture_now(const std::filesystem::path& folder, std::string* error) {
-  try {
-    const CaptureFolder capture = scan_capture_folder(folder);
-    std::vector<std::string> problems = capture.problems;
-    Scene scene;
-    add_capture_to_scene(scene, capture, problems);
-    install_capture(std::move(scene), folder, std::move(problems));
-    return true;
-  } catch (const std::exception& e) {
-    if (error) *error = e.what();
-    return false;
-  }
+ViewSettings CaptureWorkspace::view_defaults() {
+  ViewSettings s;
+  s.show_cameras = true;
+  s.show_guides = false;
+  return s;
 }
 
-void Studio::install_capture(Scene&& scene, const std::filesystem::path& folder,
-                             std::vector<std::string> problems) {
-  replace_scene(std::move(scene), {});
-  capture_.folder = folder;
-  capture_.problems = std::move(problems);
-  workspace_ = Workspace::Capture;
+CaptureWorkspace::CaptureWorkspace(WorkspaceHost& host) : host_(host) {
+  const auto fit_picture = [this] { state_.zoom = 0.f, state_.centre = {-1.f, -1.f}; };
+  shortcuts_ = {
+      {"capture.fit-picture", Key::F, false, false, ShortcutScope::Viewport,
+       "Fit the camera picture to the viewport", fit_picture, [this] { return state_.image_view; }},
+  };
+}
+
+void CaptureWorkspace::on_scene_replaced() {
+  // Jobs were cancelled with the old scene; their completions never run.
+  state_.picture.reset();
+  state_.composing = state_.computing_maps = false;
+  state_.camera = 0;
+  state_.folder.clear();
+  state_.problems.clear();
+  requested_key_ = 0;
+}
+
+void CaptureWorkspace::on_capture_opened(const std::filesystem::path& folder,
+                                         std::vector<std::string> problems) {
+  state_.folder = folder;
+  state_.problems = std::move(problems);
+  host_.set_workspace(Workspace::Capture);
   post(Message::Info,
        "Opened capture " + folder.filename().string() +
-           (capture_.problems.empty() ? std::string()
-                                      : " (" + std::to_string(capture_.problems.size()) +
-                                            " problems, listed in the Capture panel)"));
+           (state_.problems.empty() ? std::string()
+                                    : " (" + std::to_string(state_.problems.size()) +
+                                          " problems, listed in the Capture panel)"));
 }
 
-void Studio::open_capture(const std::filesystem::path& folder) {
-  if (busy_loading_) return;
-  busy_loading_ = true;
-  load_job_ =
-      jobs_.submit("Open capture " + folder.filename().string(),
-                   [this, folder](JobProgress& progress) -> JobCompletion {
-                     progress.set_status("reading cameras");
-                     const CaptureFolder capture = scan_capture_folder(folder);
-                     auto problems = std::make_shared<std::vector<std::string>>(capture.problems);
-                     auto scene = std::make_shared<Scene>();
-                     progress.set_status("reading masks and maps");
-                     add_capture_to_scene(*scene, capture, *problems, [&progress](double f) {
-                       progress.set_fraction(f);
-                       return !progress.cancelled();
-                     });
-                     return [this, scene, folder, problems] {
-                       busy_loading_ = false;
-                       install_capture(std::move(*scene), folder, std::move(*problems));
-                     };
-                   });
+void CaptureWorkspace::on_job_finished(const JobOutcome& outcome) {
+  if (outcome.id == compose_job_) state_.composing = false;
+  if (outcome.id == maps_job_) state_.computing_maps = false;
 }
 
-void Studio::compute_orientation_maps() {
-  if (capture_.computing_maps) return;
-  const Node* rig_node = scene_.first_of_kind(NodeKind::CameraRig);
+void CaptureWorkspace::tick(double, bool active) {
+  if (active) update_capture_picture();
+}
+
+void CaptureWorkspace::adjust_view_settings(ViewSettings& settings) const {
+  settings.highlight_camera = state_.camera;
+}
+
+CapturePanelContext CaptureWorkspace::panel_context() {
+  return {host_.scene(), host_.engine(), host_.viewport(), host_.file_dialog(), state_, *this};
+}
+
+void CaptureWorkspace::draw_panel(const Rect& rect) {
+  CapturePanelContext ctx = panel_context();
+  draw_capture_view(ctx, rect);
+}
+
+void CaptureWorkspace::draw_viewport_replacement(const Rect& rect) {
+  CapturePanelContext ctx = panel_context();
+  draw_camera_image(ctx, rect);
+}
+
+nlohmann::json CaptureWorkspace::save_state() const {
+  const CaptureLayerToggles& t = state_.toggles;
+  return {{"version", 1},
+          {"folder", state_.folder.string()},
+          {"camera", state_.camera},
+          {"image_view", state_.image_view},
+          {"layers",
+           {{"photo", t.photo},
+            {"hair_mask", t.hair_mask},
+            {"orientation", t.orientation},
+            {"variance", t.variance},
+            {"strands", t.strands},
+            {"silhouette", t.silhouette},
+            {"error", t.error},
+            {"opacity", t.opacity}}}};
+}
+
+void CaptureWorkspace::load_state(const nlohmann::json& j) {
+  if (j.value("version", 0) != 1) throw std::runtime_error("unknown version");
+  CaptureViewState s;
+  s.folder = j.at("folder").get<std::string>();
+  s.camera = std::max(0, j.at("camera").get<int>());
+  s.image_view = j.at("image_view").get<bool>();
+  const auto& l = j.at("layers");
+  CaptureLayerToggles& t = s.toggles;
+  t.photo = l.at("photo").get<bool>();
+  t.hair_mask = l.at("hair_mask").get<bool>();
+  t.orientation = l.at("orientation").get<bool>();
+  t.variance = l.at("variance").get<bool>();
+  t.strands = l.at("strands").get<bool>();
+  t.silhouette = l.at("silhouette").get<bool>();
+  t.error = l.at("error").get<bool>();
+  t.opacity = std::clamp(l.value("opacity", 0.7f), 0.f, 1.f);
+  state_.folder = s.folder;
+  state_.camera = s.camera;
+  state_.image_view = s.image_view;
+  state_.toggles = t;
+}
+
+void CaptureWorkspace::reset_state() {
+  state_.image_view = false;
+  state_.camera = 0;
+  state_.toggles = CaptureLayerToggles{};
+}
+
+void CaptureWorkspace::compute_orientation_maps() {
+  if (state_.computing_maps) return;
+  const Node* rig_node = host_.scene().first_of_kind(NodeKind::CameraRig);
   auto rig = rig_node ? rig_node->as<CameraRigData>() : nullptr;
   if (!rig) {
     post(Message::Warning, "no camera rig: open a capture folder first");
@@ -135,9 +193,9 @@ void Studio::compute_orientation_maps() {
   const NodeId rig_id = rig_node->id;
   std::vector<std::shared_ptr<const ImageLayerData>> masks;
   for (int i = 0; i < static_cast<int>(rig->cameras.size()); ++i)
-    masks.push_back(find_camera_layers(scene_, rig_id, i).hair_mask);
-  capture_.computing_maps = true;
-  maps_job_ = jobs_.submit(
+    masks.push_back(find_camera_layers(host_.scene(), rig_id, i).hair_mask);
+  state_.computing_maps = true;
+  maps_job_ = host_.jobs().submit(
       "Orientation maps", [this, rig, rig_id, masks](JobProgress& progress) -> JobCompletion {
         auto layers = std::make_shared<std::vector<ImageLayerData>>();
         auto problems = std::make_shared<std::vector<std::string>>();
@@ -196,36 +254,37 @@ void Studio::compute_orientation_maps() {
           }
         }
         return [this, rig_id, layers, problems] {
-          capture_.computing_maps = false;
+          state_.computing_maps = false;
           for (const std::string& p : *problems) post(Message::Error, p);
-          if (!scene_.contains(rig_id) || layers->empty()) return;
-          undo_.begin("Compute orientation maps");
-          for (ImageLayerData& layer : *layers) set_camera_layer(scene_, rig_id, std::move(layer));
-          undo_.commit();
+          if (!host_.scene().contains(rig_id) || layers->empty()) return;
+          host_.undo().begin("Compute orientation maps");
+          for (ImageLayerData& layer : *layers)
+            set_camera_layer(host_.scene(), rig_id, std::move(layer));
+          host_.undo().commit();
           post(Message::Info,
                "Computed " + std::to_string(layers->size() / 2) + " orientation maps");
         };
       });
 }
 
-void Studio::update_capture_picture() {
-  if (workspace_ != Workspace::Capture || !capture_.image_view || capture_.composing) return;
-  const std::uint64_t key = capture_picture_key(scene_, capture_);
-  if (key == 0 || key == capture_requested_key_) return;
+void CaptureWorkspace::update_capture_picture() {
+  if (!state_.image_view || state_.composing) return;
+  const std::uint64_t key = capture_picture_key(host_.scene(), state_);
+  if (key == 0 || key == requested_key_) return;
   NodeId rig_id = 0;
-  const Camera* camera_ptr = capture_camera(scene_, capture_.camera, &rig_id);
+  const Camera* camera_ptr = capture_camera(host_.scene(), state_.camera, &rig_id);
   if (!camera_ptr) return;
-  capture_requested_key_ = key;
-  capture_.composing = true;
+  requested_key_ = key;
+  state_.composing = true;
   const Camera camera = *camera_ptr;
-  const int camera_index = capture_.camera;
-  const CameraLayers layers = find_camera_layers(scene_, rig_id, camera_index);
-  const CaptureLayerToggles toggles = capture_.toggles;
+  const int camera_index = state_.camera;
+  const CameraLayers layers = find_camera_layers(host_.scene(), rig_id, camera_index);
+  const CaptureLayerToggles toggles = state_.toggles;
   const bool project = toggles.strands || toggles.error || toggles.silhouette;
-  auto strands = project ? visible_strands(scene_) : nullptr;
-  auto mesh = project ? visible_mesh(scene_) : nullptr;
-  auto previous = capture_.picture;
-  compose_job_ = jobs_.submit(
+  auto strands = project ? visible_strands(host_.scene()) : nullptr;
+  auto mesh = project ? visible_mesh(host_.scene()) : nullptr;
+  auto previous = state_.picture;
+  compose_job_ = host_.jobs().submit(
       "Camera picture",
       [this, key, camera, camera_index, layers, toggles, strands, mesh,
        previous](JobProgress& progress) -> JobCompletion {
@@ -297,9 +356,9 @@ void Studio::update_capture_picture() {
           planes.orientation_error = &result->orientation_error;
         result->picture = compose_capture_view(planes, toggles);
         return [this, result] {
-          capture_.composing = false;
-          capture_.picture = result;
-          ++capture_.picture_version;
+          state_.composing = false;
+          state_.picture = result;
+          ++state_.picture_version;
         };
       });
 }
