@@ -19,4 +19,20 @@ std::string JobProgress::status() const {
   return status_;
 }
 
+void set_job_fraction(JobProgress* progress, double fraction) {
+  if (progress) progress->set_fraction(fraction);
+}
+
+void set_job_status(JobProgress* progress, std::string status) {
+  if (progress) progress->set_status(std::move(status));
+}
+
+bool job_cancelled(const JobProgress* progress) {
+  return progress && progress->cancelled();
+}
+
+void throw_if_cancelled(const JobProgress* progress) {
+  if (job_cancelled(progress)) throw JobCancelled();
+}
+
 }  // namespace ss

@@ -2,6 +2,7 @@
 // Progress counter and cancellation token shared between a running job and whoever watches it.
 #include <atomic>
 #include <mutex>
+#include <stdexcept>
 #include <string>
 
 namespace ss {
@@ -25,5 +26,17 @@ class JobProgress {
   mutable std::mutex mutex_;
   std::string status_;
 };
+
+// Thrown by the pipeline jobs (core/*/*_job.hpp) when their JobProgress was asked to cancel.
+struct JobCancelled : std::runtime_error {
+  JobCancelled() : std::runtime_error("cancelled") {}
+};
+
+// The pipeline jobs take a JobProgress that may be null (nobody watching); these do nothing then.
+void set_job_fraction(JobProgress* progress, double fraction);
+void set_job_status(JobProgress* progress, std::string status);
+bool job_cancelled(const JobProgress* progress);
+// Throws JobCancelled when `progress` (may be null) was asked to cancel.
+void throw_if_cancelled(const JobProgress* progress);
 
 }  // namespace ss
