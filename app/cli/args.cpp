@@ -2,6 +2,7 @@
 
 #include <charconv>
 #include <cmath>
+#include <cstdio>
 #include <sstream>
 
 namespace ss::cli {
@@ -108,12 +109,18 @@ std::vector<float> parse_floats(const std::string& text, std::size_t count,
   return out;
 }
 
+std::string default_text(double value) {
+  char text[32];
+  std::snprintf(text, sizeof(text), "%g", value);
+  return text;
+}
+
 std::string options_help(const std::vector<OptionSpec>& specs) {
   std::string out;
   for (const auto& s : specs) {
     std::string left = "  --" + s.name + (s.value.empty() ? "" : " " + s.value);
     if (left.size() < 26) left.resize(26, ' ');
-    out += left + " " + s.help + "\n";
+    out += left + " " + s.help + (s.fallback.empty() ? "" : " (default " + s.fallback + ")") + "\n";
   }
   return out;
 }

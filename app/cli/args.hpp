@@ -19,6 +19,7 @@ struct OptionSpec {
   std::string name;   // without dashes
   std::string value;  // value placeholder for help ("FILE"), empty for a flag
   std::string help;
+  std::string fallback = {};  // the value used when the option is absent, for help; may be empty
 };
 
 class Args {
@@ -46,7 +47,9 @@ double parse_real_in(const std::string& text, const std::string& option, double 
 // A non-negative whole number in [lo, hi]; throws UsageError naming the option otherwise.
 std::uint64_t parse_count_in(const std::string& text, const std::string& option, std::uint64_t lo,
                              std::uint64_t hi);
-// Help text for the options of a subcommand.
+// A default value as help shows it: the shortest of %g.
+std::string default_text(double value);
+// Help text for the options of a subcommand: one line each, "(default FALLBACK)" after the help.
 std::string options_help(const std::vector<OptionSpec>& specs);
 
 }  // namespace ss::cli

@@ -58,82 +58,84 @@ std::string db_text(double db) {
   return buf;
 }
 
+struct CompareCommand {
+  std::string a, b;
+  std::optional<std::string> mask, json;
+  ImageChannels channels = ImageChannels::PerChannel;
+};
+
+CompareCommand parse_compare(const Args& args) {
+  CompareCommand c;
+  if (args.positional().size() != 2) throw UsageError("expected two images, A and B");
+  c.a = args.positional()[0];
+  c.b = args.positional()[1];
+  for (const std::string* f : {&c.a, &c.b})
+    if (!is_image_file_name(*f))
+      throw UsageError(*f + ": not an image file name (.png .jpg .jpeg .tif .tiff .bmp)");
+  c.mask = args.get("mask");
+  if (c.mask && !is_image_file_name(*c.mask))
+    throw UsageError("--mask: " + *c.mask + " is not an image file name");
+  c.json = args.get("json");
+  if (args.has("luminance")) c.channels = ImageChannels::Luminance;
+  return c;
+}
+
+nlohmann::json compare_json(const CompareCommand& c, const Image8& ia, const ImageQuality& q,
+                            const char* what) {
+  nlohmann::json j = {
+      {"a", c.a},
+      {"b", c.b},
+      {"width", ia.width},
+      {"height", ia.height},
+      {"channels", what},
+      {"pixels", q.pixels},
+      {"mse", q.mse},
+      {"psnr_db", std::isinf(q.psnr_db) ? nlohmann::json("inf") : nlohmann::json(q.psnr_db)},
+      {"ssim", q.ssim}};
+  if (c.mask) j["mask"] = *c.mask;
+  return j;
+}
+
+int compare(const CompareCommand& c) {
+  const Image8 ia = read_image(c.a);
+  const Image8 ib = read_image(c.b);
+  Image8 mask;
+  if (c.mask) mask = read_mask(*c.mask);
+  ImageQuality q;
+  try {
+    q = compare_image_quality(ia, ib, c.mask ? &mask : nullptr, c.channels);
+  } catch (const std::invalid_argument& e) {
+    throw std::runtime_error(c.a + " vs " + c.b + (c.mask ? " (mask " + *c.mask + ")" : "") + ": " +
+                             e.what());
+  }
+  const bool grey = ia.channels <= 2 && ib.channels <= 2;
+  const char* what = q.channels == 3 ? "R, G, B" : (grey ? "grey" : "luminance");
+  char line[256];
+  std::snprintf(line, sizeof(line), "PSNR %s dB\nSSIM %.6f\n", db_text(q.psnr_db).c_str(), q.ssim);
+  std::cout << line << "(" << ia.width << "x" << ia.height << ", " << q.pixels
+            << " pixels compared on " << what << ")\n";
+  if (c.json) write_file_atomic(*c.json, compare_json(c, ia, q, what).dump(2) + "\n");
+  return 0;
+}
+
 }  // namespace
 
+const Subcommand& compare_subcommand() {
+  static const Subcommand command = make_subcommand<CompareCommand>(
+      "compare", kCompareSummary, kCompareUsage,
+      {{"mask", "M", "compare only where the mask (same size, any image format) is above 127"},
+       {"luminance", "", "compare luminance (0.2989 R + 0.5870 G + 0.1140 B) instead of R, G, B"},
+       {"json", "FILE", "also write the figures as JSON"}},
+      2, parse_compare, compare);
+  return command;
+}
+
 const std::vector<OptionSpec>& compare_options() {
-  static const std::vector<OptionSpec> options = {
-      {"mask", "M", "compare only where the mask (same size, any image format) is above 127"},
-      {"luminance", "", "compare luminance (0.2989 R + 0.5870 G + 0.1140 B) instead of R, G, B"},
-      {"json", "FILE", "also write the figures as JSON"},
-      {"help", "", "show this help"}};
-  return options;
+  return compare_subcommand().options;
 }
 
 int run_compare(const std::vector<std::string>& words) {
-  std::string a, b;
-  std::optional<std::string> mask_path, json_path;
-  ImageChannels channels = ImageChannels::PerChannel;
-  try {
-    const Args args(words, compare_options(), 2);
-    if (args.has("help")) {
-      std::cout << "usage: " << kCompareUsage << "\n\n"
-                << kCompareSummary << "\n\noptions:\n"
-                << options_help(compare_options());
-      return 0;
-    }
-    if (args.positional().size() != 2) throw UsageError("expected two images, A and B");
-    a = args.positional()[0];
-    b = args.positional()[1];
-    for (const std::string* f : {&a, &b})
-      if (!is_image_file_name(*f))
-        throw UsageError(*f + ": not an image file name (.png .jpg .jpeg .tif .tiff .bmp)");
-    mask_path = args.get("mask");
-    if (mask_path && !is_image_file_name(*mask_path))
-      throw UsageError("--mask: " + *mask_path + " is not an image file name");
-    json_path = args.get("json");
-    if (args.has("luminance")) channels = ImageChannels::Luminance;
-  } catch (const UsageError& e) {
-    std::cerr << "strand-studio compare: " << e.what() << " (see --help)\n";
-    return 2;
-  }
-  try {
-    const Image8 ia = read_image(a);
-    const Image8 ib = read_image(b);
-    Image8 mask;
-    if (mask_path) mask = read_mask(*mask_path);
-    ImageQuality q;
-    try {
-      q = compare_image_quality(ia, ib, mask_path ? &mask : nullptr, channels);
-    } catch (const std::invalid_argument& e) {
-      throw std::runtime_error(a + " vs " + b + (mask_path ? " (mask " + *mask_path + ")" : "") +
-                               ": " + e.what());
-    }
-    const bool grey = ia.channels <= 2 && ib.channels <= 2;
-    const char* what = q.channels == 3 ? "R, G, B" : (grey ? "grey" : "luminance");
-    char line[256];
-    std::snprintf(line, sizeof(line), "PSNR %s dB\nSSIM %.6f\n", db_text(q.psnr_db).c_str(),
-                  q.ssim);
-    std::cout << line << "(" << ia.width << "x" << ia.height << ", " << q.pixels
-              << " pixels compared on " << what << ")\n";
-    if (json_path) {
-      nlohmann::json j = {
-          {"a", a},
-          {"b", b},
-          {"width", ia.width},
-          {"height", ia.height},
-          {"channels", what},
-          {"pixels", q.pixels},
-          {"mse", q.mse},
-          {"psnr_db", std::isinf(q.psnr_db) ? nlohmann::json("inf") : nlohmann::json(q.psnr_db)},
-          {"ssim", q.ssim}};
-      if (mask_path) j["mask"] = *mask_path;
-      write_file_atomic(*json_path, j.dump(2) + "\n");
-    }
-    return 0;
-  } catch (const std::exception& e) {
-    std::cerr << "strand-studio compare: " << e.what() << "\n";
-    return 1;
-  }
+  return run_subcommand(compare_subcommand(), words);
 }
 
 }  // namespace ss::cli

@@ -1,14 +1,15 @@
 #pragma once
 // `strand-studio compare A.png B.png [--mask M] [--luminance] [--json FILE]`: PSNR and SSIM of
 // image B against image A (core/metrics/image_metrics).
-#include "app/cli/args.hpp"
+#include "app/cli/subcommand.hpp"
 
 #include <string>
 #include <vector>
 
 namespace ss::cli {
 
-// The options of compare (for help text and for the subcommand table).
+// The declaration of compare for the subcommand table, and its options.
+const Subcommand& compare_subcommand();
 const std::vector<OptionSpec>& compare_options();
 inline constexpr const char* kCompareUsage =
     "strand-studio compare A.png B.png [--mask M] [--luminance] [--json FILE]";

@@ -1,14 +1,15 @@
 #pragma once
 // `strand-studio convert IN OUT [--scale S] [--up y|z]`: reads strands in any supported format,
 // converts them to metres and y up, and writes them in the format of OUT's extension.
-#include "app/cli/args.hpp"
+#include "app/cli/subcommand.hpp"
 
 #include <string>
 #include <vector>
 
 namespace ss::cli {
 
-// The options of convert (for help text and for the subcommand table).
+// The declaration of convert for the subcommand table, and its options.
+const Subcommand& convert_subcommand();
 const std::vector<OptionSpec>& convert_options();
 inline constexpr const char* kConvertUsage = "strand-studio convert IN OUT [--scale S] [--up y|z]";
 inline constexpr const char* kConvertSummary =

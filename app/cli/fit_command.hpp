@@ -2,14 +2,15 @@
 // `strand-studio fit --capture DIR [--mesh M] [--init groom|grow] --iterations N --out FILE
 // [--gt GT] [--report FILE.json] [--strands K]`: fits strands rooted on the capture's scalp to
 // its orientation maps, masks and hair surface (docs/fit.md) and writes them.
-#include "app/cli/args.hpp"
+#include "app/cli/subcommand.hpp"
 
 #include <string>
 #include <vector>
 
 namespace ss::cli {
 
-// The options of fit (for help text and for the subcommand table).
+// The declaration of fit for the subcommand table, and its options.
+const Subcommand& fit_subcommand();
 const std::vector<OptionSpec>& fit_options();
 inline constexpr const char* kFitUsage =
     "strand-studio fit --capture DIR [--mesh M] [--init groom|grow] --iterations N --out FILE "

@@ -2,14 +2,15 @@
 // `strand-studio groom (--project P | --demo STYLE | --mesh M --scalp-label L --guides G)
 // --count K --out FILE`: grows K fibres on a scalp from guide curves and writes them in the
 // format of FILE's extension.
-#include "app/cli/args.hpp"
+#include "app/cli/subcommand.hpp"
 
 #include <string>
 #include <vector>
 
 namespace ss::cli {
 
-// The options of groom (for help text and for the subcommand table).
+// The declaration of groom for the subcommand table, and its options.
+const Subcommand& groom_subcommand();
 const std::vector<OptionSpec>& groom_options();
 inline constexpr const char* kGroomUsage =
     "strand-studio groom (--project P | --demo STYLE | --mesh M --scalp-label L --guides G) "

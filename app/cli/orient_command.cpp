@@ -3,12 +3,11 @@
 #include "core/io/file_error.hpp"
 #include "core/io/image_file.hpp"
 #include "core/io/orientation_map_file.hpp"
-#include "core/orientation/orientation_map.hpp"
+#include "core/orientation/orientation_job.hpp"
 
 #include <unistd.h>
 
 #include <algorithm>
-#include <chrono>
 #include <cstdio>
 #include <iostream>
 #include <map>
@@ -89,165 +88,188 @@ bool all_exist(const std::vector<fs::path>& paths) {
   return true;
 }
 
-}  // namespace
-
-const std::vector<OptionSpec>& orient_options() {
-  static const std::vector<OptionSpec> options = {
-      {"images", "DIR", "folder of photos (.png .jpg .jpeg .tif .tiff .bmp)"},
-      {"image", "FILE", "a single photo instead of --images"},
-      {"masks", "DIR", "hair masks: DIR/NAME.png (value > 127 = hair) for the photo NAME.ext"},
-      {"out", "DIR",
-       "writes DIR/orientation/NAME.png, DIR/variance/NAME.tiff, DIR/preview/NAME.png"},
-      {"threads", "N", "worker threads (default 0 = all cores)"},
-      {"force", "", "recompute inputs whose three outputs already exist"},
-      {"help", "", "show this help"}};
-  return options;
-}
-
-int run_orient(const std::vector<std::string>& words) {
+struct OrientCommand {
   std::vector<Input> inputs;
   std::vector<std::string> rejected;  // error lines for files that are not photos
   std::optional<fs::path> masks;
   fs::path out;
-  int threads = 0;
+  OrientationJobOptions job;
   bool force = false;
-  try {
-    const Args args(words, orient_options());
-    if (args.has("help")) {
-      std::cout << "usage: " << kOrientUsage << "\n\n"
-                << kOrientSummary << "\n\noptions:\n"
-                << options_help(orient_options());
-      return 0;
-    }
-    const auto images = args.get("images"), image = args.get("image");
-    if (images.has_value() == image.has_value())
-      throw UsageError("expected exactly one of --images DIR and --image FILE");
-    const auto out_arg = args.get("out");
-    if (!out_arg) throw UsageError("--out DIR is required");
-    out = *out_arg;
-    if (auto t = args.get("threads")) {
-      threads = parse_int(*t, "threads");
-      if (threads < 0) throw UsageError("--threads: expected 0 (all cores) or more");
-    }
-    force = args.has("force");
-    std::error_code ec;
-    if (auto m = args.get("masks")) {
-      if (!fs::is_directory(*m, ec)) throw UsageError("--masks: " + *m + " is not a folder");
-      masks = *m;
-    }
-    if (image) {
-      inputs.push_back({*image, fs::path(*image).stem().string()});
-    } else {
-      if (!fs::is_directory(*images, ec))
-        throw UsageError("--images: " + *images + " is not a folder");
-      std::vector<fs::path> files;
-      for (const auto& entry : fs::directory_iterator(*images, ec)) {
-        const std::string name = entry.path().filename().string();
-        if (name.empty() || name[0] == '.' || entry.is_directory(ec)) continue;
-        files.push_back(entry.path());
-      }
-      if (ec) throw UsageError("--images: cannot list " + *images + ": " + ec.message());
-      std::sort(files.begin(), files.end());
-      for (const auto& f : files) {
-        if (is_image_file_name(f))
-          inputs.push_back({f, f.stem().string()});
-        else
-          rejected.push_back(f.string() +
-                             ": not an image file (expected .png, .jpg, .jpeg, .tif, .tiff or "
-                             ".bmp)");
-      }
-    }
-  } catch (const UsageError& e) {
-    std::cerr << kPrefix << e.what() << " (see --help)\n";
-    return 2;
-  }
+};
 
+// The photos of a folder, sorted; other files are rejected with a line each.
+void list_folder(const std::string& folder, OrientCommand& c) {
+  std::error_code ec;
+  if (!fs::is_directory(folder, ec)) throw UsageError("--images: " + folder + " is not a folder");
+  std::vector<fs::path> files;
+  for (const auto& entry : fs::directory_iterator(folder, ec)) {
+    const std::string name = entry.path().filename().string();
+    if (name.empty() || name[0] == '.' || entry.is_directory(ec)) continue;
+    files.push_back(entry.path());
+  }
+  if (ec) throw UsageError("--images: cannot list " + folder + ": " + ec.message());
+  std::sort(files.begin(), files.end());
+  for (const auto& f : files) {
+    if (is_image_file_name(f))
+      c.inputs.push_back({f, f.stem().string()});
+    else
+      c.rejected.push_back(f.string() +
+                           ": not an image file (expected .png, .jpg, .jpeg, .tif, .tiff or .bmp)");
+  }
+}
+
+OrientCommand parse_orient(const Args& args) {
+  OrientCommand c;
+  const auto images = args.get("images"), image = args.get("image");
+  if (images.has_value() == image.has_value())
+    throw UsageError("expected exactly one of --images DIR and --image FILE");
+  const auto out = args.get("out");
+  if (!out) throw UsageError("--out DIR is required");
+  c.out = *out;
+  if (auto t = args.get("threads")) {
+    c.job.threads = parse_int(*t, "threads");
+    if (c.job.threads < 0) throw UsageError("--threads: expected 0 (all cores) or more");
+  }
+  c.force = args.has("force");
+  std::error_code ec;
+  if (auto m = args.get("masks")) {
+    if (!fs::is_directory(*m, ec)) throw UsageError("--masks: " + *m + " is not a folder");
+    c.masks = *m;
+  }
+  if (image)
+    c.inputs.push_back({*image, fs::path(*image).stem().string()});
+  else
+    list_folder(*images, c);
+  return c;
+}
+
+bool make_output_folders(const fs::path& out) {
   for (const char* sub : {"orientation", "variance", "preview"}) {
     std::error_code ec;
     fs::create_directories(out / sub, ec);
     if (ec || !fs::is_directory(out / sub)) {
       std::cerr << kPrefix << (out / sub).string() << ": cannot create folder"
                 << (ec ? ": " + ec.message() : std::string()) << "\n";
-      return 1;
+      return false;
     }
   }
+  return true;
+}
 
+struct Outputs {
+  fs::path orientation, variance, preview;
+};
+
+Outputs outputs_of(const fs::path& out, const std::string& stem) {
+  return {out / "orientation" / (stem + ".png"), out / "variance" / (stem + ".tiff"),
+          out / "preview" / (stem + ".png")};
+}
+
+struct Tally {
   int failed = 0, written = 0, skipped = 0;
-  for (const auto& line : rejected) {
-    std::cerr << kPrefix << line << "\n";
-    ++failed;
-  }
+};
+
+// The photos to compute, with their outputs: inputs whose name another input has already taken
+// fail, inputs whose three outputs exist are skipped unless --force.
+std::vector<std::pair<OrientationPhoto, Outputs>> plan(const OrientCommand& c, Tally& tally) {
+  std::vector<std::pair<OrientationPhoto, Outputs>> todo;
   std::map<std::string, fs::path> seen;
-  ProgressBar bar(inputs.size());
-  for (std::size_t k = 0; k < inputs.size(); ++k) {
-    const Input& in = inputs[k];
-    const std::string name = in.image.filename().string();
-    auto fail = [&](const std::string& message) {
-      bar.clear();
-      std::cerr << kPrefix << message << "\n";
-      ++failed;
-    };
+  for (const Input& in : c.inputs) {
     if (auto [it, fresh] = seen.emplace(in.stem, in.image); !fresh) {
-      fail(in.image.string() + ": has the same name as " + it->second.string() +
-           "; its outputs would overwrite each other's");
+      std::cerr << kPrefix << in.image.string() << ": has the same name as " << it->second.string()
+                << "; its outputs would overwrite each other's\n";
+      ++tally.failed;
       continue;
     }
-    const fs::path orientation = out / "orientation" / (in.stem + ".png");
-    const fs::path variance = out / "variance" / (in.stem + ".tiff");
-    const fs::path preview = out / "preview" / (in.stem + ".png");
-    if (!force && all_exist({orientation, variance, preview})) {
-      ++skipped;
+    const Outputs o = outputs_of(c.out, in.stem);
+    if (!c.force && all_exist({o.orientation, o.variance, o.preview})) {
+      ++tally.skipped;
       continue;
     }
-    bar.show(k, name, 0.0);
-    try {
-      const auto t0 = std::chrono::steady_clock::now();
-      const RgbImage image = read_rgb_image(in.image);
-      std::optional<MaskImage> mask;
-      if (masks) {
-        if (auto mask_path = find_mask(*masks, in.stem)) {
-          mask = read_mask_image(*mask_path);
-          if (mask->width != image.width || mask->height != image.height)
-            throw FileError(*mask_path, "mask is " + std::to_string(mask->width) + "x" +
-                                            std::to_string(mask->height) + ", but the image " +
-                                            in.image.string() + " is " +
-                                            std::to_string(image.width) + "x" +
-                                            std::to_string(image.height));
-        } else {
-          bar.clear();
-          std::cerr << kPrefix << in.image.string() << ": no mask " << in.stem << ".png in "
-                    << masks->string() << ", computing every pixel\n";
-        }
-      }
-      OrientationOptions options;
-      options.threads = threads;
-      options.mask = mask ? &*mask : nullptr;
-      options.progress = [&](double f) {
-        bar.show(k, name, f);
-        return true;
-      };
-      const OrientationMap map = compute_orientation_map(image, options);
-      write_variance_tiff(variance, map);
-      write_orientation_preview(preview, map);
-      write_orientation_png(orientation, map);
-      const double seconds =
-          std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-      bar.clear();
-      char timing[32];
-      std::snprintf(timing, sizeof(timing), "%.2f s", seconds);
-      std::cout << in.image.string() << ": wrote " << orientation.string() << ", "
-                << variance.string() << ", " << preview.string() << " (" << image.width << "x"
-                << image.height << (mask ? ", masked" : "") << ", " << timing << ")\n"
-                << std::flush;
-      ++written;
-    } catch (const std::exception& e) {
-      fail(e.what());
-    }
+    OrientationPhoto photo;
+    photo.image = in.image;
+    if (c.masks)
+      if (auto mask = find_mask(*c.masks, in.stem)) photo.mask_file = *mask;
+    todo.emplace_back(std::move(photo), o);
   }
+  return todo;
+}
+
+void write_outputs(const OrientationPhoto& photo, const Outputs& o,
+                   const OrientationPhotoResult& r) {
+  write_variance_tiff(o.variance, r.map);
+  write_orientation_preview(o.preview, r.map);
+  write_orientation_png(o.orientation, r.map);
+  char timing[32];
+  std::snprintf(timing, sizeof(timing), "%.2f s", r.seconds);
+  std::cout << photo.image.string() << ": wrote " << o.orientation.string() << ", "
+            << o.variance.string() << ", " << o.preview.string() << " (" << r.map.width << "x"
+            << r.map.height << (r.masked ? ", masked" : "") << ", " << timing << ")\n"
+            << std::flush;
+}
+
+int orient(const OrientCommand& c) {
+  if (!make_output_folders(c.out)) return 1;
+  Tally tally;
+  for (const auto& line : c.rejected) {
+    std::cerr << kPrefix << line << "\n";
+    ++tally.failed;
+  }
+  const auto todo = plan(c, tally);
+  std::vector<OrientationPhoto> photos;
+  for (const auto& [photo, outputs] : todo) photos.push_back(photo);
+  ProgressBar bar(todo.size());
+  OrientationJobEvents events;
+  events.on_progress = [&](std::size_t k, double f) {
+    bar.show(k, photos[k].image.filename().string(), f);
+  };
+  events.on_photo = [&](std::size_t k, const OrientationPhotoResult& r) {
+    bar.clear();
+    try {
+      if (!r.error.empty()) throw std::runtime_error(r.error);
+      // Said only of photos that could be read: a bad photo gets its one error line.
+      if (c.masks && !r.masked)
+        std::cerr << kPrefix << photos[k].image.string() << ": no mask "
+                  << photos[k].image.stem().string() << ".png in " << c.masks->string()
+                  << ", computed every pixel\n";
+      write_outputs(photos[k], todo[k].second, r);
+      ++tally.written;
+    } catch (const std::exception& e) {
+      std::cerr << kPrefix << e.what() << "\n";
+      ++tally.failed;
+    }
+  };
+  run_orientation_job(photos, c.job, nullptr, events);
   bar.clear();
-  std::cout << "orient: " << written << " written, " << skipped << " skipped (outputs exist), "
-            << failed << " failed\n";
-  return failed > 0 ? 1 : 0;
+  std::cout << "orient: " << tally.written << " written, " << tally.skipped
+            << " skipped (outputs exist), " << tally.failed << " failed\n";
+  return tally.failed > 0 ? 1 : 0;
+}
+
+}  // namespace
+
+const Subcommand& orient_subcommand() {
+  static const Subcommand command = make_subcommand<OrientCommand>(
+      "orient", kOrientSummary, kOrientUsage,
+      {
+          {"images", "DIR", "folder of photos (.png .jpg .jpeg .tif .tiff .bmp)"},
+          {"image", "FILE", "a single photo instead of --images"},
+          {"masks", "DIR", "hair masks: DIR/NAME.png (value > 127 = hair) for the photo NAME.ext"},
+          {"out", "DIR",
+           "writes DIR/orientation/NAME.png, DIR/variance/NAME.tiff, DIR/preview/NAME.png"},
+          {"threads", "N", "worker threads", "0 = all cores"},
+          {"force", "", "recompute inputs whose three outputs already exist"},
+      },
+      0, parse_orient, orient);
+  return command;
+}
+
+const std::vector<OptionSpec>& orient_options() {
+  return orient_subcommand().options;
+}
+
+int run_orient(const std::vector<std::string>& words) {
+  return run_subcommand(orient_subcommand(), words);
 }
 
 }  // namespace ss::cli

@@ -4,14 +4,15 @@
 // For an input NAME.ext it writes OUT/orientation/NAME.png (bins in degrees), OUT/variance/
 // NAME.tiff (32-bit float, rad^2) and OUT/preview/NAME.png; the hair mask is MASKS/NAME.png (or
 // NAME with any other image extension). See docs/capture-folder.md.
-#include "app/cli/args.hpp"
+#include "app/cli/subcommand.hpp"
 
 #include <string>
 #include <vector>
 
 namespace ss::cli {
 
-// The options of orient (for help text and for the subcommand table).
+// The declaration of orient for the subcommand table, and its options.
+const Subcommand& orient_subcommand();
 const std::vector<OptionSpec>& orient_options();
 inline constexpr const char* kOrientUsage =
     "strand-studio orient (--images DIR | --image FILE) [--masks DIR] --out DIR [--threads N] "

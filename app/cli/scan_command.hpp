@@ -2,14 +2,15 @@
 // `strand-studio scan --in DIR --out MESH [--report FILE.json]`: the time-of-flight scan of
 // seed 002 (docs/scan.md) from a capture folder (docs/scan-format.md) to one watertight mesh of
 // body and hairstyle with hair / body labels.
-#include "app/cli/args.hpp"
+#include "app/cli/subcommand.hpp"
 
-#include <filesystem>
 #include <string>
 #include <vector>
 
 namespace ss::cli {
 
+// The declaration of scan for the subcommand table.
+const Subcommand& scan_subcommand();
 const std::vector<OptionSpec>& scan_options();
 inline constexpr const char* kScanUsage =
     "strand-studio scan --in DIR --out MESH [--report FILE.json] [--iterations N] [--depth D] "

@@ -3,42 +3,37 @@
 // [--report FILE.json] [--driver simulate|learned|rigid] [--model FILE]`: animates a hairstyle
 // under a head motion (guides simulated, or driven by a learned inertial model, or carried
 // rigidly; every strand following its nearest guides) and bakes one strand file per frame.
-#include "app/cli/args.hpp"
-#include "core/dynamics/body_collider.hpp"
-#include "core/scene/pose_track.hpp"
-#include "core/scene/strand_set.hpp"
+#include "app/cli/subcommand.hpp"
+#include "core/dynamics/animation_source.hpp"
 
 #include <cstdint>
 #include <filesystem>
-#include <memory>
 #include <optional>
 #include <string>
 #include <vector>
 
 namespace ss::cli {
 
-// A hairstyle to animate, at rest in head coordinates, what it collides with, and where it came
-// from (shared by simulate and train-dynamics).
-struct AnimationSource {
-  std::string name;
-  StrandSetData hair;
-  std::shared_ptr<const dynamics::BodyCollider> collider;
-  std::string collider_note;
-  std::optional<PoseTrackData> project_track;
+// A hairstyle to animate and where it came from (shared by simulate and train-dynamics).
+struct NamedSource {
+  std::string name;  // "demo wavy", "hair.ssproj (strand set 'Hair')"
+  dynamics::AnimationSource source;
 };
 // The demo hairstyle `style` (straight, wavy, curly; UsageError otherwise) with the analytic bust
 // as collider.
-AnimationSource demo_animation_source(const std::string& style, std::uint64_t seed);
+NamedSource demo_animation_source(const std::string& style, std::uint64_t seed);
 // The --project P / --demo STYLE choice of simulate and train-dynamics: exactly one given, and a
 // demo style that exists; UsageError otherwise.
 void check_animation_source_args(const std::optional<std::string>& project,
                                  const std::optional<std::string>& demo);
 // The strand set a project animates (dynamics::animation_source: the visible one with the most
 // strands, node transforms applied), its first closed mesh (a labelled scalp first) as collider,
-// and its first pose track. Throws on a bad project or one without strands.
-AnimationSource project_animation_source(const std::filesystem::path& path);
+// and its first pose track; prints the notes about meshes that cannot collide. Throws on a bad
+// project or one without strands.
+NamedSource project_animation_source(const std::filesystem::path& path);
 
-// The options of simulate (for help text and for the subcommand table).
+// The declaration of simulate for the subcommand table, and its options.
+const Subcommand& simulate_subcommand();
 const std::vector<OptionSpec>& simulate_options();
 inline constexpr const char* kSimulateUsage =
     "strand-studio simulate (--project P | --demo STYLE) --track PRESET|FILE --frames N --out DIR "

@@ -2,14 +2,15 @@
 // `strand-studio synth-capture --out DIR [--views N] [--size WxH] [--style S] [--seed S]`: renders
 // the demo head and hairstyle into a complete capture folder (docs/capture-folder.md) with its
 // cameras, masks and ground-truth strands.
-#include "app/cli/args.hpp"
+#include "app/cli/subcommand.hpp"
 
 #include <string>
 #include <vector>
 
 namespace ss::cli {
 
-// The options of synth-capture (for help text and for the subcommand table).
+// The declaration of synth-capture for the subcommand table, and its options.
+const Subcommand& synth_capture_subcommand();
 const std::vector<OptionSpec>& synth_capture_options();
 inline constexpr const char* kSynthCaptureUsage =
     "strand-studio synth-capture --out DIR [--views N] [--size WxH] "

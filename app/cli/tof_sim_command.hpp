@@ -2,14 +2,15 @@
 // `strand-studio tof-sim --out DIR [--seed S] [--views N] [--frames N] [--style S]`: simulates a
 // time-of-flight scan of the demo bust turning in front of one depth camera and writes it as a
 // TOF capture folder (docs/scan-format.md) with its ground truth.
-#include "app/cli/args.hpp"
+#include "app/cli/subcommand.hpp"
 
 #include <string>
 #include <vector>
 
 namespace ss::cli {
 
-// The options of tof-sim (for help text and for the subcommand table).
+// The declaration of tof-sim for the subcommand table, and its options.
+const Subcommand& tof_sim_subcommand();
 const std::vector<OptionSpec>& tof_sim_options();
 inline constexpr const char* kTofSimUsage =
     "strand-studio tof-sim --out DIR [--seed S] [--views N] [--frames N] "

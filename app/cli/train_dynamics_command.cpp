@@ -2,14 +2,12 @@
 
 #include "app/cli/simulate_command.hpp"
 #include "core/anim/pose_track_io.hpp"
-#include "core/dynamics/hair_animation.hpp"
-#include "core/dynamics/inertial_training.hpp"
+#include "core/dynamics/train_dynamics_job.hpp"
 #include "core/io/atomic_file.hpp"
 
 #include <tbb/global_control.h>
 #include <nlohmann/json.hpp>
 
-#include <charconv>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
@@ -32,179 +30,142 @@ std::vector<std::string> split(const std::string& text, char sep) {
   return parts;
 }
 
-}  // namespace
-
-const std::vector<OptionSpec>& train_dynamics_options() {
-  static const std::vector<OptionSpec> options = {
-      {"project", "P", "train on the first strand set of this project (.ssproj)"},
-      {"demo", "STYLE", "train on the demo hairstyle: straight, wavy or curly"},
-      {"out", "MODEL", "the model file to write (for simulate --driver learned --model)"},
-      {"report", "FILE.json", "write the held-out errors, speeds and training figures as JSON"},
-      {"tracks", "N", "training motions per preset (nod, shake, turn, walk; default 3)"},
-      {"track-files", "A,B,...", "train on these track files instead, the last one held out"},
-      {"frames", "N", "frames per preset motion (default 90)"},
-      {"fps", "F", "frame rate of the preset motions (default 30)"},
-      {"guides", "G", "guides of the hairstyle, as simulate chooses them (default 1000)"},
-      {"training-guides", "N", "guides simulated for training data (default 128)"},
-      {"hidden", "W,W,...", "hidden layer widths (default 64,64)"},
-      {"epochs", "E", "training epochs (default 40)"},
-      {"batches", "B", "mini-batches per epoch (default 200)"},
-      {"batch-size", "N", "point-frames per mini-batch (default 256)"},
-      {"learning-rate", "LR", "Adam step size (default 0.003)"},
-      {"seed", "S", "seed of the motions, weights and batches (default 1)"},
-      {"threads", "T", "worker threads (default: all cores)"},
-      {"help", "", "show this help"}};
-  return options;
+std::string widths_text(const std::vector<int>& widths) {
+  std::string out;
+  for (int w : widths) {
+    if (!out.empty()) out += ',';
+    out += std::to_string(w);
+  }
+  return out;
 }
 
-int run_train_dynamics(const std::vector<std::string>& words) {
-  std::optional<std::string> project, demo, report, track_files;
+struct TrainCommand {
+  std::optional<std::string> project, demo, report;
+  std::vector<std::string> track_files;
   fs::path out;
-  std::size_t per_preset = 3, frames = 90, guide_count = 1000;
-  double fps = 30;
   std::optional<int> threads;
-  dynamics::InertialTrainOptions options;
-  try {
-    const Args args(words, train_dynamics_options(), 0);
-    if (args.has("help")) {
-      std::cout << "usage: " << kTrainDynamicsUsage << "\n\n"
-                << kTrainDynamicsSummary << "\n\noptions:\n"
-                << options_help(train_dynamics_options());
-      return 0;
-    }
-    project = args.get("project");
-    demo = args.get("demo");
-    check_animation_source_args(project, demo);
-    const auto o = args.get("out");
-    if (!o) throw UsageError("--out MODEL is required");
-    out = *o;
-    report = args.get("report");
-    track_files = args.get("track-files");
-    if (track_files && (args.has("tracks") || args.has("frames") || args.has("fps")))
-      throw UsageError("--tracks, --frames and --fps go with preset motions, not --track-files");
-    if (track_files) {
-      const auto files = split(*track_files, ',');
-      if (files.size() < 2)
-        throw UsageError("--track-files: give two files or more (the last one is held out)");
-      for (const auto& f : files)
-        if (!anim::is_pose_track_file(f))
-          throw UsageError("--track-files: '" + f + "' is no track file (.json .csv .gltf .glb)");
-    }
-    if (auto v = args.get("tracks"))
-      per_preset = static_cast<std::size_t>(parse_count_in(*v, "tracks", 1, 100));
-    if (auto v = args.get("frames"))
-      frames = static_cast<std::size_t>(parse_count_in(*v, "frames", 3, 100000));
-    if (auto v = args.get("fps")) fps = parse_real_in(*v, "fps", 1, 1000);
-    if (auto v = args.get("guides"))
-      guide_count = static_cast<std::size_t>(parse_count_in(*v, "guides", 1, 1'000'000));
-    if (auto v = args.get("training-guides"))
-      options.training_guides =
-          static_cast<std::size_t>(parse_count_in(*v, "training-guides", 1, 1'000'000));
-    if (auto v = args.get("hidden")) {
-      options.hidden.clear();
-      for (const auto& w : split(*v, ','))
-        options.hidden.push_back(static_cast<int>(parse_count_in(w, "hidden", 1, 4096)));
-      if (options.hidden.empty() || options.hidden.size() > 14)
-        throw UsageError("--hidden: give 1 to 14 widths");
-    }
-    if (auto v = args.get("epochs"))
-      options.epochs = static_cast<int>(parse_count_in(*v, "epochs", 1, 100000));
-    if (auto v = args.get("batches"))
-      options.batches_per_epoch =
-          static_cast<std::size_t>(parse_count_in(*v, "batches", 1, 1 << 24));
-    if (auto v = args.get("batch-size"))
-      options.batch_size = static_cast<std::size_t>(parse_count_in(*v, "batch-size", 1, 1 << 20));
-    if (auto v = args.get("learning-rate"))
-      options.learning_rate = static_cast<float>(parse_real_in(*v, "learning-rate", 1e-7, 1));
-    if (auto v = args.get("seed")) options.seed = parse_count_in(*v, "seed", 0, ~0ull);
-    if (auto v = args.get("threads"))
-      threads = static_cast<int>(parse_count_in(*v, "threads", 1, 1024));
-  } catch (const UsageError& e) {
-    std::cerr << "strand-studio train-dynamics: " << e.what() << " (see --help)\n";
-    return 2;
-  }
+  dynamics::TrainDynamicsJobOptions job;
+};
 
-  try {
-    std::optional<tbb::global_control> limit;
-    if (threads)
-      limit.emplace(tbb::global_control::max_allowed_parallelism,
-                    static_cast<std::size_t>(*threads));
-    std::vector<PoseTrackData> tracks;
-    std::string motion;
-    if (track_files) {
-      for (const auto& f : split(*track_files, ',')) {
-        anim::PoseTrackFile t = anim::read_pose_track(f);
-        for (const auto& w : t.warnings) std::cout << "warning: " << w << "\n";
-        tracks.push_back(std::move(t.track));
-      }
-      options.held_out_count = 1;
-      motion = std::to_string(tracks.size() - 1) + " track files, the last held out";
-    } else {
-      tracks = dynamics::make_training_tracks(per_preset, frames, fps, options.seed);
-      options.held_out = dynamics::make_training_tracks(1, frames, fps, options.seed + 1000003);
-      motion = std::to_string(tracks.size()) + " preset motions of " + std::to_string(frames) +
-               " frames at " + std::to_string(static_cast<int>(std::lround(fps))) +
-               " fps, 4 held-out motions of another draw";
+void parse_motion(const Args& args, TrainCommand& c) {
+  if (auto files = args.get("track-files")) {
+    if (args.has("tracks") || args.has("frames") || args.has("fps"))
+      throw UsageError("--tracks, --frames and --fps go with preset motions, not --track-files");
+    c.track_files = split(*files, ',');
+    if (c.track_files.size() < 2)
+      throw UsageError("--track-files: give two files or more (the last one is held out)");
+    for (const auto& f : c.track_files)
+      if (!anim::is_pose_track_file(f))
+        throw UsageError("--track-files: '" + f + "' is no track file (.json .csv .gltf .glb)");
+  }
+  if (auto v = args.get("tracks"))
+    c.job.tracks_per_preset = static_cast<std::size_t>(parse_count_in(*v, "tracks", 1, 100));
+  if (auto v = args.get("frames"))
+    c.job.frames = static_cast<std::size_t>(parse_count_in(*v, "frames", 3, 100000));
+  if (auto v = args.get("fps")) c.job.frames_per_second = parse_real_in(*v, "fps", 1, 1000);
+  if (auto v = args.get("guides"))
+    c.job.guide_count = static_cast<std::size_t>(parse_count_in(*v, "guides", 1, 1'000'000));
+}
+
+void parse_training(const Args& args, dynamics::InertialTrainOptions& o) {
+  if (auto v = args.get("training-guides"))
+    o.training_guides =
+        static_cast<std::size_t>(parse_count_in(*v, "training-guides", 1, 1'000'000));
+  if (auto v = args.get("hidden")) {
+    o.hidden.clear();
+    for (const auto& w : split(*v, ','))
+      o.hidden.push_back(static_cast<int>(parse_count_in(w, "hidden", 1, 4096)));
+    if (o.hidden.empty() || o.hidden.size() > 14) throw UsageError("--hidden: give 1 to 14 widths");
+  }
+  if (auto v = args.get("epochs"))
+    o.epochs = static_cast<int>(parse_count_in(*v, "epochs", 1, 100000));
+  if (auto v = args.get("batches"))
+    o.batches_per_epoch = static_cast<std::size_t>(parse_count_in(*v, "batches", 1, 1 << 24));
+  if (auto v = args.get("batch-size"))
+    o.batch_size = static_cast<std::size_t>(parse_count_in(*v, "batch-size", 1, 1 << 20));
+  if (auto v = args.get("learning-rate"))
+    o.learning_rate = static_cast<float>(parse_real_in(*v, "learning-rate", 1e-7, 1));
+  if (auto v = args.get("seed")) o.seed = parse_count_in(*v, "seed", 0, ~0ull);
+}
+
+TrainCommand parse_train(const Args& args) {
+  TrainCommand c;
+  c.project = args.get("project");
+  c.demo = args.get("demo");
+  check_animation_source_args(c.project, c.demo);
+  const auto o = args.get("out");
+  if (!o) throw UsageError("--out MODEL is required");
+  c.out = *o;
+  c.report = args.get("report");
+  parse_motion(args, c);
+  parse_training(args, c.job.train);
+  if (auto v = args.get("threads"))
+    c.threads = static_cast<int>(parse_count_in(*v, "threads", 1, 1024));
+  return c;
+}
+
+std::string motion_text(const TrainCommand& c) {
+  if (!c.track_files.empty())
+    return std::to_string(c.track_files.size() - 1) + " track files, the last held out";
+  const dynamics::TrainDynamicsJobOptions& j = c.job;
+  return std::to_string(4 * j.tracks_per_preset) + " preset motions of " +
+         std::to_string(j.frames) + " frames at " +
+         std::to_string(static_cast<int>(std::lround(j.frames_per_second))) +
+         " fps, 4 held-out motions of another draw";
+}
+
+// Prints the stages and the loss of every epoch.
+std::function<void(const dynamics::InertialTrainProgress&)> printed_progress(int epochs) {
+  return [epochs, last_stage = std::string()](const dynamics::InertialTrainProgress& p) mutable {
+    if (p.stage == "training") {
+      char line[128];
+      std::snprintf(line, sizeof(line), "  epoch %d/%d: loss %.4g\n",
+                    static_cast<int>(std::lround(p.fraction * epochs)), epochs, p.loss);
+      std::cout << line << std::flush;
+    } else if (p.stage != last_stage) {
+      std::cout << p.stage << " ...\n" << std::flush;
     }
-    const AnimationSource src =
-        demo ? demo_animation_source(*demo, options.seed) : project_animation_source(*project);
-    dynamics::HairAnimationOptions ho;
-    ho.guide_count = guide_count;
-    ho.settle_seconds = 0;
-    const dynamics::HairAnimation animation(src.hair, src.collider, ho);
-    const StrandSetData& guides = animation.follower().guide_rest();
-    std::cout << src.name << ": " << guides.strand_count() << " guides of "
-              << src.hair.strand_count() << " strands; collides with " << src.collider_note
-              << "\ntraining on " << motion << ", "
-              << std::min(options.training_guides, guides.strand_count()) << " guides simulated\n";
-    std::string last_stage;
-    const dynamics::InertialTrainResult result = dynamics::train_inertial_model(
-        guides, src.collider, tracks, options, [&](const dynamics::InertialTrainProgress& p) {
-          if (p.stage == "training") {
-            char line[128];
-            std::snprintf(line, sizeof(line), "  epoch %d/%d: loss %.4g\n",
-                          static_cast<int>(std::lround(p.fraction * options.epochs)),
-                          options.epochs, p.loss);
-            std::cout << line << std::flush;
-          } else if (p.stage != last_stage) {
-            std::cout << p.stage << " ...\n" << std::flush;
-          }
-          last_stage = p.stage;
-          return true;
-        });
-    dynamics::save_inertial_model(out, result.model);
-    const dynamics::InertialReport& r = result.report;
-    const dynamics::InertialErrors& e = r.held_out;
-    char line[512];
-    std::snprintf(line, sizeof(line),
-                  "held-out error against the simulator (%zu frames x %zu points): learned mean "
-                  "%.2f mm, RMS %.2f mm, max %.1f mm; rigid hair mean %.2f mm, RMS %.2f mm, max "
-                  "%.1f mm\n",
-                  e.frames, e.points, 1e3 * e.learned_mean_m, 1e3 * e.learned_rms_m,
-                  1e3 * e.learned_max_m, 1e3 * e.rigid_mean_m, 1e3 * e.rigid_rms_m,
-                  1e3 * e.rigid_max_m);
-    std::cout << line;
-    std::snprintf(line, sizeof(line),
-                  "%zu guides: learned driver %.2f ms per frame, simulator %.2f ms per frame; "
-                  "%zu steps in %.1f s, final loss %.4g\n",
-                  guides.strand_count(), r.learned_ms_per_frame, r.simulator_ms_per_frame, r.steps,
-                  r.training_seconds, r.final_loss);
-    std::cout << line << "wrote " << out.string() << " (" << result.model.parameter_count()
-              << " parameters)\n";
-    if (report) {
-      const nlohmann::json j = {
-          {"source", src.name},
-          {"collider", src.collider_note},
-          {"model", out.string()},
-          {"guides", guides.strand_count()},
-          {"training_guides", std::min(options.training_guides, guides.strand_count())},
-          {"training_tracks", tracks.size() - (track_files ? 1 : 0)},
-          {"hidden", options.hidden},
-          {"parameters", result.model.parameter_count()},
-          {"epochs", options.epochs},
-          {"steps", r.steps},
-          {"final_loss", r.final_loss},
-          {"training_seconds", r.training_seconds},
+    last_stage = p.stage;
+  };
+}
+
+void print_result(const dynamics::TrainDynamicsJobResult& r, const fs::path& out) {
+  const dynamics::InertialReport& rep = r.trained.report;
+  const dynamics::InertialErrors& e = rep.held_out;
+  char line[512];
+  std::snprintf(line, sizeof(line),
+                "held-out error against the simulator (%zu frames x %zu points): learned mean "
+                "%.2f mm, RMS %.2f mm, max %.1f mm; rigid hair mean %.2f mm, RMS %.2f mm, max "
+                "%.1f mm\n",
+                e.frames, e.points, 1e3 * e.learned_mean_m, 1e3 * e.learned_rms_m,
+                1e3 * e.learned_max_m, 1e3 * e.rigid_mean_m, 1e3 * e.rigid_rms_m,
+                1e3 * e.rigid_max_m);
+  std::cout << line;
+  std::snprintf(line, sizeof(line),
+                "%zu guides: learned driver %.2f ms per frame, simulator %.2f ms per frame; "
+                "%zu steps in %.1f s, final loss %.4g\n",
+                r.guides, rep.learned_ms_per_frame, rep.simulator_ms_per_frame, rep.steps,
+                rep.training_seconds, rep.final_loss);
+  std::cout << line << "wrote " << out.string() << " (" << r.trained.model.parameter_count()
+            << " parameters)\n";
+}
+
+nlohmann::json train_report(const TrainCommand& c, const NamedSource& src,
+                            const dynamics::TrainDynamicsJobResult& r) {
+  const dynamics::InertialReport& rep = r.trained.report;
+  const dynamics::InertialErrors& e = rep.held_out;
+  return {{"source", src.name},
+          {"collider", src.source.collider_note},
+          {"model", c.out.string()},
+          {"guides", r.guides},
+          {"training_guides", r.training_guides},
+          {"training_tracks", r.training_tracks},
+          {"hidden", c.job.train.hidden},
+          {"parameters", r.trained.model.parameter_count()},
+          {"epochs", c.job.train.epochs},
+          {"steps", rep.steps},
+          {"final_loss", rep.final_loss},
+          {"training_seconds", rep.training_seconds},
           {"held_out_frames", e.frames},
           {"held_out_points", e.points},
           {"learned_mean_error_m", e.learned_mean_m},
@@ -213,19 +174,81 @@ int run_train_dynamics(const std::vector<std::string>& words) {
           {"rigid_mean_error_m", e.rigid_mean_m},
           {"rigid_rms_error_m", e.rigid_rms_m},
           {"rigid_max_error_m", e.rigid_max_m},
-          {"learned_ms_per_frame", r.learned_ms_per_frame},
-          {"simulator_ms_per_frame", r.simulator_ms_per_frame}};
-      write_file_atomic(*report, j.dump(2) + "\n");
-      std::cout << "wrote " << *report << "\n";
-    }
-    return 0;
-  } catch (const UsageError& e) {
-    std::cerr << "strand-studio train-dynamics: " << e.what() << " (see --help)\n";
-    return 2;
-  } catch (const std::exception& e) {
-    std::cerr << "strand-studio train-dynamics: " << e.what() << "\n";
-    return 1;
+          {"learned_ms_per_frame", rep.learned_ms_per_frame},
+          {"simulator_ms_per_frame", rep.simulator_ms_per_frame}};
+}
+
+int train(const TrainCommand& command) {
+  TrainCommand c = command;
+  std::optional<tbb::global_control> limit;
+  if (c.threads)
+    limit.emplace(tbb::global_control::max_allowed_parallelism,
+                  static_cast<std::size_t>(*c.threads));
+  for (const auto& f : c.track_files) {
+    anim::PoseTrackFile t = anim::read_pose_track(f);
+    for (const auto& w : t.warnings) std::cout << "warning: " << w << "\n";
+    c.job.tracks.push_back(std::move(t.track));
   }
+  const NamedSource src = c.demo ? demo_animation_source(*c.demo, c.job.train.seed)
+                                 : project_animation_source(*c.project);
+  const std::size_t guides = std::min(c.job.guide_count, src.source.hair.strand_count());
+  std::cout << src.name << ": " << guides << " guides of " << src.source.hair.strand_count()
+            << " strands; collides with " << src.source.collider_note << "\ntraining on "
+            << motion_text(c) << ", " << std::min(c.job.train.training_guides, guides)
+            << " guides simulated\n";
+  const dynamics::TrainDynamicsJobResult r = dynamics::run_train_dynamics_job(
+      src.source, c.job, nullptr, printed_progress(c.job.train.epochs));
+  dynamics::save_inertial_model(c.out, r.trained.model);
+  print_result(r, c.out);
+  if (c.report) {
+    write_file_atomic(*c.report, train_report(c, src, r).dump(2) + "\n");
+    std::cout << "wrote " << *c.report << "\n";
+  }
+  return 0;
+}
+
+}  // namespace
+
+const Subcommand& train_dynamics_subcommand() {
+  static const dynamics::TrainDynamicsJobOptions kDefaults;
+  static const Subcommand command = make_subcommand<TrainCommand>(
+      "train-dynamics", kTrainDynamicsSummary, kTrainDynamicsUsage,
+      {
+          {"project", "P", "train on the first strand set of this project (.ssproj)"},
+          {"demo", "STYLE", "train on the demo hairstyle: straight, wavy or curly"},
+          {"out", "MODEL", "the model file to write (for simulate --driver learned --model)"},
+          {"report", "FILE.json", "write the held-out errors, speeds and training figures as JSON"},
+          {"tracks", "N", "training motions per preset (nod, shake, turn, walk)",
+           default_text(kDefaults.tracks_per_preset)},
+          {"track-files", "A,B,...", "train on these track files instead, the last one held out"},
+          {"frames", "N", "frames per preset motion", default_text(kDefaults.frames)},
+          {"fps", "F", "frame rate of the preset motions",
+           default_text(kDefaults.frames_per_second)},
+          {"guides", "G", "guides of the hairstyle, as simulate chooses them",
+           default_text(kDefaults.guide_count)},
+          {"training-guides", "N", "guides simulated for training data",
+           default_text(kDefaults.train.training_guides)},
+          {"hidden", "W,W,...", "hidden layer widths", widths_text(kDefaults.train.hidden)},
+          {"epochs", "E", "training epochs", default_text(kDefaults.train.epochs)},
+          {"batches", "B", "mini-batches per epoch",
+           default_text(kDefaults.train.batches_per_epoch)},
+          {"batch-size", "N", "point-frames per mini-batch",
+           default_text(kDefaults.train.batch_size)},
+          {"learning-rate", "LR", "Adam step size", default_text(kDefaults.train.learning_rate)},
+          {"seed", "S", "seed of the motions, weights and batches",
+           default_text(static_cast<double>(kDefaults.train.seed))},
+          {"threads", "T", "worker threads (default: all cores)"},
+      },
+      0, parse_train, train);
+  return command;
+}
+
+const std::vector<OptionSpec>& train_dynamics_options() {
+  return train_dynamics_subcommand().options;
+}
+
+int run_train_dynamics(const std::vector<std::string>& words) {
+  return run_subcommand(train_dynamics_subcommand(), words);
 }
 
 }  // namespace ss::cli

@@ -2,14 +2,15 @@
 // `strand-studio train-dynamics (--project P | --demo STYLE) --out MODEL [--report FILE.json]`:
 // trains the learned inertial model (HADES eq. 6, core/dynamics/inertial_training) on sequences
 // recorded from the guide simulator and writes its weights for `simulate --driver learned`.
-#include "app/cli/args.hpp"
+#include "app/cli/subcommand.hpp"
 
 #include <string>
 #include <vector>
 
 namespace ss::cli {
 
-// The options of train-dynamics (for help text and for the subcommand table).
+// The declaration of train-dynamics for the subcommand table, and its options.
+const Subcommand& train_dynamics_subcommand();
 const std::vector<OptionSpec>& train_dynamics_options();
 inline constexpr const char* kTrainDynamicsUsage =
     "strand-studio train-dynamics (--project P | --demo STYLE) --out MODEL [--report FILE.json]";

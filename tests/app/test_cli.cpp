@@ -1,9 +1,13 @@
 // The strand-studio command line as a user meets it: help, errors, exit codes, outputs.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <fstream>
+#include <sstream>
 
+#include "app/cli/cli.hpp"
 #include "core/io/png_image.hpp"
+#include "support/captured_run.hpp"
 #include "support/test_paths.hpp"
 
 namespace ss {
@@ -21,6 +25,71 @@ TEST(Cli, HelpListsSubcommandsAndEachHasHelp) {
     const auto sub_help = test::run_command(studio() + " " + sub + " --help");
     EXPECT_EQ(sub_help.exit_code, 0) << sub;
     EXPECT_NE(sub_help.output.find("usage: strand-studio"), std::string::npos) << sub;
+  }
+}
+
+TEST(Cli, HelpPutsEverySubcommandOnItsOwnLineWithItsSummary) {
+  const test::Outcome help = test::run_captured(cli::run, {"--help"});
+  ASSERT_EQ(help.code, 0);
+  std::vector<std::string> lines;
+  std::istringstream in(help.out);
+  for (std::string line; std::getline(in, line);) lines.push_back(line);
+  std::size_t column = std::string::npos;
+  for (const cli::Subcommand& s : cli::subcommands()) {
+    bool found = false;
+    for (const std::string& line : lines) {
+      if (line.rfind("  " + s.name + " ", 0) != 0) continue;
+      const std::size_t at = line.find(s.summary);
+      ASSERT_NE(at, std::string::npos) << line;
+      EXPECT_EQ(line.substr(at), s.summary) << line;
+      // The summaries start in one column, past the longest name.
+      if (column == std::string::npos) column = at;
+      EXPECT_EQ(at, column) << line;
+      EXPECT_GT(at, 2 + s.name.size()) << line;
+      found = true;
+    }
+    EXPECT_TRUE(found) << s.name << " in\n" << help.out;
+  }
+}
+
+// Usage errors and --help are answered by the one dispatcher, the same way for every subcommand.
+TEST(Cli, EverySubcommandHandlesHelpAndUsageErrorsTheSameWay) {
+  ASSERT_GE(cli::subcommands().size(), 14u);
+  for (const cli::Subcommand& s : cli::subcommands()) {
+    const std::string prefix = "strand-studio " + s.name + ": ";
+    const test::Outcome unknown = test::run_captured(cli::run, {s.name, "--no-such-option"});
+    EXPECT_EQ(unknown.code, 2) << s.name;
+    EXPECT_EQ(unknown.err, prefix + "unknown option --no-such-option (see --help)\n") << s.name;
+    EXPECT_EQ(unknown.out, "") << s.name;
+
+    const auto valued = std::find_if(s.options.begin(), s.options.end(),
+                                     [](const cli::OptionSpec& o) { return !o.value.empty(); });
+    ASSERT_NE(valued, s.options.end()) << s.name;
+    const test::Outcome missing = test::run_captured(cli::run, {s.name, "--" + valued->name});
+    EXPECT_EQ(missing.code, 2) << s.name;
+    EXPECT_EQ(missing.err, prefix + "--" + valued->name + " needs a value (" + valued->value +
+                               ") (see --help)\n")
+        << s.name;
+
+    const test::Outcome help = test::run_captured(cli::run, {s.name, "--help"});
+    EXPECT_EQ(help.code, 0) << s.name;
+    EXPECT_EQ(help.err, "") << s.name;
+    EXPECT_EQ(help.out.rfind("usage: " + s.usage + "\n", 0), 0u) << help.out;
+    EXPECT_NE(help.out.find(s.summary), std::string::npos) << help.out;
+    for (const cli::OptionSpec& o : s.options)
+      EXPECT_NE(help.out.find("  --" + o.name), std::string::npos) << s.name << " --" << o.name;
+  }
+}
+
+TEST(Cli, WorkspaceNamesListEveryWorkspace) {
+  const std::string all = "capture, scan, groom, fit, animate";
+  const test::Outcome bad = test::run_captured(
+      cli::run, {"snapshot", "--demo", "wavy", "--workspace", "attic", "--out", "x.png"});
+  EXPECT_EQ(bad.code, 2);
+  EXPECT_NE(bad.err.find("(" + all + ")"), std::string::npos) << bad.err;
+  for (const char* sub : {"studio", "snapshot"}) {
+    const test::Outcome help = test::run_captured(cli::run, {sub, "--help"});
+    EXPECT_NE(help.out.find(all), std::string::npos) << help.out;
   }
 }
 
