@@ -6,8 +6,6 @@
 #include "core/io/project_file.hpp"
 #include "core/io/strand_file.hpp"
 
-#include <charconv>
-#include <cmath>
 #include <cstdio>
 #include <iostream>
 #include <memory>

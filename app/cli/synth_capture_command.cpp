@@ -4,8 +4,8 @@
 
 #include <unistd.h>
 
-#include <charconv>
 #include <cstdio>
+#include <functional>
 #include <iostream>
 #include <sstream>
 

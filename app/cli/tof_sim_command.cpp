@@ -16,8 +16,6 @@ namespace ss::cli {
 
 namespace {
 
-constexpr const char* kPrefix = "strand-studio tof-sim: ";
-
 double seconds_since(std::chrono::steady_clock::time_point start) {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
 }
