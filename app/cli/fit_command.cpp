@@ -47,27 +47,6 @@ std::string prf_line(const std::vector<PrfScore>& scores) {
 
 }  // namespace
 
-const std::vector<OptionSpec>& fit_options() {
-  static const std::vector<OptionSpec> options = {
-      {"capture", "DIR", "capture folder (docs/capture-folder.md)"},
-      {"mesh", "M", "scan or imported hair mesh (.ply .obj); default: visual hull of the masks"},
-      {"head", "M", "labelled head mesh (.ply with 'label') instead of the folder's head.obj"},
-      {"init", "NAME", "groom (generic groom, default) or grow (follow the maps in the volume)"},
-      {"iterations", "N", "Adam iterations (default 400)"},
-      {"out", "FILE", "fitted strands (.hair .data .bin .ply .obj)"},
-      {"gt", "GT",
-       "ground-truth strands for P/R/F before and after the fit (default: the capture's "
-       "strands.hair, in its units and up axis, when it has one)"},
-      {"report", "FILE.json", "loss per term and seconds per iteration, metrics with --gt"},
-      {"strands", "K", "number of strands (default 10000)"},
-      {"length", "L", "initial strand length in metres (default 0.25)"},
-      {"lr", "R", "learning rate in segment lengths per step (default 3e-2)"},
-      {"views-per-iteration", "V", "views per iteration, cycling through all (default 0 = all)"},
-      {"seed", "S", "root sampling seed (default 1)"},
-      {"help", "", "show this help"}};
-  return options;
-}
-
 namespace {
 
 // The command's words as the fit pipeline's options. Throws UsageError.
@@ -201,27 +180,42 @@ int execute_fit(const FitCommand& c) {
 
 }  // namespace
 
+const Subcommand& fit_subcommand() {
+  // The defaults shown are the pipeline's own (fit::FitJobOptions), the only place they are set.
+  static const fit::FitJobOptions d;
+  static const Subcommand command = make_subcommand<FitCommand>(
+      "fit", kFitSummary, kFitUsage,
+      {
+          {"capture", "DIR", "capture folder (docs/capture-folder.md)"},
+          {"mesh", "M",
+           "scan or imported hair mesh (.ply .obj); default: visual hull of the masks"},
+          {"head", "M", "labelled head mesh (.ply with 'label') instead of the folder's head.obj"},
+          {"init", "NAME", "groom (generic groom) or grow (follow the maps in the volume)",
+           fit::init_method_name(d.init)},
+          {"iterations", "N", "Adam iterations", std::to_string(d.solver.iterations)},
+          {"out", "FILE", "fitted strands (.hair .data .bin .ply .obj)"},
+          {"gt", "GT",
+           "ground-truth strands for P/R/F before and after the fit; default: the capture's "
+           "strands.hair, in its units and up axis, when it has one"},
+          {"report", "FILE.json", "loss per term and seconds per iteration, metrics with a truth"},
+          {"strands", "K", "number of strands", std::to_string(d.init_options.strands)},
+          {"length", "L", "initial strand length in metres", default_text(d.init_options.length)},
+          {"lr", "R", "learning rate in segment lengths per step",
+           default_text(d.solver.learning_rate)},
+          {"views-per-iteration", "V", "views per iteration, cycling through all (0 = all)",
+           std::to_string(d.solver.views_per_iteration)},
+          {"seed", "S", "root sampling seed", std::to_string(d.init_options.seed)},
+      },
+      0, parse_fit_command, execute_fit);
+  return command;
+}
+
+const std::vector<OptionSpec>& fit_options() {
+  return fit_subcommand().options;
+}
+
 int run_fit(const std::vector<std::string>& words) {
-  FitCommand command;
-  try {
-    const Args args(words, fit_options(), 0);
-    if (args.has("help")) {
-      std::cout << "usage: " << kFitUsage << "\n\n"
-                << kFitSummary << "\n\noptions:\n"
-                << options_help(fit_options());
-      return 0;
-    }
-    command = parse_fit_command(args);
-  } catch (const UsageError& e) {
-    std::cerr << "strand-studio fit: " << e.what() << " (see --help)\n";
-    return 2;
-  }
-  try {
-    return execute_fit(command);
-  } catch (const std::exception& e) {
-    std::cerr << "strand-studio fit: " << e.what() << "\n";
-    return 1;
-  }
+  return run_subcommand(fit_subcommand(), words);
 }
 
 }  // namespace ss::cli
