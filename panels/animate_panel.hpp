@@ -3,6 +3,8 @@
 #include "core/anim/motion_presets.hpp"
 #include "core/dynamics/hair_animation.hpp"
 #include "core/dynamics/inertial_training.hpp"
+#include "core/dynamics/simulate_job.hpp"
+#include "core/dynamics/train_dynamics_job.hpp"
 #include "core/jobs/job_runner.hpp"
 #include "core/scene/scene.hpp"
 #include "panels/workspace_module.hpp"
@@ -45,18 +47,15 @@ struct AnimateViewState {
   // Track: the preset below, or the scene's first pose track.
   bool use_scene_track = false;
   anim::MotionPresetParams preset = anim::motion_preset_params(anim::MotionPreset::Shake);
-  dynamics::HairAnimationOptions options;
+  // The bake's options: the simulate job's defaults (every strand collides with the body).
+  dynamics::HairAnimationOptions options = dynamics::SimulateJobOptions{}.animation;
   int budget_mib = 1024;  // memory the full frames of the cache may take
   // The learned inertial model (options.driver = Learned uses it), trained in the studio or
   // loaded, with its held-out report.
   std::shared_ptr<const dynamics::InertialModel> model;
   std::optional<dynamics::InertialReport> model_report;
   std::string model_source;  // "trained on ...", or the file it was loaded from
-  dynamics::InertialTrainOptions train_options = [] {
-    dynamics::InertialTrainOptions t;
-    t.held_out_count = 4;  // of the 12 motions (3 per preset)
-    return t;
-  }();
+  dynamics::InertialTrainOptions train_options = dynamics::TrainDynamicsJobOptions{}.train;
   bool training = false;
   std::shared_ptr<const AnimationCache> cache;
   bool baking = false;

@@ -23,7 +23,7 @@ void motion_section(AnimatePanelContext& ctx) {
   ImGui::RadioButton("Scene track", &source, 1);
   if (!scene_track) ImGui::EndDisabled();
   st.use_scene_track = source == 1 && scene_track;
-  ImGui::SameLine();
+  same_line_if_room("Import track...");
   if (ImGui::SmallButton("Import track...")) {
     AnimateCommands& commands = ctx.commands;
     open_file_dialog(
@@ -196,16 +196,16 @@ void trails_section(AnimatePanelContext& ctx) {
   ImGui::SetNextItemWidth(100);
   ImGui::InputInt("##trail guide", &add);
   add = std::clamp(add, 0, std::max(0, guides - 1));
-  ImGui::SameLine();
+  same_line_if_room("Add guide");
   if (ImGui::SmallButton("Add guide") && guides > 0 &&
       std::find(st.trail_guides.begin(), st.trail_guides.end(), add) == st.trail_guides.end())
     st.trail_guides.push_back(add);
-  ImGui::SameLine();
+  same_line_if_room("Spread 12");
   if (ImGui::SmallButton("Spread 12") && guides > 0) {
     st.trail_guides.clear();
     for (int i = 0; i < std::min(12, guides); ++i) st.trail_guides.push_back(i * guides / 12);
   }
-  ImGui::SameLine();
+  same_line_if_room("Clear");
   if (ImGui::SmallButton("Clear")) st.trail_guides.clear();
   if (!st.trail_guides.empty()) ImGui::TextDisabled("%zu guides trailed", st.trail_guides.size());
 }
@@ -243,9 +243,8 @@ void export_section(AnimatePanelContext& ctx) {
 }  // namespace
 
 void draw_animate_view(AnimatePanelContext& ctx, const Rect& rect) {
-  begin_fixed_window("Animate", rect);
+  begin_workspace_panel("Animate", rect);
   // Room for the labels on the right of the narrow panel.
-  ImGui::PushItemWidth(-ImGui::GetFontSize() * 7.5f);
   if (ImGui::CollapsingHeader("Head motion", ImGuiTreeNodeFlags_DefaultOpen)) motion_section(ctx);
   if (ImGui::CollapsingHeader("Dynamics")) dynamics_section(ctx);
   if (ImGui::CollapsingHeader("Learned inertia")) driver_section(ctx);
@@ -253,8 +252,7 @@ void draw_animate_view(AnimatePanelContext& ctx, const Rect& rect) {
   if (ImGui::CollapsingHeader("Timeline", ImGuiTreeNodeFlags_DefaultOpen)) timeline_section(ctx);
   if (ImGui::CollapsingHeader("Motion trails", ImGuiTreeNodeFlags_DefaultOpen)) trails_section(ctx);
   if (ImGui::CollapsingHeader("Export")) export_section(ctx);
-  ImGui::PopItemWidth();
-  ImGui::End();
+  end_workspace_panel();
 }
 
 void draw_animate_overlay(AnimatePanelContext& ctx, const ViewCamera& camera, ImVec2 origin) {

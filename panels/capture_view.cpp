@@ -7,7 +7,7 @@
 namespace ss {
 
 void draw_capture_view(CapturePanelContext& ctx, const Rect& rect) {
-  begin_fixed_window("Capture", rect);
+  begin_workspace_panel("Capture", rect);
   CaptureViewState& st = ctx.capture;
   if (ImGui::Button("Open capture folder..."))
     open_folder_dialog(
@@ -17,7 +17,7 @@ void draw_capture_view(CapturePanelContext& ctx, const Rect& rect) {
   const auto rig = rig_node ? rig_node->as<CameraRigData>() : nullptr;
   if (!rig || rig->cameras.empty()) {
     ImGui::TextDisabled("No camera rig in the scene.");
-    ImGui::End();
+    end_workspace_panel();
     return;
   }
   const int count = static_cast<int>(rig->cameras.size());
@@ -26,7 +26,8 @@ void draw_capture_view(CapturePanelContext& ctx, const Rect& rect) {
   for (int i = 0; i < count; ++i)
     if (find_camera_layers(ctx.scene, rig_node->id, i).orientation) ++with_maps;
 
-  ImGui::Text("%s: %d cameras, %d with orientation maps", rig_node->name.c_str(), count, with_maps);
+  ImGui::TextWrapped("%s: %d cameras, %d with orientation maps", rig_node->name.c_str(), count,
+                     with_maps);
   if (ImGui::BeginListBox("##cameras", ImVec2(-1, std::min(150.f, rect.size.y * 0.3f)))) {
     for (int i = 0; i < count; ++i) {
       const Camera& c = rig->cameras[static_cast<std::size_t>(i)];
@@ -43,13 +44,13 @@ void draw_capture_view(CapturePanelContext& ctx, const Rect& rect) {
     ImGui::EndListBox();
   }
   if (ImGui::RadioButton("3D view", !st.image_view)) st.image_view = false;
-  ImGui::SameLine();
+  same_line_if_room("Camera image", ImGui::GetFrameHeight());
   if (ImGui::RadioButton("Camera image", st.image_view)) st.image_view = true;
   if (ImGui::Button("Look through this camera")) {
     st.image_view = false;
     ctx.viewport.rig_camera = st.camera;
   }
-  ImGui::SameLine();
+  same_line_if_room("Fit image");
   if (ImGui::Button("Fit image")) st.zoom = 0.f, st.centre = {-1.f, -1.f};
 
   ImGui::Separator();
@@ -84,7 +85,7 @@ void draw_capture_view(CapturePanelContext& ctx, const Rect& rect) {
       ImGui::CollapsingHeader(("Problems (" + std::to_string(st.problems.size()) + ")").c_str())) {
     for (const std::string& p : st.problems) ImGui::TextWrapped("%s", p.c_str());
   }
-  ImGui::End();
+  end_workspace_panel();
 }
 
 }  // namespace ss

@@ -47,7 +47,7 @@ void options_section(FitPanelContext& ctx) {
     init.strands = static_cast<std::size_t>(std::clamp(strands, 1, 1000000));
   int method = st.job.init == fit::InitMethod::Grow ? 1 : 0;
   ImGui::RadioButton("Generic groom", &method, 0);
-  ImGui::SameLine();
+  same_line_if_room("Grow along maps", ImGui::GetFrameHeight());
   ImGui::RadioButton("Grow along maps", &method, 1);
   st.job.init = method == 1 ? fit::InitMethod::Grow : fit::InitMethod::Groom;
   float length_cm = init.length * 100.f;
@@ -57,7 +57,7 @@ void options_section(FitPanelContext& ctx) {
   float lr = static_cast<float>(o.learning_rate);
   if (ImGui::SliderFloat("Learning rate", &lr, 1e-4f, 0.2f, "%.4f", ImGuiSliderFlags_Logarithmic))
     o.learning_rate = lr;
-  ImGui::SliderInt("Views per iteration", &o.views_per_iteration, 0, 64,
+  ImGui::SliderInt("Views / iteration", &o.views_per_iteration, 0, 64,
                    o.views_per_iteration ? "%d" : "all");
   if (ImGui::TreeNode("Weights")) {
     auto weight = [](const char* label, double* w) {
@@ -171,8 +171,7 @@ void metrics_section(const FitRun& run) {
 }  // namespace
 
 void draw_fit_view(FitPanelContext& ctx, const Rect& rect) {
-  begin_fixed_window("Fit", rect);
-  ImGui::PushItemWidth(-ImGui::GetFontSize() * 7.5f);
+  begin_workspace_panel("Fit", rect);
   controls_section(ctx);
   if (ImGui::CollapsingHeader("Options", ctx.fit.run ? 0 : ImGuiTreeNodeFlags_DefaultOpen)) {
     if (ctx.fit.running) ImGui::BeginDisabled();
@@ -197,8 +196,7 @@ void draw_fit_view(FitPanelContext& ctx, const Rect& rect) {
         "Direction colour shows each strand's projected angle as hue, in the orientation-map "
         "convention (0 = vertical).");
   }
-  ImGui::PopItemWidth();
-  ImGui::End();
+  end_workspace_panel();
 }
 
 void draw_fit_overlay(FitPanelContext& ctx, ImVec2 origin, float width) {

@@ -100,13 +100,13 @@ void tool_button(GroomPanelContext& ctx, GroomTool tool, const char* shortcut) {
 }  // namespace
 
 void draw_groom_view(GroomPanelContext& ctx, const Rect& rect) {
-  begin_fixed_window("Groom", rect);
+  begin_workspace_panel("Groom", rect);
   GroomViewState& st = ctx.groom;
   tool_button(ctx, GroomTool::Select, "groom.select");
-  ImGui::SameLine();
+  same_line_if_room(keyed(ctx, groom_tool_name(GroomTool::Draw), "groom.draw").c_str());
   tool_button(ctx, GroomTool::Draw, "groom.draw");
   tool_button(ctx, GroomTool::Move, "groom.move");
-  ImGui::SameLine();
+  same_line_if_room(keyed(ctx, groom_tool_name(GroomTool::PaintScalp), "groom.scalp").c_str());
   tool_button(ctx, GroomTool::PaintScalp, "groom.scalp");
   ImGui::SetNextItemWidth(rect.size.x * 0.45f);
   float offset_mm = st.offset * 1e3f;
@@ -130,9 +130,9 @@ void draw_groom_view(GroomPanelContext& ctx, const Rect& rect) {
   ImGui::Separator();
   ImGui::Text("%zu guides", count);
   if (t.guides) {
-    ImGui::SameLine();
-    if (ImGui::SmallButton(keyed(ctx, "Mirror all", "groom.mirror-all").c_str()))
-      apply_guide_op(ctx, GuideOp::MirrorAll);
+    const std::string mirror_all = keyed(ctx, "Mirror all", "groom.mirror-all");
+    same_line_if_room(mirror_all.c_str());
+    if (ImGui::SmallButton(mirror_all.c_str())) apply_guide_op(ctx, GuideOp::MirrorAll);
   }
   if (st.guide >= 0 && t.guides) {
     ImGui::Text("Guide %d, %u points%s", st.guide,
@@ -169,8 +169,10 @@ void draw_groom_view(GroomPanelContext& ctx, const Rect& rect) {
       undo_commit_if_deactivated(ctx.undo);
     }
   } else {
-    ImGui::TextDisabled("%s: click a guide point to select it.",
-                        keyed(ctx, "Move tool", "groom.move").c_str());
+    ImGui::PushStyleColor(ImGuiCol_Text, ImGui::GetStyleColorVec4(ImGuiCol_TextDisabled));
+    ImGui::TextWrapped("%s: click a guide point to select it.",
+                       keyed(ctx, "Move tool", "groom.move").c_str());
+    ImGui::PopStyleColor();
   }
 
   ImGui::Separator();
@@ -178,7 +180,7 @@ void draw_groom_view(GroomPanelContext& ctx, const Rect& rect) {
   if (ImGui::Button(st.fibres_node ? "Regrow fibres" : "Generate fibres")) {
     ctx.commands.generate_fibres();
   }
-  ImGui::SameLine();
+  same_line_if_room("Rebuild hair surface");
   ImGui::BeginDisabled(st.building_volume);
   if (ImGui::Button(st.volume ? "Rebuild hair surface" : "Build hair surface"))
     ctx.commands.build_hair_surface();
@@ -215,7 +217,7 @@ void draw_groom_view(GroomPanelContext& ctx, const Rect& rect) {
   ViewSettings& s = ctx.viewport.settings[static_cast<int>(Workspace::Groom)];
   ImGui::Checkbox("Scalp and region colours", &s.mesh_label_colors);
   ImGui::Checkbox("Show guides", &s.show_guides);
-  ImGui::End();
+  end_workspace_panel();
 }
 
 }  // namespace ss

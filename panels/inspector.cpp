@@ -84,7 +84,9 @@ void draw_inspector(StudioContext& ctx, const Rect& rect) {
   const auto selection = ctx.scene.selection();
   if (selection.empty()) {
     ImGui::TextDisabled("Nothing selected.");
-    ImGui::TextDisabled("Click a node in the outliner or the viewport.");
+    ImGui::PushStyleColor(ImGuiCol_Text, ImGui::GetStyleColorVec4(ImGuiCol_TextDisabled));
+    ImGui::TextWrapped("Click a node in the outliner or the viewport.");
+    ImGui::PopStyleColor();
     ImGui::End();
     return;
   }

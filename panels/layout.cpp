@@ -11,7 +11,7 @@ constexpr float kMinSide = 160.f, kMinViewport = 200.f;
 // The side columns' widths for a window `w` pixels wide, each kept within what leaves the
 // viewport at least kMinViewport (scaled) pixels.
 void side_widths(float w, const PanelWidths& widths, float scale, float* left, float* right) {
-  const float fallback = std::clamp(w * 0.2f, 220.f * scale, 340.f * scale);
+  const float fallback = std::clamp(w * 0.235f, 240.f * scale, 360.f * scale);
   *left = widths.left > 0 ? widths.left * scale : fallback;
   *right = widths.right > 0 ? widths.right * scale : *left;
   const float room = std::max(w - kMinViewport * scale, 2 * kMinSide * scale);
@@ -92,6 +92,24 @@ bool begin_fixed_window(const char* name, const Rect& rect, ImGuiWindowFlags ext
   ImGui::SetNextWindowPos(rect.pos);
   ImGui::SetNextWindowSize(rect.size);
   return ImGui::Begin(name, nullptr, kFixedWindow | extra);
+}
+
+void begin_workspace_panel(const char* name, const Rect& rect) {
+  begin_fixed_window(name, rect);
+  ImGui::PushItemWidth(ImGui::GetContentRegionAvail().x * 0.5f);
+}
+
+void end_workspace_panel() {
+  ImGui::PopItemWidth();
+  ImGui::End();
+}
+
+void same_line_if_room(const char* next_label, float extra_width) {
+  const ImGuiStyle& style = ImGui::GetStyle();
+  const float width =
+      ImGui::CalcTextSize(next_label, nullptr, true).x + 2 * style.FramePadding.x + extra_width;
+  const float right = ImGui::GetItemRectMax().x + style.ItemSpacing.x + width;
+  if (right <= ImGui::GetWindowPos().x + ImGui::GetWindowContentRegionMax().x) ImGui::SameLine();
 }
 
 void undo_begin_if_activated(UndoStack& undo, const char* label, const std::string& merge_key) {

@@ -62,6 +62,14 @@ constexpr ImGuiWindowFlags kFixedWindow =
 // Begins a fixed window at `rect`; always pair with ImGui::End().
 bool begin_fixed_window(const char* name, const Rect& rect, ImGuiWindowFlags extra = 0);
 
+// A workspace's panel window: labels get half of its width (the widgets the other half), so they
+// are not cut at 1280 x 720. Always pair with end_workspace_panel().
+void begin_workspace_panel(const char* name, const Rect& rect);
+void end_workspace_panel();
+// SameLine() when a button labelled `next_label` still fits on this line; otherwise the next
+// item starts a new line (panels narrower than their rows of buttons).
+void same_line_if_room(const char* next_label, float extra_width = 0.f);
+
 // Undoable inline edits: call the first right after the widget (before applying its value) and
 // the second after applying, so a whole drag of the widget becomes one undo step.
 void undo_begin_if_activated(UndoStack& undo, const char* label, const std::string& merge_key);

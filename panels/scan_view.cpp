@@ -151,7 +151,7 @@ void report_section(const scan::ScanReport& r) {
 }  // namespace
 
 void draw_scan_view(ScanPanelContext& ctx, const Rect& rect) {
-  begin_fixed_window("Scan", rect);
+  begin_workspace_panel("Scan", rect);
   ScanViewState& st = ctx.scan;
   std::vector<double> eps;
   std::string stage;
@@ -168,7 +168,7 @@ void draw_scan_view(ScanPanelContext& ctx, const Rect& rect) {
   run_section(ctx, eps, stage, fraction);
   display_section(ctx);
   if (st.result) report_section(st.result->report);
-  ImGui::End();
+  end_workspace_panel();
 }
 
 }  // namespace ss

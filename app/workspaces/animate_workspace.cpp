@@ -6,6 +6,8 @@
 
 #include "core/anim/pose_track_io.hpp"
 #include "core/dynamics/animation_source.hpp"
+#include "core/dynamics/simulate_job.hpp"
+#include "core/dynamics/train_dynamics_job.hpp"
 #include "core/io/atomic_file.hpp"
 #include "core/io/gltf_export.hpp"
 #include "core/io/strand_file.hpp"
@@ -13,11 +15,6 @@
 namespace ss {
 
 namespace {
-
-using Clock = std::chrono::steady_clock;
-double ms_since(Clock::time_point t) {
-  return std::chrono::duration<double, std::milli>(Clock::now() - t).count();
-}
 
 std::size_t strand_bytes(const StrandSetData& s) {
   return static_cast<std::size_t>(s.positions.size()) * sizeof(float) +
@@ -30,6 +27,58 @@ Transform moved_by(const anim::RigidPose& pose, const Transform& local) {
   out.rotation = (pose.rotation * local.rotation).normalized();
   out.translation = pose.rotation * local.translation + pose.translation;
   return out;
+}
+
+// Bakes the strand set `hair` of `scene` under `track` (the same job as `strand-studio
+// simulate`) into a cache holding every frame's pose and guides and as many full frames as
+// `budget` bytes hold.
+std::shared_ptr<AnimationCache> bake_cache(const Scene& scene, NodeId hair,
+                                           std::shared_ptr<const StrandSetData> rest,
+                                           const PoseTrackData& track,
+                                           const std::string& track_name,
+                                           const dynamics::HairAnimationOptions& options,
+                                           std::size_t budget, JobProgress& progress) {
+  progress.set_status("building the collider");
+  const dynamics::AnimationSource src = dynamics::animation_source(scene, hair);
+  auto cache = std::make_shared<AnimationCache>();
+  cache->hair_node = hair;
+  cache->rest = std::move(rest);
+  cache->head_meshes = src.head_meshes;
+  cache->frames_per_second = track.frames_per_second;
+  cache->budget_bytes = budget;
+  cache->warnings = src.notes;
+  const std::size_t frames = track.frame_count(), frame_bytes = strand_bytes(src.hair);
+  cache->poses.reserve(frames);
+  cache->guides.reserve(frames);
+  cache->frames.reserve(frames);
+  std::vector<std::uint32_t> guides;
+  dynamics::SimulateJobOptions job;
+  job.animation = options;
+  const dynamics::SimulateJobResult result = dynamics::run_simulate_job(
+      src, track, job, &progress, [&](std::size_t f, const dynamics::HairAnimation& a) {
+        if (f == 0) {
+          cache->guide_offsets = a.follower().guide_rest().offsets;
+          cache->guide_strands = a.follower().guides();
+        }
+        cache->poses.push_back(a.pose());
+        cache->guides.push_back(a.guide_positions());
+        const bool fits = cache->cached_bytes + frame_bytes <= budget;
+        cache->frames.push_back(fits ? std::make_shared<const StrandSetData>(a.strands())
+                                     : nullptr);
+        if (fits) cache->cached_bytes += frame_bytes, ++cache->cached_frames;
+      });
+  cache->setup_ms = result.setup_ms;
+  cache->mean_times = result.mean_times;
+  cache->ms_per_frame = result.mean_times.total_ms();
+  cache->measures = result.measures;
+  if (cache->cached_frames < frames)
+    cache->follower = std::make_shared<dynamics::StrandFollower>(src.hair, cache->guide_strands,
+                                                                 options.follow, src.collider);
+  for (const std::string& w : result.warnings) cache->warnings.push_back(w);
+  cache->source_note = std::to_string(src.hair.strand_count()) + " strands, " +
+                       std::to_string(result.guides) + " guides, " + track_name +
+                       "; collides with " + src.collider_note;
+  return cache;
 }
 
 }  // namespace
@@ -188,63 +237,8 @@ void AnimateWorkspace::bake_animation() {
       "Bake animation",
       [this, snapshot, hair, rest, track, options, budget,
        track_name](JobProgress& progress) -> JobCompletion {
-        const auto start = Clock::now();
-        progress.set_status("building the collider");
-        dynamics::AnimationSource src = dynamics::animation_source(*snapshot, hair);
-        auto cache = std::make_shared<AnimationCache>();
-        cache->hair_node = hair;
-        cache->rest = rest;
-        cache->head_meshes = src.head_meshes;
-        cache->frames_per_second = track.frames_per_second;
-        cache->budget_bytes = budget;
-        cache->warnings = src.notes;
-        dynamics::HairAnimation animation(src.hair, src.collider, options);
-        cache->setup_ms = ms_since(start);
-        cache->guide_offsets = animation.follower().guide_rest().offsets;
-        cache->guide_strands = animation.follower().guides();
-        const std::size_t frames = track.frame_count();
-        cache->poses.reserve(frames);
-        cache->guides.reserve(frames);
-        cache->frames.reserve(frames);
-        const std::size_t frame_bytes = strand_bytes(src.hair);
-        double sim_ms = 0;
-        dynamics::StageTimes sum;
-        progress.set_status("simulating");
-        dynamics::animate_track(
-            animation, track, frames, [&](std::size_t f, const dynamics::HairAnimation& a) {
-              if (progress.cancelled()) throw std::runtime_error("cancelled");
-              const dynamics::StageTimes& t = a.last_times();
-              if (f > 0) {
-                sum += t;
-                sim_ms += t.total_ms();
-              }
-              cache->poses.push_back(a.pose());
-              cache->guides.push_back(a.guide_positions());
-              if (cache->cached_bytes + frame_bytes <= budget) {
-                cache->frames.push_back(std::make_shared<const StrandSetData>(a.strands()));
-                cache->cached_bytes += frame_bytes;
-                ++cache->cached_frames;
-              } else {
-                cache->frames.push_back(nullptr);
-              }
-              cache->measures.merge(a.measure());
-              progress.set_fraction(static_cast<double>(f + 1) / static_cast<double>(frames));
-            });
-        const double steps = static_cast<double>(std::max<std::size_t>(1, frames - 1));
-        cache->ms_per_frame = sim_ms / steps;
-        cache->mean_times.root_transform_ms = sum.root_transform_ms / steps;
-        cache->mean_times.guide_sim_ms = sum.guide_sim_ms / steps;
-        cache->mean_times.collisions_ms = sum.collisions_ms / steps;
-        cache->mean_times.follow_ms = sum.follow_ms / steps;
-        if (cache->cached_frames < frames)
-          cache->follower = std::make_shared<dynamics::StrandFollower>(
-              src.hair, animation.follower().guides(), options.follow, src.collider);
-        for (const std::string& w : animation.warnings()) cache->warnings.push_back(w);
-        char note[256];
-        std::snprintf(note, sizeof(note), "%zu strands, %zu guides, %s; collides with %s",
-                      src.hair.strand_count(), animation.follower().guide_count(),
-                      track_name.c_str(), src.collider_note.c_str());
-        cache->source_note = note;
+        auto cache =
+            bake_cache(*snapshot, hair, rest, track, track_name, options, budget, progress);
         return [this, cache] {
           state_.baking = false;
           state_.cache = cache;
@@ -354,26 +348,17 @@ void AnimateWorkspace::train_inertial_model() {
       [this, snapshot, options, train](JobProgress& progress) -> JobCompletion {
         progress.set_status("building the collider");
         const dynamics::AnimationSource src = dynamics::animation_source(*snapshot);
-        const dynamics::StrandFollower guides(
-            src.hair, dynamics::select_guides(src.hair, options.guide_count));
-        // Three motions per preset, amplitude and frequency varied around the defaults; the
-        // last of them held out.
-        const std::vector<PoseTrackData> tracks = dynamics::make_training_tracks(3, 90, 30.0, 1);
-        const char* stages[] = {"recording", "training", "evaluating"};
-        dynamics::InertialTrainResult result =
-            dynamics::train_inertial_model(guides.guide_rest(), src.collider, tracks, train,
-                                           [&](const dynamics::InertialTrainProgress& p) {
-                                             int stage = 0;
-                                             while (stage < 2 && p.stage != stages[stage]) ++stage;
-                                             progress.set_status(p.stage);
-                                             progress.set_fraction((stage + p.fraction) / 3.0);
-                                             return !progress.cancelled();
-                                           });
-        if (result.report.cancelled) throw std::runtime_error("cancelled");
-        auto model = std::make_shared<const dynamics::InertialModel>(std::move(result.model));
-        const dynamics::InertialReport report = result.report;
-        const std::string source = "trained on " + std::to_string(tracks.size()) +
-                                   " simulated motions of " + std::to_string(guides.guide_count()) +
+        // The same job as `strand-studio train-dynamics`.
+        dynamics::TrainDynamicsJobOptions job;
+        job.guide_count = options.guide_count;
+        job.train = train;
+        dynamics::TrainDynamicsJobResult trained =
+            dynamics::run_train_dynamics_job(src, job, &progress);
+        auto model =
+            std::make_shared<const dynamics::InertialModel>(std::move(trained.trained.model));
+        const dynamics::InertialReport report = trained.trained.report;
+        const std::string source = "trained on " + std::to_string(trained.training_tracks) +
+                                   " simulated motions of " + std::to_string(trained.guides) +
                                    " guides";
         return [this, model, report, source] {
           state_.training = false;

@@ -9,6 +9,7 @@
 #include "core/io/file_error.hpp"
 #include "core/io/image_file.hpp"
 #include "core/orientation/orientation_error.hpp"
+#include "core/orientation/orientation_job.hpp"
 #include "core/orientation/orientation_map.hpp"
 #include "core/synthetic/capture_render.hpp"
 
@@ -197,61 +198,23 @@ void CaptureWorkspace::compute_orientation_maps() {
   state_.computing_maps = true;
   maps_job_ = host_.jobs().submit(
       "Orientation maps", [this, rig, rig_id, masks](JobProgress& progress) -> JobCompletion {
+        // The same job as `strand-studio orient`, on the rig's photos (undistorted first).
+        std::vector<int> camera_of;
+        const std::vector<OrientationPhoto> photos =
+            rig_orientation_photos(*rig, masks, &camera_of);
+        const std::vector<OrientationPhotoResult> maps =
+            run_orientation_job(photos, OrientationJobOptions{}, &progress);
         auto layers = std::make_shared<std::vector<ImageLayerData>>();
         auto problems = std::make_shared<std::vector<std::string>>();
-        const std::size_t n = rig->cameras.size();
-        for (std::size_t i = 0; i < n; ++i) {
-          const Camera& camera = rig->cameras[i];
-          if (camera.image_path.empty()) continue;
-          progress.set_status(camera.name);
-          try {
-            RgbImage photo = read_rgb_image(camera.image_path);
-            if (photo.width != camera.width || photo.height != camera.height)
-              throw FileError(camera.image_path, "is " + std::to_string(photo.width) + "x" +
-                                                     std::to_string(photo.height) +
-                                                     " but camera '" + camera.name + "' is " +
-                                                     std::to_string(camera.width) + "x" +
-                                                     std::to_string(camera.height));
-            if (has_distortion(camera)) {
-              // Maps live in the ideal pinhole image, as masks and projections do.
-              const Image8 straight = undistort_image(camera, to_image8(photo));
-              photo.pixels.assign(straight.pixels.begin(), straight.pixels.end());
-            }
-            MaskImage mask;
-            OrientationOptions options;
-            if (const auto& m = masks[i];
-                m && m->width == photo.width && m->height == photo.height) {
-              mask = {m->width, m->height, std::vector<std::uint8_t>(m->pixels.size())};
-              for (std::size_t p = 0; p < m->pixels.size(); ++p)
-                mask.pixels[p] = m->pixels[p] > 0.5f ? 255 : 0;
-              options.mask = &mask;
-            }
-            options.progress = [&progress, i, n](double f) {
-              progress.set_fraction((static_cast<double>(i) + f) / static_cast<double>(n));
-              return !progress.cancelled();
-            };
-            const OrientationMap map = compute_orientation_map(photo, options);
-            ImageLayerData bins, variance;
-            for (auto* d : {&bins, &variance}) {
-              d->camera_index = static_cast<int>(i);
-              d->width = map.width;
-              d->height = map.height;
-              d->channels = 1;
-              d->source_path = camera.image_path;
-            }
-            bins.semantic = ImageSemantic::Orientation;
-            variance.semantic = ImageSemantic::Variance;
-            bins.pixels.resize(map.bins.size());
-            for (std::size_t p = 0; p < map.bins.size(); ++p)
-              bins.pixels[p] = static_cast<float>(map.bins[p]) * std::numbers::pi_v<float> / 180.f;
-            variance.pixels = map.variance;
-            layers->push_back(std::move(bins));
-            layers->push_back(std::move(variance));
-          } catch (const OrientationCancelled&) {
-            throw;
-          } catch (const std::exception& e) {
-            problems->push_back(e.what());
+        for (std::size_t k = 0; k < maps.size(); ++k) {
+          if (!maps[k].error.empty()) {
+            problems->push_back(maps[k].error);
+            continue;
           }
+          auto [bins, variance] =
+              orientation_layers(maps[k].map, camera_of[k], photos[k].image.string());
+          layers->push_back(std::move(bins));
+          layers->push_back(std::move(variance));
         }
         return [this, rig_id, layers, problems] {
           state_.computing_maps = false;

@@ -1,5 +1,7 @@
 #include "app/workspaces/groom_workspace.hpp"
 
+#include "core/groom/fibre_job.hpp"
+
 #include <chrono>
 #include <cmath>
 #include <cstring>
@@ -223,10 +225,17 @@ void GroomWorkspace::update_fibres() {
   auto volume = state_.volume;
   const NodeId target = state_.fibres_node;
   fibre_job_ = host_.jobs().submit(
-      "Fibres", [this, generator, mesh, guides, d, volume, target](JobProgress&) -> JobCompletion {
+      "Fibres",
+      [this, generator, mesh, guides, d, volume, target](JobProgress& progress) -> JobCompletion {
         const auto start = std::chrono::steady_clock::now();
+        // The same job as `strand-studio groom`; inside the hair surface once one is built.
+        groom::FibreJobOptions options;
+        options.description = d;
+        options.contain = volume != nullptr;
+        options.volume = volume;
+        const groom::FibreSource source{"the scene", mesh, guides, nullptr, {}};
         auto fibres = std::make_shared<const StrandSetData>(
-            generator->generate(mesh, *guides, d, volume.get()));
+            groom::run_fibre_job(source, options, &progress, generator.get()).fibres);
         const double ms =
             std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start)
                 .count();

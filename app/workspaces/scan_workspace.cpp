@@ -5,6 +5,7 @@
 
 #include "app/resources.hpp"
 #include "core/io/file_error.hpp"
+#include "core/scan/scan_job.hpp"
 #include "core/scan/tof_capture_io.hpp"
 
 namespace ss {
@@ -185,51 +186,24 @@ void ScanWorkspace::start_scan() {
   options.poisson_helper = poisson_helper_path();
   scan_job_ = host_.jobs().submit(
       "Scan", [this, run, folder, options](JobProgress& progress) -> JobCompletion {
-        progress.set_status("reading the capture");
-        {
-          std::lock_guard<std::mutex> lock(run->mutex);
-          run->stage = "read";
-          ++run->version;
-        }
-        const scan::TofCapture capture = scan::load_tof_capture(folder);
-        if (progress.cancelled()) throw std::runtime_error("cancelled");
-        // Stages and their share of the job, for the progress bar.
-        static const std::pair<const char*, double> kShares[] = {
-            {"average", 0.05}, {"register", 0.10}, {"refine", 0.50},
-            {"poisson", 0.25}, {"evaluate", 0.03}, {"baseline", 0.07}};
-        scan::ScanProgress p;
-        p.cancel = progress.cancel_flag();
-        p.on_progress = [&](const std::string& stage, double fraction) {
-          double before = 0, share = 0;
-          for (const auto& [name, s] : kShares) {
-            if (stage == name) {
-              share = s;
-              break;
-            }
-            before += s;
-          }
-          progress.set_fraction(before + share * fraction);
-          progress.set_status(stage);
+        const auto show = [&run](const std::string& stage, double fraction) {
           std::lock_guard<std::mutex> lock(run->mutex);
           run->stage = stage;
           run->stage_fraction = fraction;
           ++run->version;
         };
-        p.on_iteration = [&](const std::vector<double>& eps) {
+        show("read", 0.0);
+        // The same job as `strand-studio scan`; the events feed the panel's live view.
+        scan::ScanJobEvents events;
+        events.on_stage = show;
+        events.on_iteration = [&run](const std::vector<double>& eps) {
           std::lock_guard<std::mutex> lock(run->mutex);
           run->eps_cm.resize(1);
           run->eps_cm.insert(run->eps_cm.end(), eps.begin(), eps.end());
           ++run->version;
         };
-        scan::ScanOptions o = options;
-        std::shared_ptr<const scan::ScanResult> result;
-        try {
-          result = std::make_shared<const scan::ScanResult>(scan::run_scan(capture, o, &p));
-        } catch (const scan::ScanCancelled&) {
-          throw std::runtime_error("cancelled");
-        } catch (const std::invalid_argument& e) {
-          throw std::runtime_error(folder.filename().string() + ": " + e.what());
-        }
+        const auto result = std::make_shared<const scan::ScanResult>(
+            scan::run_scan_job({folder, options}, &progress, events));
         // The meshes the scene will show, built here off the UI thread.
         auto registered = std::make_shared<std::vector<std::shared_ptr<const MeshData>>>();
         auto refined = std::make_shared<std::vector<std::shared_ptr<const MeshData>>>();

@@ -82,7 +82,7 @@ TEST(Cli, EverySubcommandHandlesHelpAndUsageErrorsTheSameWay) {
 }
 
 TEST(Cli, WorkspaceNamesListEveryWorkspace) {
-  const std::string all = "capture, scan, groom, fit, animate";
+  const std::string all = "capture, scan, groom, fit or animate";
   const test::Outcome bad = test::run_captured(
       cli::run, {"snapshot", "--demo", "wavy", "--workspace", "attic", "--out", "x.png"});
   EXPECT_EQ(bad.code, 2);
