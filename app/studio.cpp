@@ -23,6 +23,25 @@ std::shared_ptr<Scene> snapshot_of(const Scene& scene) {
   return copy;
 }
 
+namespace {
+
+// A capture folder as a scene (cameras, photos, masks and maps), with what was wrong with it.
+Scene read_capture_scene(const std::filesystem::path& folder, std::vector<std::string>& problems,
+                         JobProgress* progress) {
+  set_job_status(progress, "reading cameras");
+  const CaptureFolder capture = scan_capture_folder(folder);
+  problems = capture.problems;
+  Scene scene;
+  set_job_status(progress, "reading masks and maps");
+  add_capture_to_scene(scene, capture, problems, [progress](double f) {
+    set_job_fraction(progress, f);
+    return !job_cancelled(progress);
+  });
+  return scene;
+}
+
+}  // namespace
+
 Studio::Studio(RenderEngine& engine, StudioOptions options)
     : engine_(engine), options_(std::move(options)), jobs_(std::max(1u, options_.worker_threads)) {
   std::string warning;
@@ -103,10 +122,8 @@ void Studio::install_demo(Scene&& demo, const std::string& preset) {
 
 bool Studio::open_capture_now(const std::filesystem::path& folder, std::string* error) {
   try {
-    const CaptureFolder capture = scan_capture_folder(folder);
-    std::vector<std::string> problems = capture.problems;
-    Scene scene;
-    add_capture_to_scene(scene, capture, problems);
+    std::vector<std::string> problems;
+    Scene scene = read_capture_scene(folder, problems, nullptr);
     install_capture(std::move(scene), folder, std::move(problems));
     return true;
   } catch (const std::exception& e) {
@@ -124,23 +141,16 @@ void Studio::install_capture(Scene&& scene, const std::filesystem::path& folder,
 void Studio::open_capture(const std::filesystem::path& folder) {
   if (busy_loading_) return;
   busy_loading_ = true;
-  load_job_ =
-      jobs_.submit("Open capture " + folder.filename().string(),
-                   [this, folder](JobProgress& progress) -> JobCompletion {
-                     progress.set_status("reading cameras");
-                     const CaptureFolder capture = scan_capture_folder(folder);
-                     auto problems = std::make_shared<std::vector<std::string>>(capture.problems);
-                     auto scene = std::make_shared<Scene>();
-                     progress.set_status("reading masks and maps");
-                     add_capture_to_scene(*scene, capture, *problems, [&progress](double f) {
-                       progress.set_fraction(f);
-                       return !progress.cancelled();
-                     });
-                     return [this, scene, folder, problems] {
-                       busy_loading_ = false;
-                       install_capture(std::move(*scene), folder, std::move(*problems));
-                     };
-                   });
+  load_job_ = jobs_.submit(
+      "Open capture " + folder.filename().string(),
+      [this, folder](JobProgress& progress) -> JobCompletion {
+        auto problems = std::make_shared<std::vector<std::string>>();
+        auto scene = std::make_shared<Scene>(read_capture_scene(folder, *problems, &progress));
+        return [this, scene, folder, problems] {
+          busy_loading_ = false;
+          install_capture(std::move(*scene), folder, std::move(*problems));
+        };
+      });
 }
 
 void Studio::install_project(Scene&& scene, const std::filesystem::path& path,

@@ -53,6 +53,100 @@ bool user_input_this_frame(const ImGuiIO& io) {
 
 }  // namespace
 
+namespace {
+
+double ms_since(std::chrono::steady_clock::time_point start) {
+  return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start)
+      .count();
+}
+
+// An OpenGL 3.3 core window of `width` x `height` with its context current, or nullptr (said on
+// stderr).
+GLFWwindow* open_window(const WindowOptions& options, int width, int height) {
+  glfwWindowHint(GLFW_CONTEXT_VERSION_MAJOR, 3);
+  glfwWindowHint(GLFW_CONTEXT_VERSION_MINOR, 3);
+  glfwWindowHint(GLFW_OPENGL_PROFILE, GLFW_OPENGL_CORE_PROFILE);
+  glfwWindowHint(GLFW_OPENGL_FORWARD_COMPAT, GLFW_TRUE);
+  glfwWindowHint(GLFW_RESIZABLE, options.screenshot.empty() ? GLFW_TRUE : GLFW_FALSE);
+  GLFWwindow* window = glfwCreateWindow(width, height, "Strand Studio", nullptr, nullptr);
+  if (!window) {
+    std::cerr << "strand-studio: cannot create an OpenGL 3.3 window (" << g_glfw_error << ")\n";
+    return nullptr;
+  }
+  glfwMakeContextCurrent(window);
+  glfwSwapInterval(options.screenshot.empty() ? 1 : 0);
+  return window;
+}
+
+// The scene loads as a job so the first frame appears at once, with progress in the status
+// bar; a screenshot waits for it.
+void start_scene(Studio& studio, const WindowOptions& options) {
+  if (!options.capture.empty())
+    studio.open_capture(options.capture);
+  else if (!options.project.empty())
+    studio.open_project(options.project);
+  else
+    studio.load_demo(options.demo);
+  if (options.workspace) studio.set_workspace(*options.workspace);
+}
+
+// Draws one frame of the studio into the window's framebuffer; returns whether input arrived.
+bool draw_frame(GLFWwindow* window, Studio& studio, const WindowOptions& options, int* fb_width,
+                int* fb_height) {
+  gui_backend_new_frame();
+  ImGui_ImplGlfw_NewFrame();
+  ImGuiIO& io = ImGui::GetIO();
+  if (!options.screenshot.empty()) {
+    // A screenshot shows the studio as the snapshot command does: no pointer over it.
+    io.MousePos = ImVec2(-FLT_MAX, -FLT_MAX);
+    io.DeltaTime = 1.f / 60.f;
+  }
+  const bool active = user_input_this_frame(io);
+  ImGui::NewFrame();
+  studio.build_ui();
+  ImGui::Render();
+  glfwGetFramebufferSize(window, fb_width, fb_height);
+  gui_backend_render(ImGui::GetDrawData(), *fb_width, *fb_height);
+  return active;
+}
+
+// Frames until the studio quits (or, with a screenshot, until the scene has settled for
+// options.frames frames and the picture is written).
+void run_frames(GLFWwindow* window, Studio& studio, const WindowOptions& options,
+                std::chrono::steady_clock::time_point start) {
+  int settled_frames = 0;
+  bool reported_ready = false;
+  for (int frame = 0; !studio.quit_requested(); ++frame) {
+    // Redraw on input, while jobs run or the camera moves; otherwise sleep until an event.
+    if (frame < 5 || studio.wants_continuous_frames() || !options.screenshot.empty())
+      glfwPollEvents();
+    else
+      glfwWaitEventsTimeout(0.25);
+    if (glfwWindowShouldClose(window)) {
+      glfwSetWindowShouldClose(window, GLFW_FALSE);
+      studio.request_quit();
+    }
+    int fb_width = 0, fb_height = 0;
+    const bool active = draw_frame(window, studio, options, &fb_width, &fb_height);
+    if (frame == 0) std::cerr << "strand-studio: first frame after " << ms_since(start) << " ms\n";
+    const bool loading = studio.loading();
+    if (!loading && !reported_ready) {
+      reported_ready = true;
+      std::cerr << "strand-studio: scene ready after " << ms_since(start) << " ms\n";
+    }
+    settled_frames = loading ? 0 : settled_frames + 1;
+    if (!options.screenshot.empty() && settled_frames >= options.frames) {
+      write_png(options.screenshot, read_default_framebuffer(fb_width, fb_height));
+      std::cout << "wrote " << options.screenshot.string() << "\n";
+      break;
+    }
+    glfwSwapBuffers(window);
+    studio.tick(glfwGetTime(), active);
+  }
+}
+
+}  // namespace
+
 int run_window(const WindowOptions& options) {
   const auto start = std::chrono::steady_clock::now();
   glfwSetErrorCallback(on_glfw_error);
@@ -69,20 +163,11 @@ int run_window(const WindowOptions& options) {
   const StudioSettings settings = load_settings(config_dir, &warning);
   const int width = options.width > 0 ? options.width : settings.window_width;
   const int height = options.height > 0 ? options.height : settings.window_height;
-
-  glfwWindowHint(GLFW_CONTEXT_VERSION_MAJOR, 3);
-  glfwWindowHint(GLFW_CONTEXT_VERSION_MINOR, 3);
-  glfwWindowHint(GLFW_OPENGL_PROFILE, GLFW_OPENGL_CORE_PROFILE);
-  glfwWindowHint(GLFW_OPENGL_FORWARD_COMPAT, GLFW_TRUE);
-  glfwWindowHint(GLFW_RESIZABLE, options.screenshot.empty() ? GLFW_TRUE : GLFW_FALSE);
-  GLFWwindow* window = glfwCreateWindow(width, height, "Strand Studio", nullptr, nullptr);
+  GLFWwindow* window = open_window(options, width, height);
   if (!window) {
-    std::cerr << "strand-studio: cannot create an OpenGL 3.3 window (" << g_glfw_error << ")\n";
     glfwTerminate();
     return kNoDisplay;
   }
-  glfwMakeContextCurrent(window);
-  glfwSwapInterval(options.screenshot.empty() ? 1 : 0);
   int code = 0;
   try {
     if (const char* missing = gl::load_gl(&glfw_lookup))
@@ -99,67 +184,8 @@ int run_window(const WindowOptions& options) {
       Studio studio(*engine, studio_options);
       studio.set_key_bindings(glfw_keys());
       if (!warning.empty()) studio.post(Message::Warning, warning);
-      // The scene loads as a job so the first frame appears at once, with progress in the
-      // status bar; a screenshot waits for it.
-      if (!options.capture.empty())
-        studio.open_capture(options.capture);
-      else if (!options.project.empty())
-        studio.open_project(options.project);
-      else
-        studio.load_demo(options.demo);
-      if (options.workspace) studio.set_workspace(*options.workspace);
-      int settled_frames = 0;
-      bool reported_ready = false;
-
-      for (int frame = 0; !studio.quit_requested(); ++frame) {
-        // Redraw on input, while jobs run or the camera moves; otherwise sleep until an event.
-        if (frame < 5 || studio.wants_continuous_frames() || !options.screenshot.empty())
-          glfwPollEvents();
-        else
-          glfwWaitEventsTimeout(0.25);
-        if (glfwWindowShouldClose(window)) {
-          glfwSetWindowShouldClose(window, GLFW_FALSE);
-          studio.request_quit();
-        }
-        gui_backend_new_frame();
-        ImGui_ImplGlfw_NewFrame();
-        ImGuiIO& io = ImGui::GetIO();
-        if (!options.screenshot.empty()) {
-          // A screenshot shows the studio as the snapshot command does: no pointer over it.
-          io.MousePos = ImVec2(-FLT_MAX, -FLT_MAX);
-          io.DeltaTime = 1.f / 60.f;
-        }
-        const bool active = user_input_this_frame(io);
-        ImGui::NewFrame();
-        studio.build_ui();
-        ImGui::Render();
-        int fb_width = 0, fb_height = 0;
-        glfwGetFramebufferSize(window, &fb_width, &fb_height);
-        gui_backend_render(ImGui::GetDrawData(), fb_width, fb_height);
-        if (frame == 0)
-          std::cerr << "strand-studio: first frame after "
-                    << std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() -
-                                                                 start)
-                           .count()
-                    << " ms\n";
-        const bool loading = studio.loading();
-        if (!loading && !reported_ready) {
-          reported_ready = true;
-          std::cerr << "strand-studio: scene ready after "
-                    << std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() -
-                                                                 start)
-                           .count()
-                    << " ms\n";
-        }
-        settled_frames = loading ? 0 : settled_frames + 1;
-        if (!options.screenshot.empty() && settled_frames >= options.frames) {
-          write_png(options.screenshot, read_default_framebuffer(fb_width, fb_height));
-          std::cout << "wrote " << options.screenshot.string() << "\n";
-          break;
-        }
-        glfwSwapBuffers(window);
-        studio.tick(glfwGetTime(), active);
-      }
+      start_scene(studio, options);
+      run_frames(window, studio, options, start);
       int w = width, h = height;
       glfwGetWindowSize(window, &w, &h);
       studio.shutdown(w, h);
