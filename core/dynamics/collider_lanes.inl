@@ -1,62 +1,62 @@
 // Lane versions of the body collider's inline sampling (body_collider.hpp), shared by the
-// follower's and the guide simulator's kernels; included after simd_lanes.inl, once per
+// follower's and the guide simulator's kernels; included after core/simd/lanes.inl, once per
 // instruction set. No include guard.
 
 // Per lane of the first `valid`: whether its point may lie within `margin` of the body (the
 // decision of may_touch, with the same rounding).
-inline M may_touch_lanes(const BodyCollider& c, V x, V y, V z, float margin, int valid) {
+inline MF may_touch_lanes(const BodyCollider& c, VF x, VF y, VF z, float margin, int valid) {
   const geom::ScalarGrid& g = c.distance;
   const float inv = 0.5f / g.spacing;
-  const V u = (x - g.origin.x()) * inv, v = (y - g.origin.y()) * inv, w = (z - g.origin.z()) * inv;
+  const VF u = (x - g.origin.x()) * inv, v = (y - g.origin.y()) * inv, w = (z - g.origin.z()) * inv;
   const float mx = 0.5f * static_cast<float>(g.nx - 1), my = 0.5f * static_cast<float>(g.ny - 1),
               mz = 0.5f * static_cast<float>(g.nz - 1);
-  M in = (u >= 0.0f) & (u <= mx) & (v >= 0.0f) & (v <= my) & (w >= 0.0f) & (w <= mz);
-  for (int l = valid; l < kWidth; ++l) in[l] = 0;
+  MF in = (u >= 0.0f) & (u <= mx) & (v >= 0.0f) & (v <= my) & (w >= 0.0f) & (w <= mz);
+  for (int l = valid; l < kFloatLanes; ++l) in[l] = 0;
   if (!any(in) || c.bounds.empty()) return in;
   // Truncation as static_cast<int> does; lanes outside the box are zeroed first and not read.
-  const V zero = splat(0.0f);
-  const M i = __builtin_convertvector(select(in, u, zero), M);
-  const M j = __builtin_convertvector(select(in, v, zero), M);
-  const M k = __builtin_convertvector(select(in, w, zero), M);
-  const M ic = select_int(i > c.bounds_nx - 1, M{} + (c.bounds_nx - 1), i);
-  const M jc = select_int(j > c.bounds_ny - 1, M{} + (c.bounds_ny - 1), j);
-  const M kc = select_int(k > c.bounds_nz - 1, M{} + (c.bounds_nz - 1), k);
-  const M at = ic + c.bounds_nx * (jc + c.bounds_ny * kc);
-  const V b = gather(c.bounds.data(), select_int(in, at, M{} + 0));
+  const VF zero = splat(0.0f);
+  const MF i = __builtin_convertvector(select(in, u, zero), MF);
+  const MF j = __builtin_convertvector(select(in, v, zero), MF);
+  const MF k = __builtin_convertvector(select(in, w, zero), MF);
+  const MF ic = select(i > c.bounds_nx - 1, MF{} + (c.bounds_nx - 1), i);
+  const MF jc = select(j > c.bounds_ny - 1, MF{} + (c.bounds_ny - 1), j);
+  const MF kc = select(k > c.bounds_nz - 1, MF{} + (c.bounds_nz - 1), k);
+  const MF at = ic + c.bounds_nx * (jc + c.bounds_ny * kc);
+  const VF b = gather(c.bounds.data(), select(in, at, MF{} + 0));
   return in & (b < margin);
 }
 
 // Trilinear value and gradient (as sample_distance, with the same rounding) at the lanes of
 // `want` that lie in the grid's box, which are the lanes returned; the other lanes of *d are
 // +infinity and of the gradient 0.
-inline M sample_distance_lanes(const geom::ScalarGrid& g, V x, V y, V z, M want, V* d, V* gx, V* gy,
-                               V* gz) {
+inline MF sample_distance_lanes(const geom::ScalarGrid& g, VF x, VF y, VF z, MF want, VF* d, VF* gx,
+                                VF* gy, VF* gz) {
   const float inv = 1.0f / g.spacing;
-  const V u = (x - g.origin.x()) * inv, v = (y - g.origin.y()) * inv, w = (z - g.origin.z()) * inv;
+  const VF u = (x - g.origin.x()) * inv, v = (y - g.origin.y()) * inv, w = (z - g.origin.z()) * inv;
   const float mx = static_cast<float>(g.nx - 1), my = static_cast<float>(g.ny - 1),
               mz = static_cast<float>(g.nz - 1);
-  const M in = want & (u >= 0.0f) & (u <= mx) & (v >= 0.0f) & (v <= my) & (w >= 0.0f) & (w <= mz);
-  const V zero = splat(0.0f);
-  const V uu = select(in, u, zero), vv = select(in, v, zero), ww = select(in, w, zero);
-  M i = __builtin_convertvector(uu, M), j = __builtin_convertvector(vv, M),
-    k = __builtin_convertvector(ww, M);
-  i = select_int(i > g.nx - 2, M{} + (g.nx - 2), i);
-  j = select_int(j > g.ny - 2, M{} + (g.ny - 2), j);
-  k = select_int(k > g.nz - 2, M{} + (g.nz - 2), k);
-  const V fx = uu - __builtin_convertvector(i, V), fy = vv - __builtin_convertvector(j, V),
-          fz = ww - __builtin_convertvector(k, V);
+  const MF in = want & (u >= 0.0f) & (u <= mx) & (v >= 0.0f) & (v <= my) & (w >= 0.0f) & (w <= mz);
+  const VF zero = splat(0.0f);
+  const VF uu = select(in, u, zero), vv = select(in, v, zero), ww = select(in, w, zero);
+  MF i = __builtin_convertvector(uu, MF), j = __builtin_convertvector(vv, MF),
+     k = __builtin_convertvector(ww, MF);
+  i = select(i > g.nx - 2, MF{} + (g.nx - 2), i);
+  j = select(j > g.ny - 2, MF{} + (g.ny - 2), j);
+  k = select(k > g.nz - 2, MF{} + (g.nz - 2), k);
+  const VF fx = uu - __builtin_convertvector(i, VF), fy = vv - __builtin_convertvector(j, VF),
+           fz = ww - __builtin_convertvector(k, VF);
   const int sy = g.nx, sz = g.nx * g.ny;
-  const M at = select_int(in, i + sy * j + sz * k, M{} + 0);
+  const MF at = select(in, i + sy * j + sz * k, MF{} + 0);
   const float* p = g.values.get();
-  const V v000 = gather(p, at), v100 = gather(p + 1, at), v010 = gather(p + sy, at),
-          v110 = gather(p + sy + 1, at), v001 = gather(p + sz, at), v101 = gather(p + sz + 1, at),
-          v011 = gather(p + sz + sy, at), v111 = gather(p + sz + sy + 1, at);
-  const V c00 = v000 + fx * (v100 - v000), c10 = v010 + fx * (v110 - v010);
-  const V c01 = v001 + fx * (v101 - v001), c11 = v011 + fx * (v111 - v011);
-  const V c0 = c00 + fy * (c10 - c00), c1 = c01 + fy * (c11 - c01);
+  const VF v000 = gather(p, at), v100 = gather(p + 1, at), v010 = gather(p + sy, at),
+           v110 = gather(p + sy + 1, at), v001 = gather(p + sz, at), v101 = gather(p + sz + 1, at),
+           v011 = gather(p + sz + sy, at), v111 = gather(p + sz + sy + 1, at);
+  const VF c00 = v000 + fx * (v100 - v000), c10 = v010 + fx * (v110 - v010);
+  const VF c01 = v001 + fx * (v101 - v001), c11 = v011 + fx * (v111 - v011);
+  const VF c0 = c00 + fy * (c10 - c00), c1 = c01 + fy * (c11 - c01);
   *d = select(in, c0 + fz * (c1 - c0), splat(std::numeric_limits<float>::infinity()));
-  const V dx00 = v100 - v000, dx10 = v110 - v010, dx01 = v101 - v001, dx11 = v111 - v011;
-  const V dx0 = dx00 + fy * (dx10 - dx00), dx1 = dx01 + fy * (dx11 - dx01);
+  const VF dx00 = v100 - v000, dx10 = v110 - v010, dx01 = v101 - v001, dx11 = v111 - v011;
+  const VF dx0 = dx00 + fy * (dx10 - dx00), dx1 = dx01 + fy * (dx11 - dx01);
   *gx = select(in, (dx0 + fz * (dx1 - dx0)) * inv, zero);
   *gy = select(in, ((c10 - c00) + fz * ((c11 - c01) - (c10 - c00))) * inv, zero);
   *gz = select(in, (c1 - c0) * inv, zero);
@@ -65,9 +65,10 @@ inline M sample_distance_lanes(const geom::ScalarGrid& g, V x, V y, V z, M want,
 
 // Distance from each lane's point to the box [lo, hi] (0 inside), as
 // (q - q.cwiseMax(lo).cwiseMin(hi)).norm() computes it.
-inline V box_distance_lanes(V x, V y, V z, const Eigen::Vector3f& lo, const Eigen::Vector3f& hi) {
-  const V dx = x - vmin(vmax(x, splat(lo.x())), splat(hi.x()));
-  const V dy = y - vmin(vmax(y, splat(lo.y())), splat(hi.y()));
-  const V dz = z - vmin(vmax(z, splat(lo.z())), splat(hi.z()));
+inline VF box_distance_lanes(VF x, VF y, VF z, const Eigen::Vector3f& lo,
+                             const Eigen::Vector3f& hi) {
+  const VF dx = x - vmin(vmax(x, splat(lo.x())), splat(hi.x()));
+  const VF dy = y - vmin(vmax(y, splat(lo.y())), splat(hi.y()));
+  const VF dz = z - vmin(vmax(z, splat(lo.z())), splat(hi.z()));
   return vsqrt(dx * dx + dy * dy + dz * dz);
 }

@@ -1,24 +1,25 @@
 // The follower's kernels, included by follow_strands.cpp once per instruction set inside a
-// namespace, after simd_lanes.inl. No include guard.
+// namespace, after core/simd/lanes.inl. No include guard.
 
-// Segment rotations of the kWidth guides of a block from their current points (head
+// Segment rotations of the kFloatLanes guides of a block from their current points (head
 // coordinates, rows in the layout of the guide rest curves), written to the table.
 void rotate_block(GuideBlock& b, const PointMatrix& guide_positions, const StrandSetData& gr,
                   const RotationTable& table) {
   const int n = b.n;
   const std::size_t segs = static_cast<std::size_t>(n - 1);
   float* px = b.pos.data();
-  float* py = px + static_cast<std::size_t>(n) * kWidth;
-  float* pz = py + static_cast<std::size_t>(n) * kWidth;
+  float* py = px + static_cast<std::size_t>(n) * kFloatLanes;
+  float* pz = py + static_cast<std::size_t>(n) * kFloatLanes;
   float* out = b.rot.data();  // lane-minor here, copied to the guides' rows of the table at the end
-  for (int l = 0; l < kWidth; ++l) {
+  for (int l = 0; l < kFloatLanes; ++l) {
     const int g = b.guide[l] >= 0 ? b.guide[l] : b.guide[0];
     const int count = b.count[l];
     const std::uint32_t begin = gr.offsets[static_cast<std::size_t>(g)];
     for (int i = 0; i < n; ++i) {
       const std::uint32_t row =
           begin + static_cast<std::uint32_t>(std::clamp(i, 0, std::max(count - 1, 0)));
-      const std::size_t at = static_cast<std::size_t>(i) * kWidth + static_cast<std::size_t>(l);
+      const std::size_t at =
+          static_cast<std::size_t>(i) * kFloatLanes + static_cast<std::size_t>(l);
       if (count == 0) {
         px[at] = py[at] = pz[at] = 0.0f;
         continue;
@@ -29,58 +30,60 @@ void rotate_block(GuideBlock& b, const PointMatrix& guide_positions, const Stran
     }
   }
   // Carried frame: L_0 = rot(u_0 -> v_0), L_j = rot(v_{j-1} -> v_j) L_{j-1} rot(u_{j-1} -> u_j)^-1.
-  const auto R = [&](const FloatVector& v, std::size_t r) { return load(v.data() + r * kWidth); };
-  const V F[9] = {R(b.ft, 0), R(b.ft, 1), R(b.ft, 2), R(b.ft, 3), R(b.ft, 4),
-                  R(b.ft, 5), R(b.ft, 6), R(b.ft, 7), R(b.ft, 8)};
-  const V zero = splat(0.0f), one = splat(1.0f);
-  V vx = zero, vy = zero, vz = one;
-  V qw = one, qx = zero, qy = zero, qz = zero;
+  const auto R = [&](const FloatVector& v, std::size_t r) {
+    return load(v.data() + r * kFloatLanes);
+  };
+  const VF F[9] = {R(b.ft, 0), R(b.ft, 1), R(b.ft, 2), R(b.ft, 3), R(b.ft, 4),
+                   R(b.ft, 5), R(b.ft, 6), R(b.ft, 7), R(b.ft, 8)};
+  const VF zero = splat(0.0f), one = splat(1.0f);
+  VF vx = zero, vy = zero, vz = one;
+  VF qw = one, qx = zero, qy = zero, qz = zero;
   for (std::size_t j = 0; j < segs; ++j) {
-    const V hx = load(px + (j + 1) * kWidth) - load(px + j * kWidth);
-    const V hy = load(py + (j + 1) * kWidth) - load(py + j * kWidth);
-    const V hz = load(pz + (j + 1) * kWidth) - load(pz + j * kWidth);
-    V cx = F[0] * hx + F[1] * hy + F[2] * hz;
-    V cy = F[3] * hx + F[4] * hy + F[5] * hz;
-    V cz = F[6] * hx + F[7] * hy + F[8] * hz;
-    const V n2 = cx * cx + cy * cy + cz * cz;
+    const VF hx = load(px + (j + 1) * kFloatLanes) - load(px + j * kFloatLanes);
+    const VF hy = load(py + (j + 1) * kFloatLanes) - load(py + j * kFloatLanes);
+    const VF hz = load(pz + (j + 1) * kFloatLanes) - load(pz + j * kFloatLanes);
+    VF cx = F[0] * hx + F[1] * hy + F[2] * hz;
+    VF cy = F[3] * hx + F[4] * hy + F[5] * hz;
+    VF cz = F[6] * hx + F[7] * hy + F[8] * hz;
+    const VF n2 = cx * cx + cy * cy + cz * cz;
     const auto ok = n2 > 1e-24f;
-    const V inv = 1.0f / vsqrt(vmax(n2, splat(1e-24f)));
-    const V ux = R(b.ul, 0 * segs + j), uy = R(b.ul, 1 * segs + j), uz = R(b.ul, 2 * segs + j);
+    const VF inv = 1.0f / vsqrt(vmax(n2, splat(1e-24f)));
+    const VF ux = R(b.ul, 0 * segs + j), uy = R(b.ul, 1 * segs + j), uz = R(b.ul, 2 * segs + j);
     // From the rest direction at the root, else from the previous current direction; a
     // zero-length segment keeps that direction.
-    const V ax = j == 0 ? ux : vx, ay = j == 0 ? uy : vy, az = j == 0 ? uz : vz;
+    const VF ax = j == 0 ? ux : vx, ay = j == 0 ? uy : vy, az = j == 0 ? uz : vz;
     cx = select(ok, cx * inv, ax);
     cy = select(ok, cy * inv, ay);
     cz = select(ok, cz * inv, az);
-    const V dot = ax * cx + ay * cy + az * cz;
+    const VF dot = ax * cx + ay * cy + az * cz;
     // Opposite directions: half a turn about an axis perpendicular to a.
     const auto use_x = vabs(ax) < 0.9f;
-    const V ox = select(use_x, zero, -az), oy = select(use_x, az, zero),
-            oz = select(use_x, -ay, ax);
+    const VF ox = select(use_x, zero, -az), oy = select(use_x, az, zero),
+             oz = select(use_x, -ay, ax);
     const auto flip = (1.0f + dot) < 1e-6f;
-    V rw = select(flip, zero, 1.0f + dot);
-    V rx = select(flip, ox, ay * cz - az * cy);
-    V ry = select(flip, oy, az * cx - ax * cz);
-    V rz = select(flip, oz, ax * cy - ay * cx);
+    VF rw = select(flip, zero, 1.0f + dot);
+    VF rx = select(flip, ox, ay * cz - az * cy);
+    VF ry = select(flip, oy, az * cx - ax * cz);
+    VF rz = select(flip, oz, ax * cy - ay * cx);
     if (j == 0) {
-      const V rn = 1.0f / vsqrt(vmax(rw * rw + rx * rx + ry * ry + rz * rz, splat(1e-30f)));
+      const VF rn = 1.0f / vsqrt(vmax(rw * rw + rx * rx + ry * ry + rz * rz, splat(1e-30f)));
       qw = rw * rn;
       qx = rx * rn;
       qy = ry * rn;
       qz = rz * rn;
     } else {
       // (r L) c, normalised once: r need not be a unit quaternion before it.
-      const V aw = rw * qw - rx * qx - ry * qy - rz * qz;
-      const V a1 = rw * qx + rx * qw + ry * qz - rz * qy;
-      const V a2 = rw * qy - rx * qz + ry * qw + rz * qx;
-      const V a3 = rw * qz + rx * qy - ry * qx + rz * qw;
-      const V bw = R(b.ci, 0 * segs + j), bx = R(b.ci, 1 * segs + j), by = R(b.ci, 2 * segs + j),
-              bz = R(b.ci, 3 * segs + j);
+      const VF aw = rw * qw - rx * qx - ry * qy - rz * qz;
+      const VF a1 = rw * qx + rx * qw + ry * qz - rz * qy;
+      const VF a2 = rw * qy - rx * qz + ry * qw + rz * qx;
+      const VF a3 = rw * qz + rx * qy - ry * qx + rz * qw;
+      const VF bw = R(b.ci, 0 * segs + j), bx = R(b.ci, 1 * segs + j), by = R(b.ci, 2 * segs + j),
+               bz = R(b.ci, 3 * segs + j);
       qw = aw * bw - a1 * bx - a2 * by - a3 * bz;
       qx = aw * bx + a1 * bw + a2 * bz - a3 * by;
       qy = aw * by - a1 * bz + a2 * bw + a3 * bx;
       qz = aw * bz + a1 * by - a2 * bx + a3 * bw;
-      const V ln = 1.0f / vsqrt(vmax(qw * qw + qx * qx + qy * qy + qz * qz, splat(1e-30f)));
+      const VF ln = 1.0f / vsqrt(vmax(qw * qw + qx * qx + qy * qy + qz * qz, splat(1e-30f)));
       qw *= ln;
       qx *= ln;
       qy *= ln;
@@ -90,21 +93,21 @@ void rotate_block(GuideBlock& b, const PointMatrix& guide_positions, const Stran
     vy = cy;
     vz = cz;
     // w >= 0: the short way round.
-    const V sign = select(qw < 0.0f, splat(-1.0f), one);
-    store(out + (0 * segs + j) * kWidth, sign * qw);
-    store(out + (1 * segs + j) * kWidth, sign * qx);
-    store(out + (2 * segs + j) * kWidth, sign * qy);
-    store(out + (3 * segs + j) * kWidth, sign * qz);
+    const VF sign = select(qw < 0.0f, splat(-1.0f), one);
+    store(out + (0 * segs + j) * kFloatLanes, sign * qw);
+    store(out + (1 * segs + j) * kFloatLanes, sign * qx);
+    store(out + (2 * segs + j) * kFloatLanes, sign * qy);
+    store(out + (3 * segs + j) * kFloatLanes, sign * qz);
   }
-  for (int l = 0; l < kWidth; ++l) {
+  for (int l = 0; l < kFloatLanes; ++l) {
     if (b.guide[l] < 0 || b.count[l] < 2) continue;
     const std::uint32_t g = static_cast<std::uint32_t>(b.guide[l]);
     const std::size_t used = static_cast<std::size_t>(b.count[l] - 1);
     for (int c = 0; c < 4; ++c) {
       float* to = table.at(g, c);
       const float* from =
-          out + static_cast<std::size_t>(c) * segs * kWidth + static_cast<std::size_t>(l);
-      for (std::size_t j = 0; j < used; ++j) to[j] = from[j * kWidth];
+          out + static_cast<std::size_t>(c) * segs * kFloatLanes + static_cast<std::size_t>(l);
+      for (std::size_t j = 0; j < used; ++j) to[j] = from[j * kFloatLanes];
     }
   }
 }
@@ -179,47 +182,47 @@ void follow_range(const FollowContext& m, std::size_t begin_strand, std::size_t 
                 F12 = F(1, 2), F20 = F(2, 0), F21 = F(2, 1), F22 = F(2, 2);
     // The carry: the last point placed, in the world, or in head coordinates with collisions.
     const Vec3 start = grid ? Vec3(rest.root(s)) : root;
-    V cx0 = splat(start.x()), cy0 = splat(start.y()), cz0 = splat(start.z());
-    // Rows of kWidth segments; the padding past the last segment is read, never written.
-    for (std::uint32_t j = 0; j < segs; j += kWidth) {
+    VF cx0 = splat(start.x()), cy0 = splat(start.y()), cz0 = splat(start.z());
+    // Rows of kFloatLanes segments; the padding past the last segment is read, never written.
+    for (std::uint32_t j = 0; j < segs; j += kFloatLanes) {
       const auto at = [&](const float* p) { return load(p + j); };
-      const V aw = at(q[0][0]), ax = at(q[0][1]), ay = at(q[0][2]), az = at(q[0][3]);
-      const V bw = at(q[1][0]), bx = at(q[1][1]), by = at(q[1][2]), bz = at(q[1][3]);
-      const V cw = at(q[2][0]), cx = at(q[2][1]), cy = at(q[2][2]), cz = at(q[2][3]);
-      const V dw = at(q[3][0]), dx = at(q[3][1]), dy = at(q[3][2]), dz = at(q[3][3]);
+      const VF aw = at(q[0][0]), ax = at(q[0][1]), ay = at(q[0][2]), az = at(q[0][3]);
+      const VF bw = at(q[1][0]), bx = at(q[1][1]), by = at(q[1][2]), bz = at(q[1][3]);
+      const VF cw = at(q[2][0]), cx = at(q[2][1]), cy = at(q[2][2]), cz = at(q[2][3]);
+      const VF dw = at(q[3][0]), dx = at(q[3][1]), dy = at(q[3][2]), dz = at(q[3][3]);
       // Signs aligned with the first guide's quaternion, so q and -q do not cancel. Stored
       // quaternions have w >= 0; two of them with w above cos(45 deg) (turns under 90 degrees)
       // are less than 180 degrees apart and cannot disagree, so the check is skipped then.
-      V sb = splat(w1), sc = splat(w2), sd = splat(w3);
+      VF sb = splat(w1), sc = splat(w2), sd = splat(w3);
       if (any((aw < 0.7072f) | (bw < 0.7072f) | (cw < 0.7072f) | (dw < 0.7072f))) {
         sb = select(aw * bw + ax * bx + ay * by + az * bz < 0.0f, -sb, sb);
         sc = select(aw * cw + ax * cx + ay * cy + az * cz < 0.0f, -sc, sc);
         sd = select(aw * dw + ax * dx + ay * dy + az * dz < 0.0f, -sd, sd);
       }
-      V Qw = w0 * aw + sb * bw + sc * cw + sd * dw;
-      V Qx = w0 * ax + sb * bx + sc * cx + sd * dx;
-      V Qy = w0 * ay + sb * by + sc * cy + sd * dy;
-      V Qz = w0 * az + sb * bz + sc * cz + sd * dz;
+      VF Qw = w0 * aw + sb * bw + sc * cw + sd * dw;
+      VF Qx = w0 * ax + sb * bx + sc * cx + sd * dx;
+      VF Qy = w0 * ay + sb * by + sc * cy + sd * dy;
+      VF Qz = w0 * az + sb * bz + sc * cz + sd * dz;
       // Rotation by the blended quaternion without normalising it first:
       // e' = ((w^2 - u.u) e + 2 (u.e) u + 2 w (u x e)) / (w^2 + u.u).
-      const V n2 = Qw * Qw + Qx * Qx + Qy * Qy + Qz * Qz;
+      const VF n2 = Qw * Qw + Qx * Qx + Qy * Qy + Qz * Qz;
       const auto ok = n2 > 1e-12f;
-      const V inv = 1.0f / vmax(n2, splat(1e-12f));
-      const V Ex = at(ex), Ey = at(ey), Ez = at(ez);
-      const V a = select(ok, (Qw * Qw - Qx * Qx - Qy * Qy - Qz * Qz) * inv, splat(1.0f));
-      const V b2 = select(ok, 2.0f * inv, splat(0.0f));
-      const V ue = (Qx * Ex + Qy * Ey + Qz * Ez) * b2;
-      const V wb = Qw * b2;
-      const V rx = a * Ex + ue * Qx + wb * (Qy * Ez - Qz * Ey);
-      const V ry = a * Ey + ue * Qy + wb * (Qz * Ex - Qx * Ez);
-      const V rz = a * Ez + ue * Qz + wb * (Qx * Ey - Qy * Ex);
-      const V sx = F00 * rx + F01 * ry + F02 * rz;
-      const V sy = F10 * rx + F11 * ry + F12 * rz;
-      const V sz = F20 * rx + F21 * ry + F22 * rz;
+      const VF inv = 1.0f / vmax(n2, splat(1e-12f));
+      const VF Ex = at(ex), Ey = at(ey), Ez = at(ez);
+      const VF a = select(ok, (Qw * Qw - Qx * Qx - Qy * Qy - Qz * Qz) * inv, splat(1.0f));
+      const VF b2 = select(ok, 2.0f * inv, splat(0.0f));
+      const VF ue = (Qx * Ex + Qy * Ey + Qz * Ez) * b2;
+      const VF wb = Qw * b2;
+      const VF rx = a * Ex + ue * Qx + wb * (Qy * Ez - Qz * Ey);
+      const VF ry = a * Ey + ue * Qy + wb * (Qz * Ex - Qx * Ez);
+      const VF rz = a * Ez + ue * Qz + wb * (Qx * Ey - Qy * Ex);
+      const VF sx = F00 * rx + F01 * ry + F02 * rz;
+      const VF sy = F10 * rx + F11 * ry + F12 * rz;
+      const VF sz = F20 * rx + F21 * ry + F22 * rz;
       // Points from the root on: prefix sums of the segments within the row, plus the carry.
-      const V px = prefix_sum(sx) + cx0, py = prefix_sum(sy) + cy0, pz = prefix_sum(sz) + cz0;
+      const VF px = prefix_sum(sx) + cx0, py = prefix_sum(sy) + cy0, pz = prefix_sum(sz) + cz0;
       float* dst = o + 3 * (j + 1);
-      const int valid = static_cast<int>(std::min<std::uint32_t>(kWidth, segs - j));
+      const int valid = static_cast<int>(std::min<std::uint32_t>(kFloatLanes, segs - j));
       if (!grid) {
         cx0 = broadcast_last(px);
         cy0 = broadcast_last(py);
@@ -231,10 +234,10 @@ void follow_range(const FollowContext& m, std::size_t begin_strand, std::size_t 
       // of them) go to the world at once; otherwise the points before the first one inside the
       // margin do, and the rest of the row is resolved point by point.
       int first = valid;
-      const M near = may_touch_lanes(*body, px, py, pz, margin, valid);
+      const MF near = may_touch_lanes(*body, px, py, pz, margin, valid);
       if (any(near)) {
-        V d, gx, gy, gz;
-        const M hit =
+        VF d, gx, gy, gz;
+        const MF hit =
             sample_distance_lanes(*grid, px, py, pz, near, &d, &gx, &gy, &gz) & (d < margin);
         for (int l = 0; l < valid; ++l)
           if (hit[l]) {
@@ -243,9 +246,9 @@ void follow_range(const FollowContext& m, std::size_t begin_strand, std::size_t 
           }
       }
       {
-        const V wx = R(0, 0) * px + R(0, 1) * py + R(0, 2) * pz + t.x();
-        const V wy = R(1, 0) * px + R(1, 1) * py + R(1, 2) * pz + t.y();
-        const V wz = R(2, 0) * px + R(2, 1) * py + R(2, 2) * pz + t.z();
+        const VF wx = R(0, 0) * px + R(0, 1) * py + R(0, 2) * pz + t.x();
+        const VF wy = R(1, 0) * px + R(1, 1) * py + R(1, 2) * pz + t.y();
+        const VF wz = R(2, 0) * px + R(2, 1) * py + R(2, 2) * pz + t.z();
         if (first > 0) store_row(dst, wx, wy, wz, first);
       }
       if (first == valid) {

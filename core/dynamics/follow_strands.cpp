@@ -2,7 +2,7 @@
 
 #include "core/groom/fibre_interpolation.hpp"
 #include "core/groom/scalp_sampling.hpp"
-#include "core/orientation/simd_level.hpp"
+#include "core/simd/simd_level.hpp"
 
 #include <immintrin.h>
 #include <tbb/blocked_range.h>

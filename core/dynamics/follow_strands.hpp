@@ -13,8 +13,8 @@
 // transform_point(R, t, root), bit for bit; guide strands are the simulated guides themselves.
 #include "core/anim/rigid_pose.hpp"
 #include "core/dynamics/body_collider.hpp"
-#include "core/orientation/simd_level.hpp"
 #include "core/scene/strand_set.hpp"
+#include "core/simd/simd_level.hpp"
 
 #include <array>
 #include <cstdint>

@@ -1,6 +1,6 @@
 #include "core/dynamics/guide_dynamics.hpp"
 
-#include "core/orientation/simd_level.hpp"
+#include "core/simd/simd_level.hpp"
 
 #include <immintrin.h>
 #include <tbb/blocked_range.h>

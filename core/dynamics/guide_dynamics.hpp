@@ -29,8 +29,8 @@
 // sees another, so the result is the same for any thread count and either instruction set.
 #include "core/anim/rigid_pose.hpp"
 #include "core/dynamics/body_collider.hpp"
-#include "core/orientation/simd_level.hpp"
 #include "core/scene/strand_set.hpp"
+#include "core/simd/simd_level.hpp"
 
 #include <Eigen/Core>
 

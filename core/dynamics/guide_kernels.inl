@@ -1,42 +1,42 @@
-// The guide simulator's kernels for one block of kWidth guides, included by guide_dynamics.cpp
-// once per instruction set inside a namespace, after simd_lanes.inl. No include guard.
+// The guide simulator's kernels for one block of kFloatLanes guides, included by guide_dynamics.cpp
+// once per instruction set inside a namespace, after core/simd/lanes.inl. No include guard.
 
 // Row i of a field: the block's lanes at point i.
-inline V get(Block& b, int field, int i) {
-  return load(b.f(field) + i * kWidth);
+inline VF get(Block& b, int field, int i) {
+  return load(b.f(field) + i * kFloatLanes);
 }
-inline void put(Block& b, int field, int i, V v) {
-  store(b.f(field) + i * kWidth, v);
+inline void put(Block& b, int field, int i, VF v) {
+  store(b.f(field) + i * kFloatLanes, v);
 }
 
 // 1. prediction and global shape, 2. local shape and follow-the-leader, root to tip.
 void predict_and_constrain(Block& b, const Substep& s, const Constants& c) {
   const int n = b.n;
   const float* R = s.R;
-  const V zero = splat(0.0f);
+  const VF zero = splat(0.0f);
   for (int i = 0; i < n; ++i) {
-    const V x0 = get(b, kX, i), y0 = get(b, kY, i), z0 = get(b, kZ, i);
+    const VF x0 = get(b, kX, i), y0 = get(b, kY, i), z0 = get(b, kZ, i);
     put(b, kOX, i, x0);
     put(b, kOY, i, y0);
     put(b, kOZ, i, z0);
-    const V BX = R[0] * x0 + R[1] * y0 + R[2] * z0 + s.T[0];
-    const V BY = R[3] * x0 + R[4] * y0 + R[5] * z0 + s.T[1];
-    const V BZ = R[6] * x0 + R[7] * y0 + R[8] * z0 + s.T[2];
+    const VF BX = R[0] * x0 + R[1] * y0 + R[2] * z0 + s.T[0];
+    const VF BY = R[3] * x0 + R[4] * y0 + R[5] * z0 + s.T[1];
+    const VF BZ = R[6] * x0 + R[7] * y0 + R[8] * z0 + s.T[2];
     put(b, kBX, i, BX);
     put(b, kBY, i, BY);
     put(b, kBZ, i, BZ);
-    const V VX = get(b, kWX, i), VY = get(b, kWY, i), VZ = get(b, kWZ, i);
+    const VF VX = get(b, kWX, i), VY = get(b, kWY, i), VZ = get(b, kWZ, i);
     // The step of the substep, clamped to max_speed dt (the clamp on the velocity alone would
     // let a strong force move a point arbitrarily far within one substep).
-    V sx = c.carry * (R[0] * VX + R[1] * VY + R[2] * VZ) + s.G[0];
-    V sy = c.carry * (R[3] * VX + R[4] * VY + R[5] * VZ) + s.G[1];
-    V sz = c.carry * (R[6] * VX + R[7] * VY + R[8] * VZ) + s.G[2];
-    const V s2 = sx * sx + sy * sy + sz * sz;
-    const V limit = select(s2 > c.max_step * c.max_step,
-                           c.max_step / vsqrt(vmax(s2, splat(1e-30f))), splat(1.0f));
-    V px = BX + sx * limit, py = BY + sy * limit, pz = BZ + sz * limit;
-    const V kg = get(b, kKG, i);
-    const V rx = get(b, kRX, i), ry = get(b, kRY, i), rz = get(b, kRZ, i);
+    VF sx = c.carry * (R[0] * VX + R[1] * VY + R[2] * VZ) + s.G[0];
+    VF sy = c.carry * (R[3] * VX + R[4] * VY + R[5] * VZ) + s.G[1];
+    VF sz = c.carry * (R[6] * VX + R[7] * VY + R[8] * VZ) + s.G[2];
+    const VF s2 = sx * sx + sy * sy + sz * sz;
+    const VF limit = select(s2 > c.max_step * c.max_step,
+                            c.max_step / vsqrt(vmax(s2, splat(1e-30f))), splat(1.0f));
+    VF px = BX + sx * limit, py = BY + sy * limit, pz = BZ + sz * limit;
+    const VF kg = get(b, kKG, i);
+    const VF rx = get(b, kRX, i), ry = get(b, kRY, i), rz = get(b, kRZ, i);
     px += kg * (rx - px);
     py += kg * (ry - py);
     pz += kg * (rz - pz);
@@ -50,22 +50,22 @@ void predict_and_constrain(Block& b, const Substep& s, const Constants& c) {
   }
   // Rest (a) and current (c) direction of the last segment of non-zero length. Before the first
   // segment both are the same vector: the first segment's target is its rest direction.
-  V ax = zero, ay = splat(1.0f), az = zero;
-  V cx = ax, cy = ay, cz = az;
-  V Px = get(b, kX, 0), Py = get(b, kY, 0), Pz = get(b, kZ, 0);
+  VF ax = zero, ay = splat(1.0f), az = zero;
+  VF cx = ax, cy = ay, cz = az;
+  VF Px = get(b, kX, 0), Py = get(b, kY, 0), Pz = get(b, kZ, 0);
   for (int i = 1; i < n; ++i) {
-    const V Ox = get(b, kX, i), Oy = get(b, kY, i), Oz = get(b, kZ, i);
+    const VF Ox = get(b, kX, i), Oy = get(b, kY, i), Oz = get(b, kZ, i);
     // u_i turned by the smallest rotation taking a onto c (Rodrigues with k = a x c).
-    const V kx = ay * cz - az * cy, ky = az * cx - ax * cz, kz = ax * cy - ay * cx;
-    const V cs = ax * cx + ay * cy + az * cz;
-    const V Ux = get(b, kUX, i), Uy = get(b, kUY, i), Uz = get(b, kUZ, i);
-    const V kdu = (kx * Ux + ky * Uy + kz * Uz) / vmax(1.0f + cs, splat(1e-6f));
-    const V L = get(b, kLen, i);
-    const V Tx = Px + L * (Ux * cs + (ky * Uz - kz * Uy) + kx * kdu);
-    const V Ty = Py + L * (Uy * cs + (kz * Ux - kx * Uz) + ky * kdu);
-    const V Tz = Pz + L * (Uz * cs + (kx * Uy - ky * Ux) + kz * kdu);
-    const V s_l = get(b, kKL, i);
-    const V Qx = Ox + s_l * (Tx - Ox), Qy = Oy + s_l * (Ty - Oy), Qz = Oz + s_l * (Tz - Oz);
+    const VF kx = ay * cz - az * cy, ky = az * cx - ax * cz, kz = ax * cy - ay * cx;
+    const VF cs = ax * cx + ay * cy + az * cz;
+    const VF Ux = get(b, kUX, i), Uy = get(b, kUY, i), Uz = get(b, kUZ, i);
+    const VF kdu = (kx * Ux + ky * Uy + kz * Uz) / vmax(1.0f + cs, splat(1e-6f));
+    const VF L = get(b, kLen, i);
+    const VF Tx = Px + L * (Ux * cs + (ky * Uz - kz * Uy) + kx * kdu);
+    const VF Ty = Py + L * (Uy * cs + (kz * Ux - kx * Uz) + ky * kdu);
+    const VF Tz = Pz + L * (Uz * cs + (kx * Uy - ky * Ux) + kz * kdu);
+    const VF s_l = get(b, kKL, i);
+    const VF Qx = Ox + s_l * (Tx - Ox), Qy = Oy + s_l * (Ty - Oy), Qz = Oz + s_l * (Tz - Oz);
     // The shape correction moves the point without giving it speed (its base moves along): a
     // correction that turned into velocity would make every segment a resonator driven by its
     // parent, with a gain above 1 at resonance, and strands of many segments would ring up.
@@ -73,14 +73,14 @@ void predict_and_constrain(Block& b, const Substep& s, const Constants& c) {
     put(b, kBY, i, get(b, kBY, i) + (Qy - Oy));
     put(b, kBZ, i, get(b, kBZ, i) + (Qz - Oz));
     // Follow the leader: back to the rest length along the current direction.
-    const V Ex = Qx - Px, Ey = Qy - Py, Ez = Qz - Pz;
-    const V L2 = Ex * Ex + Ey * Ey + Ez * Ez;
+    const VF Ex = Qx - Px, Ey = Qy - Py, Ez = Qz - Pz;
+    const VF L2 = Ex * Ex + Ey * Ey + Ez * Ez;
     const auto ok = L2 > 1e-24f;
-    const V scale = L / vsqrt(vmax(L2, splat(1e-24f)));
+    const VF scale = L / vsqrt(vmax(L2, splat(1e-24f)));
     const auto pinned = get(b, kFixed, i) != 0.0f;
-    const V Nx = select(pinned, Ox, select(ok, Px + Ex * scale, Tx));
-    const V Ny = select(pinned, Oy, select(ok, Py + Ey * scale, Ty));
-    const V Nz = select(pinned, Oz, select(ok, Pz + Ez * scale, Tz));
+    const VF Nx = select(pinned, Ox, select(ok, Px + Ex * scale, Tx));
+    const VF Ny = select(pinned, Oy, select(ok, Py + Ey * scale, Ty));
+    const VF Nz = select(pinned, Oz, select(ok, Pz + Ez * scale, Tz));
     put(b, kDX, i, select(pinned, zero, Nx - Qx));
     put(b, kDY, i, select(pinned, zero, Ny - Qy));
     put(b, kDZ, i, select(pinned, zero, Nz - Qz));
@@ -88,7 +88,7 @@ void predict_and_constrain(Block& b, const Substep& s, const Constants& c) {
     put(b, kY, i, Ny);
     put(b, kZ, i, Nz);
     const auto has = L > 0.0f;
-    const V il = get(b, kInvLen, i);
+    const VF il = get(b, kInvLen, i);
     ax = select(has, Ux, ax);
     ay = select(has, Uy, ay);
     az = select(has, Uz, az);
@@ -127,42 +127,43 @@ void collide(Block& b, const BodyCollider& body, const Constants& c) {
   float* ny = b.f(kCY);
   float* nz = b.f(kCZ);
   const Vec3 lo = grid.origin, hi = grid.box_max();
-  const V zero = splat(0.0f);
-  M moved = M{} + 0;  // per lane: the previous point was moved by this sweep
+  const VF zero = splat(0.0f);
+  MF moved = MF{} + 0;  // per lane: the previous point was moved by this sweep
   store(nx, zero);
   store(ny, zero);
   store(nz, zero);
   for (int i = 1; i < n; ++i) {
-    const int o = i * kWidth, p = o - kWidth;
+    const int o = i * kFloatLanes, p = o - kFloatLanes;
     store(nx + o, zero);
     store(ny + o, zero);
     store(nz + o, zero);
     // Every lane's bound at once; a row where all lanes are clear and no parent moved needs
     // nothing more.
-    const V X = load(x + o), Y = load(y + o), Z = load(z + o);
-    const V mx = X - load(ox + o), my = Y - load(oy + o), mz = Z - load(oz + o);
-    V bound = load(clear + o) - vsqrt(mx * mx + my * my + mz * mz);
-    const M free = load(fixed + o) == 0.0f;
+    const VF X = load(x + o), Y = load(y + o), Z = load(z + o);
+    const VF mx = X - load(ox + o), my = Y - load(oy + o), mz = Z - load(oz + o);
+    VF bound = load(clear + o) - vsqrt(mx * mx + my * my + mz * mz);
+    const MF free = load(fixed + o) == 0.0f;
     if (!any(moved) && !any((bound <= 0.0f) & free)) {
       store(clear + o, bound);
       continue;
     }
-    V Qx = X, Qy = Y, Qz = Z;
-    M pushed = M{} + 0;
-    const M need = ~(bound > 0.0f) & free;
+    VF Qx = X, Qy = Y, Qz = Z;
+    MF pushed = MF{} + 0;
+    const MF need = ~(bound > 0.0f) & free;
     if (any(need)) {
       // Clear of the body where may_touch says so, and outside the grid's box: by the distance
       // to the box. Elsewhere from the sampled distance, pushed out to the margin if closer.
-      const M near = may_touch_lanes(body, X, Y, Z, c.margin, kWidth) & need;
-      V d = splat(0.0f), gx = zero, gy = zero, gz = zero;
-      const M in = any(near) ? sample_distance_lanes(grid, X, Y, Z, near, &d, &gx, &gy, &gz) : near;
+      const MF near = may_touch_lanes(body, X, Y, Z, c.margin, kFloatLanes) & need;
+      VF d = splat(0.0f), gx = zero, gy = zero, gz = zero;
+      const MF in =
+          any(near) ? sample_distance_lanes(grid, X, Y, Z, near, &d, &gx, &gy, &gz) : near;
       bound = select(
           need, select(in, (d - c.margin) * kInvSlope, box_distance_lanes(X, Y, Z, lo, hi)), bound);
-      const V gn = vsqrt(gx * gx + gy * gy + gz * gz);
+      const VF gn = vsqrt(gx * gx + gy * gy + gz * gz);
       pushed = in & (d < c.margin) & (gn > 1e-12f);
       if (any(pushed)) {
-        const V g = select(pushed, gn, splat(1.0f));
-        const V push = (c.margin - d) / g;
+        const VF g = select(pushed, gn, splat(1.0f));
+        const VF push = (c.margin - d) / g;
         Qx = select(pushed, Qx + push * gx, Qx);
         Qy = select(pushed, Qy + push * gy, Qy);
         Qz = select(pushed, Qz + push * gz, Qz);
@@ -173,21 +174,21 @@ void collide(Block& b, const BodyCollider& body, const Constants& c) {
       }
     }
     // Back to the rest length from the parent where this point was pushed or its parent moved.
-    const M sweep = (pushed | moved) & free;
-    moved = M{} + 0;
+    const MF sweep = (pushed | moved) & free;
+    moved = MF{} + 0;
     if (any(sweep)) {
-      const V Px = load(x + p), Py = load(y + p), Pz = load(z + p);
-      const V Ex = Qx - Px, Ey = Qy - Py, Ez = Qz - Pz;
-      const V L2 = Ex * Ex + Ey * Ey + Ez * Ez;
-      const V L = load(len + o);
-      const M long_enough = L2 > 1e-24f;
-      const V scale = L / vsqrt(vmax(L2, splat(1e-24f)));
-      const M keep_q = ~long_enough & (L > 0.0f);
-      const V Nx = select(long_enough, Px + Ex * scale, select(keep_q, Qx, Px));
-      const V Ny = select(long_enough, Py + Ey * scale, select(keep_q, Qy, Py));
-      const V Nz = select(long_enough, Pz + Ez * scale, select(keep_q, Qz, Pz));
-      const V cx = Nx - X, cy = Ny - Y, cz = Nz - Z;     // all this sweep moved it
-      const V fx = Nx - Qx, fy = Ny - Qy, fz = Nz - Qz;  // the length part
+      const VF Px = load(x + p), Py = load(y + p), Pz = load(z + p);
+      const VF Ex = Qx - Px, Ey = Qy - Py, Ez = Qz - Pz;
+      const VF L2 = Ex * Ex + Ey * Ey + Ez * Ez;
+      const VF L = load(len + o);
+      const MF long_enough = L2 > 1e-24f;
+      const VF scale = L / vsqrt(vmax(L2, splat(1e-24f)));
+      const MF keep_q = ~long_enough & (L > 0.0f);
+      const VF Nx = select(long_enough, Px + Ex * scale, select(keep_q, Qx, Px));
+      const VF Ny = select(long_enough, Py + Ey * scale, select(keep_q, Qy, Py));
+      const VF Nz = select(long_enough, Pz + Ez * scale, select(keep_q, Qz, Pz));
+      const VF cx = Nx - X, cy = Ny - Y, cz = Nz - Z;     // all this sweep moved it
+      const VF fx = Nx - Qx, fy = Ny - Qy, fz = Nz - Qz;  // the length part
       store(dx + o, select(sweep, load(dx + o) + fx, load(dx + o)));
       store(dy + o, select(sweep, load(dy + o) + fy, load(dy + o)));
       store(dz + o, select(sweep, load(dz + o) + fz, load(dz + o)));
@@ -204,25 +205,25 @@ void collide(Block& b, const BodyCollider& body, const Constants& c) {
 // 4. velocities from the positions, with the follow-the-leader damping term, friction and the
 // speed clamp. Row i reads the correction (ex, ey, ez) of row i + 1, zero past the tip.
 template <bool kContacts>
-inline void velocity_row(Block& b, int i, V ex, V ey, V ez, const Constants& c) {
-  const V rvx = (get(b, kX, i) - get(b, kBX, i)) * c.inv_dt;
-  const V rvy = (get(b, kY, i) - get(b, kBY, i)) * c.inv_dt;
-  const V rvz = (get(b, kZ, i) - get(b, kBZ, i)) * c.inv_dt;
+inline void velocity_row(Block& b, int i, VF ex, VF ey, VF ez, const Constants& c) {
+  const VF rvx = (get(b, kX, i) - get(b, kBX, i)) * c.inv_dt;
+  const VF rvy = (get(b, kY, i) - get(b, kBY, i)) * c.inv_dt;
+  const VF rvz = (get(b, kZ, i) - get(b, kBZ, i)) * c.inv_dt;
   const float k_damp = c.ftl * c.inv_dt;
-  V vx = rvx - k_damp * ex, vy = rvy - k_damp * ey, vz = rvz - k_damp * ez;
+  VF vx = rvx - k_damp * ex, vy = rvy - k_damp * ey, vz = rvz - k_damp * ez;
   if (kContacts) {
-    const V Nx = get(b, kCX, i), Ny = get(b, kCY, i), Nz = get(b, kCZ, i);
-    const V vn = vx * Nx + vy * Ny + vz * Nz;
+    const VF Nx = get(b, kCX, i), Ny = get(b, kCY, i), Nz = get(b, kCZ, i);
+    const VF vn = vx * Nx + vy * Ny + vz * Nz;
     const auto touching = (Nx * Nx + Ny * Ny + Nz * Nz) > 0.5f;
-    const V out = vmax(vn, splat(0.0f));
+    const VF out = vmax(vn, splat(0.0f));
     const float keep = 1.0f - c.friction;
     vx = select(touching, (vx - vn * Nx) * keep + out * Nx, vx);
     vy = select(touching, (vy - vn * Ny) * keep + out * Ny, vy);
     vz = select(touching, (vz - vn * Nz) * keep + out * Nz, vz);
   }
-  const V v2 = vx * vx + vy * vy + vz * vz;
-  const V limit = c.max_speed / vsqrt(vmax(v2, splat(1e-30f)));
-  const V clamp = select(v2 > c.max_speed * c.max_speed, limit, splat(1.0f));
+  const VF v2 = vx * vx + vy * vy + vz * vz;
+  const VF limit = c.max_speed / vsqrt(vmax(v2, splat(1e-30f)));
+  const VF clamp = select(v2 > c.max_speed * c.max_speed, limit, splat(1.0f));
   const auto pinned = get(b, kFixed, i) != 0.0f;
   put(b, kWX, i, select(pinned, rvx, vx * clamp));
   put(b, kWY, i, select(pinned, rvy, vy * clamp));
@@ -234,7 +235,7 @@ void update_velocities(Block& b, const Constants& c) {
   const int n = b.n;
   for (int i = 0; i + 1 < n; ++i)
     velocity_row<kContacts>(b, i, get(b, kDX, i + 1), get(b, kDY, i + 1), get(b, kDZ, i + 1), c);
-  const V zero = splat(0.0f);
+  const VF zero = splat(0.0f);
   velocity_row<kContacts>(b, n - 1, zero, zero, zero, c);
 }
 

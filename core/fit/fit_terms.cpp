@@ -1,7 +1,7 @@
 #include "core/fit/fit_terms.hpp"
 
 #include "core/fit/fit_view_index.hpp"
-#include "core/orientation/simd_level.hpp"
+#include "core/simd/simd_level.hpp"
 
 #if defined(__x86_64__)
 #include <immintrin.h>
@@ -161,27 +161,39 @@ static_assert(sizeof(FitViewTile) == 16 && offsetof(FitViewTile, first) == 8 &&
 static_assert(sizeof(OrientationSample) == 12, "the kernels read samples as floats");
 
 namespace isa_base {
-#define SS_LANES 2
+#define SS_SIMD_BYTES 16
+#define SS_SIMD_FMA 0
+#include "core/simd/lanes.inl"
+// (the kernels use the lanes above)
 #include "core/fit/image_kernel.inl"
-#undef SS_LANES
+#undef SS_SIMD_FMA
+#undef SS_SIMD_BYTES
 }  // namespace isa_base
 
 #if defined(__x86_64__)
 #pragma GCC push_options
 #pragma GCC target("avx2,fma")
 namespace isa_avx2 {
-#define SS_LANES 4
+#define SS_SIMD_BYTES 32
+#define SS_SIMD_FMA 1
+#include "core/simd/lanes.inl"
+// (the kernels use the lanes above)
 #include "core/fit/image_kernel.inl"
-#undef SS_LANES
+#undef SS_SIMD_FMA
+#undef SS_SIMD_BYTES
 }  // namespace isa_avx2
 #pragma GCC pop_options
 
 #pragma GCC push_options
 #pragma GCC target("avx512f,avx512dq,avx512bw,avx512vl,fma")
 namespace isa_avx512 {
-#define SS_LANES 8
+#define SS_SIMD_BYTES 64
+#define SS_SIMD_FMA 1
+#include "core/simd/lanes.inl"
+// (the kernels use the lanes above)
 #include "core/fit/image_kernel.inl"
-#undef SS_LANES
+#undef SS_SIMD_FMA
+#undef SS_SIMD_BYTES
 }  // namespace isa_avx512
 #pragma GCC pop_options
 #define SS_FIT_HAVE_X86_KERNELS 1

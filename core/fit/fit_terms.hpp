@@ -8,7 +8,7 @@
 // strand order).
 #include "core/fit/fit_problem.hpp"
 #include "core/fit/strand_param.hpp"
-#include "core/orientation/simd_level.hpp"
+#include "core/simd/simd_level.hpp"
 
 #include <atomic>
 #include <span>

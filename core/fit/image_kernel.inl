@@ -1,126 +1,11 @@
 // The image terms' inner loops, included by fit_terms.cpp once per instruction set inside its
-// own namespace with SS_LANES defined: 2 (SSE2, the x86-64 baseline), 4 (AVX2 + FMA) or 8
-// (AVX-512), the doubles per vector. No include guard: it is meant to be included more than
-// once. Expects ImageView, ImageJob, ImageScratch, the FitViewIndex types, <immintrin.h> and
-// <cstring> to be available. Lanes that fail a test are carried as zeros; a group of lanes that
-// all fail skips the rest of its work.
+// own namespace after core/simd/lanes.inl: 2 doubles per vector (SSE2, the x86-64 baseline), 4
+// (AVX2 + FMA) or 8 (AVX-512). No include guard: it is meant to be included more than once.
+// Expects ImageView, ImageJob, ImageScratch, the FitViewIndex types, <immintrin.h> and <cstring>
+// to be available. Lanes that fail a test are carried as zeros; a group of lanes that all fail
+// skips the rest of its work.
 
-inline constexpr int N = SS_LANES;
-typedef double VD __attribute__((vector_size(8 * N)));
-typedef long long VL __attribute__((vector_size(8 * N)));  // lane masks: -1 / 0
-typedef unsigned long long VU __attribute__((vector_size(8 * N)));
-typedef int VI __attribute__((vector_size(4 * N)));
-
-inline VD load(const double* p) {
-  VD v;
-  std::memcpy(&v, p, sizeof(v));
-  return v;
-}
-inline void store(double* p, VD v) {
-  std::memcpy(p, &v, sizeof(v));
-}
-inline VD splat(double x) {
-  return VD{} + x;
-}
-inline VD vabs(VD x) {
-  return reinterpret_cast<VD>(reinterpret_cast<VL>(x) & 0x7fffffffffffffffLL);
-}
-inline VD zero_unless(VL m, VD x) {
-  return reinterpret_cast<VD>(m & reinterpret_cast<VL>(x));
-}
-inline VD vmin(VD a, VD b) {
-  return a < b ? a : b;
-}
-inline VD vmax(VD a, VD b) {
-  return a > b ? a : b;
-}
-inline VI to_int(VD x) {  // truncation; x finite and within int range
-  return __builtin_convertvector(x, VI);
-}
-inline VD to_double(VI x) {
-  return __builtin_convertvector(x, VD);
-}
-inline VL widen(VI x) {
-  return __builtin_convertvector(x, VL);
-}
-// The smallest and largest lane, by halving.
-inline double hmin(VD x) {
-#if SS_LANES == 8
-  x = vmin(x, __builtin_shufflevector(x, x, 4, 5, 6, 7, 0, 1, 2, 3));
-  x = vmin(x, __builtin_shufflevector(x, x, 2, 3, 0, 1, 6, 7, 4, 5));
-#elif SS_LANES == 4
-  x = vmin(x, __builtin_shufflevector(x, x, 2, 3, 0, 1));
-#endif
-  return x[0] < x[1] ? x[0] : x[1];
-}
-inline double hmax(VD x) {
-  return -hmin(-x);
-}
-inline double hsum(VD v) {
-  double s = 0;
-  for (int k = 0; k < N; ++k) s += v[k];
-  return s;
-}
-
-// Table reads lane by lane: the planes are far larger than the caches, and on Zen 4 plain
-// loads were measured faster than the vector gather instructions on these misses (the mask
-// term 176 -> 139 ms with 32 views).
-inline VD gather(const float* p, VI i) {
-  VD d;
-  for (int k = 0; k < N; ++k) d[k] = p[i[k]];
-  return d;
-}
-// p[i] and p[i + 1] per lane, as one 8-byte read each.
-inline void gather_pair(const float* p, VI i, VD* first, VD* second) {
-  for (int k = 0; k < N; ++k) {
-    float two[2];
-    std::memcpy(two, p + i[k], sizeof(two));
-    (*first)[k] = two[0];
-    (*second)[k] = two[1];
-  }
-}
-inline VU gather(const std::uint64_t* p, VI i) {
-  VU d;
-  for (int k = 0; k < N; ++k) d[k] = p[i[k]];
-  return d;
-}
-
-#if SS_LANES == 8
-inline bool any(VL m) {
-  return _mm512_movepi64_mask(reinterpret_cast<__m512i>(m)) != 0;
-}
-inline VU popcount(VU x) {
-  const __m512i v = reinterpret_cast<__m512i>(x);
-  const __m512i lut = _mm512_set4_epi32(0x04030302, 0x03020201, 0x03020201, 0x02010100);
-  const __m512i low = _mm512_set1_epi8(0x0f);
-  const __m512i lo = _mm512_and_si512(v, low), hi = _mm512_and_si512(_mm512_srli_epi16(v, 4), low);
-  const __m512i c = _mm512_add_epi8(_mm512_shuffle_epi8(lut, lo), _mm512_shuffle_epi8(lut, hi));
-  return reinterpret_cast<VU>(_mm512_sad_epu8(c, _mm512_setzero_si512()));
-}
-#elif SS_LANES == 4
-inline bool any(VL m) {
-  return _mm256_movemask_pd(reinterpret_cast<__m256d>(m)) != 0;
-}
-inline VU popcount(VU x) {
-  const __m256i v = reinterpret_cast<__m256i>(x);
-  const __m256i lut = _mm256_setr_epi8(0, 1, 1, 2, 1, 2, 2, 3, 1, 2, 2, 3, 2, 3, 3, 4, 0, 1, 1, 2,
-                                       1, 2, 2, 3, 1, 2, 2, 3, 2, 3, 3, 4);
-  const __m256i low = _mm256_set1_epi8(0x0f);
-  const __m256i lo = _mm256_and_si256(v, low), hi = _mm256_and_si256(_mm256_srli_epi16(v, 4), low);
-  const __m256i c = _mm256_add_epi8(_mm256_shuffle_epi8(lut, lo), _mm256_shuffle_epi8(lut, hi));
-  return reinterpret_cast<VU>(_mm256_sad_epu8(c, _mm256_setzero_si256()));
-}
-#elif SS_LANES == 2
-inline bool any(VL m) {
-  return (m[0] | m[1]) != 0;
-}
-inline VU popcount(VU x) {
-  return VU{static_cast<unsigned long long>(__builtin_popcountll(x[0])),
-            static_cast<unsigned long long>(__builtin_popcountll(x[1]))};
-}
-#else
-#error "SS_LANES must be 2, 4 or 8"
-#endif
+inline constexpr int N = kDoubleLanes;
 
 // atan(s / c) in [-pi/2, pi/2] per lane, as periodic_atan.
 inline VD periodic_atan(VD s, VD c) {
@@ -131,12 +16,12 @@ inline VD periodic_atan(VD s, VD c) {
                    Q2 = 4.328810604912902668951e2, Q3 = 4.853903996359136964868e2,
                    Q4 = 1.945506571482613964425e2;
   const VD as = vabs(s), ac = vabs(c);
-  const VL steep = as > ac;
+  const ML steep = as > ac;
   const VD num = steep ? ac : as, den = steep ? as : ac;
   // t = num / den in [0, 1]; above 0.66, x = (t - 1) / (t + 1) = (num - den) / (num + den):
   // one division either way.
-  const VL big = num > 0.66 * den;
-  const VL ok = den > 0;
+  const ML big = num > 0.66 * den;
+  const ML ok = den > 0;
   const VD x =
       zero_unless(ok, (big ? num - den : num) / (ok ? (big ? num + den : den) : splat(1.0)));
   const VD y = zero_unless(big, splat(std::numbers::pi / 4));
@@ -155,7 +40,7 @@ inline VD depth_at(const ImageView& view, VI xi, VI yi) {
   const VI i = to_int((to_double(xi) + 0.5) * view.inv_depth_step);
   const VI j = to_int((to_double(yi) + 0.5) * view.inv_depth_step);
   const VI in = (i < view.depth_width) & (j < view.depth_height);
-  const VD d = gather(view.depth, in & (j * view.depth_width + i));
+  const VD d = gather_as_double(view.depth, in & (j * view.depth_width + i));
   return widen(in) ? d : std::numeric_limits<double>::infinity();
 }
 
@@ -186,7 +71,7 @@ inline void strand_in_view(const ImageJob& job, const ImageView& view, const dou
   }
   // Padding points are behind the camera: they never count.
   for (int l = L; l < L + 2 * N + 1; ++l) u[l] = v[l] = 0, z[l] = -1;
-  const VD W = splat(view.width), H = splat(view.height);
+  const VD W = splat(static_cast<double>(view.width)), H = splat(static_cast<double>(view.height));
   const std::uint64_t* tile_bits = reinterpret_cast<const std::uint64_t*>(view.tiles);
   const int tx = view.tiles_x;
   const bool grad = job.gradient != nullptr;
@@ -207,7 +92,7 @@ inline void strand_in_view(const ImageJob& job, const ImageView& view, const dou
     VD z_lo = splat(inf);
     for (int l = c * kChunk; l < std::min((c + 1) * kChunk, L); l += N) {
       const VD zl = load(z + l);
-      const VL front = zl > 1e-6;
+      const ML front = zl > 1e-6;
       z_lo = vmin(z_lo, front ? zl : inf);
       const VD ul = load(u + l), vl = load(v + l);
       u_lo = vmin(u_lo, front ? ul : inf);
@@ -269,15 +154,15 @@ inline void strand_in_view(const ImageJob& job, const ImageView& view, const dou
     for (int l = 0; l < L; l += N) {
       if (!mask_chunk[l / kChunk]) continue;
       const VD zl = load(z + l), ul = load(u + l), vl = load(v + l);
-      const VL act = (zl > 1e-6) & (ul >= 0) & (vl >= 0) & (ul < W) & (vl < H);
+      const ML act = (zl > 1e-6) & (ul >= 0) & (vl >= 0) & (ul < W) & (vl < H);
       if (!any(act)) continue;
       const VD us = zero_unless(act, ul), vs = zero_unless(act, vl);
       const VI xi = to_int(us), yi = to_int(vs);
       const VI tile = (yi >> 3) * tx + (xi >> 3);
-      const VL flags = reinterpret_cast<VL>(gather(tile_bits, tile * 2 + 1) >> 32);
+      const ML flags = reinterpret_cast<ML>(gather(tile_bits, tile * 2 + 1) >> 32);
       // Inside the hair (and the person) every bilinear read is zero: no depth test needed.
       constexpr long long both = FitViewIndex::kMaskZero | FitViewIndex::kSilhouetteZero;
-      const VL need = act & ((flags & both) != both);
+      const ML need = act & ((flags & both) != both);
       if (!any(need)) continue;
       // Bilinear on pixel centres, clamped at the border.
       const VD xc = vmin(vmax(us - 0.5, splat(0.0)), W - 1.0);
@@ -291,41 +176,41 @@ inline void strand_in_view(const ImageJob& job, const ImageView& view, const dou
       const VI r0 = y0 * width + x0, r1 = r0 + width;
       // The hair mask's distances are read before the depth test decides between them and the
       // silhouette's (points hidden behind the head are few), so the reads overlap.
-      const VL may_m = need & ((flags & FitViewIndex::kMaskZero) == 0);
+      const ML may_m = need & ((flags & FitViewIndex::kMaskZero) == 0);
       VD d00, d10, d01, d11;
       {
         const VI m = __builtin_convertvector(may_m, VI);
         const float* f = view.mask_distance;
-        gather_pair(f, m & r0, &d00, &d10);
-        gather_pair(f, m & r1, &d01, &d11);
+        gather_pair_as_double(f, m & r0, &d00, &d10);
+        gather_pair_as_double(f, m & r1, &d01, &d11);
       }
       // Where the tile has no depth every point is seen.
-      VL seen = need;
-      const VL deep = need & ((flags & FitViewIndex::kNoDepth) == 0);
+      ML seen = need;
+      const ML deep = need & ((flags & FitViewIndex::kNoDepth) == 0);
       if (any(deep)) seen = ~deep | (zl <= depth_at(view, xi, yi) + view.tolerance);
-      const VL use_m = may_m & seen;
-      const VL use_s = need & ~seen & ((flags & FitViewIndex::kSilhouetteZero) == 0);
-      const VL use = use_m | use_s;
+      const ML use_m = may_m & seen;
+      const ML use_s = need & ~seen & ((flags & FitViewIndex::kSilhouetteZero) == 0);
+      const ML use = use_m | use_s;
       if (!any(use)) continue;
       if (any(use_s)) {
         const VI m = __builtin_convertvector(use_s, VI);
         const float* f = view.silhouette_distance;
         VD s00, s10, s01, s11;
-        gather_pair(f, m & r0, &s00, &s10);
-        gather_pair(f, m & r1, &s01, &s11);
+        gather_pair_as_double(f, m & r0, &s00, &s10);
+        gather_pair_as_double(f, m & r1, &s01, &s11);
         d00 = use_s ? s00 : d00;
         d10 = use_s ? s10 : d10;
         d01 = use_s ? s01 : d01;
         d11 = use_s ? s11 : d11;
       }
-      const VL nz = use & ((d00 != 0) | (d10 != 0) | (d01 != 0) | (d11 != 0));
+      const ML nz = use & ((d00 != 0) | (d10 != 0) | (d01 != 0) | (d11 != 0));
       if (!any(nz)) continue;
       const VD D = (1 - ay) * ((1 - ax) * d00 + ax * d10) + ay * ((1 - ax) * d01 + ax * d11);
       sum += zero_unless(nz, D * D);
       if (!grad) continue;
       // Clamped coordinates have no derivative along the clamped axis.
-      const VL free_x = (us - 0.5 > 0) & (us - 0.5 < W - 1.0);
-      const VL free_y = (vs - 0.5 > 0) & (vs - 0.5 < H - 1.0);
+      const ML free_x = (us - 0.5 > 0) & (us - 0.5 < W - 1.0);
+      const ML free_y = (vs - 0.5 > 0) & (vs - 0.5 < H - 1.0);
       const VD dDx = zero_unless(free_x, (1 - ay) * (d10 - d00) + ay * (d11 - d01));
       const VD dDy = zero_unless(free_y, (1 - ax) * (d01 - d00) + ax * (d11 - d10));
       const VD g = zero_unless(nz, view.mask_gradient * D);
@@ -357,17 +242,17 @@ inline void strand_in_view(const ImageJob& job, const ImageView& view, const dou
       const VD z0 = load(z + j), z1 = load(z + j + 1);
       const VD u0 = load(u + j), u1 = load(u + j + 1), v0 = load(v + j), v1 = load(v + j + 1);
       const VD mx = 0.5 * (u0 + u1), my = 0.5 * (v0 + v1);
-      VL has = (z0 > 1e-6) & (z1 > 1e-6) & (mx >= 0) & (my >= 0) & (mx < W) & (my < H);
+      ML has = (z0 > 1e-6) & (z1 > 1e-6) & (mx >= 0) & (my >= 0) & (mx < W) & (my < H);
       if (!any(has)) continue;
       const VI xi = to_int(zero_unless(has, mx)), yi = to_int(zero_unless(has, my));
       const VI tile = (yi >> 3) * tx + (xi >> 3);
       const VU bit = __builtin_convertvector(((yi & 7) << 3) | (xi & 7), VU);
       const VU weighted = gather(tile_bits, tile * 2);
       // The weight bit first: it lives in a small table, the depth buffer is larger.
-      has &= reinterpret_cast<VL>((weighted >> bit) & 1) != 0;
+      has &= reinterpret_cast<ML>((weighted >> bit) & 1) != 0;
       if (!any(has)) continue;
       const VU meta = gather(tile_bits, tile * 2 + 1);  // first | flags << 32
-      const VL deep = has & (reinterpret_cast<VL>((meta >> 32) & FitViewIndex::kNoDepth) == 0);
+      const ML deep = has & (reinterpret_cast<ML>((meta >> 32) & FitViewIndex::kNoDepth) == 0);
       if (any(deep)) has &= ~deep | ~(0.5 * (z0 + z1) > depth_at(view, xi, yi) + view.tolerance);
       const VD dx = u1 - u0, dy = v1 - v0;
       has &= dx * dx + dy * dy > 1e-12;
@@ -388,12 +273,12 @@ inline void strand_in_view(const ImageJob& job, const ImageView& view, const dou
       VI at;
       std::memcpy(&at, sample_at + j, sizeof(at));
       const VI lanes = at >= 0;
-      const VL has = widen(lanes);
+      const ML has = widen(lanes);
       const VI idx = lanes & at;
       VD w, sa;
-      gather_pair(samples, idx, &w, &sa);
+      gather_pair_as_double(samples, idx, &w, &sa);
       w = zero_unless(has, w);
-      const VD ca = gather(samples, idx + 2);
+      const VD ca = gather_as_double(samples, idx + 2);
       const VD dx = load(u + j + 1) - load(u + j), dy = load(v + j + 1) - load(v + j);
       // sin and cos of (projected angle - map angle), times |d|.
       const VD delta = periodic_atan(dx * ca - dy * sa, dy * ca + dx * sa);
@@ -423,7 +308,7 @@ inline void strand_in_view(const ImageJob& job, const ImageView& view, const dou
   // dE/du, dE/dv to the camera point, then to the world (R^T).
   for (int l = 0; l < L; l += N) {
     const VD a = load(gu + l), b = load(gv + l);
-    const VL m = (a != 0) | (b != 0);
+    const ML m = (a != 0) | (b != 0);
     if (!any(m)) continue;
     store(gu + l, splat(0.0));
     store(gv + l, splat(0.0));

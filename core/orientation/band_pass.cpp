@@ -1,7 +1,7 @@
 #include "core/orientation/band_pass.hpp"
 
 #include "core/memory/huge_pages.hpp"
-#include "core/orientation/simd_level.hpp"
+#include "core/simd/simd_level.hpp"
 
 #include <tbb/blocked_range.h>
 #include <tbb/parallel_for.h>

@@ -1,7 +1,6 @@
 // Vector kernels of the fast orientation map, included once per instruction set by
-// orientation_map.cpp inside a namespace that defines V (the vector type), kLanes, kRegisterBlock
-// and the operations load, store, set1, zero, add, sub, mul, fma, abs, min, max, select_gt and
-// select_ge.
+// orientation_map.cpp inside a namespace, after core/simd/lanes.inl: V is its float vector (VF),
+// kLanes its kFloatLanes, and kRegisterBlock the accumulator vectors per matrix row.
 // Everything here works on one block of kBlock consecutive pixels of a tile row.
 
 // The signed orbit sums (see Plan) for the block starting at tile column xb of tile row y; T is
@@ -17,26 +16,26 @@ inline void build_sums(const Plan& plan, const float* T, int ts, int y, int xb, 
       if (o.type == 0) {
         store(S + o.row[0] * kBlock + i, at(0, 0, i));
       } else if (o.type == 1) {  // (0, ±y) and (±y, 0)
-        const V pe = add(at(0, yy, i), at(0, -yy, i));
-        const V pt = add(at(yy, 0, i), at(-yy, 0, i));
-        store(S + o.row[0] * kBlock + i, add(pe, pt));
-        store(S + o.row[1] * kBlock + i, sub(pe, pt));
+        const V pe = at(0, yy, i) + at(0, -yy, i);
+        const V pt = at(yy, 0, i) + at(-yy, 0, i);
+        store(S + o.row[0] * kBlock + i, pe + pt);
+        store(S + o.row[1] * kBlock + i, pe - pt);
       } else if (o.type == 2) {  // (±x, ±x)
-        const V pe = add(at(x, x, i), at(-x, -x, i));
-        const V pm = add(at(-x, x, i), at(x, -x, i));
-        store(S + o.row[0] * kBlock + i, add(pe, pm));
-        store(S + o.row[2] * kBlock + i, sub(pe, pm));
+        const V pe = at(x, x, i) + at(-x, -x, i);
+        const V pm = at(-x, x, i) + at(x, -x, i);
+        store(S + o.row[0] * kBlock + i, pe + pm);
+        store(S + o.row[2] * kBlock + i, pe - pm);
       } else {  // the point pairs of 1, M, T and MT, then their signed sums
-        const V pe = add(at(x, yy, i), at(-x, -yy, i));
-        const V pm = add(at(-x, yy, i), at(x, -yy, i));
-        const V pt = add(at(yy, x, i), at(-yy, -x, i));
-        const V pmt = add(at(-yy, x, i), at(yy, -x, i));
-        const V e_plus = add(pe, pm), e_minus = sub(pe, pm);
-        const V t_plus = add(pt, pmt), t_minus = sub(pt, pmt);
-        store(S + o.row[0] * kBlock + i, add(e_plus, t_plus));
-        store(S + o.row[1] * kBlock + i, sub(e_plus, t_plus));
-        store(S + o.row[2] * kBlock + i, add(e_minus, t_minus));
-        store(S + o.row[3] * kBlock + i, sub(e_minus, t_minus));
+        const V pe = at(x, yy, i) + at(-x, -yy, i);
+        const V pm = at(-x, yy, i) + at(x, -yy, i);
+        const V pt = at(yy, x, i) + at(-yy, -x, i);
+        const V pmt = at(-yy, x, i) + at(yy, -x, i);
+        const V e_plus = pe + pm, e_minus = pe - pm;
+        const V t_plus = pt + pmt, t_minus = pt - pmt;
+        store(S + o.row[0] * kBlock + i, e_plus + t_plus);
+        store(S + o.row[1] * kBlock + i, e_plus - t_plus);
+        store(S + o.row[2] * kBlock + i, e_minus + t_minus);
+        store(S + o.row[3] * kBlock + i, e_minus - t_minus);
       }
     }
   }
@@ -55,7 +54,7 @@ inline void multiply(const Plan& plan, const float* S, float* Q) {
 #pragma GCC unroll 8
       for (int r = 0; r < kBlockRows; ++r)
 #pragma GCC unroll 8
-        for (int v = 0; v < kRegisterBlock; ++v) acc[r][v] = zero();
+        for (int v = 0; v < kRegisterBlock; ++v) acc[r][v] = splat(0.0f);
       for (int j = 0; j < n; ++j) {
         const float* s = S + cols[j] + part;
         V sv[kRegisterBlock];
@@ -64,9 +63,9 @@ inline void multiply(const Plan& plan, const float* S, float* Q) {
         const float* a = coef + j * kBlockRows;
 #pragma GCC unroll 8
         for (int r = 0; r < kBlockRows; ++r) {
-          const V ar = set1(a[r]);
+          const V ar = splat(a[r]);
 #pragma GCC unroll 8
-          for (int v = 0; v < kRegisterBlock; ++v) acc[r][v] = fma(ar, sv[v], acc[r][v]);
+          for (int v = 0; v < kRegisterBlock; ++v) acc[r][v] = fmadd(ar, sv[v], acc[r][v]);
         }
       }
 #pragma GCC unroll 8
@@ -85,11 +84,11 @@ inline void reduce(const Plan& plan, const float* Q, const float* margin, float*
                    BlockResult& out) {
   constexpr int kVectors = kBlock / kLanes;
   V sum[kVectors];
-  for (int v = 0; v < kVectors; ++v) sum[v] = zero();
+  for (int v = 0; v < kVectors; ++v) sum[v] = splat(0.0f);
   auto put = [&](int bin, int v, V r) {
-    const V f = abs(r);
+    const V f = vabs(r);
     store(F + bin * kBlock + v * kLanes, f);
-    sum[v] = add(sum[v], f);
+    sum[v] += f;
   };
   // R_{h.b} = sum_chi chi(h) R_b^chi for the bins of each representative b.
   for (int b = 0; b <= 45; ++b) {
@@ -98,8 +97,8 @@ inline void reduce(const Plan& plan, const float* Q, const float* margin, float*
       const float* q1 = Q + plan.q_row[b == 0 ? 1 : 2][b] * kBlock;
       for (int v = 0; v < kVectors; ++v) {
         const V x0 = load(q0 + v * kLanes), x1 = load(q1 + v * kLanes);
-        put(b, v, add(x0, x1));
-        put(b == 0 ? 90 : 135, v, sub(x0, x1));
+        put(b, v, x0 + x1);
+        put(b == 0 ? 90 : 135, v, x0 - x1);
       }
       continue;
     }
@@ -109,31 +108,31 @@ inline void reduce(const Plan& plan, const float* Q, const float* margin, float*
     for (int v = 0; v < kVectors; ++v) {
       const int o = v * kLanes;
       const V x0 = load(q0 + o), x1 = load(q1 + o), x2 = load(q2 + o), x3 = load(q3 + o);
-      const V a1 = add(x0, x1), a2 = sub(x0, x1), b1 = add(x2, x3), b2 = sub(x2, x3);
-      put(b, v, add(a1, b1));
-      put(kOrientationBins - b, v, sub(a1, b1));
-      put(90 - b, v, add(a2, b2));
-      put(90 + b, v, sub(a2, b2));
+      const V a1 = x0 + x1, a2 = x0 - x1, b1 = x2 + x3, b2 = x2 - x3;
+      put(b, v, a1 + b1);
+      put(kOrientationBins - b, v, a1 - b1);
+      put(90 - b, v, a2 + b2);
+      put(90 + b, v, a2 - b2);
     }
   }
   for (int v = 0; v < kVectors; ++v) {
     const int i = v * kLanes;
     // Ascending bins with a strict comparison: the first maximum wins, as numpy's argmax.
-    V best = set1(-1.0f), arg = zero();
+    V best = splat(-1.0f), arg = splat(0.0f);
     for (int b = 0; b < kOrientationBins; ++b) {
       const V f = load(F + b * kBlock + i);
-      arg = select_gt(f, best, set1(static_cast<float>(b)), arg);
-      best = max(best, f);
+      arg = select(f > best, splat(static_cast<float>(b)), arg);
+      best = vmax(best, f);
     }
-    const V threshold = sub(best, load(margin + i));
-    const V full = set1(static_cast<float>(kOrientationBins)), one = set1(1.0f);
-    V weighted = zero(), close = zero();
+    const V threshold = best - load(margin + i);
+    const V full = splat(static_cast<float>(kOrientationBins)), one = splat(1.0f);
+    V weighted = splat(0.0f), close = splat(0.0f);
     for (int b = 0; b < kOrientationBins; ++b) {
       const V f = load(F + b * kBlock + i);
-      const V d0 = abs(sub(arg, set1(static_cast<float>(b))));
-      const V d = min(d0, sub(full, d0));
-      weighted = fma(f, mul(d, d), weighted);
-      close = add(close, select_ge(f, threshold, one, zero()));
+      const V d0 = vabs(arg - splat(static_cast<float>(b)));
+      const V d = vmin(d0, full - d0);
+      weighted = fmadd(f, d * d, weighted);
+      close += select(f >= threshold, one, splat(0.0f));
     }
     store(out.bin + i, arg);
     store(out.peak + i, best);
@@ -148,12 +147,12 @@ inline void reduce(const Plan& plan, const float* Q, const float* margin, float*
 inline void column_energy(const float* T, int ts, int rows, float* V2) {
   for (int y = 0; y < rows; ++y) {
     float* dst = V2 + static_cast<std::ptrdiff_t>(y) * ts;
-    for (int c = 0; c < ts; c += kLanes) store(dst + c, zero());
+    for (int c = 0; c < ts; c += kLanes) store(dst + c, splat(0.0f));
     for (int dy = 0; dy < 2 * kHalo + 1; ++dy) {
       const float* src = T + static_cast<std::ptrdiff_t>(y + dy) * ts;
       for (int c = 0; c < ts; c += kLanes) {
         const V s = load(src + c);
-        store(dst + c, fma(s, s, load(dst + c)));
+        store(dst + c, fmadd(s, s, load(dst + c)));
       }
     }
   }
@@ -162,8 +161,8 @@ inline void column_energy(const float* T, int ts, int rows, float* V2) {
 // The 17x17 energy of the block's pixels from V2, times `scale`, into margin.
 inline void block_margin(const float* V2row, int xb, float scale, float* margin) {
   for (int i = 0; i < kBlock; i += kLanes) {
-    V e = zero();
-    for (int dx = 0; dx < 2 * kHalo + 1; ++dx) e = add(e, load(V2row + xb + i + dx));
+    V e = splat(0.0f);
+    for (int dx = 0; dx < 2 * kHalo + 1; ++dx) e += load(V2row + xb + i + dx);
     store(margin + i, e);
   }
   for (int i = 0; i < kBlock; ++i) margin[i] = scale * std::sqrt(margin[i]);

@@ -13,6 +13,8 @@
 #include <atomic>
 #include <cmath>
 #include <cstddef>
+#include <cstdint>
+#include <cstring>
 #include <limits>
 #include <mutex>
 #include <string>
@@ -146,53 +148,20 @@ struct BlockResult {
 
 // ---- the vector kernels, once per instruction set ----
 
+// The AVX-512 and AVX2 kernels fuse the multiply-adds of the matrix product and of the energies
+// (SS_SIMD_FMA 1); SSE2 has no fused form and rounds them twice.
 #pragma GCC push_options
 #pragma GCC target("avx512f,avx512dq,avx512vl,avx512bw,avx2,fma")
 namespace simd_avx512 {
 namespace {
-using V = __m512;
-constexpr int kLanes = 16;
+#define SS_SIMD_BYTES 64
+#define SS_SIMD_FMA 1
+#include "core/simd/lanes.inl"
+#undef SS_SIMD_FMA
+#undef SS_SIMD_BYTES
+using V = VF;
+constexpr int kLanes = kFloatLanes;
 constexpr int kRegisterBlock = 4;  // 6 x 4 accumulators of 32 registers
-inline V load(const float* p) {
-  return _mm512_loadu_ps(p);
-}
-inline void store(float* p, V v) {
-  _mm512_storeu_ps(p, v);
-}
-inline V set1(float x) {
-  return _mm512_set1_ps(x);
-}
-inline V zero() {
-  return _mm512_setzero_ps();
-}
-inline V add(V a, V b) {
-  return _mm512_add_ps(a, b);
-}
-inline V sub(V a, V b) {
-  return _mm512_sub_ps(a, b);
-}
-inline V mul(V a, V b) {
-  return _mm512_mul_ps(a, b);
-}
-inline V fma(V a, V b, V c) {
-  return _mm512_fmadd_ps(a, b, c);
-}
-inline V abs(V a) {
-  return _mm512_abs_ps(a);
-}
-// maskz forms: GCC 12 warns about the undefined pass-through of _mm512_min_ps / _max_ps.
-inline V min(V a, V b) {
-  return _mm512_maskz_min_ps(0xFFFF, a, b);
-}
-inline V max(V a, V b) {
-  return _mm512_maskz_max_ps(0xFFFF, a, b);
-}
-inline V select_gt(V a, V b, V x, V y) {
-  return _mm512_mask_blend_ps(_mm512_cmp_ps_mask(a, b, _CMP_GT_OQ), y, x);
-}
-inline V select_ge(V a, V b, V x, V y) {
-  return _mm512_mask_blend_ps(_mm512_cmp_ps_mask(a, b, _CMP_GE_OQ), y, x);
-}
 #include "core/orientation/orientation_kernels.inl"
 }  // namespace
 }  // namespace simd_avx512
@@ -202,48 +171,14 @@ inline V select_ge(V a, V b, V x, V y) {
 #pragma GCC target("avx2,fma")
 namespace simd_avx2 {
 namespace {
-using V = __m256;
-constexpr int kLanes = 8;
+#define SS_SIMD_BYTES 32
+#define SS_SIMD_FMA 1
+#include "core/simd/lanes.inl"
+#undef SS_SIMD_FMA
+#undef SS_SIMD_BYTES
+using V = VF;
+constexpr int kLanes = kFloatLanes;
 constexpr int kRegisterBlock = 2;  // 6 x 2 accumulators of 16 registers
-inline V load(const float* p) {
-  return _mm256_loadu_ps(p);
-}
-inline void store(float* p, V v) {
-  _mm256_storeu_ps(p, v);
-}
-inline V set1(float x) {
-  return _mm256_set1_ps(x);
-}
-inline V zero() {
-  return _mm256_setzero_ps();
-}
-inline V add(V a, V b) {
-  return _mm256_add_ps(a, b);
-}
-inline V sub(V a, V b) {
-  return _mm256_sub_ps(a, b);
-}
-inline V mul(V a, V b) {
-  return _mm256_mul_ps(a, b);
-}
-inline V fma(V a, V b, V c) {
-  return _mm256_fmadd_ps(a, b, c);
-}
-inline V abs(V a) {
-  return _mm256_andnot_ps(_mm256_set1_ps(-0.0f), a);
-}
-inline V min(V a, V b) {
-  return _mm256_min_ps(a, b);
-}
-inline V max(V a, V b) {
-  return _mm256_max_ps(a, b);
-}
-inline V select_gt(V a, V b, V x, V y) {
-  return _mm256_blendv_ps(y, x, _mm256_cmp_ps(a, b, _CMP_GT_OQ));
-}
-inline V select_ge(V a, V b, V x, V y) {
-  return _mm256_blendv_ps(y, x, _mm256_cmp_ps(a, b, _CMP_GE_OQ));
-}
 #include "core/orientation/orientation_kernels.inl"
 }  // namespace
 }  // namespace simd_avx2
@@ -251,51 +186,14 @@ inline V select_ge(V a, V b, V x, V y) {
 
 namespace simd_sse2 {
 namespace {
-using V = __m128;
-constexpr int kLanes = 4;
+#define SS_SIMD_BYTES 16
+#define SS_SIMD_FMA 0
+#include "core/simd/lanes.inl"
+#undef SS_SIMD_FMA
+#undef SS_SIMD_BYTES
+using V = VF;
+constexpr int kLanes = kFloatLanes;
 constexpr int kRegisterBlock = 2;
-inline V load(const float* p) {
-  return _mm_loadu_ps(p);
-}
-inline void store(float* p, V v) {
-  _mm_storeu_ps(p, v);
-}
-inline V set1(float x) {
-  return _mm_set1_ps(x);
-}
-inline V zero() {
-  return _mm_setzero_ps();
-}
-inline V add(V a, V b) {
-  return _mm_add_ps(a, b);
-}
-inline V sub(V a, V b) {
-  return _mm_sub_ps(a, b);
-}
-inline V mul(V a, V b) {
-  return _mm_mul_ps(a, b);
-}
-inline V fma(V a, V b, V c) {
-  return _mm_add_ps(_mm_mul_ps(a, b), c);
-}
-inline V abs(V a) {
-  return _mm_andnot_ps(_mm_set1_ps(-0.0f), a);
-}
-inline V min(V a, V b) {
-  return _mm_min_ps(a, b);
-}
-inline V max(V a, V b) {
-  return _mm_max_ps(a, b);
-}
-inline V blend(V mask, V x, V y) {
-  return _mm_or_ps(_mm_and_ps(mask, x), _mm_andnot_ps(mask, y));
-}
-inline V select_gt(V a, V b, V x, V y) {
-  return blend(_mm_cmpgt_ps(a, b), x, y);
-}
-inline V select_ge(V a, V b, V x, V y) {
-  return blend(_mm_cmpge_ps(a, b), x, y);
-}
 #include "core/orientation/orientation_kernels.inl"
 }  // namespace
 }  // namespace simd_sse2

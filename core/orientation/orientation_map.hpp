@@ -20,7 +20,7 @@
 // bound of that rounding is settled by re-evaluating those bins in double (see tie_tolerance).
 #include "core/io/image_file.hpp"
 #include "core/orientation/gabor_bank.hpp"
-#include "core/orientation/simd_level.hpp"
+#include "core/simd/simd_level.hpp"
 
 #include <cstdint>
 #include <functional>

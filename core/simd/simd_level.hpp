@@ -1,7 +1,9 @@
 #pragma once
-// Which vector instruction set the orientation kernels may use. The project is compiled for the
-// x86-64 baseline (SSE2); the hot loops are compiled a second and third time for AVX2 + FMA and
-// for AVX-512 and chosen at run time, so one binary runs everywhere and uses what the CPU has.
+// Which vector instruction set the hot loops of orientation, fit and dynamics may use. The
+// project is compiled for the x86-64 baseline (SSE2); the hot loops are compiled a second and
+// third time for AVX2 (+ FMA where the caller wants it) and for AVX-512, and chosen at run time,
+// so one binary runs everywhere and uses what the CPU has. core/simd/lanes.inl holds the vector
+// helpers those compilations share.
 namespace ss {
 
 enum class SimdLevel { Sse2 = 0, Avx2 = 1, Avx512 = 2, Best = 3 };
