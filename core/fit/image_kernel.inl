@@ -44,19 +44,23 @@ inline VD depth_at(const ImageView& view, VI xi, VI yi) {
   return widen(in) ? d : std::numeric_limits<double>::infinity();
 }
 
-// Adds the strand's orientation and mask sums in `view` to *orientation_sum and *mask_sum
-// and, when job.gradient is set, their gradients to (gx, gy, gz). Points and gradients are
-// the strand's L values of the block's structure-of-arrays, padded to a multiple of N.
-inline void strand_in_view(const ImageJob& job, const ImageView& view, const double* px,
-                           const double* py, const double* pz, double* gx, double* gy, double* gz,
-                           ImageScratch& sc, double* orientation_sum, double* mask_sum) {
-  const int L = job.L;
+// strand_in_view's phases, each force-inlined into it: they are split for reading, and the
+// kernel's speed depends on the whole strand staying one function (its arrays in registers and
+// L1, no calls per strand and view).
+
+// Points per chunk: a chunk with nothing to read under it skips a term's per-point work.
+constexpr int kChunk = 32;
+static_assert(kChunk % N == 0, "groups of lanes never straddle chunks");
+
+// The strand's points in the view: pixel coordinates (u, v), camera depth z and its inverse,
+// then padding points behind the camera, so that they never count.
+[[gnu::always_inline]] inline void project_points(const ImageView& view, int L, const double* px,
+                                                  const double* py, const double* pz,
+                                                  ImageScratch& sc) {
   double* u = sc.u.data();
   double* v = sc.v.data();
   double* z = sc.z.data();
   double* iz = sc.iz.data();
-  double* gu = sc.gu.data();
-  double* gv = sc.gv.data();
   const double* r = view.r;
   for (int l = 0; l < L; l += N) {
     const VD x = load(px + l), y = load(py + l), w = load(pz + l);
@@ -69,23 +73,64 @@ inline void strand_in_view(const ImageJob& job, const ImageView& view, const dou
     store(z + l, cz);
     store(iz + l, inv);
   }
-  // Padding points are behind the camera: they never count.
   for (int l = L; l < L + 2 * N + 1; ++l) u[l] = v[l] = 0, z[l] = -1;
-  const VD W = splat(static_cast<double>(view.width)), H = splat(static_cast<double>(view.height));
-  const std::uint64_t* tile_bits = reinterpret_cast<const std::uint64_t*>(view.tiles);
-  const int tx = view.tiles_x;
-  const bool grad = job.gradient != nullptr;
-  bool touched = false;
+}
 
-  // Per chunk of kChunk points, the tiles under it: its points in front of the camera clamped
-  // to the image, and for its segments also the next chunk's first point (a midpoint lies
-  // between its ends). A chunk with nothing to read there skips the term's per-point work.
-  constexpr int kChunk = 32;
-  static_assert(kChunk % N == 0, "groups of lanes never straddle chunks");
+// The box's pixels clamped to the image (x0, y0, x1, y1); false when it misses the image.
+[[gnu::always_inline]] inline bool box_pixels(const ImageView& view, const double* b, int* p) {
+  if (!(b[2] >= 0 && b[3] >= 0 && b[0] < view.width && b[1] < view.height)) return false;
+  p[0] = static_cast<int>(std::max(b[0], 0.0));
+  p[1] = static_cast<int>(std::max(b[1], 0.0));
+  p[2] = static_cast<int>(std::min(b[2], view.width - 1.0));
+  p[3] = static_cast<int>(std::min(b[3], view.height - 1.0));
+  return true;
+}
+
+// Tiles under the pixels p counted in one of the view's summed-area tables.
+[[gnu::always_inline]] inline std::uint32_t tiles_counted(const ImageView& view, const int* p,
+                                                          const std::uint32_t* sums) {
+  return FitViewIndex::count(sums, view.tiles_x, p[0] >> 3, p[1] >> 3, p[2] >> 3, p[3] >> 3);
+}
+
+// Whether a term whose open tiles `sums` counts has anything to read under the box b.
+[[gnu::always_inline]] inline bool box_open(const ImageView& view, const double* b,
+                                            const std::uint32_t* sums) {
+  // NaN bounds (coordinates overflowing) leave the term on.
+  if (!(b[0] == b[0] && b[1] == b[1] && b[2] == b[2] && b[3] == b[3])) return true;
+  int p[4];
+  return box_pixels(view, b, p) && tiles_counted(view, p, sums) > 0;
+}
+
+// Whether the nearest point of a chunk lies behind the surfaces everywhere under its pixels p:
+// the depth blocks' maxima are read until one is deep enough to show it.
+[[gnu::always_inline]] inline bool chunk_hidden(const ImageView& view, const int* p,
+                                                double nearest) {
+  constexpr int B = FitViewIndex::kDepthBlock;
+  double deepest = -std::numeric_limits<double>::infinity();
+  for (int by = p[1] / B; by <= p[3] / B && nearest > deepest + view.tolerance; ++by)
+    for (int bx = p[0] / B; bx <= p[2] / B; ++bx)
+      deepest =
+          std::max(deepest, static_cast<double>(view.block_max_depth[by * view.blocks_x + bx]));
+  return nearest > deepest + view.tolerance;
+}
+
+// Which terms have anything to read in the view.
+struct OpenTerms {
+  bool mask = false, orientation = false;
+};
+
+// Per chunk of kChunk points, the tiles under it (sc.mask_chunk, sc.weighted_chunk): its points
+// in front of the camera clamped to the image, and for its segments also the next chunk's first
+// point (a midpoint lies between its ends).
+[[gnu::always_inline]] inline OpenTerms mark_open_chunks(const ImageJob& job, const ImageView& view,
+                                                         int L, ImageScratch& sc) {
+  const double* u = sc.u.data();
+  const double* v = sc.v.data();
+  const double* z = sc.z.data();
   const int chunks = (L + kChunk - 1) / kChunk;
   std::uint8_t* mask_chunk = sc.mask_chunk.data();
   std::uint8_t* weighted_chunk = sc.weighted_chunk.data();
-  bool mask_open = false, weighted = false;
+  OpenTerms open;
   constexpr double inf = std::numeric_limits<double>::infinity();
   for (int c = 0; c < chunks; ++c) {
     VD u_lo = splat(inf), v_lo = splat(inf), u_hi = splat(-inf), v_hi = splat(-inf);
@@ -101,25 +146,7 @@ inline void strand_in_view(const ImageJob& job, const ImageView& view, const dou
       v_hi = vmax(v_hi, front ? vl : -inf);
     }
     double box[4] = {hmin(u_lo), hmin(v_lo), hmax(u_hi), hmax(v_hi)};  // low u, v; high u, v
-    // The box's pixels clamped to the image (x0, y0, x1, y1); false when it misses the image.
-    const auto pixels = [&](const double* b, int* p) {
-      if (!(b[2] >= 0 && b[3] >= 0 && b[0] < view.width && b[1] < view.height)) return false;
-      p[0] = static_cast<int>(std::max(b[0], 0.0));
-      p[1] = static_cast<int>(std::max(b[1], 0.0));
-      p[2] = static_cast<int>(std::min(b[2], view.width - 1.0));
-      p[3] = static_cast<int>(std::min(b[3], view.height - 1.0));
-      return true;
-    };
-    const auto tiles_counted = [&](const int* p, const std::uint32_t* sums) {
-      return FitViewIndex::count(sums, tx, p[0] >> 3, p[1] >> 3, p[2] >> 3, p[3] >> 3);
-    };
-    const auto open = [&](const double* b, const std::uint32_t* sums) {
-      // NaN bounds (coordinates overflowing) leave the term on.
-      if (!(b[0] == b[0] && b[1] == b[1] && b[2] == b[2] && b[3] == b[3])) return true;
-      int p[4];
-      return pixels(b, p) && tiles_counted(p, sums) > 0;
-    };
-    mask_chunk[c] = job.mask && open(box, view.mask_open_sums);
+    mask_chunk[c] = job.mask && box_open(view, box, view.mask_open_sums);
     double nearest = hmin(z_lo);
     const int next = (c + 1) * kChunk;
     if (next < L && z[next] > 1e-6) {
@@ -127,185 +154,233 @@ inline void strand_in_view(const ImageJob& job, const ImageView& view, const dou
       box[2] = std::max(box[2], u[next]), box[3] = std::max(box[3], v[next]);
       nearest = std::min(nearest, z[next]);
     }
-    weighted_chunk[c] = job.orientation && open(box, view.weighted_sums);
+    weighted_chunk[c] = job.orientation && box_open(view, box, view.weighted_sums);
     // A chunk behind the surfaces everywhere under it is hidden: no orientation, and its mask
     // reads are of the silhouette's distance.
     int p[4];
-    if ((mask_chunk[c] || weighted_chunk[c]) && pixels(box, p)) {
-      constexpr int B = FitViewIndex::kDepthBlock;
-      double deepest = -inf;
-      for (int by = p[1] / B; by <= p[3] / B && nearest > deepest + view.tolerance; ++by)
-        for (int bx = p[0] / B; bx <= p[2] / B; ++bx)
-          deepest =
-              std::max(deepest, static_cast<double>(view.block_max_depth[by * view.blocks_x + bx]));
-      if (nearest > deepest + view.tolerance) {
-        weighted_chunk[c] = 0;
-        mask_chunk[c] = mask_chunk[c] && tiles_counted(p, view.silhouette_open_sums) > 0;
-      }
+    if ((mask_chunk[c] || weighted_chunk[c]) && box_pixels(view, box, p) &&
+        chunk_hidden(view, p, nearest)) {
+      weighted_chunk[c] = 0;
+      mask_chunk[c] = mask_chunk[c] && tiles_counted(view, p, view.silhouette_open_sums) > 0;
     }
-    mask_open |= mask_chunk[c] != 0;
-    weighted |= weighted_chunk[c] != 0;
+    open.mask |= mask_chunk[c] != 0;
+    open.orientation |= weighted_chunk[c] != 0;
   }
+  return open;
+}
 
-  if (mask_open) {
-    VD sum = splat(0.0);
-    const int width = view.width, height = view.height;
-    const VI wm2 = VI{} + std::max(width - 2, 0), hm2 = VI{} + std::max(height - 2, 0);
-    for (int l = 0; l < L; l += N) {
-      if (!mask_chunk[l / kChunk]) continue;
-      const VD zl = load(z + l), ul = load(u + l), vl = load(v + l);
-      const ML act = (zl > 1e-6) & (ul >= 0) & (vl >= 0) & (ul < W) & (vl < H);
-      if (!any(act)) continue;
-      const VD us = zero_unless(act, ul), vs = zero_unless(act, vl);
-      const VI xi = to_int(us), yi = to_int(vs);
-      const VI tile = (yi >> 3) * tx + (xi >> 3);
-      const ML flags = reinterpret_cast<ML>(gather(tile_bits, tile * 2 + 1) >> 32);
-      // Inside the hair (and the person) every bilinear read is zero: no depth test needed.
-      constexpr long long both = FitViewIndex::kMaskZero | FitViewIndex::kSilhouetteZero;
-      const ML need = act & ((flags & both) != both);
-      if (!any(need)) continue;
-      // Bilinear on pixel centres, clamped at the border.
-      const VD xc = vmin(vmax(us - 0.5, splat(0.0)), W - 1.0);
-      const VD yc = vmin(vmax(vs - 0.5, splat(0.0)), H - 1.0);
-      VI x0 = to_int(xc), y0 = to_int(yc);
-      x0 = x0 < wm2 ? x0 : wm2;
-      y0 = y0 < hm2 ? y0 : hm2;
-      const VD ax = xc - to_double(x0), ay = yc - to_double(y0);
-      // The footprint's corners are (x0, y0) and (x0 + 1, y0 + 1): views are at least 2 x 2
-      // pixels, so each row's two corners are one 8-byte read.
-      const VI r0 = y0 * width + x0, r1 = r0 + width;
-      // The hair mask's distances are read before the depth test decides between them and the
-      // silhouette's (points hidden behind the head are few), so the reads overlap.
-      const ML may_m = need & ((flags & FitViewIndex::kMaskZero) == 0);
-      VD d00, d10, d01, d11;
-      {
-        const VI m = __builtin_convertvector(may_m, VI);
-        const float* f = view.mask_distance;
-        gather_pair_as_double(f, m & r0, &d00, &d10);
-        gather_pair_as_double(f, m & r1, &d01, &d11);
-      }
-      // Where the tile has no depth every point is seen.
-      ML seen = need;
-      const ML deep = need & ((flags & FitViewIndex::kNoDepth) == 0);
-      if (any(deep)) seen = ~deep | (zl <= depth_at(view, xi, yi) + view.tolerance);
-      const ML use_m = may_m & seen;
-      const ML use_s = need & ~seen & ((flags & FitViewIndex::kSilhouetteZero) == 0);
-      const ML use = use_m | use_s;
-      if (!any(use)) continue;
-      if (any(use_s)) {
-        const VI m = __builtin_convertvector(use_s, VI);
-        const float* f = view.silhouette_distance;
-        VD s00, s10, s01, s11;
-        gather_pair_as_double(f, m & r0, &s00, &s10);
-        gather_pair_as_double(f, m & r1, &s01, &s11);
-        d00 = use_s ? s00 : d00;
-        d10 = use_s ? s10 : d10;
-        d01 = use_s ? s01 : d01;
-        d11 = use_s ? s11 : d11;
-      }
-      const ML nz = use & ((d00 != 0) | (d10 != 0) | (d01 != 0) | (d11 != 0));
-      if (!any(nz)) continue;
-      const VD D = (1 - ay) * ((1 - ax) * d00 + ax * d10) + ay * ((1 - ax) * d01 + ax * d11);
-      sum += zero_unless(nz, D * D);
-      if (!grad) continue;
-      // Clamped coordinates have no derivative along the clamped axis.
-      const ML free_x = (us - 0.5 > 0) & (us - 0.5 < W - 1.0);
-      const ML free_y = (vs - 0.5 > 0) & (vs - 0.5 < H - 1.0);
-      const VD dDx = zero_unless(free_x, (1 - ay) * (d10 - d00) + ay * (d11 - d01));
-      const VD dDy = zero_unless(free_y, (1 - ax) * (d01 - d00) + ax * (d11 - d10));
-      const VD g = zero_unless(nz, view.mask_gradient * D);
-      store(gu + l, load(gu + l) + g * dDx);
-      store(gv + l, load(gv + l) + g * dDy);
-      touched = true;
+// Adds the mask term's sum over the open chunks to *mask_sum and, with a gradient, its dE/du
+// and dE/dv to sc.gu, sc.gv; true when it added any.
+[[gnu::always_inline]] inline bool add_mask_term(const ImageJob& job, const ImageView& view, int L,
+                                                 ImageScratch& sc, double* mask_sum) {
+  const double* u = sc.u.data();
+  const double* v = sc.v.data();
+  const double* z = sc.z.data();
+  double* gu = sc.gu.data();
+  double* gv = sc.gv.data();
+  const std::uint8_t* mask_chunk = sc.mask_chunk.data();
+  const std::uint64_t* tile_bits = reinterpret_cast<const std::uint64_t*>(view.tiles);
+  const int tx = view.tiles_x;
+  const bool grad = job.gradient != nullptr;
+  const VD W = splat(static_cast<double>(view.width)), H = splat(static_cast<double>(view.height));
+  bool touched = false;
+  VD sum = splat(0.0);
+  const int width = view.width, height = view.height;
+  const VI wm2 = VI{} + std::max(width - 2, 0), hm2 = VI{} + std::max(height - 2, 0);
+  for (int l = 0; l < L; l += N) {
+    if (!mask_chunk[l / kChunk]) continue;
+    const VD zl = load(z + l), ul = load(u + l), vl = load(v + l);
+    const ML act = (zl > 1e-6) & (ul >= 0) & (vl >= 0) & (ul < W) & (vl < H);
+    if (!any(act)) continue;
+    const VD us = zero_unless(act, ul), vs = zero_unless(act, vl);
+    const VI xi = to_int(us), yi = to_int(vs);
+    const VI tile = (yi >> 3) * tx + (xi >> 3);
+    const ML flags = reinterpret_cast<ML>(gather(tile_bits, tile * 2 + 1) >> 32);
+    // Inside the hair (and the person) every bilinear read is zero: no depth test needed.
+    constexpr long long both = FitViewIndex::kMaskZero | FitViewIndex::kSilhouetteZero;
+    const ML need = act & ((flags & both) != both);
+    if (!any(need)) continue;
+    // Bilinear on pixel centres, clamped at the border.
+    const VD xc = vmin(vmax(us - 0.5, splat(0.0)), W - 1.0);
+    const VD yc = vmin(vmax(vs - 0.5, splat(0.0)), H - 1.0);
+    VI x0 = to_int(xc), y0 = to_int(yc);
+    x0 = x0 < wm2 ? x0 : wm2;
+    y0 = y0 < hm2 ? y0 : hm2;
+    const VD ax = xc - to_double(x0), ay = yc - to_double(y0);
+    // The footprint's corners are (x0, y0) and (x0 + 1, y0 + 1): views are at least 2 x 2
+    // pixels, so each row's two corners are one 8-byte read.
+    const VI r0 = y0 * width + x0, r1 = r0 + width;
+    // The hair mask's distances are read before the depth test decides between them and the
+    // silhouette's (points hidden behind the head are few), so the reads overlap.
+    const ML may_m = need & ((flags & FitViewIndex::kMaskZero) == 0);
+    VD d00, d10, d01, d11;
+    {
+      const VI m = __builtin_convertvector(may_m, VI);
+      const float* f = view.mask_distance;
+      gather_pair_as_double(f, m & r0, &d00, &d10);
+      gather_pair_as_double(f, m & r1, &d01, &d11);
     }
-    *mask_sum += view.mask_k2 * hsum(sum);
+    // Where the tile has no depth every point is seen.
+    ML seen = need;
+    const ML deep = need & ((flags & FitViewIndex::kNoDepth) == 0);
+    if (any(deep)) seen = ~deep | (zl <= depth_at(view, xi, yi) + view.tolerance);
+    const ML use_m = may_m & seen;
+    const ML use_s = need & ~seen & ((flags & FitViewIndex::kSilhouetteZero) == 0);
+    const ML use = use_m | use_s;
+    if (!any(use)) continue;
+    if (any(use_s)) {
+      const VI m = __builtin_convertvector(use_s, VI);
+      const float* f = view.silhouette_distance;
+      VD s00, s10, s01, s11;
+      gather_pair_as_double(f, m & r0, &s00, &s10);
+      gather_pair_as_double(f, m & r1, &s01, &s11);
+      d00 = use_s ? s00 : d00;
+      d10 = use_s ? s10 : d10;
+      d01 = use_s ? s01 : d01;
+      d11 = use_s ? s11 : d11;
+    }
+    const ML nz = use & ((d00 != 0) | (d10 != 0) | (d01 != 0) | (d11 != 0));
+    if (!any(nz)) continue;
+    const VD D = (1 - ay) * ((1 - ax) * d00 + ax * d10) + ay * ((1 - ax) * d01 + ax * d11);
+    sum += zero_unless(nz, D * D);
+    if (!grad) continue;
+    // Clamped coordinates have no derivative along the clamped axis.
+    const ML free_x = (us - 0.5 > 0) & (us - 0.5 < W - 1.0);
+    const ML free_y = (vs - 0.5 > 0) & (vs - 0.5 < H - 1.0);
+    const VD dDx = zero_unless(free_x, (1 - ay) * (d10 - d00) + ay * (d11 - d01));
+    const VD dDy = zero_unless(free_y, (1 - ax) * (d01 - d00) + ax * (d11 - d10));
+    const VD g = zero_unless(nz, view.mask_gradient * D);
+    store(gu + l, load(gu + l) + g * dDx);
+    store(gv + l, load(gv + l) + g * dDy);
+    touched = true;
   }
+  *mask_sum += view.mask_k2 * hsum(sum);
+  return touched;
+}
 
-  if (weighted) {
-    // Two passes: the first finds each segment's sample (through the tile table and the depth
-    // test), the second reads the samples and does the arithmetic. The second pass's reads
-    // depend on no branch taken on table data, so the reads of successive groups overlap.
-    int* sample_at = sc.sample_at.data();  // 3 x sample index per segment, -1 where none
-    std::uint8_t* group_has = sc.group_has.data();
-    // Per segment j, its contributions to dE/du and dE/dv of point j + 1 (minus those of point
-    // j) at index j + 1, so that lanes never add to the same point.
-    double* su = sc.su.data();
-    double* sv = sc.sv.data();
-    const VI none = VI{} - 1;
-    for (int j = 0; j + 1 < L; j += N) {
-      group_has[j / N] = 0;
-      if (grad) {
-        store(su + j + 1, splat(0.0));
-        store(sv + j + 1, splat(0.0));
-      }
-      if (!weighted_chunk[j / kChunk]) continue;
-      const VD z0 = load(z + j), z1 = load(z + j + 1);
-      const VD u0 = load(u + j), u1 = load(u + j + 1), v0 = load(v + j), v1 = load(v + j + 1);
-      const VD mx = 0.5 * (u0 + u1), my = 0.5 * (v0 + v1);
-      ML has = (z0 > 1e-6) & (z1 > 1e-6) & (mx >= 0) & (my >= 0) & (mx < W) & (my < H);
-      if (!any(has)) continue;
-      const VI xi = to_int(zero_unless(has, mx)), yi = to_int(zero_unless(has, my));
-      const VI tile = (yi >> 3) * tx + (xi >> 3);
-      const VU bit = __builtin_convertvector(((yi & 7) << 3) | (xi & 7), VU);
-      const VU weighted = gather(tile_bits, tile * 2);
-      // The weight bit first: it lives in a small table, the depth buffer is larger.
-      has &= reinterpret_cast<ML>((weighted >> bit) & 1) != 0;
-      if (!any(has)) continue;
-      const VU meta = gather(tile_bits, tile * 2 + 1);  // first | flags << 32
-      const ML deep = has & (reinterpret_cast<ML>((meta >> 32) & FitViewIndex::kNoDepth) == 0);
-      if (any(deep)) has &= ~deep | ~(0.5 * (z0 + z1) > depth_at(view, xi, yi) + view.tolerance);
-      const VD dx = u1 - u0, dy = v1 - v0;
-      has &= dx * dx + dy * dy > 1e-12;
-      if (!any(has)) continue;
-      const VU below = weighted & (((VU{} + 1) << bit) - 1);
-      const VI first = __builtin_convertvector(meta & 0xffffffffu, VI);
-      const VI at = (first + __builtin_convertvector(popcount(below), VI)) * 3;
-      const VI lanes = __builtin_convertvector(has, VI);
-      const VI kept = (lanes & at) | (~lanes & none);
-      std::memcpy(sample_at + j, &kept, sizeof(kept));
-      group_has[j / N] = 1;
+// The orientation term's first pass: each segment's sample index (times 3) in sc.sample_at, -1
+// where none, through the tile table and the depth test; sc.group_has marks the groups of
+// lanes with any. With a gradient it also clears the segments' sc.su, sc.sv.
+[[gnu::always_inline]] inline void find_segment_samples(const ImageJob& job, const ImageView& view,
+                                                        int L, ImageScratch& sc) {
+  const double* u = sc.u.data();
+  const double* v = sc.v.data();
+  const double* z = sc.z.data();
+  const std::uint8_t* weighted_chunk = sc.weighted_chunk.data();
+  int* sample_at = sc.sample_at.data();
+  std::uint8_t* group_has = sc.group_has.data();
+  double* su = sc.su.data();
+  double* sv = sc.sv.data();
+  const std::uint64_t* tile_bits = reinterpret_cast<const std::uint64_t*>(view.tiles);
+  const int tx = view.tiles_x;
+  const bool grad = job.gradient != nullptr;
+  const VD W = splat(static_cast<double>(view.width)), H = splat(static_cast<double>(view.height));
+  const VI none = VI{} - 1;
+  for (int j = 0; j + 1 < L; j += N) {
+    group_has[j / N] = 0;
+    if (grad) {
+      store(su + j + 1, splat(0.0));
+      store(sv + j + 1, splat(0.0));
     }
-    VD sum = splat(0.0);
-    bool any_segment = false;
-    const float* samples = reinterpret_cast<const float*>(view.samples);
-    for (int j = 0; j + 1 < L; j += N) {
-      if (!group_has[j / N]) continue;
-      VI at;
-      std::memcpy(&at, sample_at + j, sizeof(at));
-      const VI lanes = at >= 0;
-      const ML has = widen(lanes);
-      const VI idx = lanes & at;
-      VD w, sa;
-      gather_pair_as_double(samples, idx, &w, &sa);
-      w = zero_unless(has, w);
-      const VD ca = gather_as_double(samples, idx + 2);
-      const VD dx = load(u + j + 1) - load(u + j), dy = load(v + j + 1) - load(v + j);
-      // sin and cos of (projected angle - map angle), times |d|.
-      const VD delta = periodic_atan(dx * ca - dy * sa, dy * ca + dx * sa);
-      sum += w * vabs(delta);
-      if (!grad) continue;
-      const VD r2 = dx * dx + dy * dy;
-      const VD sign = zero_unless(delta > 0, splat(1.0)) - zero_unless(delta < 0, splat(1.0));
-      const VD g = zero_unless(has, view.orientation_gradient * w * sign / (has ? r2 : 1.0));
-      store(su + j + 1, g * dy);
-      store(sv + j + 1, -g * dx);
-      any_segment = true;
-    }
-    *orientation_sum += hsum(sum);
-    if (any_segment) {
-      // No segment ends before the first point or after the last one.
-      su[0] = sv[0] = 0;
-      for (int l = L; l <= (L + N - 1) / N * N; ++l) su[l] = sv[l] = 0;
-      for (int l = 0; l < L; l += N) {
-        store(gu + l, load(gu + l) + (load(su + l) - load(su + l + 1)));
-        store(gv + l, load(gv + l) + (load(sv + l) - load(sv + l + 1)));
-      }
-      touched = true;
-    }
+    if (!weighted_chunk[j / kChunk]) continue;
+    const VD z0 = load(z + j), z1 = load(z + j + 1);
+    const VD u0 = load(u + j), u1 = load(u + j + 1), v0 = load(v + j), v1 = load(v + j + 1);
+    const VD mx = 0.5 * (u0 + u1), my = 0.5 * (v0 + v1);
+    ML has = (z0 > 1e-6) & (z1 > 1e-6) & (mx >= 0) & (my >= 0) & (mx < W) & (my < H);
+    if (!any(has)) continue;
+    const VI xi = to_int(zero_unless(has, mx)), yi = to_int(zero_unless(has, my));
+    const VI tile = (yi >> 3) * tx + (xi >> 3);
+    const VU bit = __builtin_convertvector(((yi & 7) << 3) | (xi & 7), VU);
+    const VU weighted = gather(tile_bits, tile * 2);
+    // The weight bit first: it lives in a small table, the depth buffer is larger.
+    has &= reinterpret_cast<ML>((weighted >> bit) & 1) != 0;
+    if (!any(has)) continue;
+    const VU meta = gather(tile_bits, tile * 2 + 1);  // first | flags << 32
+    const ML deep = has & (reinterpret_cast<ML>((meta >> 32) & FitViewIndex::kNoDepth) == 0);
+    if (any(deep)) has &= ~deep | ~(0.5 * (z0 + z1) > depth_at(view, xi, yi) + view.tolerance);
+    const VD dx = u1 - u0, dy = v1 - v0;
+    has &= dx * dx + dy * dy > 1e-12;
+    if (!any(has)) continue;
+    const VU below = weighted & (((VU{} + 1) << bit) - 1);
+    const VI first = __builtin_convertvector(meta & 0xffffffffu, VI);
+    const VI at = (first + __builtin_convertvector(popcount(below), VI)) * 3;
+    const VI lanes = __builtin_convertvector(has, VI);
+    const VI kept = (lanes & at) | (~lanes & none);
+    std::memcpy(sample_at + j, &kept, sizeof(kept));
+    group_has[j / N] = 1;
   }
+}
 
-  if (!touched) return;
-  // dE/du, dE/dv to the camera point, then to the world (R^T).
+// The orientation term's second pass: reads the samples found and adds the sum to
+// *orientation_sum; with a gradient, per segment j its contributions to dE/du and dE/dv of
+// point j + 1 (minus those of point j) at index j + 1 of sc.su, sc.sv, so that lanes never add
+// to the same point. True when any segment has a gradient.
+[[gnu::always_inline]] inline bool add_segment_orientations(const ImageJob& job,
+                                                            const ImageView& view, int L,
+                                                            ImageScratch& sc,
+                                                            double* orientation_sum) {
+  const double* u = sc.u.data();
+  const double* v = sc.v.data();
+  const int* sample_at = sc.sample_at.data();
+  const std::uint8_t* group_has = sc.group_has.data();
+  double* su = sc.su.data();
+  double* sv = sc.sv.data();
+  const bool grad = job.gradient != nullptr;
+  VD sum = splat(0.0);
+  bool any_segment = false;
+  const float* samples = reinterpret_cast<const float*>(view.samples);
+  for (int j = 0; j + 1 < L; j += N) {
+    if (!group_has[j / N]) continue;
+    VI at;
+    std::memcpy(&at, sample_at + j, sizeof(at));
+    const VI lanes = at >= 0;
+    const ML has = widen(lanes);
+    const VI idx = lanes & at;
+    VD w, sa;
+    gather_pair_as_double(samples, idx, &w, &sa);
+    w = zero_unless(has, w);
+    const VD ca = gather_as_double(samples, idx + 2);
+    const VD dx = load(u + j + 1) - load(u + j), dy = load(v + j + 1) - load(v + j);
+    // sin and cos of (projected angle - map angle), times |d|.
+    const VD delta = periodic_atan(dx * ca - dy * sa, dy * ca + dx * sa);
+    sum += w * vabs(delta);
+    if (!grad) continue;
+    const VD r2 = dx * dx + dy * dy;
+    const VD sign = zero_unless(delta > 0, splat(1.0)) - zero_unless(delta < 0, splat(1.0));
+    const VD g = zero_unless(has, view.orientation_gradient * w * sign / (has ? r2 : 1.0));
+    store(su + j + 1, g * dy);
+    store(sv + j + 1, -g * dx);
+    any_segment = true;
+  }
+  *orientation_sum += hsum(sum);
+  return any_segment;
+}
+
+// The segments' contributions (sc.su, sc.sv) added to their end points' dE/du and dE/dv.
+[[gnu::always_inline]] inline void spread_segment_gradients(int L, ImageScratch& sc) {
+  double* gu = sc.gu.data();
+  double* gv = sc.gv.data();
+  double* su = sc.su.data();
+  double* sv = sc.sv.data();
+  // No segment ends before the first point or after the last one.
+  su[0] = sv[0] = 0;
+  for (int l = L; l <= (L + N - 1) / N * N; ++l) su[l] = sv[l] = 0;
+  for (int l = 0; l < L; l += N) {
+    store(gu + l, load(gu + l) + (load(su + l) - load(su + l + 1)));
+    store(gv + l, load(gv + l) + (load(sv + l) - load(sv + l + 1)));
+  }
+}
+
+// dE/du, dE/dv (cleared as they are read) to the camera point, then to the world (R^T), added to
+// (gx, gy, gz).
+[[gnu::always_inline]] inline void chain_to_world(const ImageView& view, int L, ImageScratch& sc,
+                                                  double* gx, double* gy, double* gz) {
+  const double* u = sc.u.data();
+  const double* v = sc.v.data();
+  const double* iz = sc.iz.data();
+  double* gu = sc.gu.data();
+  double* gv = sc.gv.data();
+  const double* r = view.r;
   for (int l = 0; l < L; l += N) {
     const VD a = load(gu + l), b = load(gv + l);
     const ML m = (a != 0) | (b != 0);
@@ -319,6 +394,30 @@ inline void strand_in_view(const ImageJob& job, const ImageView& view, const dou
     store(gy + l, load(gy + l) + (r[1] * cx + r[4] * cy + r[7] * cz));
     store(gz + l, load(gz + l) + (r[2] * cx + r[5] * cy + r[8] * cz));
   }
+}
+
+// Adds the strand's orientation and mask sums in `view` to *orientation_sum and *mask_sum
+// and, when job.gradient is set, their gradients to (gx, gy, gz). Points and gradients are
+// the strand's L values of the block's structure-of-arrays, padded to a multiple of N.
+inline void strand_in_view(const ImageJob& job, const ImageView& view, const double* px,
+                           const double* py, const double* pz, double* gx, double* gy, double* gz,
+                           ImageScratch& sc, double* orientation_sum, double* mask_sum) {
+  const int L = job.L;
+  project_points(view, L, px, py, pz, sc);
+  const OpenTerms open = mark_open_chunks(job, view, L, sc);
+  bool touched = false;
+  if (open.mask) touched = add_mask_term(job, view, L, sc, mask_sum);
+  if (open.orientation) {
+    // Two passes: the first finds each segment's sample (through the tile table and the depth
+    // test), the second reads the samples and does the arithmetic. The second pass's reads
+    // depend on no branch taken on table data, so the reads of successive groups overlap.
+    find_segment_samples(job, view, L, sc);
+    if (add_segment_orientations(job, view, L, sc, orientation_sum)) {
+      spread_segment_gradients(L, sc);
+      touched = true;
+    }
+  }
+  if (touched) chain_to_world(view, L, sc, gx, gy, gz);
 }
 
 // Every view for the strands job.order[range], in blocks of kImageBlock strands.
