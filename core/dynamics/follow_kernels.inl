@@ -112,15 +112,238 @@ void rotate_block(GuideBlock& b, const PointMatrix& guide_positions, const Stran
   }
 }
 
-// Strands [begin_strand, end_strand) in world coordinates into m.dst.
-void follow_range(const FollowContext& m, std::size_t begin_strand, std::size_t end_strand) {
+// follow_range's phases, each force-inlined into it: split for reading, while the strand loop
+// stays one function with its weights, frame and carry in registers.
+
+// A strand that is itself a guide: the guide's points, to the world.
+[[gnu::always_inline]] inline void copy_guide_strand(const FollowContext& m, std::size_t s,
+                                                     std::uint32_t n, float* o) {
+  const std::uint32_t g = static_cast<std::uint32_t>(m.self[s]);
+  const std::uint32_t gb = m.guide_rest->offsets[g];
+  for (std::uint32_t k = 0; k < n; ++k) {
+    const Vec3 p = anim::transform_point(m.R, m.t, m.guide_positions->row(gb + k).transpose());
+    o[3 * k] = p.x();
+    o[3 * k + 1] = p.y();
+    o[3 * k + 2] = p.z();
+  }
+}
+
+// The rows of segment rotations (w, x, y, z) of strand s's four guides: the table's own rows
+// for a guide of the strand's segment count, else, for another count, the guide segment at the
+// same arc parameter, copied into that guide's part of `mapped` (4 components x cap each).
+[[gnu::always_inline]] inline void neighbour_rotations(const FollowContext& m, std::size_t s,
+                                                       std::uint32_t segs, std::size_t cap,
+                                                       float* mapped, const float* (&q)[4][4]) {
+  const std::uint32_t rows = padded(segs);
+  const auto& nb = m.nb[s];
+  for (int i = 0; i < 4; ++i) {
+    const std::uint32_t g = nb[static_cast<std::size_t>(i)];
+    const std::uint32_t gs = m.guide_segments[g];
+    if (gs == segs) {
+      for (int c = 0; c < 4; ++c) q[i][c] = m.table.at(g, c);
+      continue;
+    }
+    float* dst4 = mapped + static_cast<std::size_t>(i) * 4 * cap;
+    for (std::uint32_t j = 0; j < rows; ++j) {
+      float v[4] = {1, 0, 0, 0};
+      if (gs > 0 && j < segs) {
+        const double u = (static_cast<double>(j) + 0.5) / static_cast<double>(segs);
+        const std::uint32_t jg =
+            std::min<std::uint32_t>(gs - 1, static_cast<std::uint32_t>(u * gs));
+        for (int c = 0; c < 4; ++c) v[c] = m.table.at(g, c)[jg];
+      }
+      for (int c = 0; c < 4; ++c) dst4[static_cast<std::size_t>(c) * cap + j] = v[c];
+    }
+    for (int c = 0; c < 4; ++c) q[i][c] = dst4 + static_cast<std::size_t>(c) * cap;
+  }
+}
+
+// A strand's blend, read once per strand: its four guide weights and the frame taking its rest
+// segments to head coordinates (with collisions) or straight to the world.
+struct StrandBlend {
+  float w0, w1, w2, w3;
+  float F00, F01, F02, F10, F11, F12, F20, F21, F22;
+};
+
+// The row of kFloatLanes segments from segment j: the guides' quaternions blended with the
+// strand's weights, applied to the rest segments (ex, ey, ez), then the frame; into (sx, sy, sz).
+[[gnu::always_inline]] inline void blend_row(const StrandBlend& b, const float* const (&q)[4][4],
+                                             const float* ex, const float* ey, const float* ez,
+                                             std::uint32_t j, VF* sx, VF* sy, VF* sz) {
+  const auto at = [&](const float* p) { return load(p + j); };
+  const VF aw = at(q[0][0]), ax = at(q[0][1]), ay = at(q[0][2]), az = at(q[0][3]);
+  const VF bw = at(q[1][0]), bx = at(q[1][1]), by = at(q[1][2]), bz = at(q[1][3]);
+  const VF cw = at(q[2][0]), cx = at(q[2][1]), cy = at(q[2][2]), cz = at(q[2][3]);
+  const VF dw = at(q[3][0]), dx = at(q[3][1]), dy = at(q[3][2]), dz = at(q[3][3]);
+  // Signs aligned with the first guide's quaternion, so q and -q do not cancel. Stored
+  // quaternions have w >= 0; two of them with w above cos(45 deg) (turns under 90 degrees)
+  // are less than 180 degrees apart and cannot disagree, so the check is skipped then.
+  VF sb = splat(b.w1), sc = splat(b.w2), sd = splat(b.w3);
+  if (any((aw < 0.7072f) | (bw < 0.7072f) | (cw < 0.7072f) | (dw < 0.7072f))) {
+    sb = select(aw * bw + ax * bx + ay * by + az * bz < 0.0f, -sb, sb);
+    sc = select(aw * cw + ax * cx + ay * cy + az * cz < 0.0f, -sc, sc);
+    sd = select(aw * dw + ax * dx + ay * dy + az * dz < 0.0f, -sd, sd);
+  }
+  const float w0 = b.w0;
+  VF Qw = w0 * aw + sb * bw + sc * cw + sd * dw;
+  VF Qx = w0 * ax + sb * bx + sc * cx + sd * dx;
+  VF Qy = w0 * ay + sb * by + sc * cy + sd * dy;
+  VF Qz = w0 * az + sb * bz + sc * cz + sd * dz;
+  // Rotation by the blended quaternion without normalising it first:
+  // e' = ((w^2 - u.u) e + 2 (u.e) u + 2 w (u x e)) / (w^2 + u.u).
+  const VF n2 = Qw * Qw + Qx * Qx + Qy * Qy + Qz * Qz;
+  const auto ok = n2 > 1e-12f;
+  const VF inv = 1.0f / vmax(n2, splat(1e-12f));
+  const VF Ex = at(ex), Ey = at(ey), Ez = at(ez);
+  const VF a = select(ok, (Qw * Qw - Qx * Qx - Qy * Qy - Qz * Qz) * inv, splat(1.0f));
+  const VF b2 = select(ok, 2.0f * inv, splat(0.0f));
+  const VF ue = (Qx * Ex + Qy * Ey + Qz * Ez) * b2;
+  const VF wb = Qw * b2;
+  const VF rx = a * Ex + ue * Qx + wb * (Qy * Ez - Qz * Ey);
+  const VF ry = a * Ey + ue * Qy + wb * (Qz * Ex - Qx * Ez);
+  const VF rz = a * Ez + ue * Qz + wb * (Qx * Ey - Qy * Ex);
+  *sx = b.F00 * rx + b.F01 * ry + b.F02 * rz;
+  *sy = b.F10 * rx + b.F11 * ry + b.F12 * rz;
+  *sz = b.F20 * rx + b.F21 * ry + b.F22 * rz;
+}
+
+// The first of a row's `valid` points (head coordinates) inside the body's margin, `valid`
+// when none is: most rows are clear of the body and skip the point-by-point work.
+[[gnu::always_inline]] inline int first_inside_margin(const BodyCollider& body, VF px, VF py, VF pz,
+                                                      float margin, int valid) {
+  int first = valid;
+  const MF near = may_touch_lanes(body, px, py, pz, margin, valid);
+  if (any(near)) {
+    VF d, gx, gy, gz;
+    const MF hit =
+        sample_distance_lanes(body.distance, px, py, pz, near, &d, &gx, &gy, &gz) & (d < margin);
+    for (int l = 0; l < valid; ++l)
+      if (hit[l]) {
+        first = l;
+        break;
+      }
+  }
+  return first;
+}
+
+// The row's points from `first` to `valid`, point by point from the last one placed (q0, its
+// x, y, z; updated): a point inside the margin is pushed out along the field's gradient and
+// brought back to its segment's length; the later rounds catch what the length took back inside
+// on a steep approach. Written to dst in world coordinates.
+[[gnu::always_inline]] inline void place_near_body(const FollowContext& m, VF sx, VF sy, VF sz,
+                                                   int first, int valid, float* dst, float* q0) {
+  const BodyCollider& body = *m.body;
+  const geom::ScalarGrid& grid = body.distance;
+  const float margin = m.margin;
+  float qx0 = q0[0], qy0 = q0[1], qz0 = q0[2];
+  for (int k = first; k < valid; ++k) {
+    const float hx = sx[k], hy = sy[k], hz = sz[k];
+    float qx = qx0 + hx, qy = qy0 + hy, qz = qz0 + hz;
+    for (int round = 0; round < 3; ++round) {
+      float d, gx, gy, gz;
+      if (!may_touch(body, qx, qy, qz, margin) ||
+          !sample_distance(grid, qx, qy, qz, &d, &gx, &gy, &gz) || d >= margin)
+        break;
+      const float gn = std::sqrt(gx * gx + gy * gy + gz * gz);
+      if (!(gn > 1e-12f)) break;
+      const float push = (margin - d) / gn;
+      qx += push * gx;
+      qy += push * gy;
+      qz += push * gz;
+      const float L = std::sqrt(hx * hx + hy * hy + hz * hz);
+      const float ex2 = qx - qx0, ey2 = qy - qy0, ez2 = qz - qz0;
+      const float l2 = std::sqrt(ex2 * ex2 + ey2 * ey2 + ez2 * ez2);
+      if (l2 > 1e-12f) {
+        qx = qx0 + ex2 * (L / l2);
+        qy = qy0 + ey2 * (L / l2);
+        qz = qz0 + ez2 * (L / l2);
+      }
+    }
+    qx0 = qx;
+    qy0 = qy;
+    qz0 = qz;
+    const Vec3 p = anim::transform_point(m.R, m.t, Vec3(qx, qy, qz));
+    dst[3 * k] = p.x();
+    dst[3 * k + 1] = p.y();
+    dst[3 * k + 2] = p.z();
+  }
+  q0[0] = qx0;
+  q0[1] = qy0;
+  q0[2] = qz0;
+}
+
+// Strand s (n > 0 points, not a guide itself) from its root, blended from its guides' segment
+// rotations, into o in world coordinates; `mapped` is scratch for neighbour_rotations.
+[[gnu::always_inline]] inline void follow_strand(const FollowContext& m, std::size_t s,
+                                                 std::uint32_t n, std::size_t cap, float* mapped,
+                                                 float* o) {
   const StrandSetData& rest = *m.rest;
   const Mat3& R = m.R;
   const Vec3& t = m.t;
-  float* const dst = m.dst;
   const BodyCollider* body = m.body;
   const geom::ScalarGrid* grid = body ? &body->distance : nullptr;
   const float margin = m.margin;
+  const Vec3 root = m.roots_world->row(static_cast<Eigen::Index>(s)).transpose();
+  o[0] = root.x();
+  o[1] = root.y();
+  o[2] = root.z();
+  const std::uint32_t segs = n - 1;
+  if (segs == 0) return;
+  const float* q[4][4];
+  neighbour_rotations(m, s, segs, cap, mapped, q);
+  const float* ex = m.ex + m.seg_offset[s];
+  const float* ey = m.ey + m.seg_offset[s];
+  const float* ez = m.ez + m.seg_offset[s];
+  const auto& w = m.weight[s];
+  const Mat3& F = grid ? m.frame[s] : m.world_frame[s];  // to head or straight to world
+  const StrandBlend blend{w[0],    w[1],    w[2],    w[3],    F(0, 0), F(0, 1), F(0, 2),
+                          F(1, 0), F(1, 1), F(1, 2), F(2, 0), F(2, 1), F(2, 2)};
+  // The carry: the last point placed, in the world, or in head coordinates with collisions.
+  const Vec3 start = grid ? Vec3(rest.root(s)) : root;
+  VF cx0 = splat(start.x()), cy0 = splat(start.y()), cz0 = splat(start.z());
+  // Rows of kFloatLanes segments; the padding past the last segment is read, never written.
+  for (std::uint32_t j = 0; j < segs; j += kFloatLanes) {
+    VF sx, sy, sz;
+    blend_row(blend, q, ex, ey, ez, j, &sx, &sy, &sz);
+    // Points from the root on: prefix sums of the segments within the row, plus the carry.
+    const VF px = prefix_sum(sx) + cx0, py = prefix_sum(sy) + cy0, pz = prefix_sum(sz) + cz0;
+    float* dst = o + 3 * (j + 1);
+    const int valid = static_cast<int>(std::min<std::uint32_t>(kFloatLanes, segs - j));
+    if (!grid) {
+      cx0 = broadcast_last(px);
+      cy0 = broadcast_last(py);
+      cz0 = broadcast_last(pz);
+      store_row(dst, px, py, pz, valid);
+      continue;
+    }
+    // Head coordinates, so the body's distance field can be read. Rows clear of the body (most
+    // of them) go to the world at once; otherwise the points before the first one inside the
+    // margin do, and the rest of the row is resolved point by point.
+    const int first = first_inside_margin(*body, px, py, pz, margin, valid);
+    {
+      const VF wx = R(0, 0) * px + R(0, 1) * py + R(0, 2) * pz + t.x();
+      const VF wy = R(1, 0) * px + R(1, 1) * py + R(1, 2) * pz + t.y();
+      const VF wz = R(2, 0) * px + R(2, 1) * py + R(2, 2) * pz + t.z();
+      if (first > 0) store_row(dst, wx, wy, wz, first);
+    }
+    if (first == valid) {
+      cx0 = broadcast_last(px);
+      cy0 = broadcast_last(py);
+      cz0 = broadcast_last(pz);
+      continue;
+    }
+    float q0[3] = {first > 0 ? px[first - 1] : cx0[0], first > 0 ? py[first - 1] : cy0[0],
+                   first > 0 ? pz[first - 1] : cz0[0]};
+    place_near_body(m, sx, sy, sz, first, valid, dst, q0);
+    cx0 = splat(q0[0]);
+    cy0 = splat(q0[1]);
+    cz0 = splat(q0[2]);
+  }
+}
+
+// Strands [begin_strand, end_strand) in world coordinates into m.dst.
+void follow_range(const FollowContext& m, std::size_t begin_strand, std::size_t end_strand) {
+  const StrandSetData& rest = *m.rest;
   const std::size_t cap = padded(m.max_segments);
   // Per thread, kept between calls: no allocation per range of strands.
   thread_local FloatVector scratch;
@@ -130,172 +353,10 @@ void follow_range(const FollowContext& m, std::size_t begin_strand, std::size_t 
     const std::uint32_t begin = rest.offsets[s];
     const std::uint32_t n = rest.strand_size(s);
     if (n == 0) continue;
-    float* o = dst + 3 * static_cast<std::size_t>(begin);
-    if (m.self[s] >= 0) {
-      const std::uint32_t g = static_cast<std::uint32_t>(m.self[s]);
-      const std::uint32_t gb = m.guide_rest->offsets[g];
-      for (std::uint32_t k = 0; k < n; ++k) {
-        const Vec3 p = anim::transform_point(R, t, m.guide_positions->row(gb + k).transpose());
-        o[3 * k] = p.x();
-        o[3 * k + 1] = p.y();
-        o[3 * k + 2] = p.z();
-      }
-      continue;
-    }
-    const Vec3 root = m.roots_world->row(static_cast<Eigen::Index>(s)).transpose();
-    o[0] = root.x();
-    o[1] = root.y();
-    o[2] = root.z();
-    const std::uint32_t segs = n - 1;
-    if (segs == 0) continue;
-    const std::uint32_t rows = padded(segs);
-    const auto& nb = m.nb[s];
-    const auto& w = m.weight[s];
-    const float* q[4][4];
-    for (int i = 0; i < 4; ++i) {
-      const std::uint32_t g = nb[static_cast<std::size_t>(i)];
-      const std::uint32_t gs = m.guide_segments[g];
-      if (gs == segs) {
-        for (int c = 0; c < 4; ++c) q[i][c] = m.table.at(g, c);
-        continue;
-      }
-      // Another point count: the guide segment at the same arc parameter.
-      float* dst4 = mapped + static_cast<std::size_t>(i) * 4 * cap;
-      for (std::uint32_t j = 0; j < rows; ++j) {
-        float v[4] = {1, 0, 0, 0};
-        if (gs > 0 && j < segs) {
-          const double u = (static_cast<double>(j) + 0.5) / static_cast<double>(segs);
-          const std::uint32_t jg =
-              std::min<std::uint32_t>(gs - 1, static_cast<std::uint32_t>(u * gs));
-          for (int c = 0; c < 4; ++c) v[c] = m.table.at(g, c)[jg];
-        }
-        for (int c = 0; c < 4; ++c) dst4[static_cast<std::size_t>(c) * cap + j] = v[c];
-      }
-      for (int c = 0; c < 4; ++c) q[i][c] = dst4 + static_cast<std::size_t>(c) * cap;
-    }
-    const float* ex = m.ex + m.seg_offset[s];
-    const float* ey = m.ey + m.seg_offset[s];
-    const float* ez = m.ez + m.seg_offset[s];
-    const Mat3& F = grid ? m.frame[s] : m.world_frame[s];  // to head or straight to world
-    const float w0 = w[0], w1 = w[1], w2 = w[2], w3 = w[3];
-    const float F00 = F(0, 0), F01 = F(0, 1), F02 = F(0, 2), F10 = F(1, 0), F11 = F(1, 1),
-                F12 = F(1, 2), F20 = F(2, 0), F21 = F(2, 1), F22 = F(2, 2);
-    // The carry: the last point placed, in the world, or in head coordinates with collisions.
-    const Vec3 start = grid ? Vec3(rest.root(s)) : root;
-    VF cx0 = splat(start.x()), cy0 = splat(start.y()), cz0 = splat(start.z());
-    // Rows of kFloatLanes segments; the padding past the last segment is read, never written.
-    for (std::uint32_t j = 0; j < segs; j += kFloatLanes) {
-      const auto at = [&](const float* p) { return load(p + j); };
-      const VF aw = at(q[0][0]), ax = at(q[0][1]), ay = at(q[0][2]), az = at(q[0][3]);
-      const VF bw = at(q[1][0]), bx = at(q[1][1]), by = at(q[1][2]), bz = at(q[1][3]);
-      const VF cw = at(q[2][0]), cx = at(q[2][1]), cy = at(q[2][2]), cz = at(q[2][3]);
-      const VF dw = at(q[3][0]), dx = at(q[3][1]), dy = at(q[3][2]), dz = at(q[3][3]);
-      // Signs aligned with the first guide's quaternion, so q and -q do not cancel. Stored
-      // quaternions have w >= 0; two of them with w above cos(45 deg) (turns under 90 degrees)
-      // are less than 180 degrees apart and cannot disagree, so the check is skipped then.
-      VF sb = splat(w1), sc = splat(w2), sd = splat(w3);
-      if (any((aw < 0.7072f) | (bw < 0.7072f) | (cw < 0.7072f) | (dw < 0.7072f))) {
-        sb = select(aw * bw + ax * bx + ay * by + az * bz < 0.0f, -sb, sb);
-        sc = select(aw * cw + ax * cx + ay * cy + az * cz < 0.0f, -sc, sc);
-        sd = select(aw * dw + ax * dx + ay * dy + az * dz < 0.0f, -sd, sd);
-      }
-      VF Qw = w0 * aw + sb * bw + sc * cw + sd * dw;
-      VF Qx = w0 * ax + sb * bx + sc * cx + sd * dx;
-      VF Qy = w0 * ay + sb * by + sc * cy + sd * dy;
-      VF Qz = w0 * az + sb * bz + sc * cz + sd * dz;
-      // Rotation by the blended quaternion without normalising it first:
-      // e' = ((w^2 - u.u) e + 2 (u.e) u + 2 w (u x e)) / (w^2 + u.u).
-      const VF n2 = Qw * Qw + Qx * Qx + Qy * Qy + Qz * Qz;
-      const auto ok = n2 > 1e-12f;
-      const VF inv = 1.0f / vmax(n2, splat(1e-12f));
-      const VF Ex = at(ex), Ey = at(ey), Ez = at(ez);
-      const VF a = select(ok, (Qw * Qw - Qx * Qx - Qy * Qy - Qz * Qz) * inv, splat(1.0f));
-      const VF b2 = select(ok, 2.0f * inv, splat(0.0f));
-      const VF ue = (Qx * Ex + Qy * Ey + Qz * Ez) * b2;
-      const VF wb = Qw * b2;
-      const VF rx = a * Ex + ue * Qx + wb * (Qy * Ez - Qz * Ey);
-      const VF ry = a * Ey + ue * Qy + wb * (Qz * Ex - Qx * Ez);
-      const VF rz = a * Ez + ue * Qz + wb * (Qx * Ey - Qy * Ex);
-      const VF sx = F00 * rx + F01 * ry + F02 * rz;
-      const VF sy = F10 * rx + F11 * ry + F12 * rz;
-      const VF sz = F20 * rx + F21 * ry + F22 * rz;
-      // Points from the root on: prefix sums of the segments within the row, plus the carry.
-      const VF px = prefix_sum(sx) + cx0, py = prefix_sum(sy) + cy0, pz = prefix_sum(sz) + cz0;
-      float* dst = o + 3 * (j + 1);
-      const int valid = static_cast<int>(std::min<std::uint32_t>(kFloatLanes, segs - j));
-      if (!grid) {
-        cx0 = broadcast_last(px);
-        cy0 = broadcast_last(py);
-        cz0 = broadcast_last(pz);
-        store_row(dst, px, py, pz, valid);
-        continue;
-      }
-      // Head coordinates, so the body's distance field can be read. Rows clear of the body (most
-      // of them) go to the world at once; otherwise the points before the first one inside the
-      // margin do, and the rest of the row is resolved point by point.
-      int first = valid;
-      const MF near = may_touch_lanes(*body, px, py, pz, margin, valid);
-      if (any(near)) {
-        VF d, gx, gy, gz;
-        const MF hit =
-            sample_distance_lanes(*grid, px, py, pz, near, &d, &gx, &gy, &gz) & (d < margin);
-        for (int l = 0; l < valid; ++l)
-          if (hit[l]) {
-            first = l;
-            break;
-          }
-      }
-      {
-        const VF wx = R(0, 0) * px + R(0, 1) * py + R(0, 2) * pz + t.x();
-        const VF wy = R(1, 0) * px + R(1, 1) * py + R(1, 2) * pz + t.y();
-        const VF wz = R(2, 0) * px + R(2, 1) * py + R(2, 2) * pz + t.z();
-        if (first > 0) store_row(dst, wx, wy, wz, first);
-      }
-      if (first == valid) {
-        cx0 = broadcast_last(px);
-        cy0 = broadcast_last(py);
-        cz0 = broadcast_last(pz);
-        continue;
-      }
-      // Near the body: point by point from the last one placed. A point inside the margin is
-      // pushed out along the field's gradient and brought back to its segment's length; the
-      // later rounds catch what the length took back inside on a steep approach.
-      float qx0 = first > 0 ? px[first - 1] : cx0[0], qy0 = first > 0 ? py[first - 1] : cy0[0],
-            qz0 = first > 0 ? pz[first - 1] : cz0[0];
-      for (int k = first; k < valid; ++k) {
-        const float hx = sx[k], hy = sy[k], hz = sz[k];
-        float qx = qx0 + hx, qy = qy0 + hy, qz = qz0 + hz;
-        for (int round = 0; round < 3; ++round) {
-          float d, gx, gy, gz;
-          if (!may_touch(*body, qx, qy, qz, margin) ||
-              !sample_distance(*grid, qx, qy, qz, &d, &gx, &gy, &gz) || d >= margin)
-            break;
-          const float gn = std::sqrt(gx * gx + gy * gy + gz * gz);
-          if (!(gn > 1e-12f)) break;
-          const float push = (margin - d) / gn;
-          qx += push * gx;
-          qy += push * gy;
-          qz += push * gz;
-          const float L = std::sqrt(hx * hx + hy * hy + hz * hz);
-          const float ex2 = qx - qx0, ey2 = qy - qy0, ez2 = qz - qz0;
-          const float l2 = std::sqrt(ex2 * ex2 + ey2 * ey2 + ez2 * ez2);
-          if (l2 > 1e-12f) {
-            qx = qx0 + ex2 * (L / l2);
-            qy = qy0 + ey2 * (L / l2);
-            qz = qz0 + ez2 * (L / l2);
-          }
-        }
-        qx0 = qx;
-        qy0 = qy;
-        qz0 = qz;
-        const Vec3 p = anim::transform_point(R, t, Vec3(qx, qy, qz));
-        dst[3 * k] = p.x();
-        dst[3 * k + 1] = p.y();
-        dst[3 * k + 2] = p.z();
-      }
-      cx0 = splat(qx0);
-      cy0 = splat(qy0);
-      cz0 = splat(qz0);
-    }
+    float* o = m.dst + 3 * static_cast<std::size_t>(begin);
+    if (m.self[s] >= 0)
+      copy_guide_strand(m, s, n, o);
+    else
+      follow_strand(m, s, n, cap, mapped, o);
   }
 }
