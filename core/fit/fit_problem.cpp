@@ -142,117 +142,109 @@ MeshData mesh_from_iso(const geom::IsoSurface& iso) {
   return m;
 }
 
-}  // namespace
-
-FitProblem build_fit_problem(const std::vector<FitViewInput>& inputs, const MeshData& head,
-                             const MeshData* hair_mesh, const FitProblemOptions& options) {
+// build_fit_problem's argument checks, before any work: one message per mistake.
+void check_problem_inputs(const std::vector<FitViewInput>& inputs, const MeshData& head,
+                          const FitProblemOptions& options) {
   if (inputs.empty()) throw std::invalid_argument("build_fit_problem: no views");
   if (!(options.hull_cell > 0) || !(options.hull_margin >= 0) || options.depth_size < 8 ||
       !(options.max_confidence > 0))
     throw std::invalid_argument("build_fit_problem: bad options");
   for (std::size_t i = 0; i < inputs.size(); ++i) check_input(inputs[i], i);
   if (head.mesh.n_faces() == 0) throw std::invalid_argument("build_fit_problem: empty head mesh");
+}
 
-  FitProblem problem;
-  problem.views.resize(inputs.size());
-  tbb::parallel_for(std::size_t(0), inputs.size(),
-                    [&](std::size_t i) { problem.views[i] = make_view(inputs[i], options); });
-
-  auto head_ptr = std::make_shared<MeshData>(head);
-  std::shared_ptr<const MeshData> hair_ptr;
-  if (hair_mesh) {
-    if (hair_mesh->mesh.n_faces() == 0)
-      throw std::invalid_argument("build_fit_problem: empty hair mesh");
-    hair_ptr = std::make_shared<MeshData>(*hair_mesh);
-  }
-  std::vector<geom::SurfaceMesh> meshes = {geom::SurfaceMesh{head_ptr}};
-  if (hair_ptr) meshes.push_back(geom::SurfaceMesh{hair_ptr});
-  geom::SurfaceQuery query(meshes);
-  if (!query.is_closed(0))
-    throw std::invalid_argument("build_fit_problem: the head mesh is not closed");
-
-  // The grid: the head's box grown by the margin.
+// The volume grid: the head's box grown by the margin, at the hull cell; also sets the
+// problem's centre (of the head's box).
+void allocate_hull_grid(const MeshData& head, const FitProblemOptions& options,
+                        FitProblem* problem) {
   Eigen::Vector3f lo = Eigen::Vector3f::Constant(kInf), hi = -lo;
   for (const auto& vh : head.mesh.vertices()) {
     const auto& p = head.mesh.point(vh);
     lo = lo.cwiseMin(Eigen::Vector3f(p[0], p[1], p[2]));
     hi = hi.cwiseMax(Eigen::Vector3f(p[0], p[1], p[2]));
   }
-  problem.centre = (0.5f * (lo + hi)).cast<double>();
+  problem->centre = (0.5f * (lo + hi)).cast<double>();
   lo.array() -= options.hull_margin;
   hi.array() += options.hull_margin;
   const float h = options.hull_cell;
   const Eigen::Vector3i n = ((hi - lo) / h).array().ceil().cast<int>() + 1;
   if (static_cast<double>(n.x()) * n.y() * n.z() > 64e6)
     throw std::invalid_argument("build_fit_problem: hull grid above 64 million nodes");
-  problem.volume.allocate(lo, h, n.x(), n.y(), n.z());
-  geom::ScalarGrid& grid = problem.volume;
+  problem->volume.allocate(lo, h, n.x(), n.y(), n.z());
+}
 
-  const std::vector<std::uint8_t> in_head = inside_nodes(query, 0, grid);
-  std::vector<std::uint8_t> solid;
-  if (hair_ptr && query.is_closed(1)) {
-    solid = inside_nodes(query, 1, grid);
-  } else {
-    // Visual hull: a node survives when every view that sees it (in front, inside the image)
-    // puts it on the person (hair or body mask).
-    solid.assign(grid.node_count(), 0);
-    tbb::parallel_for(0, grid.nz, [&](int k) {
-      for (int j = 0; j < grid.ny; ++j)
-        for (int i = 0; i < grid.nx; ++i) {
-          const Eigen::Vector3d p = grid.position(i, j, k).cast<double>();
-          bool keep = true;
-          for (std::size_t v = 0; v < inputs.size() && keep; ++v) {
-            const FitView& view = problem.views[v];
-            const Eigen::Vector3d q = project_point(view, p);
-            if (!(q.z() > 0)) continue;
-            const int x = static_cast<int>(std::floor(q.x())),
-                      y = static_cast<int>(std::floor(q.y()));
-            if (x < 0 || y < 0 || x >= view.width || y >= view.height) continue;
-            const std::size_t pix = static_cast<std::size_t>(y) * view.width + x;
-            const bool on = inputs[v].hair_mask[pix] > 127 ||
-                            (!inputs[v].body_mask.empty() && inputs[v].body_mask[pix] > 127);
-            keep = on;
-          }
-          solid[grid.index(i, j, k)] = keep;
+// Visual hull on the grid's nodes: a node survives when every view that sees it (in front,
+// inside the image) puts it on the person (hair or body mask).
+std::vector<std::uint8_t> visual_hull(const std::vector<FitViewInput>& inputs,
+                                      const std::vector<FitView>& views,
+                                      const geom::ScalarGrid& grid) {
+  std::vector<std::uint8_t> solid(grid.node_count(), 0);
+  tbb::parallel_for(0, grid.nz, [&](int k) {
+    for (int j = 0; j < grid.ny; ++j)
+      for (int i = 0; i < grid.nx; ++i) {
+        const Eigen::Vector3d p = grid.position(i, j, k).cast<double>();
+        bool keep = true;
+        for (std::size_t v = 0; v < inputs.size() && keep; ++v) {
+          const FitView& view = views[v];
+          const Eigen::Vector3d q = project_point(view, p);
+          if (!(q.z() > 0)) continue;
+          const int x = static_cast<int>(std::floor(q.x())),
+                    y = static_cast<int>(std::floor(q.y()));
+          if (x < 0 || y < 0 || x >= view.width || y >= view.height) continue;
+          const std::size_t pix = static_cast<std::size_t>(y) * view.width + x;
+          const bool on = inputs[v].hair_mask[pix] > 127 ||
+                          (!inputs[v].body_mask.empty() && inputs[v].body_mask[pix] > 127);
+          keep = on;
         }
-    });
-  }
-  std::vector<std::uint8_t> hair(grid.node_count());
-  std::size_t hair_nodes = 0;
+        solid[grid.index(i, j, k)] = keep;
+      }
+  });
+  return solid;
+}
+
+// The hair nodes: solid and outside the head; an empty set is an error, since the fit would
+// have no volume to keep strands in.
+std::vector<std::uint8_t> hair_nodes(const std::vector<std::uint8_t>& solid,
+                                     const std::vector<std::uint8_t>& in_head) {
+  std::vector<std::uint8_t> hair(solid.size());
+  std::size_t count = 0;
   for (std::size_t i = 0; i < hair.size(); ++i) {
     hair[i] = solid[i] && !in_head[i];
-    hair_nodes += hair[i];
+    count += hair[i];
   }
-  if (hair_nodes == 0)
+  if (count == 0)
     throw std::invalid_argument(
         "build_fit_problem: the hair volume is empty (masks carve "
         "everything outside the head)");
-  signed_distance(hair, &grid);
+  return hair;
+}
 
-  // The hair surface: the given mesh, else the boundary of the hair volume.
-  if (!hair_ptr) {
-    geom::ScalarGrid padded;
-    padded.allocate(grid.origin, grid.spacing, grid.nx, grid.ny, grid.nz);
-    for (std::size_t i = 0; i < grid.node_count(); ++i) {
-      float v = grid.values[i];
-      if (v == 0) v = 1e-6f;
-      padded.values[i] = v;
-    }
-    for (int k = 0; k < grid.nz; ++k)
-      for (int j = 0; j < grid.ny; ++j)
-        for (int i = 0; i < grid.nx; ++i)
-          if (i == 0 || j == 0 || k == 0 || i == grid.nx - 1 || j == grid.ny - 1 ||
-              k == grid.nz - 1)
-            padded.values[grid.index(i, j, k)] = grid.spacing;
-    hair_ptr = std::make_shared<MeshData>(mesh_from_iso(geom::extract_iso_surface(padded)));
-    if (hair_ptr->mesh.n_faces() == 0)
-      throw std::invalid_argument("build_fit_problem: the hair volume has no surface");
-    query.set_meshes({geom::SurfaceMesh{head_ptr}, geom::SurfaceMesh{hair_ptr}});
+// The boundary of the hair volume (the grid's signed distance) as a mesh. Exact zeros are
+// nudged outward and the grid's border is forced outside, so the surface is closed.
+std::shared_ptr<const MeshData> hair_volume_surface(const geom::ScalarGrid& grid) {
+  geom::ScalarGrid padded;
+  padded.allocate(grid.origin, grid.spacing, grid.nx, grid.ny, grid.nz);
+  for (std::size_t i = 0; i < grid.node_count(); ++i) {
+    float v = grid.values[i];
+    if (v == 0) v = 1e-6f;
+    padded.values[i] = v;
   }
-  problem.hair_surface = hair_ptr;
+  for (int k = 0; k < grid.nz; ++k)
+    for (int j = 0; j < grid.ny; ++j)
+      for (int i = 0; i < grid.nx; ++i)
+        if (i == 0 || j == 0 || k == 0 || i == grid.nx - 1 || j == grid.ny - 1 || k == grid.nz - 1)
+          padded.values[grid.index(i, j, k)] = grid.spacing;
+  auto mesh = std::make_shared<MeshData>(mesh_from_iso(geom::extract_iso_surface(padded)));
+  if (mesh->mesh.n_faces() == 0)
+    throw std::invalid_argument("build_fit_problem: the hair volume has no surface");
+  return mesh;
+}
 
-  // Depth buffers of head and hair surface.
-  for (FitView& view : problem.views) {
+// Each view's depth buffer of head and hair surface (one ray per depth pixel) and the depth of
+// the problem's centre, which scales its mask term.
+void render_depth_buffers(const geom::SurfaceQuery& query, const FitProblemOptions& options,
+                          FitProblem* problem) {
+  for (FitView& view : problem->views) {
     view.depth_step = std::max(
         1, (std::max(view.width, view.height) + options.depth_size - 1) / options.depth_size);
     view.depth_width = (view.width + view.depth_step - 1) / view.depth_step;
@@ -272,27 +264,26 @@ FitProblem build_fit_problem(const std::vector<FitViewInput>& inputs, const Mesh
               hit.distance / ray_cam.norm();
       }
     });
-    view.mask_depth = (view.rotation * problem.centre + view.translation).z();
+    view.mask_depth = (view.rotation * problem->centre + view.translation).z();
     if (!(view.mask_depth > 0)) view.mask_depth = 1.0;
   }
-  tbb::parallel_for(std::size_t(0), problem.views.size(), [&](std::size_t i) {
-    problem.views[i].index = index_fit_view(problem.views[i]);
-  });
+}
 
-  // Chamfer targets: vertices of the hair surface away from the head that some view sees inside
-  // its hair mask.
-  geom::ScalarGrid head_sdf;
-  head_sdf.allocate(grid.origin, grid.spacing, grid.nx, grid.ny, grid.nz);
-  signed_distance(in_head, &head_sdf);
-  const TriMesh& hm = hair_ptr->mesh;
+// Chamfer targets: up to options.surface_samples vertices of the hair surface, evenly over the
+// candidates, that lie away from the head (head_sdf) and that some view sees inside its hair
+// mask.
+void pick_surface_samples(const std::vector<FitViewInput>& inputs, const geom::ScalarGrid& head_sdf,
+                          const FitProblemOptions& options, FitProblem* problem) {
+  const TriMesh& hm = problem->hair_surface->mesh;
   const std::size_t nv = hm.n_vertices();
+  const float h = options.hull_cell;
   std::vector<std::uint8_t> keep(nv, 0);
   tbb::parallel_for(std::size_t(0), nv, [&](std::size_t vi) {
     const auto& q = hm.point(TriMesh::VertexHandle(static_cast<int>(vi)));
     const Eigen::Vector3d p(q[0], q[1], q[2]);
     if (head_sdf.sample(p.cast<float>()) < 2 * h) return;
-    for (std::size_t v = 0; v < problem.views.size(); ++v) {
-      const FitView& view = problem.views[v];
+    for (std::size_t v = 0; v < problem->views.size(); ++v) {
+      const FitView& view = problem->views[v];
       const Eigen::Vector3d u = project_point(view, p);
       if (!(u.z() > 0)) continue;
       const int x = static_cast<int>(std::floor(u.x())), y = static_cast<int>(std::floor(u.y()));
@@ -308,12 +299,64 @@ FitProblem build_fit_problem(const std::vector<FitViewInput>& inputs, const Mesh
   for (std::size_t vi = 0; vi < nv; ++vi)
     if (keep[vi]) kept.push_back(vi);
   const std::size_t want = std::min(kept.size(), options.surface_samples);
-  problem.surface_samples.resize(static_cast<Eigen::Index>(want), 3);
+  problem->surface_samples.resize(static_cast<Eigen::Index>(want), 3);
   for (std::size_t s = 0; s < want; ++s) {
     const std::size_t vi = kept[s * kept.size() / want];
     const auto& q = hm.point(TriMesh::VertexHandle(static_cast<int>(vi)));
-    problem.surface_samples.row(static_cast<Eigen::Index>(s)) << q[0], q[1], q[2];
+    problem->surface_samples.row(static_cast<Eigen::Index>(s)) << q[0], q[1], q[2];
   }
+}
+
+}  // namespace
+
+FitProblem build_fit_problem(const std::vector<FitViewInput>& inputs, const MeshData& head,
+                             const MeshData* hair_mesh, const FitProblemOptions& options) {
+  check_problem_inputs(inputs, head, options);
+
+  FitProblem problem;
+  problem.views.resize(inputs.size());
+  tbb::parallel_for(std::size_t(0), inputs.size(),
+                    [&](std::size_t i) { problem.views[i] = make_view(inputs[i], options); });
+
+  auto head_ptr = std::make_shared<MeshData>(head);
+  std::shared_ptr<const MeshData> hair_ptr;
+  if (hair_mesh) {
+    if (hair_mesh->mesh.n_faces() == 0)
+      throw std::invalid_argument("build_fit_problem: empty hair mesh");
+    hair_ptr = std::make_shared<MeshData>(*hair_mesh);
+  }
+  std::vector<geom::SurfaceMesh> meshes = {geom::SurfaceMesh{head_ptr}};
+  if (hair_ptr) meshes.push_back(geom::SurfaceMesh{hair_ptr});
+  geom::SurfaceQuery query(meshes);
+  if (!query.is_closed(0))
+    throw std::invalid_argument("build_fit_problem: the head mesh is not closed");
+
+  // The hair volume: inside the hair mesh when it is closed, else the visual hull; outside the
+  // head either way.
+  allocate_hull_grid(head, options, &problem);
+  geom::ScalarGrid& grid = problem.volume;
+  const std::vector<std::uint8_t> in_head = inside_nodes(query, 0, grid);
+  const std::vector<std::uint8_t> solid = hair_ptr && query.is_closed(1)
+                                              ? inside_nodes(query, 1, grid)
+                                              : visual_hull(inputs, problem.views, grid);
+  signed_distance(hair_nodes(solid, in_head), &grid);
+
+  // The hair surface: the given mesh, else the boundary of the hair volume.
+  if (!hair_ptr) {
+    hair_ptr = hair_volume_surface(grid);
+    query.set_meshes({geom::SurfaceMesh{head_ptr}, geom::SurfaceMesh{hair_ptr}});
+  }
+  problem.hair_surface = hair_ptr;
+
+  render_depth_buffers(query, options, &problem);
+  tbb::parallel_for(std::size_t(0), problem.views.size(), [&](std::size_t i) {
+    problem.views[i].index = index_fit_view(problem.views[i]);
+  });
+
+  geom::ScalarGrid head_sdf;
+  head_sdf.allocate(grid.origin, grid.spacing, grid.nx, grid.ny, grid.nz);
+  signed_distance(in_head, &head_sdf);
+  pick_surface_samples(inputs, head_sdf, options, &problem);
   return problem;
 }
 
