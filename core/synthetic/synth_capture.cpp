@@ -79,6 +79,131 @@ class Reporter {
   int views_ = 0;
 };
 
+// write_synthetic_capture's option checks, and the folder made ready: a stale capture.json
+// removed, since it marks a finished capture and must not vouch for a folder this call leaves
+// unfinished.
+void check_capture_options(const SynthCaptureOptions& o) {
+  const char* who = "write_synthetic_capture";
+  if (o.out.empty()) fail(std::string(who) + ": no output folder given");
+  if (o.views < 1 || o.views > 10000)
+    fail(std::string(who) + ": views " + std::to_string(o.views) + " outside [1, 10000]");
+  check_size(who, o.width, o.height);
+  if (o.strands > 10'000'000) fail(std::string(who) + ": more than 10,000,000 strands");
+  std::error_code ec;
+  if (fs::exists(o.out, ec) && !fs::is_directory(o.out, ec))
+    throw FileError(o.out, "exists and is not a folder");
+  if (fs::exists(o.out / "capture.json", ec) && !fs::remove(o.out / "capture.json", ec))
+    throw FileError(o.out / "capture.json",
+                    "cannot remove the previous capture's metadata: " + ec.message());
+}
+
+// The demo scene's head and hair (as build_demo_scene makes them), from the options' seed,
+// style and strand count.
+struct CaptureSubject {
+  MeshData head;
+  StrandSetData hair;
+};
+CaptureSubject make_subject(const SynthCaptureOptions& o) {
+  HeadParams head_params;
+  head_params.seed = o.seed;
+  CaptureSubject subject;
+  subject.head = make_head_bust(head_params);
+  HairParams hair_params_ = hair_params(o.style);
+  hair_params_.seed = o.seed;
+  hair_params_.head = head_params;
+  if (o.strands > 0) hair_params_.strands = o.strands;
+  subject.hair = grow_hairstyle(subject.head, hair_params_);
+  return subject;
+}
+
+// The sphere the cameras frame: about the centre of the box of the head (without neck and
+// bust) and the hair, through their farthest point.
+void framing_sphere(const CaptureSubject& subject, Eigen::Vector3d* target, double* radius) {
+  const MeshData& head = subject.head;
+  const StrandSetData& hair = subject.hair;
+  Eigen::Vector3d lo = Eigen::Vector3d::Constant(INFINITY), hi = -lo;
+  const auto grow = [&](const Eigen::Vector3d& p) { lo = lo.cwiseMin(p), hi = hi.cwiseMax(p); };
+  for (std::size_t v = 0; v < head.mesh.n_vertices(); ++v) {
+    const auto label = static_cast<RegionLabel>(head.labels[v]);
+    if (label != RegionLabel::Scalp && label != RegionLabel::Face) continue;
+    const auto& p = head.mesh.point(TriMesh::VertexHandle(static_cast<int>(v)));
+    grow(Eigen::Vector3d(p[0], p[1], p[2]));
+  }
+  for (Eigen::Index i = 0; i < hair.positions.rows(); ++i)
+    grow(hair.positions.row(i).transpose().cast<double>());
+  *target = 0.5 * (lo + hi);
+  double r = 0;
+  for (std::size_t v = 0; v < head.mesh.n_vertices(); ++v) {
+    const auto label = static_cast<RegionLabel>(head.labels[v]);
+    if (label != RegionLabel::Scalp && label != RegionLabel::Face) continue;
+    const auto& p = head.mesh.point(TriMesh::VertexHandle(static_cast<int>(v)));
+    r = std::max(r, (Eigen::Vector3d(p[0], p[1], p[2]) - *target).norm());
+  }
+  for (Eigen::Index i = 0; i < hair.positions.rows(); ++i)
+    r = std::max(r, (hair.positions.row(i).transpose().cast<double>() - *target).norm());
+  *radius = r;
+}
+
+// The capture's folders (docs/capture-folder.md).
+struct CaptureFolders {
+  fs::path images, hair_masks, body_masks, model;
+};
+
+// What render_views did: the views written, and whether it stopped for a cancel.
+struct RenderedViews {
+  int written = 0;
+  bool stopped = false;
+};
+
+// Renders every view into its photo and masks, in parallel, until done or cancelled.
+RenderedViews render_views(const SynthCaptureOptions& o, const CameraRigData& rig,
+                           const CaptureSubject& subject, const CaptureFolders& dirs,
+                           Reporter& report) {
+  CaptureRenderOptions render = o.render;
+  render.seed = o.seed;
+  std::atomic<bool> stopped{false};
+  std::atomic<int> written{0};
+  tbb::parallel_for(tbb::blocked_range<int>(0, o.views, 1), [&](const auto& range) {
+    for (int v = range.begin(); v != range.end(); ++v) {
+      if (stopped.load() || report.cancelled()) {
+        stopped = true;
+        return;
+      }
+      const Camera& cam = rig.cameras[static_cast<std::size_t>(v)];
+      // Isolated, so a thread waiting for this view's tiles does not pick up another whole view
+      // and hold two sets of buffers.
+      CaptureImage image;
+      tbb::this_task_arena::isolate(
+          [&] { image = render_capture(cam, &subject.head, subject.hair, render); });
+      write_png(dirs.images / cam.name, Image8{image.width, image.height, 3, std::move(image.rgb)});
+      write_png(dirs.hair_masks / cam.name,
+                Image8{image.width, image.height, 1, std::move(image.hair_mask)});
+      write_png(dirs.body_masks / cam.name,
+                Image8{image.width, image.height, 1, std::move(image.body_mask)});
+      written.fetch_add(1);
+      report.view_done(0.05, o.views);
+    }
+  });
+  return {written.load(), stopped.load()};
+}
+
+// capture.json: what the capture is, written last and atomically, as the mark of a finished
+// capture.
+void write_capture_metadata(const SynthCaptureOptions& o, const SynthCaptureResult& result) {
+  const nlohmann::json meta = {{"format", "strand-studio-capture"},
+                               {"version", 1},
+                               {"units", "m"},
+                               {"up", "y"},
+                               {"source", "synth-capture"},
+                               {"style", hair_preset_name(o.style)},
+                               {"seed", o.seed},
+                               {"views", o.views},
+                               {"size", {o.width, o.height}},
+                               {"strands", result.strands},
+                               {"fov_deg", std::round(o.fov * 180 / M_PI * 1e9) / 1e9}};
+  write_file_atomic(o.out / "capture.json", meta.dump(2) + "\n");
+}
+
 }  // namespace
 
 CameraRigData make_capture_cameras(int views, int width, int height, const Eigen::Vector3d& target,
@@ -141,121 +266,45 @@ CameraRigData make_capture_cameras(int views, int width, int height, const Eigen
 
 SynthCaptureResult write_synthetic_capture(const SynthCaptureOptions& o) {
   const auto start = std::chrono::steady_clock::now();
-  const char* who = "write_synthetic_capture";
-  if (o.out.empty()) fail(std::string(who) + ": no output folder given");
-  if (o.views < 1 || o.views > 10000)
-    fail(std::string(who) + ": views " + std::to_string(o.views) + " outside [1, 10000]");
-  check_size(who, o.width, o.height);
-  if (o.strands > 10'000'000) fail(std::string(who) + ": more than 10,000,000 strands");
-  std::error_code ec;
-  if (fs::exists(o.out, ec) && !fs::is_directory(o.out, ec))
-    throw FileError(o.out, "exists and is not a folder");
-
-  // capture.json marks a finished capture: a stale one must not vouch for a folder this call leaves
-  // unfinished.
-  if (fs::exists(o.out / "capture.json", ec) && !fs::remove(o.out / "capture.json", ec))
-    throw FileError(o.out / "capture.json",
-                    "cannot remove the previous capture's metadata: " + ec.message());
-
+  check_capture_options(o);
   Reporter report(o);
   SynthCaptureResult result;
   report(0.0, "building the head and hairstyle");
+  const CaptureSubject subject = make_subject(o);
+  result.strands = subject.hair.strand_count();
+  result.points = subject.hair.point_count();
 
-  // The demo scene's head and hair (build_demo_scene).
-  HeadParams head_params;
-  head_params.seed = o.seed;
-  const MeshData head = make_head_bust(head_params);
-  HairParams hair_params_ = hair_params(o.style);
-  hair_params_.seed = o.seed;
-  hair_params_.head = head_params;
-  if (o.strands > 0) hair_params_.strands = o.strands;
-  const StrandSetData hair = grow_hairstyle(head, hair_params_);
-  result.strands = hair.strand_count();
-  result.points = hair.point_count();
-
-  // Frame the head (without neck and bust) and the hair.
-  Eigen::Vector3d lo = Eigen::Vector3d::Constant(INFINITY), hi = -lo;
-  const auto grow = [&](const Eigen::Vector3d& p) { lo = lo.cwiseMin(p), hi = hi.cwiseMax(p); };
-  for (std::size_t v = 0; v < head.mesh.n_vertices(); ++v) {
-    const auto label = static_cast<RegionLabel>(head.labels[v]);
-    if (label != RegionLabel::Scalp && label != RegionLabel::Face) continue;
-    const auto& p = head.mesh.point(TriMesh::VertexHandle(static_cast<int>(v)));
-    grow(Eigen::Vector3d(p[0], p[1], p[2]));
-  }
-  for (Eigen::Index i = 0; i < hair.positions.rows(); ++i)
-    grow(hair.positions.row(i).transpose().cast<double>());
-  const Eigen::Vector3d target = 0.5 * (lo + hi);
+  Eigen::Vector3d target = Eigen::Vector3d::Zero();
   double radius = 0;
-  for (std::size_t v = 0; v < head.mesh.n_vertices(); ++v) {
-    const auto label = static_cast<RegionLabel>(head.labels[v]);
-    if (label != RegionLabel::Scalp && label != RegionLabel::Face) continue;
-    const auto& p = head.mesh.point(TriMesh::VertexHandle(static_cast<int>(v)));
-    radius = std::max(radius, (Eigen::Vector3d(p[0], p[1], p[2]) - target).norm());
-  }
-  for (Eigen::Index i = 0; i < hair.positions.rows(); ++i)
-    radius = std::max(radius, (hair.positions.row(i).transpose().cast<double>() - target).norm());
-
+  framing_sphere(subject, &target, &radius);
   CameraRigData rig =
       make_capture_cameras(o.views, o.width, o.height, target, radius, o.fov, o.fill, o.lowest);
-  const fs::path images = o.out / "images", hair_masks = o.out / "masks" / "hair",
-                 body_masks = o.out / "masks" / "body", model = o.out / "sparse" / "0";
-  for (const fs::path& dir : {images, hair_masks, body_masks, model}) make_folder(dir);
+  const CaptureFolders dirs{o.out / "images", o.out / "masks" / "hair", o.out / "masks" / "body",
+                            o.out / "sparse" / "0"};
+  for (const fs::path& dir : {dirs.images, dirs.hair_masks, dirs.body_masks, dirs.model})
+    make_folder(dir);
 
   report(0.04, "writing cameras, strands and mesh");
-  write_colmap_text(rig, model);
+  write_colmap_text(rig, dirs.model);
   char info[88];
   std::snprintf(info, sizeof info, "strand-studio synth-capture %s seed %llu; metres, y up",
                 hair_preset_name(o.style), static_cast<unsigned long long>(o.seed));
-  write_hair_file(o.out / "strands.hair", hair_from_strands(hair, info));
-  write_mesh_file(o.out / "head.obj", head);
+  write_hair_file(o.out / "strands.hair", hair_from_strands(subject.hair, info));
+  write_mesh_file(o.out / "head.obj", subject.head);
   for (Camera& cam : rig.cameras) {
-    cam.image_path = (images / cam.name).string();
-    cam.mask_path = (hair_masks / cam.name).string();
+    cam.image_path = (dirs.images / cam.name).string();
+    cam.mask_path = (dirs.hair_masks / cam.name).string();
   }
 
-  CaptureRenderOptions render = o.render;
-  render.seed = o.seed;
-  std::atomic<bool> stopped{false};
-  std::atomic<int> written{0};
   report(0.05, "rendering " + std::to_string(o.views) + " views");
-  tbb::parallel_for(tbb::blocked_range<int>(0, o.views, 1), [&](const auto& range) {
-    for (int v = range.begin(); v != range.end(); ++v) {
-      if (stopped.load() || report.cancelled()) {
-        stopped = true;
-        return;
-      }
-      const Camera& cam = rig.cameras[static_cast<std::size_t>(v)];
-      // Isolated, so a thread waiting for this view's tiles does not pick up another whole view
-      // and hold two sets of buffers.
-      CaptureImage image;
-      tbb::this_task_arena::isolate([&] { image = render_capture(cam, &head, hair, render); });
-      write_png(images / cam.name, Image8{image.width, image.height, 3, std::move(image.rgb)});
-      write_png(hair_masks / cam.name,
-                Image8{image.width, image.height, 1, std::move(image.hair_mask)});
-      write_png(body_masks / cam.name,
-                Image8{image.width, image.height, 1, std::move(image.body_mask)});
-      written.fetch_add(1);
-      report.view_done(0.05, o.views);
-    }
-  });
-  result.views_written = written.load();
+  const RenderedViews rendered = render_views(o, rig, subject, dirs, report);
+  result.views_written = rendered.written;
   result.rig = std::move(rig);
-  if (stopped.load() || result.views_written < o.views) {
+  if (rendered.stopped || result.views_written < o.views) {
     result.cancelled = true;
     report(0.05 + 0.95 * result.views_written / o.views, "cancelled");
   } else {
-    const nlohmann::json meta = {{"format", "strand-studio-capture"},
-                                 {"version", 1},
-                                 {"units", "m"},
-                                 {"up", "y"},
-                                 {"source", "synth-capture"},
-                                 {"style", hair_preset_name(o.style)},
-                                 {"seed", o.seed},
-                                 {"views", o.views},
-                                 {"size", {o.width, o.height}},
-                                 {"strands", result.strands},
-                                 {"fov_deg", std::round(o.fov * 180 / M_PI * 1e9) / 1e9}};
-    write_file_atomic(o.out / "capture.json", meta.dump(2) + "\n");
+    write_capture_metadata(o, result);
     report(1.0, "done");
   }
   result.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
