@@ -647,11 +647,11 @@ void node_static(const tinygltf::Node& node, Eigen::Quaterniond* r, Eigen::Vecto
   if (node.scale.size() == 3) *s = Eigen::Vector3d(node.scale[0], node.scale[1], node.scale[2]);
 }
 
-PoseTrackFile parse_gltf(const fs::path& path, const PoseTrackReadOptions& options) {
+// The glTF file loaded, without decoding its images (never needed for a pose track).
+tinygltf::Model load_gltf_model(const fs::path& path) {
   tinygltf::Model model;
   tinygltf::TinyGLTF loader;
   std::string err, warn;
-  // Images are never needed for a pose track; skip decoding them.
   loader.SetImageLoader([](tinygltf::Image*, const int, std::string*, std::string*, int, int,
                            const unsigned char*, int, void*) { return true; },
                         nullptr);
@@ -668,6 +668,133 @@ PoseTrackFile parse_gltf(const fs::path& path, const PoseTrackReadOptions& optio
                                              static_cast<unsigned int>(bytes.size()), base);
   }
   if (!ok) throw FileError(path, "not a loadable glTF file: " + trim(err.empty() ? warn : err));
+  return model;
+}
+
+// The node the track follows: the one named in the options, else the first the animation
+// rotates or translates.
+int tracked_node(const tinygltf::Model& model, const tinygltf::Animation& anim,
+                 const std::string& anim_name, const PoseTrackReadOptions& options) {
+  int node = -1;
+  if (!options.gltf_node.empty()) {
+    for (std::size_t n = 0; n < model.nodes.size(); ++n)
+      if (model.nodes[n].name == options.gltf_node) {
+        node = static_cast<int>(n);
+        break;
+      }
+    if (node < 0) throw std::invalid_argument("no node named '" + options.gltf_node + "'");
+  } else {
+    for (const auto& ch : anim.channels)
+      if (ch.target_path == "rotation" || ch.target_path == "translation") {
+        node = ch.target_node;
+        break;
+      }
+    if (node < 0)
+      throw std::invalid_argument(anim_name + " neither rotates nor translates any node");
+  }
+  if (node < 0 || node >= static_cast<int>(model.nodes.size()))
+    throw std::invalid_argument(anim_name + " targets node " + std::to_string(node) +
+                                ", which does not exist");
+  return node;
+}
+
+// The tracked node's rotation and translation channels, and whether the animation also scales
+// it or moves one of its parents (which the track cannot follow, so the caller warns).
+struct NodeChannels {
+  std::optional<Channel> rot, trans;
+  bool parent_animated = false, scale_animated = false;
+};
+NodeChannels node_channels(const tinygltf::Model& model, const tinygltf::Animation& anim,
+                           const std::string& anim_name, int node, const std::vector<int>& parent) {
+  NodeChannels out;
+  for (std::size_t i = 0; i < anim.channels.size(); ++i) {
+    const auto& ch = anim.channels[i];
+    const std::string what =
+        anim_name + " channel " + std::to_string(i) + " (" + ch.target_path + ")";
+    if (ch.target_node == node) {
+      if (ch.target_path == "rotation") out.rot = load_channel(model, anim, ch, 4, what);
+      if (ch.target_path == "translation") out.trans = load_channel(model, anim, ch, 3, what);
+      if (ch.target_path == "scale") out.scale_animated = true;
+    } else {
+      for (int p = parent[static_cast<std::size_t>(node)]; p >= 0;
+           p = parent[static_cast<std::size_t>(p)])
+        if (p == ch.target_node) out.parent_animated = true;
+    }
+  }
+  return out;
+}
+
+// Static transforms: the node's own (for a path without a channel) and its parents' composed
+// (pr, pt); `scaled` when any of them has a scale, which the track ignores.
+struct StaticTransforms {
+  Eigen::Quaterniond r0, pr = Eigen::Quaterniond::Identity();
+  Eigen::Vector3d t0, s0, pt = Eigen::Vector3d::Zero();
+  bool scaled = false;
+};
+StaticTransforms static_transforms(const tinygltf::Model& model, int node,
+                                   const std::vector<int>& parent) {
+  StaticTransforms st;
+  node_static(model.nodes[static_cast<std::size_t>(node)], &st.r0, &st.t0, &st.s0);
+  st.scaled = (st.s0 - Eigen::Vector3d::Ones()).cwiseAbs().maxCoeff() > 1e-6;
+  for (int p = parent[static_cast<std::size_t>(node)]; p >= 0;
+       p = parent[static_cast<std::size_t>(p)]) {
+    Eigen::Quaterniond r;
+    Eigen::Vector3d t, s;
+    node_static(model.nodes[static_cast<std::size_t>(p)], &r, &t, &s);
+    st.scaled |= (s - Eigen::Vector3d::Ones()).cwiseAbs().maxCoeff() > 1e-6;
+    st.pt = r * st.pt + t;  // parent p applied after the ones below it
+    st.pr = r * st.pr;
+  }
+  return st;
+}
+
+// The channels sampled at the track's frame rate from their earliest to their latest key, in
+// world coordinates, into track.
+void sample_track(const NodeChannels& ch, const StaticTransforms& st, const std::string& anim_name,
+                  double fps, PoseTrackData* track) {
+  const std::optional<Channel>& rot = ch.rot;
+  const std::optional<Channel>& trans = ch.trans;
+  double start = std::numeric_limits<double>::infinity(), stop = -start;
+  for (const auto* c : {&rot, &trans})
+    if (*c) {
+      start = std::min(start, static_cast<double>((*c)->times.front()));
+      stop = std::max(stop, static_cast<double>((*c)->times.back()));
+    }
+  const double frames_d = std::floor((stop - start) * fps + 1e-6) + 1;
+  if (!(frames_d >= 1) || frames_d > static_cast<double>(kMaxFrames))
+    throw std::invalid_argument(anim_name + ": " + number_text(stop - start) + " s at " +
+                                number_text(fps) + " fps is too many frames");
+  const std::size_t frames = static_cast<std::size_t>(frames_d);
+  track->frames_per_second = fps;
+  track->rotations.resize(frames);
+  track->translations.resize(frames);
+  for (std::size_t f = 0; f < frames; ++f) {
+    const double t = start + static_cast<double>(f) / fps;
+    Eigen::Quaterniond r = st.r0;
+    Eigen::Vector3d tr = st.t0;
+    if (rot) {
+      float q[4];
+      sample_channel(*rot, t, true, q);
+      r = Eigen::Quaterniond(q[3], q[0], q[1], q[2]);
+      if (!(r.norm() > 1e-9))
+        throw std::invalid_argument(anim_name + ": frame " + std::to_string(f) +
+                                    " samples a zero rotation");
+      r.normalize();
+    }
+    if (trans) {
+      float v[3];
+      sample_channel(*trans, t, false, v);
+      tr = Eigen::Vector3d(v[0], v[1], v[2]);
+    }
+    const Eigen::Quaterniond wr = (st.pr * r).normalized();
+    const Eigen::Vector3d wt = st.pr * tr + st.pt;
+    track->rotations[f] = wr.cast<float>();
+    track->translations[f] = wt.cast<float>();
+  }
+}
+
+PoseTrackFile parse_gltf(const fs::path& path, const PoseTrackReadOptions& options) {
+  const tinygltf::Model model = load_gltf_model(path);
   PoseTrackFile out;
   try {
     if (model.animations.empty()) throw std::invalid_argument("the file has no animations");
@@ -680,116 +807,33 @@ PoseTrackFile parse_gltf(const fs::path& path, const PoseTrackReadOptions& optio
         model.animations[static_cast<std::size_t>(options.gltf_animation)];
     const std::string anim_name = "animation " + std::to_string(options.gltf_animation) +
                                   (anim.name.empty() ? std::string() : " '" + anim.name + "'");
-    int node = -1;
-    if (!options.gltf_node.empty()) {
-      for (std::size_t n = 0; n < model.nodes.size(); ++n)
-        if (model.nodes[n].name == options.gltf_node) {
-          node = static_cast<int>(n);
-          break;
-        }
-      if (node < 0) throw std::invalid_argument("no node named '" + options.gltf_node + "'");
-    } else {
-      for (const auto& ch : anim.channels)
-        if (ch.target_path == "rotation" || ch.target_path == "translation") {
-          node = ch.target_node;
-          break;
-        }
-      if (node < 0)
-        throw std::invalid_argument(anim_name + " neither rotates nor translates any node");
-    }
-    if (node < 0 || node >= static_cast<int>(model.nodes.size()))
-      throw std::invalid_argument(anim_name + " targets node " + std::to_string(node) +
-                                  ", which does not exist");
+    const int node = tracked_node(model, anim, anim_name, options);
     const std::string node_name =
         "node " + std::to_string(node) +
         (model.nodes[static_cast<std::size_t>(node)].name.empty()
              ? std::string()
              : " '" + model.nodes[static_cast<std::size_t>(node)].name + "'");
 
-    std::optional<Channel> rot, trans;
     std::vector<int> parent(model.nodes.size(), -1);
     for (std::size_t n = 0; n < model.nodes.size(); ++n)
       for (int c : model.nodes[n].children)
         if (c >= 0 && c < static_cast<int>(model.nodes.size()))
           parent[static_cast<std::size_t>(c)] = static_cast<int>(n);
-    bool parent_animated = false, scale_animated = false;
-    for (std::size_t i = 0; i < anim.channels.size(); ++i) {
-      const auto& ch = anim.channels[i];
-      const std::string what =
-          anim_name + " channel " + std::to_string(i) + " (" + ch.target_path + ")";
-      if (ch.target_node == node) {
-        if (ch.target_path == "rotation") rot = load_channel(model, anim, ch, 4, what);
-        if (ch.target_path == "translation") trans = load_channel(model, anim, ch, 3, what);
-        if (ch.target_path == "scale") scale_animated = true;
-      } else {
-        for (int p = parent[static_cast<std::size_t>(node)]; p >= 0;
-             p = parent[static_cast<std::size_t>(p)])
-          if (p == ch.target_node) parent_animated = true;
-      }
-    }
-    if (!rot && !trans)
+    const NodeChannels channels = node_channels(model, anim, anim_name, node, parent);
+    if (!channels.rot && !channels.trans)
       throw std::invalid_argument(anim_name + " neither rotates nor translates " + node_name);
 
-    // Static transforms: the node's own (for a path without a channel) and its parents'.
-    Eigen::Quaterniond r0, pr = Eigen::Quaterniond::Identity();
-    Eigen::Vector3d t0, s0, pt = Eigen::Vector3d::Zero();
-    node_static(model.nodes[static_cast<std::size_t>(node)], &r0, &t0, &s0);
-    bool scaled = scale_animated || (s0 - Eigen::Vector3d::Ones()).cwiseAbs().maxCoeff() > 1e-6;
-    for (int p = parent[static_cast<std::size_t>(node)]; p >= 0;
-         p = parent[static_cast<std::size_t>(p)]) {
-      Eigen::Quaterniond r;
-      Eigen::Vector3d t, s;
-      node_static(model.nodes[static_cast<std::size_t>(p)], &r, &t, &s);
-      scaled |= (s - Eigen::Vector3d::Ones()).cwiseAbs().maxCoeff() > 1e-6;
-      pt = r * pt + t;  // parent p applied after the ones below it
-      pr = r * pr;
-    }
-    if (scaled)
+    const StaticTransforms st = static_transforms(model, node, parent);
+    if (channels.scale_animated || st.scaled)
       out.warnings.push_back(path.string() + ": " + node_name +
                              " or its parents are scaled; the scale is ignored");
-    if (parent_animated)
+    if (channels.parent_animated)
       out.warnings.push_back(path.string() + ": " + anim_name + " also animates parents of " +
                              node_name + "; only their static transforms are used");
 
     const double fps = options.frames_per_second > 0 ? options.frames_per_second : 30.0;
     check_frame_rate(fps);
-    double start = std::numeric_limits<double>::infinity(), stop = -start;
-    for (const auto* c : {&rot, &trans})
-      if (*c) {
-        start = std::min(start, static_cast<double>((*c)->times.front()));
-        stop = std::max(stop, static_cast<double>((*c)->times.back()));
-      }
-    const double frames_d = std::floor((stop - start) * fps + 1e-6) + 1;
-    if (!(frames_d >= 1) || frames_d > static_cast<double>(kMaxFrames))
-      throw std::invalid_argument(anim_name + ": " + number_text(stop - start) + " s at " +
-                                  number_text(fps) + " fps is too many frames");
-    const std::size_t frames = static_cast<std::size_t>(frames_d);
-    out.track.frames_per_second = fps;
-    out.track.rotations.resize(frames);
-    out.track.translations.resize(frames);
-    for (std::size_t f = 0; f < frames; ++f) {
-      const double t = start + static_cast<double>(f) / fps;
-      Eigen::Quaterniond r = r0;
-      Eigen::Vector3d tr = t0;
-      if (rot) {
-        float q[4];
-        sample_channel(*rot, t, true, q);
-        r = Eigen::Quaterniond(q[3], q[0], q[1], q[2]);
-        if (!(r.norm() > 1e-9))
-          throw std::invalid_argument(anim_name + ": frame " + std::to_string(f) +
-                                      " samples a zero rotation");
-        r.normalize();
-      }
-      if (trans) {
-        float v[3];
-        sample_channel(*trans, t, false, v);
-        tr = Eigen::Vector3d(v[0], v[1], v[2]);
-      }
-      const Eigen::Quaterniond wr = (pr * r).normalized();
-      const Eigen::Vector3d wt = pr * tr + pt;
-      out.track.rotations[f] = wr.cast<float>();
-      out.track.translations[f] = wt.cast<float>();
-    }
+    sample_track(channels, st, anim_name, fps, &out.track);
     std::vector<std::string> repaired = repair_pose_track(out.track, path.string());
     out.warnings.insert(out.warnings.end(), repaired.begin(), repaired.end());
   } catch (const std::invalid_argument& e) {

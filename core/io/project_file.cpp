@@ -692,6 +692,13 @@ class ProjectReader {
   Transform read_transform(const json& v, const std::string& where) const;
   StrandSetData read_strands(const json& p, const std::string& where);
   Payload read_payload(NodeKind kind, const json& p, const std::string& where);
+  // read_payload per node kind: p the payload object, at its manifest path, where the node's.
+  Payload read_mesh(const json& p, const std::string& at, const std::string& where);
+  Payload read_strand_set(const json& p, const std::string& at, const std::string& where);
+  Payload read_guide_set(const json& p, const std::string& at, const std::string& where);
+  Payload read_camera_rig(const json& p, const std::string& at, const std::string& where);
+  Payload read_image_layer(const json& p, const std::string& at, const std::string& where);
+  Payload read_pose_track(const json& p, const std::string& at, const std::string& where);
 
   fs::path path_;
   int fd_ = -1;
@@ -822,6 +829,164 @@ StrandSetData ProjectReader::read_strands(const json& p, const std::string& wher
   return d;
 }
 
+// A mesh: vertices, faces (refused where they make it non-manifold), normals as stored or
+// computed, labels and display colour.
+Payload ProjectReader::read_mesh(const json& p, const std::string& at, const std::string& where) {
+  std::string e;
+  const auto vertices = read_buffer<float>(p, "vertices", ElemType::F32, at);
+  const auto normals = read_buffer<float>(p, "normals", ElemType::F32, at);
+  const auto faces = read_buffer<std::uint32_t>(p, "faces", ElemType::U32, at);
+  auto labels = read_vector<std::uint8_t>(p, "labels", ElemType::U8, at);
+  if (!(e = check_mesh_arrays(vertices, normals, faces, labels)).empty()) fail(where + ": " + e);
+  auto d = std::make_shared<MeshData>();
+  TriMesh& m = d->mesh;
+  const std::size_t nv = vertices.size() / 3, nf = faces.size() / 3;
+  m.reserve(nv, nf * 3 / 2 + 3, nf);
+  for (std::size_t v = 0; v < nv; ++v)
+    m.add_vertex(TriMesh::Point(vertices[3 * v], vertices[3 * v + 1], vertices[3 * v + 2]));
+  for (std::size_t f = 0; f < nf; ++f) {
+    const auto fh = m.add_face(OpenMesh::VertexHandle(static_cast<int>(faces[3 * f])),
+                               OpenMesh::VertexHandle(static_cast<int>(faces[3 * f + 1])),
+                               OpenMesh::VertexHandle(static_cast<int>(faces[3 * f + 2])));
+    if (!fh.is_valid())
+      fail(where + ": face " + std::to_string(f) + " makes the mesh non-manifold");
+  }
+  if (normals.empty()) {
+    d->update_normals();
+  } else {
+    for (std::size_t v = 0; v < nv; ++v)
+      m.set_normal(OpenMesh::VertexHandle(static_cast<int>(v)),
+                   TriMesh::Normal(normals[3 * v], normals[3 * v + 1], normals[3 * v + 2]));
+    m.update_face_normals();
+  }
+  d->labels = std::move(labels);
+  d->source_path = as_string(member(p, "source_path", at), at + ".source_path");
+  if (p.contains("display_color")) {
+    std::array<float, 3> c{};
+    as_floats(p["display_color"], c.data(), 3, at + ".display_color");
+    for (float x : c)
+      if (!(x >= 0.f && x <= 1.f)) fail("manifest: " + at + ".display_color outside [0, 1]");
+    d->display_color = c;
+  }
+  return std::shared_ptr<const MeshData>(std::move(d));
+}
+
+// A strand set, checked as a whole.
+Payload ProjectReader::read_strand_set(const json& p, const std::string& at,
+                                       const std::string& where) {
+  std::string e;
+  auto d = std::make_shared<StrandSetData>(read_strands(p, at));
+  if (!(e = check_strands(*d)).empty()) fail(where + ": " + e);
+  return std::shared_ptr<const StrandSetData>(std::move(d));
+}
+
+// A guide set: its curves and their binding to the scalp mesh.
+Payload ProjectReader::read_guide_set(const json& p, const std::string& at,
+                                      const std::string& where) {
+  std::string e;
+  auto d = std::make_shared<GuideSetData>();
+  d->curves = read_strands(member(p, "curves", at), at + ".curves");
+  d->mesh = as_u64(member(p, "mesh", at), at + ".mesh");
+  d->root_faces = read_vector<std::int32_t>(p, "root_faces", ElemType::I32, at);
+  d->root_barycentric = read_points(p, "root_barycentric", at);
+  d->guide_colors = read_points(p, "guide_colors", at);
+  if (!(e = check_guides(*d)).empty()) fail(where + ": " + e);
+  return std::shared_ptr<const GuideSetData>(std::move(d));
+}
+
+// A camera rig: each camera's model, intrinsics, distortion, pose and image paths.
+Payload ProjectReader::read_camera_rig(const json& p, const std::string& at,
+                                       const std::string& where) {
+  std::string e;
+  const json& cameras = member(p, "cameras", at);
+  if (!cameras.is_array()) fail("manifest: " + at + ".cameras must be an array");
+  auto d = std::make_shared<CameraRigData>();
+  d->cameras.resize(cameras.size());
+  for (std::size_t i = 0; i < cameras.size(); ++i) {
+    const json& j = cameras[i];
+    const std::string w = at + ".cameras[" + std::to_string(i) + "]";
+    Camera& c = d->cameras[i];
+    c.name = as_string(member(j, "name", w), w + ".name");
+    const std::string model = as_string(member(j, "model", w), w + ".model");
+    bool known = false;
+    for (std::size_t k = 0; k < std::size(kModels); ++k)
+      if (model == camera_model_name(kModels[k])) {
+        c.model = kModels[k];
+        known = true;
+      }
+    if (!known) fail("manifest: " + w + ": unknown camera model '" + model + "'");
+    c.width = static_cast<int>(as_int(member(j, "width", w), 0, kMaxCameraSide, w + ".width"));
+    c.height = static_cast<int>(as_int(member(j, "height", w), 0, kMaxCameraSide, w + ".height"));
+    c.fx = as_double(member(j, "fx", w), w + ".fx");
+    c.fy = as_double(member(j, "fy", w), w + ".fy");
+    c.cx = as_double(member(j, "cx", w), w + ".cx");
+    c.cy = as_double(member(j, "cy", w), w + ".cy");
+    const json& dist = member(j, "distortion", w);
+    if (!dist.is_array() || dist.size() > kMaxDistortion)
+      fail("manifest: " + w + ".distortion must be an array of at most " +
+           std::to_string(kMaxDistortion) + " numbers");
+    c.distortion.resize(dist.size());
+    as_doubles(dist, c.distortion.data(), dist.size(), w + ".distortion");
+    as_doubles(member(j, "rotation", w), c.rotation.coeffs().data(), 4, w + ".rotation");
+    as_doubles(member(j, "translation", w), c.translation.data(), 3, w + ".translation");
+    c.image_path = as_string(member(j, "image_path", w), w + ".image_path");
+    c.mask_path = as_string(member(j, "mask_path", w), w + ".mask_path");
+    if (!(e = check_camera(c)).empty()) fail(where + ": camera " + std::to_string(i) + ": " + e);
+  }
+  return std::shared_ptr<const CameraRigData>(std::move(d));
+}
+
+// An image layer: its semantic, camera and pixels, whose count must match its size.
+Payload ProjectReader::read_image_layer(const json& p, const std::string& at,
+                                        const std::string& where) {
+  auto d = std::make_shared<ImageLayerData>();
+  const std::string semantic = as_string(member(p, "semantic", at), at + ".semantic");
+  bool known = false;
+  for (ImageSemantic s : kSemantics)
+    if (semantic == image_semantic_name(s)) {
+      d->semantic = s;
+      known = true;
+    }
+  if (!known) fail("manifest: " + at + ": unknown image semantic '" + semantic + "'");
+  d->camera_index = static_cast<int>(as_int(member(p, "camera_index", at), -1,
+                                            std::numeric_limits<int>::max(), at + ".camera_index"));
+  d->width = static_cast<int>(as_int(member(p, "width", at), 0, kMaxImageSide, at + ".width"));
+  d->height = static_cast<int>(as_int(member(p, "height", at), 0, kMaxImageSide, at + ".height"));
+  d->channels =
+      static_cast<int>(as_int(member(p, "channels", at), 0, kMaxImageChannels, at + ".channels"));
+  const Blob& b = take(p, "pixels", ElemType::F32, at);
+  if (b.size / 4 != d->expected_size())
+    fail_at(b.offset, where + ": pixels has " + std::to_string(b.size / 4) + " values, " +
+                          std::to_string(d->width) + "x" + std::to_string(d->height) + "x" +
+                          std::to_string(d->channels) + " needs " +
+                          std::to_string(d->expected_size()));
+  d->pixels.resize(d->expected_size());
+  fill(b, d->pixels.data(), at + ".pixels");
+  d->source_path = as_string(member(p, "source_path", at), at + ".source_path");
+  return std::shared_ptr<const ImageLayerData>(std::move(d));
+}
+
+// A pose track: one rotation per translation.
+Payload ProjectReader::read_pose_track(const json& p, const std::string& at,
+                                       const std::string& where) {
+  std::string e;
+  auto d = std::make_shared<PoseTrackData>();
+  d->frames_per_second = as_double(member(p, "frames_per_second", at), at + ".frames_per_second");
+  const Blob& r = take(p, "rotations", ElemType::F32, at);
+  const Blob& t = take(p, "translations", ElemType::F32, at);
+  if (r.size % 16) fail_at(r.offset, where + ": rotations is not a whole number of quaternions");
+  if (t.size % 12) fail_at(t.offset, where + ": translations is not a whole number of vectors");
+  if (r.size / 16 != t.size / 12)
+    fail(where + ": " + std::to_string(r.size / 16) + " rotations for " +
+         std::to_string(t.size / 12) + " translations");
+  d->rotations.resize(r.size / 16);
+  d->translations.resize(t.size / 12);
+  fill(r, d->rotations.data(), at + ".rotations");
+  fill(t, d->translations.data(), at + ".translations");
+  if (!(e = check_pose(*d)).empty()) fail(where + ": " + e);
+  return std::shared_ptr<const PoseTrackData>(std::move(d));
+}
+
 Payload ProjectReader::read_payload(NodeKind kind, const json& p, const std::string& where) {
   if (kind == NodeKind::Group) {
     if (!p.is_null()) fail("manifest: " + where + ": a Group has no payload");
@@ -830,152 +995,21 @@ Payload ProjectReader::read_payload(NodeKind kind, const json& p, const std::str
   if (p.is_null()) return empty_payload(kind);
   if (!p.is_object()) fail("manifest: " + where + ".payload must be an object or null");
   const std::string at = where + ".payload";
-  std::string e;
   switch (kind) {
     case NodeKind::Group:
       break;
-    case NodeKind::Mesh: {
-      const auto vertices = read_buffer<float>(p, "vertices", ElemType::F32, at);
-      const auto normals = read_buffer<float>(p, "normals", ElemType::F32, at);
-      const auto faces = read_buffer<std::uint32_t>(p, "faces", ElemType::U32, at);
-      auto labels = read_vector<std::uint8_t>(p, "labels", ElemType::U8, at);
-      if (!(e = check_mesh_arrays(vertices, normals, faces, labels)).empty())
-        fail(where + ": " + e);
-      auto d = std::make_shared<MeshData>();
-      TriMesh& m = d->mesh;
-      const std::size_t nv = vertices.size() / 3, nf = faces.size() / 3;
-      m.reserve(nv, nf * 3 / 2 + 3, nf);
-      for (std::size_t v = 0; v < nv; ++v)
-        m.add_vertex(TriMesh::Point(vertices[3 * v], vertices[3 * v + 1], vertices[3 * v + 2]));
-      for (std::size_t f = 0; f < nf; ++f) {
-        const auto fh = m.add_face(OpenMesh::VertexHandle(static_cast<int>(faces[3 * f])),
-                                   OpenMesh::VertexHandle(static_cast<int>(faces[3 * f + 1])),
-                                   OpenMesh::VertexHandle(static_cast<int>(faces[3 * f + 2])));
-        if (!fh.is_valid())
-          fail(where + ": face " + std::to_string(f) + " makes the mesh non-manifold");
-      }
-      if (normals.empty()) {
-        d->update_normals();
-      } else {
-        for (std::size_t v = 0; v < nv; ++v)
-          m.set_normal(OpenMesh::VertexHandle(static_cast<int>(v)),
-                       TriMesh::Normal(normals[3 * v], normals[3 * v + 1], normals[3 * v + 2]));
-        m.update_face_normals();
-      }
-      d->labels = std::move(labels);
-      d->source_path = as_string(member(p, "source_path", at), at + ".source_path");
-      if (p.contains("display_color")) {
-        std::array<float, 3> c{};
-        as_floats(p["display_color"], c.data(), 3, at + ".display_color");
-        for (float x : c)
-          if (!(x >= 0.f && x <= 1.f)) fail("manifest: " + at + ".display_color outside [0, 1]");
-        d->display_color = c;
-      }
-      return std::shared_ptr<const MeshData>(std::move(d));
-    }
-    case NodeKind::StrandSet: {
-      auto d = std::make_shared<StrandSetData>(read_strands(p, at));
-      if (!(e = check_strands(*d)).empty()) fail(where + ": " + e);
-      return std::shared_ptr<const StrandSetData>(std::move(d));
-    }
-    case NodeKind::GuideSet: {
-      auto d = std::make_shared<GuideSetData>();
-      d->curves = read_strands(member(p, "curves", at), at + ".curves");
-      d->mesh = as_u64(member(p, "mesh", at), at + ".mesh");
-      d->root_faces = read_vector<std::int32_t>(p, "root_faces", ElemType::I32, at);
-      d->root_barycentric = read_points(p, "root_barycentric", at);
-      d->guide_colors = read_points(p, "guide_colors", at);
-      if (!(e = check_guides(*d)).empty()) fail(where + ": " + e);
-      return std::shared_ptr<const GuideSetData>(std::move(d));
-    }
-    case NodeKind::CameraRig: {
-      const json& cameras = member(p, "cameras", at);
-      if (!cameras.is_array()) fail("manifest: " + at + ".cameras must be an array");
-      auto d = std::make_shared<CameraRigData>();
-      d->cameras.resize(cameras.size());
-      for (std::size_t i = 0; i < cameras.size(); ++i) {
-        const json& j = cameras[i];
-        const std::string w = at + ".cameras[" + std::to_string(i) + "]";
-        Camera& c = d->cameras[i];
-        c.name = as_string(member(j, "name", w), w + ".name");
-        const std::string model = as_string(member(j, "model", w), w + ".model");
-        bool known = false;
-        for (std::size_t k = 0; k < std::size(kModels); ++k)
-          if (model == camera_model_name(kModels[k])) {
-            c.model = kModels[k];
-            known = true;
-          }
-        if (!known) fail("manifest: " + w + ": unknown camera model '" + model + "'");
-        c.width = static_cast<int>(as_int(member(j, "width", w), 0, kMaxCameraSide, w + ".width"));
-        c.height =
-            static_cast<int>(as_int(member(j, "height", w), 0, kMaxCameraSide, w + ".height"));
-        c.fx = as_double(member(j, "fx", w), w + ".fx");
-        c.fy = as_double(member(j, "fy", w), w + ".fy");
-        c.cx = as_double(member(j, "cx", w), w + ".cx");
-        c.cy = as_double(member(j, "cy", w), w + ".cy");
-        const json& dist = member(j, "distortion", w);
-        if (!dist.is_array() || dist.size() > kMaxDistortion)
-          fail("manifest: " + w + ".distortion must be an array of at most " +
-               std::to_string(kMaxDistortion) + " numbers");
-        c.distortion.resize(dist.size());
-        as_doubles(dist, c.distortion.data(), dist.size(), w + ".distortion");
-        as_doubles(member(j, "rotation", w), c.rotation.coeffs().data(), 4, w + ".rotation");
-        as_doubles(member(j, "translation", w), c.translation.data(), 3, w + ".translation");
-        c.image_path = as_string(member(j, "image_path", w), w + ".image_path");
-        c.mask_path = as_string(member(j, "mask_path", w), w + ".mask_path");
-        if (!(e = check_camera(c)).empty())
-          fail(where + ": camera " + std::to_string(i) + ": " + e);
-      }
-      return std::shared_ptr<const CameraRigData>(std::move(d));
-    }
-    case NodeKind::ImageLayer: {
-      auto d = std::make_shared<ImageLayerData>();
-      const std::string semantic = as_string(member(p, "semantic", at), at + ".semantic");
-      bool known = false;
-      for (ImageSemantic s : kSemantics)
-        if (semantic == image_semantic_name(s)) {
-          d->semantic = s;
-          known = true;
-        }
-      if (!known) fail("manifest: " + at + ": unknown image semantic '" + semantic + "'");
-      d->camera_index =
-          static_cast<int>(as_int(member(p, "camera_index", at), -1,
-                                  std::numeric_limits<int>::max(), at + ".camera_index"));
-      d->width = static_cast<int>(as_int(member(p, "width", at), 0, kMaxImageSide, at + ".width"));
-      d->height =
-          static_cast<int>(as_int(member(p, "height", at), 0, kMaxImageSide, at + ".height"));
-      d->channels = static_cast<int>(
-          as_int(member(p, "channels", at), 0, kMaxImageChannels, at + ".channels"));
-      const Blob& b = take(p, "pixels", ElemType::F32, at);
-      if (b.size / 4 != d->expected_size())
-        fail_at(b.offset, where + ": pixels has " + std::to_string(b.size / 4) + " values, " +
-                              std::to_string(d->width) + "x" + std::to_string(d->height) + "x" +
-                              std::to_string(d->channels) + " needs " +
-                              std::to_string(d->expected_size()));
-      d->pixels.resize(d->expected_size());
-      fill(b, d->pixels.data(), at + ".pixels");
-      d->source_path = as_string(member(p, "source_path", at), at + ".source_path");
-      return std::shared_ptr<const ImageLayerData>(std::move(d));
-    }
-    case NodeKind::PoseTrack: {
-      auto d = std::make_shared<PoseTrackData>();
-      d->frames_per_second =
-          as_double(member(p, "frames_per_second", at), at + ".frames_per_second");
-      const Blob& r = take(p, "rotations", ElemType::F32, at);
-      const Blob& t = take(p, "translations", ElemType::F32, at);
-      if (r.size % 16)
-        fail_at(r.offset, where + ": rotations is not a whole number of quaternions");
-      if (t.size % 12) fail_at(t.offset, where + ": translations is not a whole number of vectors");
-      if (r.size / 16 != t.size / 12)
-        fail(where + ": " + std::to_string(r.size / 16) + " rotations for " +
-             std::to_string(t.size / 12) + " translations");
-      d->rotations.resize(r.size / 16);
-      d->translations.resize(t.size / 12);
-      fill(r, d->rotations.data(), at + ".rotations");
-      fill(t, d->translations.data(), at + ".translations");
-      if (!(e = check_pose(*d)).empty()) fail(where + ": " + e);
-      return std::shared_ptr<const PoseTrackData>(std::move(d));
-    }
+    case NodeKind::Mesh:
+      return read_mesh(p, at, where);
+    case NodeKind::StrandSet:
+      return read_strand_set(p, at, where);
+    case NodeKind::GuideSet:
+      return read_guide_set(p, at, where);
+    case NodeKind::CameraRig:
+      return read_camera_rig(p, at, where);
+    case NodeKind::ImageLayer:
+      return read_image_layer(p, at, where);
+    case NodeKind::PoseTrack:
+      return read_pose_track(p, at, where);
   }
   return Payload();
 }
