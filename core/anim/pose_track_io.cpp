@@ -238,23 +238,202 @@ std::optional<double> parse_double(const std::string& s) {
   return v;
 }
 
-PoseTrackFile parse_csv(const fs::path& path, const std::string& text,
-                        const PoseTrackReadOptions& options) {
+const char* const kQuatColumns[4] = {"qw", "qx", "qy", "qz"};
+const char* const kMatColumns[9] = {"r00", "r01", "r02", "r10", "r11", "r12", "r20", "r21", "r22"};
+const char* const kTransColumns[3] = {"tx", "ty", "tz"};
+
+// parse_csv's state between lines: the header's columns, the frame rate given in a comment,
+// the time column's values and what was repaired.
+struct CsvTrack {
+  explicit CsvTrack(const fs::path& file) : path(file) {}
+  const fs::path& path;
   PoseTrackFile out;
-  RepairLog quats("had non-unit quaternions, normalised");
-  RepairLog mats("had non-orthonormal matrices, replaced by the nearest rotation");
+  RepairLog quats{"had non-unit quaternions, normalised"};
+  RepairLog mats{"had non-orthonormal matrices, replaced by the nearest rotation"};
   double fps = 0;
   std::map<std::string, int> col;
   int columns = 0;
   bool have_header = false;
+  bool use_quat = false, use_trans = false;
   std::vector<double> times;
   std::vector<std::size_t> time_lines;
+};
 
-  static const char* kQuat[4] = {"qw", "qx", "qy", "qz"};
-  static const char* kMat[9] = {"r00", "r01", "r02", "r10", "r11", "r12", "r20", "r21", "r22"};
-  static const char* kTrans[3] = {"tx", "ty", "tz"};
-  bool use_quat = false, use_trans = false;
+// A comment line: "# frames_per_second: 30" (or fps, '=' instead of ':') sets the frame rate;
+// anything else is ignored.
+void read_csv_comment(const std::string& t, std::size_t line_no, CsvTrack* csv) {
+  std::string body = trim(t.substr(1));
+  const std::size_t sep = body.find_first_of(":=");
+  if (sep == std::string::npos) return;
+  const std::string key = lower(trim(body.substr(0, sep)));
+  if (key != "frames_per_second" && key != "fps") return;
+  const auto v = parse_double(trim(body.substr(sep + 1)));
+  if (!v || !std::isfinite(*v) || *v <= 0)
+    throw FileError::at_line(
+        csv->path, line_no,
+        "frames_per_second is not a positive number: '" + trim(body.substr(sep + 1)) + "'");
+  csv->fps = *v;
+}
 
+// The header line: the column of each name, a rotation as a quaternion or as a matrix (one of
+// the two, complete), the translation complete or absent; unknown columns are warned about.
+void read_csv_header(const std::string& t, const std::vector<std::string>& fields,
+                     std::size_t line_no, CsvTrack* csv) {
+  const fs::path& path = csv->path;
+  auto& col = csv->col;
+  for (std::size_t i = 0; i < fields.size(); ++i) {
+    const std::string name = lower(fields[i]);
+    if (name.empty()) throw FileError::at_line(path, line_no, "empty column name");
+    if (col.count(name))
+      throw FileError::at_line(path, line_no, "column '" + name + "' appears twice");
+    col[name] = static_cast<int>(i);
+  }
+  csv->columns = static_cast<int>(fields.size());
+  const auto has_all = [&](const char* const* names, int n) {
+    int found = 0;
+    for (int i = 0; i < n; ++i) found += col.count(names[i]) ? 1 : 0;
+    return found;
+  };
+  const int q = has_all(kQuatColumns, 4), m = has_all(kMatColumns, 9),
+            tr = has_all(kTransColumns, 3);
+  if (q == 4 && m == 0) {
+    csv->use_quat = true;
+  } else if (m == 9 && q == 0) {
+    csv->use_quat = false;
+  } else {
+    throw FileError::at_line(path, line_no,
+                             "the header needs the columns qw,qx,qy,qz or r00..r22 (one of "
+                             "the two), found: " +
+                                 t);
+  }
+  if (tr != 0 && tr != 3)
+    throw FileError::at_line(path, line_no, "the header has some of tx,ty,tz but not all");
+  csv->use_trans = tr == 3;
+  std::vector<std::string> unknown;
+  for (const auto& [name, index] : col) {
+    bool known = name == "frame" || name == "time";
+    for (const char* n : kQuatColumns) known |= name == n;
+    for (const char* n : kMatColumns) known |= name == n;
+    for (const char* n : kTransColumns) known |= name == n;
+    if (!known) unknown.push_back(name);
+  }
+  if (!unknown.empty()) {
+    std::string list;
+    for (const auto& u : unknown) list += (list.empty() ? "" : ", ") + u;
+    csv->out.warnings.push_back(path.string() + ":" + std::to_string(line_no) +
+                                ": unknown columns ignored: " + list);
+  }
+  csv->have_header = true;
+}
+
+// A frame line: its frame number (consecutive from 0) and time when those columns exist, the
+// rotation made a unit quaternion (repairs logged) and the translation.
+void read_csv_frame(const std::vector<std::string>& fields, std::size_t line_no, CsvTrack* csv) {
+  const fs::path& path = csv->path;
+  PoseTrackData& track = csv->out.track;
+  if (static_cast<int>(fields.size()) != csv->columns)
+    throw FileError::at_line(
+        path, line_no,
+        std::to_string(fields.size()) + " fields, the header has " + std::to_string(csv->columns));
+  if (track.frame_count() >= kMaxFrames)
+    throw FileError::at_line(path, line_no, "more than " + std::to_string(kMaxFrames) + " frames");
+  const std::size_t frame = track.frame_count();
+  const auto value = [&](const std::string& name) {
+    const std::string& s = fields[static_cast<std::size_t>(csv->col.at(name))];
+    const auto v = parse_double(s);
+    if (!v)
+      throw FileError::at_line(path, line_no, "column " + name + ": '" + s + "' is not a number");
+    if (std::isnan(*v)) throw FileError::at_line(path, line_no, "column " + name + " is NaN");
+    if (!std::isfinite(*v))
+      throw FileError::at_line(path, line_no, "column " + name + " is not finite");
+    return *v;
+  };
+  if (csv->col.count("frame")) {
+    const double f = value("frame");
+    if (f != static_cast<double>(frame))
+      throw FileError::at_line(path, line_no,
+                               "frame " + number_text(f) + " where frame " + std::to_string(frame) +
+                                   " was expected (frames must be "
+                                   "consecutive from 0)");
+  }
+  if (csv->col.count("time")) {
+    csv->times.push_back(value("time"));
+    csv->time_lines.push_back(line_no);
+  }
+  Eigen::Quaternionf q;
+  const std::string at = "line " + std::to_string(line_no);
+  try {
+    if (csv->use_quat) {
+      double v[4];
+      for (int i = 0; i < 4; ++i) v[i] = value(kQuatColumns[i]);
+      double n = 1;
+      q = unit_quaternion(v, &n);
+      if (std::abs(n - 1.0) > kUnitTolerance) csv->quats.add(at, n);
+    } else {
+      Eigen::Matrix3d M;
+      for (int k = 0; k < 9; ++k) M(k / 3, k % 3) = value(kMatColumns[k]);
+      double dev = 0;
+      q = nearest_rotation(M, &dev);
+      if (dev > kUnitTolerance) csv->mats.add(at, dev);
+    }
+  } catch (const std::invalid_argument& e) {
+    throw FileError::at_line(path, line_no, e.what());
+  }
+  Eigen::Vector3f tr = Eigen::Vector3f::Zero();
+  if (csv->use_trans)
+    for (int i = 0; i < 3; ++i) tr[i] = static_cast<float>(value(kTransColumns[i]));
+  track.rotations.push_back(q);
+  track.translations.push_back(tr);
+}
+
+// The frame rate: the options', else the comment's, else from the time column, else 30 (with a
+// warning); a time column must agree with it, since frames are uniform samples.
+void settle_frame_rate(const PoseTrackReadOptions& options, CsvTrack* csv) {
+  const fs::path& path = csv->path;
+  const std::vector<double>& times = csv->times;
+  double fps = csv->fps;
+  if (options.frames_per_second > 0) fps = options.frames_per_second;
+  if (fps == 0 && times.size() >= 2) {
+    const double span = times.back() - times.front();
+    if (!(span > 0))
+      throw FileError::at_line(path, csv->time_lines.back(), "times do not increase");
+    fps = static_cast<double>(times.size() - 1) / span;
+  }
+  if (fps == 0) {
+    fps = 30;
+    csv->out.warnings.push_back(path.string() +
+                                ": no '# frames_per_second:' line or time column, 30 assumed");
+  }
+  try {
+    check_frame_rate(fps);
+  } catch (const std::invalid_argument& e) {
+    throw FileError(path, e.what());
+  }
+  for (std::size_t i = 0; i < times.size(); ++i) {
+    const double expected = times.front() + static_cast<double>(i) / fps;
+    if (std::abs(times[i] - expected) > 0.01 / fps)
+      throw FileError::at_line(path, csv->time_lines[i],
+                               "time " + number_text(times[i]) + " s is off the uniform " +
+                                   number_text(fps) + " fps sampling (expected " +
+                                   number_text(expected) + " s)");
+  }
+  csv->out.track.frames_per_second = fps;
+}
+
+// One trimmed line by its kind: blank (skipped), a comment, the header, or a frame.
+void read_csv_line(const std::string& t, std::size_t line_no, CsvTrack* csv) {
+  if (t.empty()) return;
+  if (t[0] == '#')
+    read_csv_comment(t, line_no, csv);
+  else if (!csv->have_header)
+    read_csv_header(t, split_fields(t), line_no, csv);
+  else
+    read_csv_frame(split_fields(t), line_no, csv);
+}
+
+PoseTrackFile parse_csv(const fs::path& path, const std::string& text,
+                        const PoseTrackReadOptions& options) {
+  CsvTrack csv(path);
   std::size_t line_no = 0;
   std::size_t pos = 0;
   while (pos <= text.size()) {
@@ -264,164 +443,15 @@ PoseTrackFile parse_csv(const fs::path& path, const std::string& text,
     pos = end + 1;
     ++line_no;
     if (!line.empty() && line.back() == '\r') line.pop_back();
-    const std::string t = trim(line);
-    if (t.empty()) {
-      if (end == text.size()) break;
-      continue;
-    }
-    if (t[0] == '#') {
-      // "# frames_per_second: 30" (or fps, '=' instead of ':')
-      std::string body = trim(t.substr(1));
-      const std::size_t sep = body.find_first_of(":=");
-      if (sep != std::string::npos) {
-        const std::string key = lower(trim(body.substr(0, sep)));
-        if (key == "frames_per_second" || key == "fps") {
-          const auto v = parse_double(trim(body.substr(sep + 1)));
-          if (!v || !std::isfinite(*v) || *v <= 0)
-            throw FileError::at_line(
-                path, line_no,
-                "frames_per_second is not a positive number: '" + trim(body.substr(sep + 1)) + "'");
-          fps = *v;
-        }
-      }
-      if (end == text.size()) break;
-      continue;
-    }
-    const std::vector<std::string> fields = split_fields(t);
-    if (!have_header) {
-      for (std::size_t i = 0; i < fields.size(); ++i) {
-        const std::string name = lower(fields[i]);
-        if (name.empty()) throw FileError::at_line(path, line_no, "empty column name");
-        if (col.count(name))
-          throw FileError::at_line(path, line_no, "column '" + name + "' appears twice");
-        col[name] = static_cast<int>(i);
-      }
-      columns = static_cast<int>(fields.size());
-      const auto has_all = [&](const char* const* names, int n) {
-        int found = 0;
-        for (int i = 0; i < n; ++i) found += col.count(names[i]) ? 1 : 0;
-        return found;
-      };
-      const int q = has_all(kQuat, 4), m = has_all(kMat, 9), tr = has_all(kTrans, 3);
-      if (q == 4 && m == 0) {
-        use_quat = true;
-      } else if (m == 9 && q == 0) {
-        use_quat = false;
-      } else {
-        throw FileError::at_line(path, line_no,
-                                 "the header needs the columns qw,qx,qy,qz or r00..r22 (one of "
-                                 "the two), found: " +
-                                     t);
-      }
-      if (tr != 0 && tr != 3)
-        throw FileError::at_line(path, line_no, "the header has some of tx,ty,tz but not all");
-      use_trans = tr == 3;
-      std::vector<std::string> unknown;
-      for (const auto& [name, index] : col) {
-        bool known = name == "frame" || name == "time";
-        for (const char* n : kQuat) known |= name == n;
-        for (const char* n : kMat) known |= name == n;
-        for (const char* n : kTrans) known |= name == n;
-        if (!known) unknown.push_back(name);
-      }
-      if (!unknown.empty()) {
-        std::string list;
-        for (const auto& u : unknown) list += (list.empty() ? "" : ", ") + u;
-        out.warnings.push_back(path.string() + ":" + std::to_string(line_no) +
-                               ": unknown columns ignored: " + list);
-      }
-      have_header = true;
-      if (end == text.size()) break;
-      continue;
-    }
-    if (static_cast<int>(fields.size()) != columns)
-      throw FileError::at_line(
-          path, line_no,
-          std::to_string(fields.size()) + " fields, the header has " + std::to_string(columns));
-    if (out.track.frame_count() >= kMaxFrames)
-      throw FileError::at_line(path, line_no,
-                               "more than " + std::to_string(kMaxFrames) + " frames");
-    const std::size_t frame = out.track.frame_count();
-    const auto value = [&](const std::string& name) {
-      const std::string& s = fields[static_cast<std::size_t>(col.at(name))];
-      const auto v = parse_double(s);
-      if (!v)
-        throw FileError::at_line(path, line_no, "column " + name + ": '" + s + "' is not a number");
-      if (std::isnan(*v)) throw FileError::at_line(path, line_no, "column " + name + " is NaN");
-      if (!std::isfinite(*v))
-        throw FileError::at_line(path, line_no, "column " + name + " is not finite");
-      return *v;
-    };
-    if (col.count("frame")) {
-      const double f = value("frame");
-      if (f != static_cast<double>(frame))
-        throw FileError::at_line(path, line_no,
-                                 "frame " + number_text(f) + " where frame " +
-                                     std::to_string(frame) +
-                                     " was expected (frames must be "
-                                     "consecutive from 0)");
-    }
-    if (col.count("time")) {
-      times.push_back(value("time"));
-      time_lines.push_back(line_no);
-    }
-    Eigen::Quaternionf q;
-    const std::string at = "line " + std::to_string(line_no);
-    try {
-      if (use_quat) {
-        double v[4];
-        for (int i = 0; i < 4; ++i) v[i] = value(kQuat[i]);
-        double n = 1;
-        q = unit_quaternion(v, &n);
-        if (std::abs(n - 1.0) > kUnitTolerance) quats.add(at, n);
-      } else {
-        Eigen::Matrix3d M;
-        for (int k = 0; k < 9; ++k) M(k / 3, k % 3) = value(kMat[k]);
-        double dev = 0;
-        q = nearest_rotation(M, &dev);
-        if (dev > kUnitTolerance) mats.add(at, dev);
-      }
-    } catch (const std::invalid_argument& e) {
-      throw FileError::at_line(path, line_no, e.what());
-    }
-    Eigen::Vector3f tr = Eigen::Vector3f::Zero();
-    if (use_trans)
-      for (int i = 0; i < 3; ++i) tr[i] = static_cast<float>(value(kTrans[i]));
-    out.track.rotations.push_back(q);
-    out.track.translations.push_back(tr);
+    read_csv_line(trim(line), line_no, &csv);
     if (end == text.size()) break;
   }
-  if (!have_header) throw FileError(path, "no header line (frame,qw,qx,qy,qz,tx,ty,tz)");
-  if (out.track.frame_count() == 0) throw FileError(path, "the track has no frames");
-  if (options.frames_per_second > 0) fps = options.frames_per_second;
-  if (fps == 0 && times.size() >= 2) {
-    const double span = times.back() - times.front();
-    if (!(span > 0)) throw FileError::at_line(path, time_lines.back(), "times do not increase");
-    fps = static_cast<double>(times.size() - 1) / span;
-  }
-  if (fps == 0) {
-    fps = 30;
-    out.warnings.push_back(path.string() +
-                           ": no '# frames_per_second:' line or time column, 30 assumed");
-  }
-  try {
-    check_frame_rate(fps);
-  } catch (const std::invalid_argument& e) {
-    throw FileError(path, e.what());
-  }
-  // A time column must agree with the frame rate: frames are uniform samples.
-  for (std::size_t i = 0; i < times.size(); ++i) {
-    const double expected = times.front() + static_cast<double>(i) / fps;
-    if (std::abs(times[i] - expected) > 0.01 / fps)
-      throw FileError::at_line(path, time_lines[i],
-                               "time " + number_text(times[i]) + " s is off the uniform " +
-                                   number_text(fps) + " fps sampling (expected " +
-                                   number_text(expected) + " s)");
-  }
-  out.track.frames_per_second = fps;
-  quats.flush(path.string(), out.warnings);
-  mats.flush(path.string(), out.warnings);
-  return out;
+  if (!csv.have_header) throw FileError(path, "no header line (frame,qw,qx,qy,qz,tx,ty,tz)");
+  if (csv.out.track.frame_count() == 0) throw FileError(path, "the track has no frames");
+  settle_frame_rate(options, &csv);
+  csv.quats.flush(path.string(), csv.out.warnings);
+  csv.mats.flush(path.string(), csv.out.warnings);
+  return std::move(csv.out);
 }
 
 // ---- glTF ----
