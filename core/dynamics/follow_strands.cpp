@@ -135,6 +135,243 @@ Kernels kernels_for(SimdLevel wanted) {
   return k;
 }
 
+// StrandFollower's argument checks, before any work.
+void check_follower_args(const StrandSetData& rest, const std::vector<std::uint32_t>& guides,
+                         const FollowOptions& options) {
+  const std::string problem = rest.validate();
+  if (!problem.empty()) throw std::invalid_argument("StrandFollower: " + problem);
+  if (rest.strand_count() == 0) throw std::invalid_argument("StrandFollower: no strands");
+  if (guides.empty()) throw std::invalid_argument("StrandFollower: no guides");
+  if (options.neighbours < 1 || options.neighbours > 4)
+    throw std::invalid_argument("StrandFollower: neighbours must be in [1, 4]");
+  if (!std::isfinite(options.collision_margin) || options.collision_margin < 0)
+    throw std::invalid_argument("StrandFollower: collision_margin must be finite and >= 0");
+}
+
+// Per strand, the index of the guide it is, else -1; refuses a guide beyond the S strands or
+// listed twice.
+std::vector<std::int32_t> guide_of_strand(std::size_t S, const std::vector<std::uint32_t>& guides) {
+  std::vector<std::int32_t> self(S, -1);
+  for (std::size_t g = 0; g < guides.size(); ++g) {
+    if (guides[g] >= S)
+      throw std::invalid_argument("StrandFollower: guide " + std::to_string(g) + " is strand " +
+                                  std::to_string(guides[g]) + ", beyond the " + std::to_string(S) +
+                                  " strands");
+    if (self[guides[g]] >= 0)
+      throw std::invalid_argument("StrandFollower: strand " + std::to_string(guides[g]) +
+                                  " is listed as a guide twice");
+    self[guides[g]] = static_cast<std::int32_t>(g);
+  }
+  return self;
+}
+
+// Every strand's root (the roots' centroid for an empty strand) and unit root normal, with
+// stand-ins where the set has none: the first segment's direction, else away from the
+// centroid, else +y. A warning counts the stand-ins.
+void roots_and_normals(const StrandSetData& rest, PointMatrix* roots, PointMatrix* normals,
+                       std::vector<std::string>* warnings) {
+  const std::size_t S = rest.strand_count();
+  Vec3 centroid = Vec3::Zero();
+  std::size_t rooted = 0;
+  for (std::size_t s = 0; s < S; ++s)
+    if (rest.strand_size(s) > 0) {
+      centroid += rest.root(s);
+      ++rooted;
+    }
+  if (rooted == 0) throw std::invalid_argument("StrandFollower: every strand is empty");
+  centroid /= static_cast<float>(rooted);
+  const bool have_normals = rest.root_normals.rows() == static_cast<Eigen::Index>(S);
+  std::size_t stand_ins = 0;
+  normals->resize(static_cast<Eigen::Index>(S), 3);
+  roots->resize(static_cast<Eigen::Index>(S), 3);
+  for (std::size_t s = 0; s < S; ++s) {
+    const Eigen::Index si = static_cast<Eigen::Index>(s);
+    const Vec3 root = rest.strand_size(s) > 0 ? rest.root(s) : centroid;
+    roots->row(si) = root.transpose();
+    Vec3 n = have_normals ? Vec3(rest.root_normals.row(si).transpose()) : Vec3::Zero();
+    if (!n.allFinite() || !(n.norm() > 1e-6f)) {
+      ++stand_ins;
+      n = Vec3::Zero();
+      const std::uint32_t begin = rest.offsets[s], end = rest.offsets[s + 1];
+      for (std::uint32_t i = begin + 1; i < end && !(n.norm() > 1e-6f); ++i)
+        n = rest.positions.row(i).transpose() - root;
+      if (!(n.norm() > 1e-6f)) n = root - centroid;
+      if (!(n.norm() > 1e-6f)) n = Vec3::UnitY();
+    }
+    normals->row(si) = n.normalized().transpose();
+  }
+  if (stand_ins)
+    warnings->push_back(std::to_string(stand_ins) +
+                        (have_normals ? " strands have a zero or non-finite root normal"
+                                      : " strands have no root normal (no scalp)") +
+                        ": the direction of the first segment stands in");
+}
+
+// The guides' rest curves as a strand set of their own, with the root normals chosen above.
+StrandSetData guide_rest_curves(const StrandSetData& rest, const std::vector<std::uint32_t>& guides,
+                                const PointMatrix& normals) {
+  const std::size_t G = guides.size();
+  StrandSetData gr;
+  gr.offsets.assign(1, 0);
+  for (std::uint32_t s : guides) gr.offsets.push_back(gr.offsets.back() + rest.strand_size(s));
+  gr.positions.resize(gr.offsets.back(), 3);
+  gr.root_normals.resize(static_cast<Eigen::Index>(G), 3);
+  for (std::size_t g = 0; g < G; ++g) {
+    const std::uint32_t s = guides[g];
+    gr.positions.middleRows(gr.offsets[g], rest.strand_size(s)) =
+        rest.positions.middleRows(rest.offsets[s], rest.strand_size(s));
+    gr.root_normals.row(static_cast<Eigen::Index>(g)) = normals.row(s);
+  }
+  return gr;
+}
+
+// Per strand its neighbour guides, weights (inverse squared distance) and rest root frame; a
+// guide follows itself alone.
+groom::FibreBinding bind_to_guides(const PointMatrix& roots, const PointMatrix& normals,
+                                   const std::vector<std::uint32_t>& guides, int neighbours,
+                                   const std::vector<std::int32_t>& self) {
+  const std::size_t S = self.size(), G = guides.size();
+  const groom::ScalpFrameField field = groom::fit_scalp_frame_field(roots);
+  groom::ScalpSamples samples;
+  samples.positions = roots;
+  samples.normals = normals;
+  samples.faces.assign(S, -1);
+  samples.barycentric = PointMatrix::Zero(static_cast<Eigen::Index>(S), 3);
+  PointMatrix guide_roots(static_cast<Eigen::Index>(G), 3);
+  for (std::size_t g = 0; g < G; ++g)
+    guide_roots.row(static_cast<Eigen::Index>(g)) = roots.row(guides[g]);
+  groom::BindingOptions bo;
+  bo.weighting = groom::FibreWeighting::InverseSquaredDistance;
+  bo.neighbours = neighbours;
+  groom::FibreBinding binding = groom::bind_fibres(samples, guide_roots, field, bo);
+  for (std::size_t s = 0; s < S; ++s)
+    if (self[s] >= 0) {
+      binding.guides[s].fill(static_cast<std::uint32_t>(self[s]));
+      binding.weights[s] = {1.0f, 0.0f, 0.0f, 0.0f};
+    }
+  return binding;
+}
+
+// Every strand's rest segments in its root frame, as padded rows per strand (offsets in
+// *seg_offset, zero padding); *max_segments the most segments of a strand.
+void rest_segments_in_root_frames(const StrandSetData& rest, const std::vector<Mat3>& frame,
+                                  std::vector<std::uint32_t>* seg_offset, FloatVector* ex,
+                                  FloatVector* ey, FloatVector* ez, std::uint32_t* max_segments) {
+  const std::size_t S = rest.strand_count();
+  seg_offset->resize(S + 1);
+  std::uint32_t total = 0;
+  for (std::size_t s = 0; s < S; ++s) {
+    (*seg_offset)[s] = total;
+    const std::uint32_t n = rest.strand_size(s);
+    const std::uint32_t segs = n > 0 ? n - 1 : 0;
+    total += padded(segs);
+    *max_segments = std::max(*max_segments, segs);
+  }
+  (*seg_offset)[S] = total;
+  ex->assign(total, 0.0f);
+  ey->assign(total, 0.0f);
+  ez->assign(total, 0.0f);
+  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, S, 256), [&](const auto& r) {
+    for (std::size_t s = r.begin(); s < r.end(); ++s) {
+      const Mat3 ft = frame[s].transpose();
+      const std::uint32_t begin = rest.offsets[s];
+      const std::uint32_t n = rest.strand_size(s);
+      const std::uint32_t o = (*seg_offset)[s];
+      for (std::uint32_t j = 0; j + 1 < n; ++j) {
+        const Vec3 e =
+            ft * (rest.positions.row(begin + j + 1) - rest.positions.row(begin + j)).transpose();
+        (*ex)[o + j] = e.x();
+        (*ey)[o + j] = e.y();
+        (*ez)[o + j] = e.z();
+      }
+    }
+  });
+}
+
+// The guides' segment counts and padded offsets into the rotation table, and the table at the
+// identity until the first update (and in the padding).
+void guide_rotation_table(const StrandSetData& rest, const std::vector<std::uint32_t>& guides,
+                          std::vector<std::uint32_t>* seg_offset,
+                          std::vector<std::uint32_t>* segments, FloatVector* rot) {
+  const std::size_t G = guides.size();
+  seg_offset->resize(G + 1);
+  segments->resize(G);
+  std::uint32_t gtotal = 0;
+  for (std::size_t g = 0; g < G; ++g) {
+    (*seg_offset)[g] = gtotal;
+    const std::uint32_t n = rest.strand_size(guides[g]);
+    (*segments)[g] = n > 0 ? n - 1 : 0;
+    gtotal += padded((*segments)[g]);
+  }
+  (*seg_offset)[G] = gtotal;
+  rot->assign(4 * static_cast<std::size_t>(gtotal), 0.0f);
+  for (std::size_t g = 0; g < G; ++g) {
+    float* w = rot->data() + 4 * static_cast<std::size_t>((*seg_offset)[g]);
+    std::fill(w, w + padded((*segments)[g]), 1.0f);
+  }
+}
+
+// The guides in blocks of `lanes` for the rotation pass (the last block padded with its first
+// guide): per lane the root frame, the rest directions in it and the inverse rest rotations
+// between consecutive segments.
+std::vector<GuideBlock> guide_blocks(const StrandSetData& rest,
+                                     const std::vector<std::uint32_t>& guides,
+                                     const std::vector<Mat3>& frame, int lanes) {
+  const std::size_t G = guides.size();
+  const int W = lanes;
+  std::vector<GuideBlock> blocks;
+  for (std::size_t start = 0; start < G; start += static_cast<std::size_t>(W)) {
+    GuideBlock b;
+    b.w = W;
+    const std::size_t end = std::min(G, start + static_cast<std::size_t>(W));
+    for (std::size_t g = start; g < end; ++g)
+      b.n = std::max(b.n, static_cast<int>(rest.strand_size(guides[g])));
+    b.n = std::max(b.n, 2);
+    const std::size_t segs = static_cast<std::size_t>(b.n - 1);
+    const std::size_t w = static_cast<std::size_t>(W);
+    b.ft.assign(9 * w, 0.0f);
+    b.ul.assign(3 * segs * w, 0.0f);
+    b.ci.assign(4 * segs * w, 0.0f);
+    b.pos.assign(3 * static_cast<std::size_t>(b.n) * w, 0.0f);
+    b.rot.assign(4 * segs * w, 0.0f);
+    for (int l = 0; l < W; ++l) {
+      const std::size_t gi = start + static_cast<std::size_t>(l);
+      const bool real = gi < end;
+      const std::size_t g = real ? gi : start;
+      b.guide[l] = real ? static_cast<int>(g) : -1;
+      const std::uint32_t s = guides[g];
+      const int count = static_cast<int>(rest.strand_size(s));
+      b.count[l] = count;
+      const Mat3 ft = frame[s].transpose();
+      for (int r = 0; r < 3; ++r)
+        for (int c = 0; c < 3; ++c) b.ft[static_cast<std::size_t>((3 * r + c) * W + l)] = ft(r, c);
+      Vec3 prev_dir = Vec3::UnitZ();  // the scalp normal, in the root frame
+      for (std::size_t j = 0; j < segs; ++j) {
+        Vec3 d = Vec3::Zero();
+        if (static_cast<int>(j) + 1 < count) {
+          const std::uint32_t at = rest.offsets[s] + static_cast<std::uint32_t>(j);
+          d = ft * (rest.positions.row(at + 1) - rest.positions.row(at)).transpose();
+        }
+        const float dn = d.norm();
+        const Vec3 u = dn > 1e-9f ? Vec3(d / dn) : prev_dir;
+        Quat inv;
+        if (j > 0) {
+          const Quat q = between(prev_dir, u);
+          inv = {q.w, -q.x, -q.y, -q.z};
+        }
+        for (int c = 0; c < 3; ++c)
+          b.ul[(static_cast<std::size_t>(c) * segs + j) * w + static_cast<std::size_t>(l)] = u[c];
+        const float qc[4] = {inv.w, inv.x, inv.y, inv.z};
+        for (int c = 0; c < 4; ++c)
+          b.ci[(static_cast<std::size_t>(c) * segs + j) * w + static_cast<std::size_t>(l)] = qc[c];
+        prev_dir = u;
+      }
+    }
+    blocks.push_back(std::move(b));
+  }
+  return blocks;
+}
+
 }  // namespace
 
 struct StrandFollower::Impl {
@@ -174,202 +411,26 @@ StrandFollower::StrandFollower(const StrandSetData& rest, const std::vector<std:
                                const FollowOptions& options,
                                std::shared_ptr<const BodyCollider> collider)
     : impl_(std::make_unique<Impl>()) {
-  const std::string problem = rest.validate();
-  if (!problem.empty()) throw std::invalid_argument("StrandFollower: " + problem);
-  const std::size_t S = rest.strand_count();
-  if (S == 0) throw std::invalid_argument("StrandFollower: no strands");
-  if (guides.empty()) throw std::invalid_argument("StrandFollower: no guides");
-  if (options.neighbours < 1 || options.neighbours > 4)
-    throw std::invalid_argument("StrandFollower: neighbours must be in [1, 4]");
-  if (!std::isfinite(options.collision_margin) || options.collision_margin < 0)
-    throw std::invalid_argument("StrandFollower: collision_margin must be finite and >= 0");
+  check_follower_args(rest, guides, options);
   Impl& m = *impl_;
   m.kernels = kernels_for(options.simd);
   m.options = options;
   m.collider = collider && !collider->empty() ? std::move(collider) : nullptr;
   m.rest = rest;
   m.guides = guides;
-  const std::size_t G = guides.size();
-  m.self.assign(S, -1);
-  for (std::size_t g = 0; g < G; ++g) {
-    if (guides[g] >= S)
-      throw std::invalid_argument("StrandFollower: guide " + std::to_string(g) + " is strand " +
-                                  std::to_string(guides[g]) + ", beyond the " + std::to_string(S) +
-                                  " strands");
-    if (m.self[guides[g]] >= 0)
-      throw std::invalid_argument("StrandFollower: strand " + std::to_string(guides[g]) +
-                                  " is listed as a guide twice");
-    m.self[guides[g]] = static_cast<std::int32_t>(g);
-  }
-
-  // Root normals, with stand-ins where the set has none.
-  Vec3 centroid = Vec3::Zero();
-  std::size_t rooted = 0;
-  for (std::size_t s = 0; s < S; ++s)
-    if (rest.strand_size(s) > 0) {
-      centroid += rest.root(s);
-      ++rooted;
-    }
-  if (rooted == 0) throw std::invalid_argument("StrandFollower: every strand is empty");
-  centroid /= static_cast<float>(rooted);
-  const bool have_normals = rest.root_normals.rows() == static_cast<Eigen::Index>(S);
-  std::size_t stand_ins = 0;
-  m.normals.resize(static_cast<Eigen::Index>(S), 3);
-  PointMatrix roots(static_cast<Eigen::Index>(S), 3);
-  for (std::size_t s = 0; s < S; ++s) {
-    const Eigen::Index si = static_cast<Eigen::Index>(s);
-    const Vec3 root = rest.strand_size(s) > 0 ? rest.root(s) : centroid;
-    roots.row(si) = root.transpose();
-    Vec3 n = have_normals ? Vec3(rest.root_normals.row(si).transpose()) : Vec3::Zero();
-    if (!n.allFinite() || !(n.norm() > 1e-6f)) {
-      ++stand_ins;
-      n = Vec3::Zero();
-      const std::uint32_t begin = rest.offsets[s], end = rest.offsets[s + 1];
-      for (std::uint32_t i = begin + 1; i < end && !(n.norm() > 1e-6f); ++i)
-        n = rest.positions.row(i).transpose() - root;
-      if (!(n.norm() > 1e-6f)) n = root - centroid;
-      if (!(n.norm() > 1e-6f)) n = Vec3::UnitY();
-    }
-    m.normals.row(si) = n.normalized().transpose();
-  }
-  if (stand_ins)
-    m.warnings.push_back(std::to_string(stand_ins) +
-                         (have_normals ? " strands have a zero or non-finite root normal"
-                                       : " strands have no root normal (no scalp)") +
-                         ": the direction of the first segment stands in");
-
-  // Guide rest curves.
-  StrandSetData& gr = m.guide_rest;
-  gr.offsets.assign(1, 0);
-  for (std::uint32_t s : guides) gr.offsets.push_back(gr.offsets.back() + rest.strand_size(s));
-  gr.positions.resize(gr.offsets.back(), 3);
-  gr.root_normals.resize(static_cast<Eigen::Index>(G), 3);
-  for (std::size_t g = 0; g < G; ++g) {
-    const std::uint32_t s = guides[g];
-    gr.positions.middleRows(gr.offsets[g], rest.strand_size(s)) =
-        rest.positions.middleRows(rest.offsets[s], rest.strand_size(s));
-    gr.root_normals.row(static_cast<Eigen::Index>(g)) = m.normals.row(s);
-  }
-  m.guide_positions = gr.positions;
-
-  // Neighbours, weights and root frames.
-  const groom::ScalpFrameField field = groom::fit_scalp_frame_field(roots);
-  groom::ScalpSamples samples;
-  samples.positions = roots;
-  samples.normals = m.normals;
-  samples.faces.assign(S, -1);
-  samples.barycentric = PointMatrix::Zero(static_cast<Eigen::Index>(S), 3);
-  PointMatrix guide_roots(static_cast<Eigen::Index>(G), 3);
-  for (std::size_t g = 0; g < G; ++g)
-    guide_roots.row(static_cast<Eigen::Index>(g)) = roots.row(guides[g]);
-  groom::BindingOptions bo;
-  bo.weighting = groom::FibreWeighting::InverseSquaredDistance;
-  bo.neighbours = options.neighbours;
-  const groom::FibreBinding binding = groom::bind_fibres(samples, guide_roots, field, bo);
-  m.nb = binding.guides;
-  m.weight = binding.weights;
-  m.frame = binding.frames;
-  for (std::size_t s = 0; s < S; ++s)
-    if (m.self[s] >= 0) {  // a guide follows itself alone
-      m.nb[s].fill(static_cast<std::uint32_t>(m.self[s]));
-      m.weight[s] = {1.0f, 0.0f, 0.0f, 0.0f};
-    }
-
-  // Rest segments of every strand in its root frame.
-  m.seg_offset.resize(S + 1);
-  std::uint32_t total = 0;
-  for (std::size_t s = 0; s < S; ++s) {
-    m.seg_offset[s] = total;
-    const std::uint32_t n = rest.strand_size(s);
-    const std::uint32_t segs = n > 0 ? n - 1 : 0;
-    total += padded(segs);
-    m.max_segments = std::max(m.max_segments, segs);
-  }
-  m.seg_offset[S] = total;
-  m.ex.assign(total, 0.0f);
-  m.ey.assign(total, 0.0f);
-  m.ez.assign(total, 0.0f);
-  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, S, 256), [&](const auto& r) {
-    for (std::size_t s = r.begin(); s < r.end(); ++s) {
-      const Mat3 ft = m.frame[s].transpose();
-      const std::uint32_t begin = rest.offsets[s];
-      const std::uint32_t n = rest.strand_size(s);
-      for (std::uint32_t j = 0; j + 1 < n; ++j) {
-        const Vec3 e =
-            ft * (rest.positions.row(begin + j + 1) - rest.positions.row(begin + j)).transpose();
-        m.ex[m.seg_offset[s] + j] = e.x();
-        m.ey[m.seg_offset[s] + j] = e.y();
-        m.ez[m.seg_offset[s] + j] = e.z();
-      }
-    }
-  });
-
-  // Guide blocks for the rotation pass, and the rest rotations between segments.
-  m.guide_seg_offset.resize(G + 1);
-  m.guide_segments.resize(G);
-  std::uint32_t gtotal = 0;
-  for (std::size_t g = 0; g < G; ++g) {
-    m.guide_seg_offset[g] = gtotal;
-    const std::uint32_t n = rest.strand_size(guides[g]);
-    m.guide_segments[g] = n > 0 ? n - 1 : 0;
-    gtotal += padded(m.guide_segments[g]);
-  }
-  m.guide_seg_offset[G] = gtotal;
-  m.rot.assign(4 * static_cast<std::size_t>(gtotal), 0.0f);
-  for (std::size_t g = 0; g < G; ++g) {  // identity until the first update, and in the padding
-    float* w = m.rot.data() + 4 * static_cast<std::size_t>(m.guide_seg_offset[g]);
-    std::fill(w, w + padded(m.guide_segments[g]), 1.0f);
-  }
-  const int W = m.kernels.lanes;
-  for (std::size_t start = 0; start < G; start += static_cast<std::size_t>(W)) {
-    GuideBlock b;
-    b.w = W;
-    const std::size_t end = std::min(G, start + static_cast<std::size_t>(W));
-    for (std::size_t g = start; g < end; ++g)
-      b.n = std::max(b.n, static_cast<int>(rest.strand_size(guides[g])));
-    b.n = std::max(b.n, 2);
-    const std::size_t segs = static_cast<std::size_t>(b.n - 1);
-    const std::size_t w = static_cast<std::size_t>(W);
-    b.ft.assign(9 * w, 0.0f);
-    b.ul.assign(3 * segs * w, 0.0f);
-    b.ci.assign(4 * segs * w, 0.0f);
-    b.pos.assign(3 * static_cast<std::size_t>(b.n) * w, 0.0f);
-    b.rot.assign(4 * segs * w, 0.0f);
-    for (int l = 0; l < W; ++l) {
-      const std::size_t gi = start + static_cast<std::size_t>(l);
-      const bool real = gi < end;
-      const std::size_t g = real ? gi : start;
-      b.guide[l] = real ? static_cast<int>(g) : -1;
-      const std::uint32_t s = guides[g];
-      const int count = static_cast<int>(rest.strand_size(s));
-      b.count[l] = count;
-      const Mat3 ft = m.frame[s].transpose();
-      for (int r = 0; r < 3; ++r)
-        for (int c = 0; c < 3; ++c) b.ft[static_cast<std::size_t>((3 * r + c) * W + l)] = ft(r, c);
-      Vec3 prev_dir = Vec3::UnitZ();  // the scalp normal, in the root frame
-      for (std::size_t j = 0; j < segs; ++j) {
-        Vec3 d = Vec3::Zero();
-        if (static_cast<int>(j) + 1 < count) {
-          const std::uint32_t at = rest.offsets[s] + static_cast<std::uint32_t>(j);
-          d = ft * (rest.positions.row(at + 1) - rest.positions.row(at)).transpose();
-        }
-        const float dn = d.norm();
-        const Vec3 u = dn > 1e-9f ? Vec3(d / dn) : prev_dir;
-        Quat inv;
-        if (j > 0) {
-          const Quat q = between(prev_dir, u);
-          inv = {q.w, -q.x, -q.y, -q.z};
-        }
-        for (int c = 0; c < 3; ++c)
-          b.ul[(static_cast<std::size_t>(c) * segs + j) * w + static_cast<std::size_t>(l)] = u[c];
-        const float qc[4] = {inv.w, inv.x, inv.y, inv.z};
-        for (int c = 0; c < 4; ++c)
-          b.ci[(static_cast<std::size_t>(c) * segs + j) * w + static_cast<std::size_t>(l)] = qc[c];
-        prev_dir = u;
-      }
-    }
-    m.blocks.push_back(std::move(b));
-  }
+  m.self = guide_of_strand(rest.strand_count(), guides);
+  PointMatrix roots;
+  roots_and_normals(rest, &roots, &m.normals, &m.warnings);
+  m.guide_rest = guide_rest_curves(rest, guides, m.normals);
+  m.guide_positions = m.guide_rest.positions;
+  groom::FibreBinding binding =
+      bind_to_guides(roots, m.normals, guides, options.neighbours, m.self);
+  m.nb = std::move(binding.guides);
+  m.weight = std::move(binding.weights);
+  m.frame = std::move(binding.frames);
+  rest_segments_in_root_frames(rest, m.frame, &m.seg_offset, &m.ex, &m.ey, &m.ez, &m.max_segments);
+  guide_rotation_table(rest, guides, &m.guide_seg_offset, &m.guide_segments, &m.rot);
+  m.blocks = guide_blocks(rest, guides, m.frame, m.kernels.lanes);
   m.world_frame = m.frame;
   m.roots_world = roots;
   m.normals_world = m.normals;
