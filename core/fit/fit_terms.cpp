@@ -400,17 +400,31 @@ double mask_term(const FitProblem& problem, const Points& points, int L, double 
       .mask;
 }
 
-double chamfer_term(const FitProblem& problem, const Points& points, int L, double length_scale,
-                    double scale, Points* gradient, double reach) {
-  check_points(points, L, "chamfer_term");
-  const Eigen::Index M = problem.surface_samples.rows(), P = points.rows();
-  if (M == 0 || P == 0) return 0.0;
-  // Uniform grid over the points, about eight points per cell of their box (more per occupied
-  // cell on hair-like sets): finer cells cost more in visits than they save in distances.
-  using Box = std::array<double, 6>;  // min x y z, max x y z
+namespace {
+
+// The chamfer term's uniform grid over the points, with the points sorted by cell: cell c holds
+// order[start[c] .. start[c + 1]), their coordinates in the same order in xyz, so that a query
+// reads each cell's points from consecutive memory.
+struct PointGrid {
+  Eigen::RowVector3d lo;
+  double cell = 0;
+  Eigen::Vector3i n;
+  const std::uint32_t* start = nullptr;
+  const std::uint32_t* order = nullptr;
+  const double* xyz = nullptr;
+
+  int cell_of(double x, int a) const {
+    return std::clamp(static_cast<int>(std::floor((x - lo[a]) / cell)), 0, n[a] - 1);
+  }
+};
+
+// The points' box, min x y z, max x y z.
+std::array<double, 6> point_box(const Points& points) {
+  using Box = std::array<double, 6>;
   const double inf = std::numeric_limits<double>::infinity();
-  const Box box = tbb::parallel_reduce(
-      tbb::blocked_range<Eigen::Index>(0, P, 4096), Box{inf, inf, inf, -inf, -inf, -inf},
+  return tbb::parallel_reduce(
+      tbb::blocked_range<Eigen::Index>(0, points.rows(), 4096),
+      Box{inf, inf, inf, -inf, -inf, -inf},
       [&](const auto& range, Box b) {
         for (Eigen::Index i = range.begin(); i != range.end(); ++i)
           for (int a = 0; a < 3; ++a) {
@@ -424,19 +438,25 @@ double chamfer_term(const FitProblem& problem, const Points& points, int L, doub
           a[k] = std::min(a[k], b[k]), a[3 + k] = std::max(a[3 + k], b[3 + k]);
         return a;
       });
-  const Eigen::RowVector3d lo(box[0], box[1], box[2]), hi(box[3], box[4], box[5]);
-  const Eigen::RowVector3d extent = (hi - lo).cwiseMax(1e-9);
+}
+
+// The grid over the points: about eight points per cell of their box (more per occupied cell
+// on hair-like sets), since finer cells cost more in visits than they save in distances; the
+// points sorted into it by counting. Its buffers are kept between calls per calling thread
+// (fresh buffers of this size cost a page fault per 4 KiB page every iteration of a fit), so the
+// grid is valid until this thread's next call.
+PointGrid sorted_point_grid(const Points& points, double reach) {
+  const Eigen::Index P = points.rows();
+  const std::array<double, 6> box = point_box(points);
+  PointGrid g;
+  g.lo = Eigen::RowVector3d(box[0], box[1], box[2]);
+  const Eigen::RowVector3d hi(box[3], box[4], box[5]);
+  const Eigen::RowVector3d extent = (hi - g.lo).cwiseMax(1e-9);
   const double volume = extent.prod();
   double cell = std::cbrt(volume / std::max<double>(1.0, P / 8.0));
-  cell = std::max({cell, extent.maxCoeff() / 256.0, reach / 8, 1e-6});
-  Eigen::Vector3i n;
-  for (int a = 0; a < 3; ++a) n[a] = std::max(1, static_cast<int>(std::ceil(extent[a] / cell)));
-  const auto cell_of = [&](double x, int a) {
-    return std::clamp(static_cast<int>(std::floor((x - lo[a]) / cell)), 0, n[a] - 1);
-  };
-  const std::size_t cells = static_cast<std::size_t>(n.x()) * n.y() * n.z();
-  // Kept between calls (per calling thread): fresh buffers of this size cost a page fault per
-  // 4 KiB page every iteration of a fit.
+  g.cell = std::max({cell, extent.maxCoeff() / 256.0, reach / 8, 1e-6});
+  for (int a = 0; a < 3; ++a) g.n[a] = std::max(1, static_cast<int>(std::ceil(extent[a] / g.cell)));
+  const std::size_t cells = static_cast<std::size_t>(g.n.x()) * g.n.y() * g.n.z();
   // (Named through references: inside the parallel loops a thread_local name would be the
   // worker thread's own.)
   thread_local std::vector<std::uint32_t> kept_id, kept_start, kept_order;
@@ -447,12 +467,10 @@ double chamfer_term(const FitProblem& problem, const Points& points, int L, doub
   tbb::parallel_for(tbb::blocked_range<Eigen::Index>(0, P, 4096), [&](const auto& range) {
     for (Eigen::Index i = range.begin(); i != range.end(); ++i) {
       const double* p = points.data() + 3 * i;
-      id[i] = static_cast<std::uint32_t>(cell_of(p[0], 0) +
-                                         n.x() * (cell_of(p[1], 1) + n.y() * cell_of(p[2], 2)));
+      id[i] = static_cast<std::uint32_t>(
+          g.cell_of(p[0], 0) + g.n.x() * (g.cell_of(p[1], 1) + g.n.y() * g.cell_of(p[2], 2)));
     }
   });
-  // Counting sort by cell; the points' coordinates are copied in cell order so that a query
-  // reads each cell's points from consecutive memory.
   start.assign(cells + 1, 0);
   order.resize(static_cast<std::size_t>(P));
   for (Eigen::Index i = 0; i < P; ++i) ++start[id[i] + 1];
@@ -466,71 +484,95 @@ double chamfer_term(const FitProblem& problem, const Points& points, int L, doub
       std::copy_n(points.data() + 3 * i, 3, xyz.data() + 3 * std::size_t(e));
     }
   }
-  constexpr std::uint32_t kNone = std::numeric_limits<std::uint32_t>::max();
-  std::vector<std::uint32_t> nearest(static_cast<std::size_t>(M));
-  std::vector<double> dist2(static_cast<std::size_t>(M));
-  tbb::parallel_for(tbb::blocked_range<Eigen::Index>(0, M, 64), [&](const auto& range) {
-    for (Eigen::Index m = range.begin(); m != range.end(); ++m) {
-      const double qx = problem.surface_samples(m, 0), qy = problem.surface_samples(m, 1),
-                   qz = problem.surface_samples(m, 2);
-      const int ci = cell_of(qx, 0), cj = cell_of(qy, 1), ck = cell_of(qz, 2);
-      // The query's distance to the faces of its own cell: every cell of ring r + 1 is at least
-      // r cells and this far away.
-      double margin = inf;
-      {
-        const double q[3] = {qx, qy, qz};
-        const int c[3] = {ci, cj, ck};
-        for (int a = 0; a < 3; ++a) {
-          const double below = q[a] - (lo[a] + c[a] * cell),
-                       above = lo[a] + (c[a] + 1) * cell - q[a];
-          margin = std::min({margin, std::max(below, 0.0), std::max(above, 0.0)});
-        }
-      }
-      const double reach2 = reach * reach;
-      double best = reach2;
-      std::uint32_t best_i = kNone;
-      // Rings beyond reach + one cell cannot hold a point within reach.
-      const int max_ring = std::min(n.maxCoeff(), static_cast<int>(std::ceil(reach / cell)) + 1);
-      for (int r = 0; r <= max_ring; ++r) {
-        for (int k = ck - r; k <= ck + r; ++k) {
-          if (k < 0 || k >= n.z()) continue;
-          for (int j = cj - r; j <= cj + r; ++j) {
-            if (j < 0 || j >= n.y()) continue;
-            const bool face = std::abs(k - ck) == r || std::abs(j - cj) == r;
-            for (int i = ci - r; i <= ci + r; i += (face || r == 0) ? 1 : 2 * r) {
-              if (i < 0 || i >= n.x()) continue;
-              const std::size_t c = static_cast<std::size_t>(i) + n.x() * (j + n.y() * k);
-              if (start[c] == start[c + 1]) continue;
-              // A cell farther than the best so far cannot hold the nearest point (the margin
-              // keeps ties with a lower index, whatever the rounding).
-              const double bx = std::max({lo[0] + i * cell - qx, qx - lo[0] - (i + 1) * cell, 0.0});
-              const double by = std::max({lo[1] + j * cell - qy, qy - lo[1] - (j + 1) * cell, 0.0});
-              const double bz = std::max({lo[2] + k * cell - qz, qz - lo[2] - (k + 1) * cell, 0.0});
-              if (bx * bx + by * by + bz * bz > best * (1 + 1e-9)) continue;
-              const double* p = xyz.data() + 3 * std::size_t(start[c]);
-              for (std::uint32_t e = start[c]; e < start[c + 1]; ++e, p += 3) {
-                const double dx = p[0] - qx, dy = p[1] - qy, dz = p[2] - qz;
-                const double d = dx * dx + dy * dy + dz * dz;
-                if (d < best || (d == best && best_i != kNone && order[e] < best_i)) {
-                  best = d;
-                  best_i = order[e];
-                }
-              }
+  g.start = start.data();
+  g.order = order.data();
+  g.xyz = xyz.data();
+  return g;
+}
+
+constexpr std::uint32_t kNoPoint = std::numeric_limits<std::uint32_t>::max();
+
+// The point nearest to q within reach (the lowest index among equals), kNoPoint when none, and
+// its squared distance (reach^2 when none): the grid's cells ring by ring around q's cell, until
+// the next ring cannot hold anything nearer.
+std::uint32_t nearest_point(const PointGrid& g, double qx, double qy, double qz, double reach,
+                            double* dist2) {
+  const Eigen::RowVector3d& lo = g.lo;
+  const double cell = g.cell;
+  const Eigen::Vector3i& n = g.n;
+  const std::uint32_t* start = g.start;
+  const int ci = g.cell_of(qx, 0), cj = g.cell_of(qy, 1), ck = g.cell_of(qz, 2);
+  // The query's distance to the faces of its own cell: every cell of ring r + 1 is at least
+  // r cells and this far away.
+  double margin = std::numeric_limits<double>::infinity();
+  {
+    const double q[3] = {qx, qy, qz};
+    const int c[3] = {ci, cj, ck};
+    for (int a = 0; a < 3; ++a) {
+      const double below = q[a] - (lo[a] + c[a] * cell), above = lo[a] + (c[a] + 1) * cell - q[a];
+      margin = std::min({margin, std::max(below, 0.0), std::max(above, 0.0)});
+    }
+  }
+  const double reach2 = reach * reach;
+  double best = reach2;
+  std::uint32_t best_i = kNoPoint;
+  // Rings beyond reach + one cell cannot hold a point within reach.
+  const int max_ring = std::min(n.maxCoeff(), static_cast<int>(std::ceil(reach / cell)) + 1);
+  for (int r = 0; r <= max_ring; ++r) {
+    for (int k = ck - r; k <= ck + r; ++k) {
+      if (k < 0 || k >= n.z()) continue;
+      for (int j = cj - r; j <= cj + r; ++j) {
+        if (j < 0 || j >= n.y()) continue;
+        const bool face = std::abs(k - ck) == r || std::abs(j - cj) == r;
+        for (int i = ci - r; i <= ci + r; i += (face || r == 0) ? 1 : 2 * r) {
+          if (i < 0 || i >= n.x()) continue;
+          const std::size_t c = static_cast<std::size_t>(i) + n.x() * (j + n.y() * k);
+          if (start[c] == start[c + 1]) continue;
+          // A cell farther than the best so far cannot hold the nearest point (the margin
+          // keeps ties with a lower index, whatever the rounding).
+          const double bx = std::max({lo[0] + i * cell - qx, qx - lo[0] - (i + 1) * cell, 0.0});
+          const double by = std::max({lo[1] + j * cell - qy, qy - lo[1] - (j + 1) * cell, 0.0});
+          const double bz = std::max({lo[2] + k * cell - qz, qz - lo[2] - (k + 1) * cell, 0.0});
+          if (bx * bx + by * by + bz * bz > best * (1 + 1e-9)) continue;
+          const double* p = g.xyz + 3 * std::size_t(start[c]);
+          for (std::uint32_t e = start[c]; e < start[c + 1]; ++e, p += 3) {
+            const double dx = p[0] - qx, dy = p[1] - qy, dz = p[2] - qz;
+            const double d = dx * dx + dy * dy + dz * dz;
+            if (d < best || (d == best && best_i != kNoPoint && g.order[e] < best_i)) {
+              best = d;
+              best_i = g.order[e];
             }
           }
         }
-        // Cells of the next ring lie at least r cells and the margin from the query.
-        const double bound = r * cell + margin;
-        if (best_i != kNone && best <= bound * bound) break;
       }
-      nearest[m] = best_i;
-      dist2[m] = best;
     }
+    // Cells of the next ring lie at least r cells and the margin from the query.
+    const double bound = r * cell + margin;
+    if (best_i != kNoPoint && best <= bound * bound) break;
+  }
+  *dist2 = best;
+  return best_i;
+}
+
+}  // namespace
+
+double chamfer_term(const FitProblem& problem, const Points& points, int L, double length_scale,
+                    double scale, Points* gradient, double reach) {
+  check_points(points, L, "chamfer_term");
+  const Eigen::Index M = problem.surface_samples.rows(), P = points.rows();
+  if (M == 0 || P == 0) return 0.0;
+  const PointGrid grid = sorted_point_grid(points, reach);
+  std::vector<std::uint32_t> nearest(static_cast<std::size_t>(M));
+  std::vector<double> dist2(static_cast<std::size_t>(M));
+  tbb::parallel_for(tbb::blocked_range<Eigen::Index>(0, M, 64), [&](const auto& range) {
+    for (Eigen::Index m = range.begin(); m != range.end(); ++m)
+      nearest[m] = nearest_point(grid, problem.surface_samples(m, 0), problem.surface_samples(m, 1),
+                                 problem.surface_samples(m, 2), reach, &dist2[m]);
   });
   const double inv = 1.0 / (length_scale * length_scale * M);
   if (gradient)
     for (Eigen::Index m = 0; m < M; ++m) {
-      if (nearest[m] == kNone || nearest[m] % L == 0) continue;  // nothing near, or a root
+      if (nearest[m] == kNoPoint || nearest[m] % L == 0) continue;  // nothing near, or a root
       gradient->row(nearest[m]) +=
           (scale * 2 * inv) * (points.row(nearest[m]) - problem.surface_samples.row(m));
     }
