@@ -264,14 +264,8 @@ struct TileScratch {
   BlockResult result;
 };
 
-}  // namespace
-
-double orientation_float_error_bound() {
-  return kFloatErrorBound;
-}
-
-OrientationMap orientation_map_from_band(const FloatImage& band,
-                                         const OrientationOptions& options) {
+// orientation_map_from_band's input checks: size, samples, mask and tile size.
+void check_band_input(const FloatImage& band, const OrientationOptions& options) {
   if (band.width <= 0 || band.height <= 0)
     throw std::invalid_argument("orientation map: empty image");
   if (band.pixels.size() != band.pixel_count())
@@ -289,14 +283,171 @@ OrientationMap orientation_map_from_band(const FloatImage& band,
                                 " is not in 16..4096");
   for (float v : band.pixels)
     if (!std::isfinite(v)) throw std::invalid_argument("orientation map: non-finite sample");
+}
 
+// What every tile of one map shares.
+struct MapJob {
+  const FloatImage& band;
+  const OrientationOptions& options;
+  const Plan& plan;
+  Kernels kernels;
+  int tile, tiles_x;
+  float margin_scale;
+  OrientationMap& map;
+};
+
+// One tile's place in the image: its first pixel, size, blocks and the haloed buffer's shape.
+struct TileShape {
+  int tx0, ty0, tw, th, blocks, ts, rows;
+};
+
+TileShape tile_shape(const MapJob& job, std::size_t index) {
+  TileShape t;
+  t.tx0 = static_cast<int>(index % job.tiles_x) * job.tile;
+  t.ty0 = static_cast<int>(index / job.tiles_x) * job.tile;
+  t.tw = std::min(job.tile, job.band.width - t.tx0);
+  t.th = std::min(job.tile, job.band.height - t.ty0);
+  t.blocks = (t.tw + kBlock - 1) / kBlock;
+  t.ts = t.blocks * kBlock + 2 * kHalo;
+  t.rows = t.th + 2 * kHalo;
+  return t;
+}
+
+// Whether the tile has no pixel inside the mask (then it is skipped).
+bool tile_outside_mask(const MaskImage& mask, const TileShape& t) {
+  bool any = false;
+  for (int y = t.ty0; y < t.ty0 + t.th && !any; ++y)
+    for (int x = t.tx0; x < t.tx0 + t.tw && !any; ++x) any = mask.inside(x, y);
+  return !any;
+}
+
+// The tile with its halo into s.tile, read periodically over the whole image (the reference's
+// border), and its column energies into s.energy; the other buffers sized.
+void load_haloed_tile(const MapJob& job, const TileShape& t, TileScratch& s) {
+  const int W = job.band.width, H = job.band.height;
+  s.tile.resize(static_cast<std::size_t>(t.rows) * t.ts);
+  s.columns.resize(t.ts);
+  for (int c = 0; c < t.ts; ++c) s.columns[c] = wrap(t.tx0 - kHalo + c, W);
+  for (int r = 0; r < t.rows; ++r) {
+    const float* src =
+        job.band.pixels.data() + static_cast<std::size_t>(wrap(t.ty0 - kHalo + r, H)) * W;
+    float* dst = s.tile.data() + static_cast<std::size_t>(r) * t.ts;
+    for (int c = 0; c < t.ts; ++c) dst[c] = src[s.columns[c]];
+  }
+  s.energy.resize(static_cast<std::size_t>(t.th) * t.ts);
+  job.kernels.column_energy(s.tile.data(), t.ts, t.th, s.energy.data());
+  s.sums.resize(static_cast<std::size_t>(job.plan.sum_rows) * kBlock);
+  s.q.resize(static_cast<std::size_t>(kOrientationBins) * kBlock);
+  s.f.resize(static_cast<std::size_t>(kOrientationBins) * kBlock);
+}
+
+// One pixel's bin, peak and eq. 1 sums, for pixel i of the block at tile column xb, row y.
+struct PixelResult {
+  int bin;
+  float peak;
+  double weighted, sum;
+};
+
+// The candidates within the rounding margin of the float maximum evaluated exactly, the lowest
+// bin winning a tie like the direct method's first-maximum rule; the sums redone with them.
+PixelResult settle_tie(const TileScratch& s, int ts, int xb, int y, int i) {
+  const BlockResult& r = s.result;
+  PixelResult out{static_cast<int>(r.bin[i]), r.peak[i], r.weighted[i], r.sum[i]};
+  const float threshold = r.peak[i] - s.margin[i];
+  double best = -1.0;
+  std::vector<std::pair<int, double>> exact;
+  for (int b = 0; b < kOrientationBins; ++b)
+    if (s.f[b * kBlock + i] >= threshold) {
+      const double v = std::abs(exact_response(s.tile.data(), ts, xb + i, y, b));
+      exact.emplace_back(b, v);
+      if (v > best) best = v, out.bin = b;
+    }
+  out.peak = static_cast<float>(best);
+  out.sum = 0.0;
+  out.weighted = 0.0;
+  std::size_t e = 0;
+  for (int b = 0; b < kOrientationBins; ++b) {
+    double f = s.f[b * kBlock + i];
+    if (e < exact.size() && exact[e].first == b) f = exact[e++].second;
+    int d = std::abs(out.bin - b);
+    d = std::min(d, kOrientationBins - d);
+    out.sum += f;
+    out.weighted += f * d * d;
+  }
+  return out;
+}
+
+// The block's first n pixels (from image index row0) into the map, from the kernels' result:
+// masked pixels are left as they are, near-ties settled when asked.
+void write_block(const MapJob& job, const TileScratch& s, int ts, int xb, int y, int n,
+                 std::size_t row0) {
+  constexpr double kDegToRad2 = (std::numbers::pi / 180.0) * (std::numbers::pi / 180.0);
+  const OrientationOptions& options = job.options;
+  const MaskImage* mask = options.mask;
+  OrientationMap& map = job.map;
+  const BlockResult& r = s.result;
+  for (int i = 0; i < n; ++i) {
+    const std::size_t o = row0 + i;
+    if (mask && mask->pixels[o] <= 127) continue;
+    PixelResult px{static_cast<int>(r.bin[i]), r.peak[i], r.weighted[i], r.sum[i]};
+    // Another bin within twice the rounding bound of the maximum may be the true maximum.
+    // When twice the bound is below tie_tolerance times the (lower bound of the) true
+    // maximum, any such bin is a near-tie the float path may resolve either way; otherwise
+    // the candidates are evaluated exactly.
+    const double margin = s.margin[i];
+    if (options.settle_ties && r.close[i] > 1.5f &&
+        margin > options.tie_tolerance * (r.peak[i] - 0.5 * margin))
+      px = settle_tie(s, ts, xb, y, i);
+    map.bins[o] = static_cast<std::uint8_t>(px.bin);
+    map.variance[o] =
+        px.sum > 0.0 ? static_cast<float>(px.weighted / px.sum * kDegToRad2) : kMaskedVariance;
+    if (options.keep_peak) map.peak[o] = px.peak;
+  }
+}
+
+// Every block of kBlock pixels of tile `index` with a pixel inside the mask: the orbit sums,
+// the matrix product, the rounding margins and the reduction, written to the map.
+void process_tile(const MapJob& job, std::size_t index, TileScratch& s) {
+  const TileShape t = tile_shape(job, index);
+  const MaskImage* mask = job.options.mask;
+  if (mask && tile_outside_mask(*mask, t)) return;
+  load_haloed_tile(job, t, s);
+  const Plan& p = job.plan;
+  const Kernels& kern = job.kernels;
+  const int W = job.band.width;
+  for (int y = 0; y < t.th; ++y) {
+    for (int bx = 0; bx < t.blocks; ++bx) {
+      const int xb = bx * kBlock;
+      const int n = std::min(kBlock, t.tw - xb);
+      const std::size_t row0 = static_cast<std::size_t>(t.ty0 + y) * W + t.tx0 + xb;
+      if (mask) {
+        bool any = false;
+        for (int i = 0; i < n && !any; ++i) any = mask->pixels[row0 + i] > 127;
+        if (!any) continue;
+      }
+      kern.build_sums(p, s.tile.data(), t.ts, y, xb, s.sums.data());
+      kern.multiply(p, s.sums.data(), s.q.data());
+      kern.block_margin(s.energy.data() + static_cast<std::size_t>(y) * t.ts, xb, job.margin_scale,
+                        s.margin);
+      kern.reduce(p, s.q.data(), s.margin, s.f.data(), s.result);
+      write_block(job, s, t.ts, xb, y, n, row0);
+    }
+  }
+}
+
+}  // namespace
+
+double orientation_float_error_bound() {
+  return kFloatErrorBound;
+}
+
+OrientationMap orientation_map_from_band(const FloatImage& band,
+                                         const OrientationOptions& options) {
+  check_band_input(band, options);
   const Plan& p = plan();
-  const Kernels kern = kernels_for(options.simd);
   const int W = band.width, H = band.height, tile = options.tile_size;
   const int tiles_x = (W + tile - 1) / tile, tiles_y = (H + tile - 1) / tile;
   const std::size_t tile_count = static_cast<std::size_t>(tiles_x) * tiles_y;
-  const float margin_scale = static_cast<float>(2.0 * kFloatErrorBound * p.max_kernel_norm);
-  constexpr double kDegToRad2 = (std::numbers::pi / 180.0) * (std::numbers::pi / 180.0);
 
   OrientationMap map;
   map.width = W;
@@ -304,104 +455,19 @@ OrientationMap orientation_map_from_band(const FloatImage& band,
   fresh(map.bins, map.pixel_count(), std::uint8_t{0});
   fresh(map.variance, map.pixel_count(), kMaskedVariance);
   if (options.keep_peak) fresh(map.peak, map.pixel_count(), 0.0f);
+  const MapJob job{band,
+                   options,
+                   p,
+                   kernels_for(options.simd),
+                   tile,
+                   tiles_x,
+                   static_cast<float>(2.0 * kFloatErrorBound * p.max_kernel_norm),
+                   map};
 
   std::atomic<std::size_t> done{0};
   std::atomic<bool> cancelled{false};
   std::mutex progress_mutex;
   const std::thread::id caller = std::this_thread::get_id();
-
-  auto process_tile = [&](std::size_t index, TileScratch& s) {
-    const int tx0 = static_cast<int>(index % tiles_x) * tile;
-    const int ty0 = static_cast<int>(index / tiles_x) * tile;
-    const int tw = std::min(tile, W - tx0), th = std::min(tile, H - ty0);
-    const int blocks = (tw + kBlock - 1) / kBlock;
-    const int ts = blocks * kBlock + 2 * kHalo;
-    const int rows = th + 2 * kHalo;
-
-    // Skip tiles entirely outside the mask.
-    if (mask) {
-      bool any = false;
-      for (int y = ty0; y < ty0 + th && !any; ++y)
-        for (int x = tx0; x < tx0 + tw && !any; ++x) any = mask->inside(x, y);
-      if (!any) return;
-    }
-    // The tile with its halo, read periodically over the whole image (the reference's border).
-    s.tile.resize(static_cast<std::size_t>(rows) * ts);
-    s.columns.resize(ts);
-    for (int c = 0; c < ts; ++c) s.columns[c] = wrap(tx0 - kHalo + c, W);
-    for (int r = 0; r < rows; ++r) {
-      const float* src =
-          band.pixels.data() + static_cast<std::size_t>(wrap(ty0 - kHalo + r, H)) * W;
-      float* dst = s.tile.data() + static_cast<std::size_t>(r) * ts;
-      for (int c = 0; c < ts; ++c) dst[c] = src[s.columns[c]];
-    }
-    s.energy.resize(static_cast<std::size_t>(th) * ts);
-    kern.column_energy(s.tile.data(), ts, th, s.energy.data());
-    s.sums.resize(static_cast<std::size_t>(p.sum_rows) * kBlock);
-    s.q.resize(static_cast<std::size_t>(kOrientationBins) * kBlock);
-    s.f.resize(static_cast<std::size_t>(kOrientationBins) * kBlock);
-
-    for (int y = 0; y < th; ++y) {
-      for (int bx = 0; bx < blocks; ++bx) {
-        const int xb = bx * kBlock;
-        const int n = std::min(kBlock, tw - xb);
-        const std::size_t row0 = static_cast<std::size_t>(ty0 + y) * W + tx0 + xb;
-        if (mask) {
-          bool any = false;
-          for (int i = 0; i < n && !any; ++i) any = mask->pixels[row0 + i] > 127;
-          if (!any) continue;
-        }
-        kern.build_sums(p, s.tile.data(), ts, y, xb, s.sums.data());
-        kern.multiply(p, s.sums.data(), s.q.data());
-        kern.block_margin(s.energy.data() + static_cast<std::size_t>(y) * ts, xb, margin_scale,
-                          s.margin);
-        kern.reduce(p, s.q.data(), s.margin, s.f.data(), s.result);
-        const BlockResult& r = s.result;
-        for (int i = 0; i < n; ++i) {
-          const std::size_t o = row0 + i;
-          if (mask && mask->pixels[o] <= 127) continue;
-          int bin = static_cast<int>(r.bin[i]);
-          float peak = r.peak[i];
-          double weighted = r.weighted[i], sum = r.sum[i];
-          // Another bin within twice the rounding bound of the maximum may be the true maximum.
-          // When twice the bound is below tie_tolerance times the (lower bound of the) true
-          // maximum, any such bin is a near-tie the float path may resolve either way; otherwise
-          // the candidates are evaluated exactly, the lowest bin winning a tie like the direct
-          // method's first-maximum rule.
-          const double margin = s.margin[i];
-          if (options.settle_ties && r.close[i] > 1.5f &&
-              margin > options.tie_tolerance * (r.peak[i] - 0.5 * margin)) {
-            const float threshold = r.peak[i] - s.margin[i];
-            double best = -1.0;
-            std::vector<std::pair<int, double>> exact;
-            for (int b = 0; b < kOrientationBins; ++b)
-              if (s.f[b * kBlock + i] >= threshold) {
-                const double v = std::abs(exact_response(s.tile.data(), ts, xb + i, y, b));
-                exact.emplace_back(b, v);
-                if (v > best) best = v, bin = b;
-              }
-            peak = static_cast<float>(best);
-            sum = 0.0;
-            weighted = 0.0;
-            std::size_t e = 0;
-            for (int b = 0; b < kOrientationBins; ++b) {
-              double f = s.f[b * kBlock + i];
-              if (e < exact.size() && exact[e].first == b) f = exact[e++].second;
-              int d = std::abs(bin - b);
-              d = std::min(d, kOrientationBins - d);
-              sum += f;
-              weighted += f * d * d;
-            }
-          }
-          map.bins[o] = static_cast<std::uint8_t>(bin);
-          map.variance[o] =
-              sum > 0.0 ? static_cast<float>(weighted / sum * kDegToRad2) : kMaskedVariance;
-          if (options.keep_peak) map.peak[o] = peak;
-        }
-      }
-    }
-  };
-
   // Buffers are reused by every tile a thread processes: fresh ones per tile would cost page
   // faults and zero-filling comparable to a tenth of the work.
   tbb::enumerable_thread_specific<TileScratch> scratches;
@@ -411,7 +477,7 @@ OrientationMap orientation_map_from_band(const FloatImage& band,
                         TileScratch& scratch = scratches.local();
                         for (std::size_t t = range.begin(); t < range.end(); ++t) {
                           if (cancelled.load(std::memory_order_relaxed)) return;
-                          process_tile(t, scratch);
+                          process_tile(job, t, scratch);
                           const std::size_t n = done.fetch_add(1) + 1;
                           if (options.progress && std::this_thread::get_id() == caller) {
                             std::lock_guard<std::mutex> lock(progress_mutex);
