@@ -223,37 +223,27 @@ void check_options(const HairVolumeOptions& o) {
   if (o.max_nodes < 8) throw std::invalid_argument("HairVolumeOptions: max_nodes too small");
 }
 
-}  // namespace
-
-HairVolume build_hair_volume(const MeshData& head, const StrandSetData& strands,
-                             const HairVolumeOptions& options) {
-  check_options(options);
-  const std::string problem = strands.validate();
-  if (!problem.empty()) throw std::invalid_argument("build_hair_volume: strands: " + problem);
-  if (strands.point_count() == 0) throw std::invalid_argument("build_hair_volume: no strands");
-  if (head.mesh.n_faces() == 0) throw std::invalid_argument("build_hair_volume: empty head mesh");
-
-  // The head is borrowed for the duration of the build only.
-  SurfaceQuery head_query(
-      {SurfaceMesh{std::shared_ptr<const MeshData>(std::shared_ptr<const MeshData>(), &head)}});
-  if (!head_query.is_closed(0))
-    throw std::invalid_argument(
-        "build_hair_volume: the head mesh is not closed (it has boundary "
-        "edges), so it has no inside");
-
-  Vec3 head_lo = Vec3::Constant(std::numeric_limits<float>::max()), head_hi = -head_lo;
+// The head's bounding box; refuses a non-finite vertex.
+void head_box(const MeshData& head, Vec3* lo, Vec3* hi) {
+  *lo = Vec3::Constant(std::numeric_limits<float>::max());
+  *hi = -*lo;
   for (const auto vh : head.mesh.vertices()) {
     const auto& q = head.mesh.point(vh);
     const Vec3 p(q[0], q[1], q[2]);
     if (!p.allFinite())
       throw std::invalid_argument("build_hair_volume: head vertex " + std::to_string(vh.idx()) +
                                   " is not finite");
-    head_lo = head_lo.cwiseMin(p);
-    head_hi = head_hi.cwiseMax(p);
+    *lo = lo->cwiseMin(p);
+    *hi = hi->cwiseMax(p);
   }
+}
+
+// The lattice over head and strands, padded by the closing radius, the margin and three cells
+// (so that every boundary node lies outside both parts); refuses one above options.max_nodes.
+Lattice volume_lattice(const Vec3& head_lo, const Vec3& head_hi, const StrandSetData& strands,
+                       const HairVolumeOptions& options) {
   const Vec3 strand_lo = strands.positions.colwise().minCoeff().transpose();
   const Vec3 strand_hi = strands.positions.colwise().maxCoeff().transpose();
-
   Lattice g;
   g.h = options.cell;
   const float pad = options.closing_radius + options.margin + 3.0f * g.h;
@@ -270,13 +260,12 @@ HairVolume build_hair_volume(const MeshData& head, const StrandSetData& strands,
                                   std::to_string(options.max_nodes) + " nodes");
     g.n[d] = static_cast<int>(n);
   }
+  return g;
+}
+
+// Solid hair: the closing of strands and head, less what closing the bare head alone fills.
+Mask hair_solid(const Mask& strand, const Mask& head_in, const Lattice& g, float radius) {
   const std::size_t N = g.nodes();
-
-  const Mask head_in = inside_head(head_query, g, head_lo, head_hi);
-  const Mask strand = strand_cells(strands, g);
-  const float radius = options.closing_radius / g.h;
-
-  // Solid hair: the closing of strands and head, less what closing the bare head alone fills.
   Mask with_head(N);
   for (std::size_t i = 0; i < N; ++i) with_head[i] = strand[i] || head_in[i];
   const Mask closed_all = closing(with_head, g, radius);
@@ -284,22 +273,23 @@ HairVolume build_hair_volume(const MeshData& head, const StrandSetData& strands,
   Mask solid(N);
   for (std::size_t i = 0; i < N; ++i)
     solid[i] = (closed_all[i] && !closed_head[i]) || (strand[i] && !head_in[i]);
+  return solid;
+}
 
-  // Offset of the solid by the margin: distance to the nearest solid node, less the margin.
+// Per node, the hair's signed distance (the solid offset by the margin: distance to the
+// nearest solid node, less the margin) into hair_d and the head's into head_d: a voxel
+// estimate, made exact within two cells of the head where the surface or the containment of
+// fibres reads it (the estimate is within a cell of the truth).
+void hair_and_head_distances(const Mask& solid, const Mask& head_in, const Lattice& g,
+                             const SurfaceQuery& head_query, const HairVolumeOptions& options,
+                             float* hair_d, float* head_d) {
+  const std::size_t N = g.nodes();
   const std::vector<float> to_solid = squared_distance_transform(solid, g.n[0], g.n[1], g.n[2]);
-  // Head signed distance: a voxel estimate first, made exact near the surface.
   const std::vector<float> to_head_in = squared_distance_transform(head_in, g.n[0], g.n[1], g.n[2]);
   Mask head_out(N);
   for (std::size_t i = 0; i < N; ++i) head_out[i] = !head_in[i];
   const std::vector<float> to_head_out =
       squared_distance_transform(head_out, g.n[0], g.n[1], g.n[2]);
-
-  HairVolume volume;
-  volume.head_distance.allocate(g.origin, g.h, g.n[0], g.n[1], g.n[2]);
-  float* head_d = volume.head_distance.values.get();
-  std::vector<float> hair_d(N);
-  // Exact distances where the surface or the containment of fibres reads them: within two
-  // cells of the head (the voxel estimate is within a cell of the truth).
   const float band = 2.0f * g.h;
   tbb::parallel_for(tbb::blocked_range<int>(0, g.n[2]), [&](const tbb::blocked_range<int>& r) {
     for (int k = r.begin(); k < r.end(); ++k)
@@ -317,36 +307,27 @@ HairVolume build_hair_volume(const MeshData& head, const StrandSetData& strands,
           head_d[n] = d;
         }
   });
+}
 
-  // Outer surface: hair solid united with the head. Zero values would pinch the surface through
-  // a node; they are nudged outside.
-  ScalarGrid outer;
-  outer.allocate(g.origin, g.h, g.n[0], g.n[1], g.n[2]);
-  volume.field.allocate(g.origin, g.h, g.n[0], g.n[1], g.n[2]);
-  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, N, 1 << 14), [&](const auto& r) {
-    for (std::size_t n = r.begin(); n < r.end(); ++n) {
-      float o = std::min(hair_d[n], head_d[n]);
-      if (o == 0.0f) o = 1e-9f;
-      outer.values[n] = o;
-      volume.field.values[n] = std::max(hair_d[n], -head_d[n]);
-    }
-  });
-  keep_one_piece(g, outer.values.get(), volume.field.values.get());
-  volume.field_cell_max.assign(N, std::numeric_limits<float>::infinity());
+// The largest field value at the corners of each cell (indexed by its lowest node), +inf for
+// the nodes on the far faces, so that a cell wholly outside is skipped in one read.
+void field_cell_maxima(const Lattice& g, HairVolume* volume) {
+  volume->field_cell_max.assign(g.nodes(), std::numeric_limits<float>::infinity());
   tbb::parallel_for(tbb::blocked_range<int>(0, g.n[2] - 1), [&](const tbb::blocked_range<int>& r) {
-    const float* f = volume.field.values.get();
+    const float* f = volume->field.values.get();
     const std::size_t sy = static_cast<std::size_t>(g.n[0]), sz = sy * g.n[1];
     for (int k = r.begin(); k < r.end(); ++k)
       for (int j = 0; j + 1 < g.n[1]; ++j)
         for (int i = 0; i + 1 < g.n[0]; ++i) {
           const std::size_t n = g.index(i, j, k);
-          volume.field_cell_max[n] = std::max({f[n], f[n + 1], f[n + sy], f[n + sy + 1], f[n + sz],
-                                               f[n + sz + 1], f[n + sz + sy], f[n + sz + sy + 1]});
+          volume->field_cell_max[n] = std::max({f[n], f[n + 1], f[n + sy], f[n + sy + 1], f[n + sz],
+                                                f[n + sz + 1], f[n + sz + sy], f[n + sz + sy + 1]});
         }
   });
-  // Every boundary node is outside both parts (the padding exceeds closing radius + margin).
-  const IsoSurface iso = extract_iso_surface(outer);
+}
 
+// The marching-cubes surface as a mesh; a non-manifold triangle is a bug, so it throws.
+std::shared_ptr<MeshData> surface_mesh(const IsoSurface& iso) {
   auto surface = std::make_shared<MeshData>();
   TriMesh& mesh = surface->mesh;
   mesh.reserve(iso.points.size(), iso.points.size() + iso.triangles.size() + 16,
@@ -358,8 +339,14 @@ HairVolume build_hair_volume(const MeshData& head, const StrandSetData& strands,
   for (const auto& t : iso.triangles)
     if (!mesh.add_face(handles[t[0]], handles[t[1]], handles[t[2]]).is_valid())
       throw std::runtime_error("build_hair_volume: marching produced a non-manifold triangle");
+  return surface;
+}
 
-  // Labels: Hair where the hair solid forms the surface, else the head's label there.
+// Labels of the surface's vertices: Hair where the hair solid forms the surface, else the
+// head's label there (the nearest corner of the nearest head face).
+void label_surface(const IsoSurface& iso, const Lattice& g, const std::vector<float>& hair_d,
+                   const MeshData& head, const SurfaceQuery& head_query, const HairVolume& volume,
+                   MeshData* surface) {
   ScalarGrid hair_grid;
   hair_grid.allocate(g.origin, g.h, g.n[0], g.n[1], g.n[2]);
   std::copy(hair_d.begin(), hair_d.end(), hair_grid.values.get());
@@ -386,6 +373,59 @@ HairVolume build_hair_volume(const MeshData& head, const StrandSetData& strands,
       }
     }
   });
+}
+
+}  // namespace
+
+HairVolume build_hair_volume(const MeshData& head, const StrandSetData& strands,
+                             const HairVolumeOptions& options) {
+  check_options(options);
+  const std::string problem = strands.validate();
+  if (!problem.empty()) throw std::invalid_argument("build_hair_volume: strands: " + problem);
+  if (strands.point_count() == 0) throw std::invalid_argument("build_hair_volume: no strands");
+  if (head.mesh.n_faces() == 0) throw std::invalid_argument("build_hair_volume: empty head mesh");
+
+  // The head is borrowed for the duration of the build only.
+  SurfaceQuery head_query(
+      {SurfaceMesh{std::shared_ptr<const MeshData>(std::shared_ptr<const MeshData>(), &head)}});
+  if (!head_query.is_closed(0))
+    throw std::invalid_argument(
+        "build_hair_volume: the head mesh is not closed (it has boundary "
+        "edges), so it has no inside");
+  Vec3 head_lo, head_hi;
+  head_box(head, &head_lo, &head_hi);
+  const Lattice g = volume_lattice(head_lo, head_hi, strands, options);
+  const std::size_t N = g.nodes();
+
+  const Mask head_in = inside_head(head_query, g, head_lo, head_hi);
+  const Mask strand = strand_cells(strands, g);
+  const Mask solid = hair_solid(strand, head_in, g, options.closing_radius / g.h);
+
+  HairVolume volume;
+  volume.head_distance.allocate(g.origin, g.h, g.n[0], g.n[1], g.n[2]);
+  float* head_d = volume.head_distance.values.get();
+  std::vector<float> hair_d(N);
+  hair_and_head_distances(solid, head_in, g, head_query, options, hair_d.data(), head_d);
+
+  // Outer surface: hair solid united with the head. Zero values would pinch the surface through
+  // a node; they are nudged outside.
+  ScalarGrid outer;
+  outer.allocate(g.origin, g.h, g.n[0], g.n[1], g.n[2]);
+  volume.field.allocate(g.origin, g.h, g.n[0], g.n[1], g.n[2]);
+  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, N, 1 << 14), [&](const auto& r) {
+    for (std::size_t n = r.begin(); n < r.end(); ++n) {
+      float o = std::min(hair_d[n], head_d[n]);
+      if (o == 0.0f) o = 1e-9f;
+      outer.values[n] = o;
+      volume.field.values[n] = std::max(hair_d[n], -head_d[n]);
+    }
+  });
+  keep_one_piece(g, outer.values.get(), volume.field.values.get());
+  field_cell_maxima(g, &volume);
+  // Every boundary node is outside both parts (the padding exceeds closing radius + margin).
+  const IsoSurface iso = extract_iso_surface(outer);
+  std::shared_ptr<MeshData> surface = surface_mesh(iso);
+  label_surface(iso, g, hair_d, head, head_query, volume, surface.get());
   surface->update_normals();
   volume.surface = std::move(surface);
   return volume;
