@@ -373,9 +373,11 @@ FibreBinding bind_fibres(const ScalpSamples& roots, const PointMatrix& guide_roo
   return b;
 }
 
-StrandSetData interpolate_fibres(const ScalpSamples& roots, const FibreBinding& binding,
-                                 const GuideShapes& guides, const FibreOptions& options,
-                                 const geom::HairVolume* volume) {
+namespace {
+
+// interpolate_fibres' argument checks: sizes that agree, options in range, guides that exist.
+void check_fibre_args(const ScalpSamples& roots, const FibreBinding& binding,
+                      const GuideShapes& guides, const FibreOptions& options) {
   const std::size_t S = roots.size();
   const std::uint32_t N = options.points;
   check(N >= 2 && N <= 65535, "points must be in [2, 65535]");
@@ -405,7 +407,89 @@ StrandSetData interpolate_fibres(const ScalpSamples& roots, const FibreBinding& 
     for (int i = 0; i < FibreBinding::kMaxGuides; ++i)
       if (binding.guides[s][i] >= G || binding.nearest[s] >= G)
         throw std::invalid_argument("interpolate_fibres: binding refers to a missing guide");
+}
 
+// A fibre's guides with a positive weight: their local curves, weights and the blended length.
+struct FibreGuides {
+  int used = 0;
+  const float* L[FibreBinding::kMaxGuides];
+  float W[FibreBinding::kMaxGuides];
+  float length = 0;
+};
+
+FibreGuides fibre_guides(const FibreBinding& binding, const GuideShapes& guides, std::size_t s) {
+  const std::uint32_t N = guides.points;
+  const auto& gi = binding.guides[s];
+  const auto& wi = binding.weights[s];
+  FibreGuides f;
+  for (int i = 0; i < FibreBinding::kMaxGuides; ++i) {
+    if (!(wi[i] > 0)) continue;
+    f.L[f.used] = guides.local.data() + 3 * static_cast<std::size_t>(gi[i]) * N;
+    f.W[f.used] = wi[i];
+    f.length += wi[i] * guides.lengths[static_cast<Eigen::Index>(gi[i])];
+    ++f.used;
+  }
+  return f;
+}
+
+// A fibre's random length scale and frizz knots, from the fibre's own stream (so fibres do not
+// depend on the threads): one draw for the length, then three per knot.
+struct FibreNoise {
+  float scale = 1.0f;
+  int knot_count = 0;
+  Vec3 knots[kMaxKnots];
+};
+
+void draw_noise(const FibreOptions& options, std::size_t s, float length, FibreNoise* n) {
+  n->scale = 1.0f;
+  n->knot_count = 0;
+  const bool frizz = options.frizz > 0;
+  const bool vary = options.length_variation > 0;
+  if (!(vary || frizz)) return;
+  synthetic::Rng rng(options.seed, static_cast<std::uint64_t>(s));
+  const float u = rng.symmetric();
+  if (vary) n->scale = 1.0f + options.length_variation * u;
+  if (frizz) {
+    const float span = length * n->scale / options.frizz_wavelength;
+    n->knot_count = std::clamp(static_cast<int>(std::ceil(span)) + 2, 2, kMaxKnots);
+    for (int q = 0; q < n->knot_count; ++q) {
+      const float x = rng.symmetric(), y = rng.symmetric(), z = rng.symmetric();
+      n->knots[q] = Vec3(x, y, z);
+    }
+  }
+}
+
+// The guides' blend at point k in the root frame: at guide point j = k, or with a length scale
+// between guide points j and j + 1 (fraction a).
+inline Vec3 blended_local(const FibreGuides& f, int j, float a) {
+  float lx = 0, ly = 0, lz = 0;
+  if (a == 0.0f) {
+    for (int i = 0; i < f.used; ++i) {
+      const float* q = f.L[i] + 3 * j;
+      lx += f.W[i] * q[0];
+      ly += f.W[i] * q[1];
+      lz += f.W[i] * q[2];
+    }
+  } else {
+    const float b = 1.0f - a;
+    for (int i = 0; i < f.used; ++i) {
+      const float* q = f.L[i] + 3 * j;
+      lx += f.W[i] * (b * q[0] + a * q[3]);
+      ly += f.W[i] * (b * q[1] + a * q[4]);
+      lz += f.W[i] * (b * q[2] + a * q[5]);
+    }
+  }
+  return Vec3(lx, ly, lz);
+}
+
+}  // namespace
+
+StrandSetData interpolate_fibres(const ScalpSamples& roots, const FibreBinding& binding,
+                                 const GuideShapes& guides, const FibreOptions& options,
+                                 const geom::HairVolume* volume) {
+  check_fibre_args(roots, binding, guides, options);
+  const std::size_t S = roots.size();
+  const std::uint32_t N = options.points;
   StrandSetData out;
   out.offsets.resize(S + 1);
   for (std::size_t s = 0; s <= S; ++s) out.offsets[s] = static_cast<std::uint32_t>(s * N);
@@ -421,7 +505,6 @@ StrandSetData interpolate_fibres(const ScalpSamples& roots, const FibreBinding& 
   const bool frizz = options.frizz > 0;
   const bool vary = options.length_variation > 0;
   const float inv_last = 1.0f / static_cast<float>(N - 1);
-  const float* local = guides.local.data();
   const float* world = guides.world.data();
 
   tbb::parallel_for(tbb::blocked_range<std::size_t>(0, S, 64), [&](const auto& range) {
@@ -430,40 +513,16 @@ StrandSetData interpolate_fibres(const ScalpSamples& roots, const FibreBinding& 
       for (std::uint32_t k = 0; k < N; ++k)
         profile[k] =
             options.clump * std::pow(static_cast<float>(k) * inv_last, options.clump_profile);
-    Vec3 knots[kMaxKnots];
+    FibreNoise noise;
     for (std::size_t s = range.begin(); s < range.end(); ++s) {
       const Vec3 root = roots.positions.row(static_cast<Eigen::Index>(s)).transpose();
       const Mat3& R = binding.frames[s];
-      const auto& gi = binding.guides[s];
-      const auto& wi = binding.weights[s];
-      int used = 0;
-      const float* L[FibreBinding::kMaxGuides];
-      float W[FibreBinding::kMaxGuides];
-      float length = 0;
-      for (int i = 0; i < FibreBinding::kMaxGuides; ++i) {
-        if (!(wi[i] > 0)) continue;
-        L[used] = local + 3 * static_cast<std::size_t>(gi[i]) * N;
-        W[used] = wi[i];
-        length += wi[i] * guides.lengths[static_cast<Eigen::Index>(gi[i])];
-        ++used;
-      }
+      const FibreGuides fg = fibre_guides(binding, guides, s);
       const float* clump_curve = world + 3 * static_cast<std::size_t>(binding.nearest[s]) * N;
-
-      float scale = 1.0f;
-      int knot_count = 0;
-      if (vary || frizz) {
-        synthetic::Rng rng(options.seed, static_cast<std::uint64_t>(s));
-        const float u = rng.symmetric();
-        if (vary) scale = 1.0f + options.length_variation * u;
-        if (frizz) {
-          const float span = length * scale / options.frizz_wavelength;
-          knot_count = std::clamp(static_cast<int>(std::ceil(span)) + 2, 2, kMaxKnots);
-          for (int q = 0; q < knot_count; ++q) {
-            const float x = rng.symmetric(), y = rng.symmetric(), z = rng.symmetric();
-            knots[q] = Vec3(x, y, z);
-          }
-        }
-      }
+      draw_noise(options, s, fg.length, &noise);
+      const float scale = noise.scale;
+      const int knot_count = noise.knot_count;
+      const Vec3* knots = noise.knots;
 
       float* dst = out.positions.data() + 3 * s * N;
       for (std::uint32_t k = 0; k < N; ++k) {
@@ -477,24 +536,7 @@ StrandSetData interpolate_fibres(const ScalpSamples& roots, const FibreBinding& 
           j = static_cast<int>(k);
           a = 0.0f;
         }
-        float lx = 0, ly = 0, lz = 0;
-        if (a == 0.0f) {
-          for (int i = 0; i < used; ++i) {
-            const float* q = L[i] + 3 * j;
-            lx += W[i] * q[0];
-            ly += W[i] * q[1];
-            lz += W[i] * q[2];
-          }
-        } else {
-          const float b = 1.0f - a;
-          for (int i = 0; i < used; ++i) {
-            const float* q = L[i] + 3 * j;
-            lx += W[i] * (b * q[0] + a * q[3]);
-            ly += W[i] * (b * q[1] + a * q[4]);
-            lz += W[i] * (b * q[2] + a * q[5]);
-          }
-        }
-        Vec3 p = root + R * Vec3(lx, ly, lz);
+        Vec3 p = root + R * blended_local(fg, j, a);
         if (k == 0) {
           p = root;  // the root never leaves the scalp
         } else {
@@ -512,8 +554,8 @@ StrandSetData interpolate_fibres(const ScalpSamples& roots, const FibreBinding& 
             const int q = std::min(static_cast<int>(x), knot_count - 2);
             const float f = x - static_cast<float>(q);
             const float sm = f * f * (3.0f - 2.0f * f);
-            const Vec3 noise = knots[q] + sm * (knots[q + 1] - knots[q]);
-            p += (options.frizz * t) * (R * noise);
+            const Vec3 nz = knots[q] + sm * (knots[q + 1] - knots[q]);
+            p += (options.frizz * t) * (R * nz);
           }
           if (contain) contain->apply(p);
         }
