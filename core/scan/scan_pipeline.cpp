@@ -236,6 +236,130 @@ void fill_truth(ScanReport& report, const MeshData& mesh, const Eigen::Isometry3
   hair_p95 = 100 * e.hair.p95_m;
 }
 
+// The temporal average mesh and hair region of every view, in parallel; the first error is
+// reported once all are done.
+void average_views(const TofCapture& capture, ScanResult* result) {
+  const std::size_t r = capture.views.size();
+  result->views.resize(r);
+  std::vector<std::string> errors(r);
+  tbb::parallel_for(std::size_t(0), r, [&](std::size_t v) {
+    try {
+      result->views[v] = average_view_mesh(capture.views[v]);
+      label_hair_region(result->views[v]);
+    } catch (const std::invalid_argument& e) {
+      errors[v] = e.what();
+    }
+  });
+  for (const std::string& e : errors)
+    if (!e.empty()) throw std::invalid_argument(e);
+}
+
+// The views that take part in the refinement, with their meshes and poses.
+struct RegisteredViews {
+  std::vector<std::size_t> used;
+  std::vector<ViewMesh> meshes;
+  std::vector<Eigen::Isometry3d> poses;
+};
+
+// Rigid registration on the non-hair surface; views left out are reported, and at least two
+// must remain.
+RegisteredViews register_capture(const TofCapture& capture, const ScanOptions& options,
+                                 ScanResult* result) {
+  ScanReport& report = result->report;
+  MultiviewOptions mv;
+  mv.turn_step = options.turn_step_rad;
+  const MultiviewResult reg = register_views(result->views, mv);
+  result->registered = reg.registered;
+  for (const UnregisteredView& u : reg.unregistered) {
+    report.excluded_views.push_back(u.view);
+    report.warnings.push_back(capture.views[static_cast<std::size_t>(u.view)].name +
+                              " left out: " + u.reason);
+  }
+  RegisteredViews rv;
+  for (std::size_t v = 0; v < capture.views.size(); ++v)
+    if (reg.registered[v]) rv.used.push_back(v);
+  if (rv.used.size() < 2)
+    throw std::runtime_error("scan: only " + std::to_string(rv.used.size()) +
+                             " view(s) could be registered");
+  result->initial_poses = reg.camera_to_common;
+  for (std::size_t v : rv.used) {
+    rv.meshes.push_back(result->views[v]);
+    rv.poses.push_back(reg.camera_to_common[v]);
+  }
+  report.eps_before_cm = 100 * correspondence_epsilon(rv.meshes, rv.poses);
+  return rv;
+}
+
+// The energy of eq. 1-6 alternated with ICP: each iteration moves the points with the poses
+// fixed, then each view's pose (but the first) onto all the others with the meshes fixed; it
+// stops once a step barely lowers its own energy.
+void refine_views(const ScanOptions& options, const ScanProgress* progress, Stages& stages,
+                  RegisteredViews* rv, ScanReport* report) {
+  std::vector<ViewMesh>& meshes = rv->meshes;
+  std::vector<Eigen::Isometry3d>& poses = rv->poses;
+  DetailEnergySolver solver(meshes);
+  CorrespondenceOptions corr;
+  corr.max_distance = 0.03f;
+  corr.max_normal_angle = 0.8f;
+  IcpOptions icp;
+  icp.correspondence.max_distance = 0.02f;
+  icp.max_iterations = 10;
+  const int n = options.max_refine_iterations;
+  for (int k = 0; k < n; ++k) {
+    stages.check_cancel();
+    const int ramp = std::clamp(options.ramp_iterations, 1, n);
+    const DetailWeights w = detail_energy_schedule(std::min(k, ramp - 1), ramp);
+    const std::vector<ViewCorrespondences> pairs = all_correspondences(meshes, poses, corr, 100);
+    std::vector<std::vector<Eigen::Vector3f>> current(meshes.size());
+    for (std::size_t v = 0; v < meshes.size(); ++v) current[v] = meshes[v].points;
+    const DetailEnergyResult step = solver.solve(current, poses, pairs, w.alpha, w.beta);
+    for (std::size_t v = 0; v < meshes.size(); ++v) {
+      meshes[v].points = step.points[v];
+      update_normals(meshes[v]);
+    }
+    stages.check_cancel();
+    for (std::size_t v = 1; v < meshes.size(); ++v) {
+      const ViewMesh others = merge_others(meshes, poses, v);
+      const MeshPointIndex index(others, Eigen::Isometry3d::Identity());
+      const IcpResult moved = icp_point_to_plane(meshes[v], poses[v], index, icp);
+      if (moved.pairs >= icp.min_pairs) poses[v] = moved.source_to_common;
+    }
+    report->energy_per_iteration.push_back(step.after.total);
+    report->eps_per_iteration_cm.push_back(100 * correspondence_epsilon(meshes, poses));
+    if (progress && progress->on_iteration) progress->on_iteration(report->eps_per_iteration_cm);
+    stages.report(static_cast<double>(k + 1) / n);
+    const double before = step.before.total;
+    if (k > 0 && before > 0 && (before - step.after.total) < options.min_relative_decrease * before)
+      break;
+  }
+  report->eps_after_cm = report->eps_per_iteration_cm.empty() ? report->eps_before_cm
+                                                              : report->eps_per_iteration_cm.back();
+}
+
+// Errors to the capture's truth of the scan's mesh and, with options.baseline, of the mesh the
+// registered views give without refinement.
+void evaluate_against_truth(const TofCapture& capture, const ScanOptions& options,
+                            const RegisteredViews& rv, Stages& stages, ScanResult* result) {
+  ScanReport& report = result->report;
+  const Eigen::Isometry3d output_to_truth =
+      capture.truth->world_to_camera.front().inverse() * result->common_to_output.inverse();
+  stages.begin("evaluate");
+  fill_truth(report, result->mesh, output_to_truth, *capture.truth, false);
+  stages.end();
+  if (!options.baseline) return;
+  stages.begin("baseline");
+  std::vector<ViewMesh> naive;
+  std::vector<Eigen::Isometry3d> naive_poses;
+  for (std::size_t v : rv.used) {
+    naive.push_back(result->views[v]);
+    naive_poses.push_back(result->initial_poses[v]);
+  }
+  MeshData baseline = reconstruct(oriented_points(naive, naive_poses), options, stages.cancel());
+  transform_mesh(baseline, result->common_to_output);
+  fill_truth(report, baseline, output_to_truth, *capture.truth, true);
+  stages.end();
+}
+
 }  // namespace
 
 ScanResult run_scan(const TofCapture& capture, const ScanOptions& options,
@@ -249,132 +373,35 @@ ScanResult run_scan(const TofCapture& capture, const ScanOptions& options,
   ScanReport& report = result.report;
   Stages stages(report, progress);
   const auto start = Clock::now();
-  const std::size_t r = capture.views.size();
 
-  // Average meshes and their hair regions.
   stages.begin("average");
-  result.views.resize(r);
-  std::vector<std::string> errors(r);
-  tbb::parallel_for(std::size_t(0), r, [&](std::size_t v) {
-    try {
-      result.views[v] = average_view_mesh(capture.views[v]);
-      label_hair_region(result.views[v]);
-    } catch (const std::invalid_argument& e) {
-      errors[v] = e.what();
-    }
-  });
-  for (const std::string& e : errors)
-    if (!e.empty()) throw std::invalid_argument(e);
+  average_views(capture, &result);
   stages.end();
 
-  // Rigid registration on the non-hair surface.
   stages.begin("register");
-  MultiviewOptions mv;
-  mv.turn_step = options.turn_step_rad;
-  const MultiviewResult reg = register_views(result.views, mv);
-  result.registered = reg.registered;
-  for (const UnregisteredView& u : reg.unregistered) {
-    report.excluded_views.push_back(u.view);
-    report.warnings.push_back(capture.views[static_cast<std::size_t>(u.view)].name +
-                              " left out: " + u.reason);
-  }
-  std::vector<std::size_t> used;
-  for (std::size_t v = 0; v < r; ++v)
-    if (reg.registered[v]) used.push_back(v);
-  if (used.size() < 2)
-    throw std::runtime_error("scan: only " + std::to_string(used.size()) +
-                             " view(s) could be registered");
-  result.initial_poses = reg.camera_to_common;
-  std::vector<ViewMesh> meshes;
-  std::vector<Eigen::Isometry3d> poses;
-  for (std::size_t v : used) {
-    meshes.push_back(result.views[v]);
-    poses.push_back(reg.camera_to_common[v]);
-  }
-  report.eps_before_cm = 100 * correspondence_epsilon(meshes, poses);
+  RegisteredViews rv = register_capture(capture, options, &result);
   stages.end();
 
-  // The energy of eq. 1-6 alternated with ICP.
   stages.begin("refine");
-  {
-    DetailEnergySolver solver(meshes);
-    CorrespondenceOptions corr;
-    corr.max_distance = 0.03f;
-    corr.max_normal_angle = 0.8f;
-    IcpOptions icp;
-    icp.correspondence.max_distance = 0.02f;
-    icp.max_iterations = 10;
-    const int n = options.max_refine_iterations;
-    for (int k = 0; k < n; ++k) {
-      stages.check_cancel();
-      const int ramp = std::clamp(options.ramp_iterations, 1, n);
-      const DetailWeights w = detail_energy_schedule(std::min(k, ramp - 1), ramp);
-      const std::vector<ViewCorrespondences> pairs = all_correspondences(meshes, poses, corr, 100);
-      std::vector<std::vector<Eigen::Vector3f>> current(meshes.size());
-      for (std::size_t v = 0; v < meshes.size(); ++v) current[v] = meshes[v].points;
-      const DetailEnergyResult step = solver.solve(current, poses, pairs, w.alpha, w.beta);
-      for (std::size_t v = 0; v < meshes.size(); ++v) {
-        meshes[v].points = step.points[v];
-        update_normals(meshes[v]);
-      }
-      stages.check_cancel();
-      // Fix the meshes, move the poses: each view (but the first) onto all the others.
-      for (std::size_t v = 1; v < meshes.size(); ++v) {
-        const ViewMesh others = merge_others(meshes, poses, v);
-        const MeshPointIndex index(others, Eigen::Isometry3d::Identity());
-        const IcpResult moved = icp_point_to_plane(meshes[v], poses[v], index, icp);
-        if (moved.pairs >= icp.min_pairs) poses[v] = moved.source_to_common;
-      }
-      report.energy_per_iteration.push_back(step.after.total);
-      report.eps_per_iteration_cm.push_back(100 * correspondence_epsilon(meshes, poses));
-      if (progress && progress->on_iteration) progress->on_iteration(report.eps_per_iteration_cm);
-      stages.report(static_cast<double>(k + 1) / n);
-      // Stop once a step barely lowers its own energy.
-      const double before = step.before.total;
-      if (k > 0 && before > 0 &&
-          (before - step.after.total) < options.min_relative_decrease * before)
-        break;
-    }
-  }
-  report.eps_after_cm = report.eps_per_iteration_cm.empty() ? report.eps_before_cm
-                                                            : report.eps_per_iteration_cm.back();
+  refine_views(options, progress, stages, &rv, &report);
   result.refined = result.views;
   result.final_poses = result.initial_poses;
-  for (std::size_t i = 0; i < used.size(); ++i) {
-    result.refined[used[i]] = meshes[i];
-    result.final_poses[used[i]] = poses[i];
+  for (std::size_t i = 0; i < rv.used.size(); ++i) {
+    result.refined[rv.used[i]] = rv.meshes[i];
+    result.final_poses[rv.used[i]] = rv.poses[i];
   }
   stages.end();
 
   // One closed mesh, labelled.
   stages.begin("poisson");
-  result.mesh = reconstruct(oriented_points(meshes, poses), options, stages.cancel());
+  result.mesh = reconstruct(oriented_points(rv.meshes, rv.poses), options, stages.cancel());
   stages.end();
   result.common_to_output = output_frame(result.mesh);
   transform_mesh(result.mesh, result.common_to_output);
   report.seconds_total = seconds_since(start);
 
-  if (capture.truth && !capture.truth->world_to_camera.empty()) {
-    const Eigen::Isometry3d output_to_truth =
-        capture.truth->world_to_camera.front().inverse() * result.common_to_output.inverse();
-    stages.begin("evaluate");
-    fill_truth(report, result.mesh, output_to_truth, *capture.truth, false);
-    stages.end();
-    if (options.baseline) {
-      stages.begin("baseline");
-      std::vector<ViewMesh> naive;
-      std::vector<Eigen::Isometry3d> naive_poses;
-      for (std::size_t v : used) {
-        naive.push_back(result.views[v]);
-        naive_poses.push_back(result.initial_poses[v]);
-      }
-      MeshData baseline =
-          reconstruct(oriented_points(naive, naive_poses), options, stages.cancel());
-      transform_mesh(baseline, result.common_to_output);
-      fill_truth(report, baseline, output_to_truth, *capture.truth, true);
-      stages.end();
-    }
-  }
+  if (capture.truth && !capture.truth->world_to_camera.empty())
+    evaluate_against_truth(capture, options, rv, stages, &result);
   return result;
 }
 
