@@ -212,11 +212,16 @@ InertialErrors evaluate_inertial_model(const std::shared_ptr<const InertialModel
   return e;
 }
 
-InertialTrainResult train_inertial_model(
-    const StrandSetData& rest, std::shared_ptr<const BodyCollider> collider,
-    const std::vector<PoseTrackData>& tracks, const InertialTrainOptions& o,
-    const std::function<bool(const InertialTrainProgress&)>& progress) {
-  const auto start = Clock::now();
+namespace {
+
+// The progress callback's reports: false when the caller asks to stop.
+using Tell = std::function<bool(const char*, double, double)>;
+
+// train_inertial_model's checks, and the tracks split into training and held-out ones (the
+// options' held-out tracks, else the last held_out_count of `tracks`), all at one frame rate.
+void check_and_split_tracks(const StrandSetData& rest, const std::vector<PoseTrackData>& tracks,
+                            const InertialTrainOptions& o, std::vector<PoseTrackData>* train,
+                            std::vector<PoseTrackData>* held) {
   const std::string problem = rest.validate();
   if (!problem.empty()) throw std::invalid_argument("train_inertial_model: " + problem);
   if (rest.strand_count() == 0) throw std::invalid_argument("train_inertial_model: no guides");
@@ -230,17 +235,18 @@ InertialTrainResult train_inertial_model(
     throw std::invalid_argument("train_inertial_model: learning_rate must be positive");
   if (!(o.input_noise_m >= 0) || !std::isfinite(o.input_noise_m))
     throw std::invalid_argument("train_inertial_model: input_noise_m must be finite and >= 0");
-  std::vector<PoseTrackData> train = tracks, held = o.held_out;
-  if (held.empty()) {
+  *train = tracks;
+  *held = o.held_out;
+  if (held->empty()) {
     if (o.held_out_count == 0 || tracks.size() <= o.held_out_count)
       throw std::invalid_argument(
           "train_inertial_model: give held-out tracks, or more tracks than held_out_count");
-    held.assign(train.end() - static_cast<std::ptrdiff_t>(o.held_out_count), train.end());
-    train.resize(train.size() - o.held_out_count);
+    held->assign(train->end() - static_cast<std::ptrdiff_t>(o.held_out_count), train->end());
+    train->resize(train->size() - o.held_out_count);
   }
-  if (train.empty()) throw std::invalid_argument("train_inertial_model: no training tracks");
-  const double fps = train.front().frames_per_second;
-  for (const auto* list : {&train, &held})
+  if (train->empty()) throw std::invalid_argument("train_inertial_model: no training tracks");
+  const double fps = train->front().frames_per_second;
+  for (const auto* list : {train, held})
     for (const PoseTrackData& t : *list) {
       if (t.frame_count() < 2)
         throw std::invalid_argument("train_inertial_model: every track needs two frames or more");
@@ -248,10 +254,133 @@ InertialTrainResult train_inertial_model(
         throw std::invalid_argument(
             "train_inertial_model: every track must have the same frame rate");
     }
+}
+
+// The training pool over the training sequences: every frame from the second on, with its
+// pose features.
+void fill_pool(const std::vector<GuideSequence>& train_seq, Pool* pool) {
+  for (std::uint32_t s = 0; s < train_seq.size(); ++s) {
+    const GuideSequence& q = train_seq[s];
+    std::vector<InertialPoseFeatures> pf(q.frame_count());
+    for (std::uint32_t t = 1; t < q.frame_count(); ++t) {
+      pf[t] = inertial_pose_features(q.poses[t], q.poses[t - 1], q.poses[t >= 2 ? t - 2 : 0],
+                                     q.frame_seconds);
+      pool->frames.emplace_back(s, t);
+    }
+    pool->pose.push_back(std::move(pf));
+  }
+}
+
+// The model's input and output normalisation from a fixed sample of the data (no noise).
+void normalise_model(const Pool& pool, std::size_t free_points, std::size_t samples, Random& rng,
+                     InertialModel* model) {
+  const std::size_t n = std::min<std::size_t>(20000, samples);
+  Eigen::MatrixXd X(kInertialInputs, static_cast<Eigen::Index>(n));
+  Eigen::MatrixXd Y(kInertialOutputs, static_cast<Eigen::Index>(n));
+  Eigen::VectorXf x(kInertialInputs);
+  for (std::size_t j = 0; j < n; ++j) {
+    Vec3 y;
+    pool.sample(rng.below(pool.frames.size()), rng.below(free_points), Vec3::Zero(), Vec3::Zero(),
+                x.data(), &y);
+    X.col(static_cast<Eigen::Index>(j)) = x.cast<double>();
+    Y.col(static_cast<Eigen::Index>(j)) = y.cast<double>();
+  }
+  const Eigen::VectorXd mean = X.rowwise().mean();
+  const Eigen::VectorXd spread =
+      ((X.colwise() - mean).array().square().rowwise().mean()).sqrt().matrix();
+  const Eigen::VectorXd out = (Y.array().square().rowwise().mean()).sqrt().matrix();
+  model->input_mean = mean.cast<float>();
+  // Floors keep a feature that barely varies in training (a turn about an axis no training
+  // motion used) from being blown up when it does vary later.
+  model->input_scale = (1.0 / spread.array().max(1e-3)).matrix().cast<float>();
+  model->output_scale = out.array().max(1e-6).matrix().cast<float>();
+}
+
+// Adam on mini-batches drawn from the pool, the learning rate on a cosine schedule; the inputs
+// get a random-walk noise. Reports each epoch's mean loss; stops early when told to.
+void train_epochs(const Pool& pool, std::size_t free_points, const InertialTrainOptions& o,
+                  Random& rng, const Tell& tell, InertialModel* model, InertialReport* report) {
+  Adam adam(*model);
+  InertialGradient grad;
+  const Eigen::Index B = static_cast<Eigen::Index>(o.batch_size);
+  Eigen::MatrixXf X(kInertialInputs, B), T(kInertialOutputs, B);
+  const std::size_t steps = static_cast<std::size_t>(o.epochs) * o.batches_per_epoch;
+  const float noise = o.input_noise_m;
+  const float inv_out[3] = {1.0f / model->output_scale[0], 1.0f / model->output_scale[1],
+                            1.0f / model->output_scale[2]};
+  for (int epoch = 0; epoch < o.epochs && !report->cancelled; ++epoch) {
+    double sum = 0;
+    for (std::size_t b = 0; b < o.batches_per_epoch; ++b) {
+      for (Eigen::Index j = 0; j < B; ++j) {
+        const std::size_t f = rng.below(pool.frames.size());
+        const std::size_t k = rng.below(free_points);
+        Vec3 n1 = Vec3::Zero(), n2 = Vec3::Zero();
+        if (noise > 0) {
+          for (int c = 0; c < 3; ++c) n2[c] = static_cast<float>(noise * rng.normal());
+          // The noise of t-1 continues that of t-2 (a random walk): the velocity input is
+          // disturbed less than the positions.
+          for (int c = 0; c < 3; ++c)
+            n1[c] = n2[c] + static_cast<float>(0.5 * noise * rng.normal());
+        }
+        Vec3 y;
+        pool.sample(f, k, n1, n2, X.col(j).data(), &y);
+        for (int c = 0; c < 3; ++c) T(c, j) = y[c] * inv_out[c];
+      }
+      const double progress_fraction =
+          static_cast<double>(report->steps) / static_cast<double>(steps);
+      const float lr =
+          o.learning_rate *
+          static_cast<float>(0.05 + 0.95 * 0.5 * (1 + std::cos(M_PI * progress_fraction)));
+      sum += inertial_loss_and_gradient(*model, X, T, &grad);
+      adam.update(*model, grad, lr);
+      ++report->steps;
+    }
+    report->final_loss = sum / static_cast<double>(o.batches_per_epoch);
+    if (!tell("training", static_cast<double>(epoch + 1) / o.epochs, report->final_loss))
+      report->cancelled = true;
+  }
+}
+
+// Milliseconds per frame of the simulator and of the learned driver on all guides, over the
+// first `frames` frames of `track`.
+void time_simulator_and_driver(const StrandSetData& rest,
+                               const std::shared_ptr<const InertialModel>& model,
+                               const std::shared_ptr<const BodyCollider>& collider,
+                               const PoseTrackData& track, std::size_t frames, double fps,
+                               const InertialTrainOptions& o, InertialReport* report) {
+  const double dt = 1.0 / fps;
+  GuideSimulator sim(rest, o.dynamics, collider);
+  InertialDriver driver(rest, model, o.dynamics, collider);
+  sim.reset(anim::sample_pose(track, 0));
+  driver.reset(anim::sample_pose(track, 0));
+  double sim_s = 0, drv_s = 0;
+  for (std::size_t f = 1; f < frames; ++f) {
+    const anim::RigidPose pose = anim::sample_pose(track, static_cast<double>(f));
+    auto t0 = Clock::now();
+    sim.step(pose, dt);
+    sim_s += seconds_since(t0);
+    t0 = Clock::now();
+    driver.step(pose, dt);
+    drv_s += seconds_since(t0);
+  }
+  report->simulator_ms_per_frame = 1e3 * sim_s / static_cast<double>(frames - 1);
+  report->learned_ms_per_frame = 1e3 * drv_s / static_cast<double>(frames - 1);
+}
+
+}  // namespace
+
+InertialTrainResult train_inertial_model(
+    const StrandSetData& rest, std::shared_ptr<const BodyCollider> collider,
+    const std::vector<PoseTrackData>& tracks, const InertialTrainOptions& o,
+    const std::function<bool(const InertialTrainProgress&)>& progress) {
+  const auto start = Clock::now();
+  std::vector<PoseTrackData> train, held;
+  check_and_split_tracks(rest, tracks, o, &train, &held);
+  const double fps = train.front().frames_per_second;
 
   InertialTrainResult result;
   InertialReport& report = result.report;
-  const auto tell = [&](const char* stage, double fraction, double loss) {
+  const Tell tell = [&](const char* stage, double fraction, double loss) {
     if (!progress) return true;
     InertialTrainProgress p;
     p.stage = stage;
@@ -286,86 +415,15 @@ InertialTrainResult train_inertial_model(
   pool.rest = &guides;
   pool.free = &free;
   pool.seqs = &train_seq;
-  for (std::uint32_t s = 0; s < train_seq.size(); ++s) {
-    const GuideSequence& q = train_seq[s];
-    std::vector<InertialPoseFeatures> pf(q.frame_count());
-    for (std::uint32_t t = 1; t < q.frame_count(); ++t) {
-      pf[t] = inertial_pose_features(q.poses[t], q.poses[t - 1], q.poses[t >= 2 ? t - 2 : 0],
-                                     q.frame_seconds);
-      pool.frames.emplace_back(s, t);
-    }
-    pool.pose.push_back(std::move(pf));
-  }
+  fill_pool(train_seq, &pool);
   report.training_samples = pool.frames.size() * free.row.size();
 
-  // Normalisation from a fixed sample of the data (no noise).
   InertialModel& model = result.model;
   model = make_inertial_model(o.hidden, o.seed);
   model.frame_seconds = 1.0 / fps;
   Random rng(o.seed ^ 0x9e3779b97f4a7c15ull);
-  {
-    const std::size_t n = std::min<std::size_t>(20000, report.training_samples);
-    Eigen::MatrixXd X(kInertialInputs, static_cast<Eigen::Index>(n));
-    Eigen::MatrixXd Y(kInertialOutputs, static_cast<Eigen::Index>(n));
-    Eigen::VectorXf x(kInertialInputs);
-    for (std::size_t j = 0; j < n; ++j) {
-      Vec3 y;
-      pool.sample(rng.below(pool.frames.size()), rng.below(free.row.size()), Vec3::Zero(),
-                  Vec3::Zero(), x.data(), &y);
-      X.col(static_cast<Eigen::Index>(j)) = x.cast<double>();
-      Y.col(static_cast<Eigen::Index>(j)) = y.cast<double>();
-    }
-    const Eigen::VectorXd mean = X.rowwise().mean();
-    const Eigen::VectorXd spread =
-        ((X.colwise() - mean).array().square().rowwise().mean()).sqrt().matrix();
-    const Eigen::VectorXd out = (Y.array().square().rowwise().mean()).sqrt().matrix();
-    model.input_mean = mean.cast<float>();
-    // Floors keep a feature that barely varies in training (a turn about an axis no training
-    // motion used) from being blown up when it does vary later.
-    model.input_scale = (1.0 / spread.array().max(1e-3)).matrix().cast<float>();
-    model.output_scale = out.array().max(1e-6).matrix().cast<float>();
-  }
-
-  // Adam on mini-batches.
-  Adam adam(model);
-  InertialGradient grad;
-  const Eigen::Index B = static_cast<Eigen::Index>(o.batch_size);
-  Eigen::MatrixXf X(kInertialInputs, B), T(kInertialOutputs, B);
-  const std::size_t steps = static_cast<std::size_t>(o.epochs) * o.batches_per_epoch;
-  const float noise = o.input_noise_m;
-  const float inv_out[3] = {1.0f / model.output_scale[0], 1.0f / model.output_scale[1],
-                            1.0f / model.output_scale[2]};
-  for (int epoch = 0; epoch < o.epochs && !report.cancelled; ++epoch) {
-    double sum = 0;
-    for (std::size_t b = 0; b < o.batches_per_epoch; ++b) {
-      for (Eigen::Index j = 0; j < B; ++j) {
-        const std::size_t f = rng.below(pool.frames.size());
-        const std::size_t k = rng.below(free.row.size());
-        Vec3 n1 = Vec3::Zero(), n2 = Vec3::Zero();
-        if (noise > 0) {
-          for (int c = 0; c < 3; ++c) n2[c] = static_cast<float>(noise * rng.normal());
-          // The noise of t-1 continues that of t-2 (a random walk): the velocity input is
-          // disturbed less than the positions.
-          for (int c = 0; c < 3; ++c)
-            n1[c] = n2[c] + static_cast<float>(0.5 * noise * rng.normal());
-        }
-        Vec3 y;
-        pool.sample(f, k, n1, n2, X.col(j).data(), &y);
-        for (int c = 0; c < 3; ++c) T(c, j) = y[c] * inv_out[c];
-      }
-      const double progress_fraction =
-          static_cast<double>(report.steps) / static_cast<double>(steps);
-      const float lr =
-          o.learning_rate *
-          static_cast<float>(0.05 + 0.95 * 0.5 * (1 + std::cos(M_PI * progress_fraction)));
-      sum += inertial_loss_and_gradient(model, X, T, &grad);
-      adam.update(model, grad, lr);
-      ++report.steps;
-    }
-    report.final_loss = sum / static_cast<double>(o.batches_per_epoch);
-    if (!tell("training", static_cast<double>(epoch + 1) / o.epochs, report.final_loss))
-      report.cancelled = true;
-  }
+  normalise_model(pool, free.row.size(), report.training_samples, rng, &model);
+  train_epochs(pool, free.row.size(), o, rng, tell, &model, &report);
   const std::string bad_model = model.validate();
   if (!bad_model.empty())
     throw std::runtime_error("train_inertial_model: training diverged (" + bad_model +
@@ -380,25 +438,8 @@ InertialTrainResult train_inertial_model(
   report.held_out = evaluate_inertial_model(shared, guides, o.dynamics, collider, held_seq);
   if (!tell("evaluating", 0.5, report.final_loss)) report.cancelled = true;
   const std::size_t frames = std::min(o.timing_frames, held.front().frame_count());
-  if (frames > 1 && !report.cancelled) {
-    const double dt = 1.0 / fps;
-    GuideSimulator sim(rest, o.dynamics, collider);
-    InertialDriver driver(rest, shared, o.dynamics, collider);
-    sim.reset(anim::sample_pose(held.front(), 0));
-    driver.reset(anim::sample_pose(held.front(), 0));
-    double sim_s = 0, drv_s = 0;
-    for (std::size_t f = 1; f < frames; ++f) {
-      const anim::RigidPose pose = anim::sample_pose(held.front(), static_cast<double>(f));
-      auto t0 = Clock::now();
-      sim.step(pose, dt);
-      sim_s += seconds_since(t0);
-      t0 = Clock::now();
-      driver.step(pose, dt);
-      drv_s += seconds_since(t0);
-    }
-    report.simulator_ms_per_frame = 1e3 * sim_s / static_cast<double>(frames - 1);
-    report.learned_ms_per_frame = 1e3 * drv_s / static_cast<double>(frames - 1);
-  }
+  if (frames > 1 && !report.cancelled)
+    time_simulator_and_driver(rest, shared, collider, held.front(), frames, fps, o, &report);
   tell("evaluating", 1.0, report.final_loss);
   report.training_seconds = seconds_since(start);
   return result;
