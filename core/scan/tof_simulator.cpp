@@ -252,15 +252,25 @@ TofCapture simulate_tof_capture(const TofSimOptions& o, std::vector<TofPixelTrut
   return simulate_tof_capture(make_tof_scene(o), o, pixel_truth);
 }
 
-TofCapture simulate_tof_capture(const TofScene& scene, const TofSimOptions& o,
-                                std::vector<TofPixelTruth>* pixel_truth) {
-  validate(o);
-  require(scene.head.mesh.n_faces() > 0 && scene.surface && scene.surface->mesh.n_faces() > 0,
-          "the scene has no faces");
-  const MeshData& head = scene.head;
-  const MeshData& surface = *scene.surface;
+namespace {
 
-  // The turning axis runs vertically through the middle of the bust's footprint.
+// What every view and frame of one simulated capture shares.
+struct TofSetup {
+  const TofSimOptions& o;
+  TofIntrinsics K;
+  int W, H, S;
+  std::size_t pixels;
+  float reference_amplitude;
+  double phase_per_metre;
+  Eigen::Isometry3d camera;  // world to camera before the turn
+  Vec3d pivot;
+  Vec3 pivot_camera;
+};
+
+// The turntable: the turning axis runs vertically through the middle of the bust's footprint;
+// the camera (x = world x, y = -world y, z = -world z) has its optical centre camera_distance
+// in front of it.
+TofSetup tof_setup(const MeshData& head, const TofSimOptions& o) {
   Vec3d lo = Vec3d::Constant(INFINITY), hi = -lo;
   for (const auto vh : head.mesh.vertices()) {
     const auto& p = head.mesh.point(vh);
@@ -269,136 +279,265 @@ TofCapture simulate_tof_capture(const TofScene& scene, const TofSimOptions& o,
     hi = hi.cwiseMax(q);
   }
   const Vec3d pivot(0.5 * (lo.x() + hi.x()), o.camera_height, 0.5 * (lo.z() + hi.z()));
-  // Camera: x = world x, y = -world y, z = -world z, optical centre camera_distance in front.
   Eigen::Isometry3d camera = Eigen::Isometry3d::Identity();
   camera.linear() = Vec3d(1, -1, -1).asDiagonal();
   const Vec3d eye = pivot + Vec3d(0, 0, o.camera_distance);
   camera.translation() = -(camera.linear() * eye);
-  const Vec3 pivot_camera = (camera * pivot).cast<float>();
+  return TofSetup{o,
+                  tof_intrinsics(o),
+                  o.width,
+                  o.height,
+                  o.supersampling,
+                  static_cast<std::size_t>(o.width) * o.height,
+                  o.skin_reflectivity / (o.reference_distance * o.reference_distance),
+                  kTwoPi / o.modulation_range,
+                  camera,
+                  pivot,
+                  (camera * pivot).cast<float>()};
+}
 
-  const TofIntrinsics K = tof_intrinsics(o);
-  const int W = o.width, H = o.height, S = o.supersampling;
-  const std::size_t pixels = static_cast<std::size_t>(W) * H;
-  const float reference_amplitude =
-      o.skin_reflectivity / (o.reference_distance * o.reference_distance);
-  const double phase_per_metre = kTwoPi / o.modulation_range;
+// One view's person in camera coordinates: the surface and the head below the hair turned and
+// deformed alike (before casting), with the smooth bias fields of its body and hair.
+struct ViewScene {
+  std::shared_ptr<MeshData> surface, head;
+  std::unique_ptr<geom::SurfaceQuery> person, skull;
+  SmoothField body_field, hair_field;
+};
+
+std::unique_ptr<ViewScene> view_scene(const TofScene& scene, const TofSimOptions& o, int k,
+                                      const Eigen::Isometry3d& world_to_camera) {
+  const Deformation deform(o.seed, kDeformStream + static_cast<std::uint64_t>(k), o.deformation);
+  auto view_surface = std::make_shared<MeshData>(*scene.surface);
+  auto view_head = std::make_shared<MeshData>(scene.head);
+  const HeadTurn turn(o.seed, kHeadTurnStream + static_cast<std::uint64_t>(k), o.head_turn);
+  turn.apply(view_surface.get());
+  turn.apply(view_head.get());
+  deform.apply(view_surface.get());
+  deform.apply(view_head.get());
+  const Eigen::Matrix4f to_camera = world_to_camera.matrix().cast<float>();
+  auto vs = std::unique_ptr<ViewScene>(
+      new ViewScene{view_surface, view_head,
+                    std::make_unique<geom::SurfaceQuery>(
+                        std::vector<geom::SurfaceMesh>{{view_surface, to_camera, 0}}),
+                    std::make_unique<geom::SurfaceQuery>(
+                        std::vector<geom::SurfaceMesh>{{view_head, to_camera, 0}}),
+                    SmoothField(o.seed, kFieldStream + 2 * static_cast<std::uint64_t>(k)),
+                    SmoothField(o.seed, kFieldStream + 2 * static_cast<std::uint64_t>(k) + 1)});
+  return vs;
+}
+
+// Pixel (u, v)'s return, from S x S rays: the person's amplitude-weighted range (with the
+// body's or the hair's bias), point, normal and label, and the wall's.
+PixelReturn cast_pixel(const TofSetup& c, const ViewScene& vs, int u, int v) {
+  const TofSimOptions& o = c.o;
+  const TofIntrinsics& K = c.K;
+  const int S = c.S;
+  PixelReturn px;
+  const float body_bias = o.body_bias_max * vs.body_field(u + 0.5, v + 0.5);
+  const float hair_bias_wanted =
+      o.hair_bias_min + (o.hair_bias_max - o.hair_bias_min) * vs.hair_field(u + 0.5, v + 0.5);
+  double a_sum = 0, ar_sum = 0, ar_plain = 0, a_hair = 0, a_bias = 0, w_sum = 0, wr_sum = 0;
+  Vec3 p_sum = Vec3::Zero(), n_sum = Vec3::Zero();
+  std::array<double, 5> label_weight{};
+  for (int j = 0; j < S; ++j)
+    for (int i = 0; i < S; ++i) {
+      const Vec3 ray(static_cast<float>((u + (i + 0.5) / S - K.cx) / K.fx),
+                     static_cast<float>((v + (j + 0.5) / S - K.cy) / K.fy), 1.0f);
+      const Vec3 d = ray.normalized();
+      const geom::SurfaceHit hit = vs.person->pick(Vec3::Zero(), d);
+      if (hit.valid()) {
+        const RegionLabel label = hit_label(*vs.surface, hit);
+        const bool is_hair = label == RegionLabel::Hair;
+        const float r = hit.distance;
+        Vec3 n = hit.normal;
+        if (n.dot(d) > 0) n = -n;
+        const float cosine = std::min(1.0f, -n.dot(d));
+        const float a = (is_hair ? o.hair_reflectivity : o.skin_reflectivity) * cosine / (r * r);
+        float bias = body_bias;
+        if (is_hair) {
+          // Mixed returns come from within the hair, not from behind the scalp.
+          const geom::SurfaceHit inner = vs.skull->pick(Vec3::Zero(), d);
+          const float thickness = inner.valid() ? inner.distance - r : o.hair_bias_max;
+          bias = std::max(o.hair_bias_min, std::min(hair_bias_wanted, thickness));
+        }
+        a_sum += a;
+        ar_sum += a * (r + bias);
+        ar_plain += a * r;
+        a_bias += a * bias;
+        if (is_hair) a_hair += a;
+        p_sum += a * hit.point;
+        n_sum += a * n;
+        label_weight[std::min<std::size_t>(static_cast<std::size_t>(label), 4)] += a;
+      } else if (o.background_distance > 0) {
+        const float r = o.background_distance / d.z();
+        const float a = o.wall_reflectivity * d.z() / (r * r);
+        w_sum += a;
+        wr_sum += a * r;
+      }
+    }
+  const double n_rays = static_cast<double>(S) * S;
+  if (a_sum > 0) {
+    px.person_amplitude = static_cast<float>(a_sum / n_rays);
+    px.person_range = static_cast<float>(ar_sum / a_sum);
+    px.plain_range = static_cast<float>(ar_plain / a_sum);
+    px.hair_share = static_cast<float>(a_hair / a_sum);
+    px.bias = static_cast<float>(a_bias / a_sum);
+    px.point = p_sum / static_cast<float>(a_sum);
+    px.normal = n_sum.normalized();
+    px.label = static_cast<std::uint8_t>(
+        std::max_element(label_weight.begin(), label_weight.end()) - label_weight.begin());
+  }
+  if (w_sum > 0) {
+    px.wall_amplitude = static_cast<float>(w_sum / n_rays);
+    px.wall_range = static_cast<float>(wr_sum / w_sum);
+  }
+  return px;
+}
+
+// The per-pixel truth of one view: the dominant label, the bias and the wall's share.
+void fill_pixel_truth(const std::vector<PixelReturn>& returns, TofPixelTruth* t) {
+  const std::size_t pixels = returns.size();
+  t->label.assign(pixels, 0);
+  t->bias_m.assign(pixels, 0.f);
+  t->background_share.assign(pixels, 0.f);
+  for (std::size_t p = 0; p < pixels; ++p) {
+    const PixelReturn& px = returns[p];
+    const float total = px.person_amplitude + px.wall_amplitude;
+    if (total <= 0) continue;
+    t->background_share[p] = px.wall_amplitude / total;
+    if (px.person_amplitude >= px.wall_amplitude) t->label[p] = px.label;
+    if (px.person_amplitude > 0) t->bias_m[p] = px.bias;
+  }
+}
+
+// The person's sway in frame f of view k (none in frame 0), about the turning axis.
+void frame_sway(const TofSimOptions& o, int k, int f, Eigen::Matrix3f* sway_r, Vec3* sway_t) {
+  *sway_r = Eigen::Matrix3f::Identity();
+  *sway_t = Vec3::Zero();
+  if (f == 0) return;
+  synthetic::Rng rng(o.seed, kJitterStream + (static_cast<std::uint64_t>(k) << 24) +
+                                 static_cast<std::uint64_t>(f));
+  const auto [g0, g1] = gaussian_pair(rng);
+  const auto [g2, g3] = gaussian_pair(rng);
+  const auto [g4, g5] = gaussian_pair(rng);
+  const Vec3d axis = Vec3d(g0, g1, g2).normalized();
+  *sway_r = Eigen::AngleAxisd(o.jitter_rotation * g3, axis).toRotationMatrix().cast<float>();
+  *sway_t = Vec3(static_cast<float>(o.jitter_translation * g4),
+                 static_cast<float>(o.jitter_translation * g5),
+                 static_cast<float>(o.jitter_translation * gaussian_pair(rng).first));
+}
+
+// One frame's depth and amplitude of a pixel with a return: the person's range moved with the
+// sway, person and wall added as phasors of the modulation, then range and amplitude noise
+// (g_depth, g_amp) by the sensor's model; depth 0 where too dim or not in front.
+void measure_pixel(const TofSetup& c, const PixelReturn& px, const Vec3& ray, int f,
+                   const Eigen::Matrix3f& sway_r, const Vec3& sway_t, double g_depth, double g_amp,
+                   float* depth, float* amplitude_out) {
+  const TofSimOptions& o = c.o;
+  double range = 0, amplitude = 0;
+  float person_range = px.person_range;
+  if (px.person_amplitude > 0 && f > 0) {
+    // The swayed tangent plane crossed by the pixel's ray, against the still one.
+    const Vec3 n1 = sway_r * px.normal;
+    const Vec3 p1 = c.pivot_camera + sway_r * (px.point - c.pivot_camera) + sway_t;
+    const float c0 = px.normal.dot(ray), c1 = n1.dot(ray);
+    if (std::abs(c0) > 0.05f && std::abs(c1) > 0.05f) {
+      const float t0 = px.normal.dot(px.point) / c0, t1 = n1.dot(p1) / c1;
+      person_range += std::clamp(t1 - t0, -0.02f, 0.02f);
+    }
+  }
+  if (px.person_amplitude > 0 && px.wall_amplitude > 0) {
+    const std::complex<double> sum =
+        std::polar(static_cast<double>(px.person_amplitude), c.phase_per_metre * person_range) +
+        std::polar(static_cast<double>(px.wall_amplitude), c.phase_per_metre * px.wall_range);
+    amplitude = std::abs(sum);
+    double phase = std::arg(sum);
+    if (phase < 0) phase += kTwoPi;
+    range = phase / c.phase_per_metre;
+  } else if (px.person_amplitude > 0) {
+    amplitude = px.person_amplitude;
+    range = person_range;
+  } else {
+    amplitude = px.wall_amplitude;
+    range = px.wall_range;
+  }
+  const double hair =
+      px.hair_share * px.person_amplitude / (px.person_amplitude + px.wall_amplitude);
+  const double rel = range / o.reference_distance;
+  const double sigma =
+      o.depth_noise * rel * rel *
+      std::sqrt(c.reference_amplitude / std::max<double>(amplitude, o.min_amplitude));
+  const double sigma_hair = hair * o.hair_temporal_noise;
+  const double noisy_range = range + std::sqrt(sigma * sigma + sigma_hair * sigma_hair) * g_depth;
+  const double noisy_amplitude = std::clamp(amplitude + o.amplitude_noise * g_amp, 0.0, 1.0);
+  *amplitude_out = static_cast<float>(noisy_amplitude);
+  if (noisy_amplitude >= o.min_amplitude && noisy_range > 0)
+    *depth = static_cast<float>(noisy_range * ray.z());
+}
+
+// Frame f of view k from the view's returns: each row draws its noise from a stream of its own.
+void simulate_frame(const TofSetup& c, const std::vector<PixelReturn>& returns,
+                    const std::vector<Vec3>& centre_ray, int k, int f, TofFrame* frame) {
+  const TofSimOptions& o = c.o;
+  Eigen::Matrix3f sway_r;
+  Vec3 sway_t;
+  frame_sway(o, k, f, &sway_r, &sway_t);
+  frame->depth_m.assign(c.pixels, 0.f);
+  frame->amplitude.assign(c.pixels, 0.f);
+  tbb::parallel_for(tbb::blocked_range<int>(0, c.H), [&](const tbb::blocked_range<int>& rows) {
+    for (int v = rows.begin(); v < rows.end(); ++v) {
+      synthetic::Rng rng(o.seed, kNoiseStream + (static_cast<std::uint64_t>(k) << 40) +
+                                     (static_cast<std::uint64_t>(f) << 16) +
+                                     static_cast<std::uint64_t>(v));
+      for (int u = 0; u < c.W; ++u) {
+        const std::size_t p = static_cast<std::size_t>(v) * c.W + u;
+        const PixelReturn& px = returns[p];
+        const auto [g_depth, g_amp] = gaussian_pair(rng);
+        if (px.person_amplitude <= 0 && px.wall_amplitude <= 0) continue;
+        measure_pixel(c, px, centre_ray[p], f, sway_r, sway_t, g_depth, g_amp, &frame->depth_m[p],
+                      &frame->amplitude[p]);
+      }
+    }
+  });
+}
+
+}  // namespace
+
+TofCapture simulate_tof_capture(const TofScene& scene, const TofSimOptions& o,
+                                std::vector<TofPixelTruth>* pixel_truth) {
+  validate(o);
+  require(scene.head.mesh.n_faces() > 0 && scene.surface && scene.surface->mesh.n_faces() > 0,
+          "the scene has no faces");
+  const TofSetup c = tof_setup(scene.head, o);
+  const int W = c.W, H = c.H;
+  const TofIntrinsics& K = c.K;
 
   TofCapture capture;
   TofTruth truth;
-  truth.surface = surface;
+  truth.surface = *scene.surface;
   capture.views.resize(static_cast<std::size_t>(o.views));
   if (pixel_truth) pixel_truth->assign(static_cast<std::size_t>(o.views), {});
 
+  // The unit viewing ray of each pixel centre, and its z (depth = range * z).
+  std::vector<Vec3> centre_ray(c.pixels);
+  for (int v = 0; v < H; ++v)
+    for (int u = 0; u < W; ++u)
+      centre_ray[static_cast<std::size_t>(v) * W + u] =
+          Vec3(static_cast<float>((u + 0.5 - K.cx) / K.fx),
+               static_cast<float>((v + 0.5 - K.cy) / K.fy), 1.0f)
+              .normalized();
+
   for (int k = 0; k < o.views; ++k) {
-    const Eigen::Isometry3d world_to_camera = camera * rotation_y_about(pivot, k * o.turn_step);
+    const Eigen::Isometry3d world_to_camera = c.camera * rotation_y_about(c.pivot, k * o.turn_step);
     truth.world_to_camera.push_back(world_to_camera);
-
-    // The body of this view: deformed before casting; the head below the hair moves with it.
-    const Deformation deform(o.seed, kDeformStream + static_cast<std::uint64_t>(k), o.deformation);
-    auto view_surface = std::make_shared<MeshData>(surface);
-    auto view_head = std::make_shared<MeshData>(head);
-    const HeadTurn turn(o.seed, kHeadTurnStream + static_cast<std::uint64_t>(k), o.head_turn);
-    turn.apply(view_surface.get());
-    turn.apply(view_head.get());
-    deform.apply(view_surface.get());
-    deform.apply(view_head.get());
-    const Eigen::Matrix4f to_camera = world_to_camera.matrix().cast<float>();
-    const geom::SurfaceQuery person({{view_surface, to_camera, 0}});
-    const geom::SurfaceQuery skull({{view_head, to_camera, 0}});
-
-    const SmoothField body_field(o.seed, kFieldStream + 2 * static_cast<std::uint64_t>(k));
-    const SmoothField hair_field(o.seed, kFieldStream + 2 * static_cast<std::uint64_t>(k) + 1);
-
-    std::vector<PixelReturn> returns(pixels);
+    const std::unique_ptr<ViewScene> vs = view_scene(scene, o, k, world_to_camera);
+    std::vector<PixelReturn> returns(c.pixels);
     tbb::parallel_for(tbb::blocked_range<int>(0, H), [&](const tbb::blocked_range<int>& rows) {
       for (int v = rows.begin(); v < rows.end(); ++v)
-        for (int u = 0; u < W; ++u) {
-          PixelReturn& px = returns[static_cast<std::size_t>(v) * W + u];
-          const float body_bias = o.body_bias_max * body_field(u + 0.5, v + 0.5);
-          const float hair_bias_wanted =
-              o.hair_bias_min + (o.hair_bias_max - o.hair_bias_min) * hair_field(u + 0.5, v + 0.5);
-          double a_sum = 0, ar_sum = 0, ar_plain = 0, a_hair = 0, a_bias = 0, w_sum = 0, wr_sum = 0;
-          Vec3 p_sum = Vec3::Zero(), n_sum = Vec3::Zero();
-          std::array<double, 5> label_weight{};
-          for (int j = 0; j < S; ++j)
-            for (int i = 0; i < S; ++i) {
-              const Vec3 ray(static_cast<float>((u + (i + 0.5) / S - K.cx) / K.fx),
-                             static_cast<float>((v + (j + 0.5) / S - K.cy) / K.fy), 1.0f);
-              const Vec3 d = ray.normalized();
-              const geom::SurfaceHit hit = person.pick(Vec3::Zero(), d);
-              if (hit.valid()) {
-                const RegionLabel label = hit_label(*view_surface, hit);
-                const bool is_hair = label == RegionLabel::Hair;
-                const float r = hit.distance;
-                Vec3 n = hit.normal;
-                if (n.dot(d) > 0) n = -n;
-                const float cosine = std::min(1.0f, -n.dot(d));
-                const float a =
-                    (is_hair ? o.hair_reflectivity : o.skin_reflectivity) * cosine / (r * r);
-                float bias = body_bias;
-                if (is_hair) {
-                  // Mixed returns come from within the hair, not from behind the scalp.
-                  const geom::SurfaceHit inner = skull.pick(Vec3::Zero(), d);
-                  const float thickness = inner.valid() ? inner.distance - r : o.hair_bias_max;
-                  bias = std::max(o.hair_bias_min, std::min(hair_bias_wanted, thickness));
-                }
-                a_sum += a;
-                ar_sum += a * (r + bias);
-                ar_plain += a * r;
-                a_bias += a * bias;
-                if (is_hair) a_hair += a;
-                p_sum += a * hit.point;
-                n_sum += a * n;
-                label_weight[std::min<std::size_t>(static_cast<std::size_t>(label), 4)] += a;
-              } else if (o.background_distance > 0) {
-                const float r = o.background_distance / d.z();
-                const float a = o.wall_reflectivity * d.z() / (r * r);
-                w_sum += a;
-                wr_sum += a * r;
-              }
-            }
-          const double n_rays = static_cast<double>(S) * S;
-          if (a_sum > 0) {
-            px.person_amplitude = static_cast<float>(a_sum / n_rays);
-            px.person_range = static_cast<float>(ar_sum / a_sum);
-            px.plain_range = static_cast<float>(ar_plain / a_sum);
-            px.hair_share = static_cast<float>(a_hair / a_sum);
-            px.bias = static_cast<float>(a_bias / a_sum);
-            px.point = p_sum / static_cast<float>(a_sum);
-            px.normal = n_sum.normalized();
-            px.label = static_cast<std::uint8_t>(
-                std::max_element(label_weight.begin(), label_weight.end()) - label_weight.begin());
-          }
-          if (w_sum > 0) {
-            px.wall_amplitude = static_cast<float>(w_sum / n_rays);
-            px.wall_range = static_cast<float>(wr_sum / w_sum);
-          }
-        }
+        for (int u = 0; u < W; ++u)
+          returns[static_cast<std::size_t>(v) * W + u] = cast_pixel(c, *vs, u, v);
     });
-
-    if (pixel_truth) {
-      TofPixelTruth& t = (*pixel_truth)[static_cast<std::size_t>(k)];
-      t.label.assign(pixels, 0);
-      t.bias_m.assign(pixels, 0.f);
-      t.background_share.assign(pixels, 0.f);
-      for (std::size_t p = 0; p < pixels; ++p) {
-        const PixelReturn& px = returns[p];
-        const float total = px.person_amplitude + px.wall_amplitude;
-        if (total <= 0) continue;
-        t.background_share[p] = px.wall_amplitude / total;
-        if (px.person_amplitude >= px.wall_amplitude) t.label[p] = px.label;
-        if (px.person_amplitude > 0) t.bias_m[p] = px.bias;
-      }
-    }
-
-    // The unit viewing ray of each pixel centre, and its z (depth = range * z).
-    std::vector<Vec3> centre_ray(pixels);
-    for (int v = 0; v < H; ++v)
-      for (int u = 0; u < W; ++u)
-        centre_ray[static_cast<std::size_t>(v) * W + u] =
-            Vec3(static_cast<float>((u + 0.5 - K.cx) / K.fx),
-                 static_cast<float>((v + 0.5 - K.cy) / K.fy), 1.0f)
-                .normalized();
+    if (pixel_truth) fill_pixel_truth(returns, &(*pixel_truth)[static_cast<std::size_t>(k)]);
 
     TofView& view = capture.views[static_cast<std::size_t>(k)];
     char name[32];
@@ -406,84 +545,8 @@ TofCapture simulate_tof_capture(const TofScene& scene, const TofSimOptions& o,
     view.name = name;
     view.intrinsics = K;
     view.frames.resize(static_cast<std::size_t>(o.frames));
-
-    for (int f = 0; f < o.frames; ++f) {
-      // The person's sway in this frame, about the turning axis at camera_height.
-      Eigen::Matrix3f sway_r = Eigen::Matrix3f::Identity();
-      Vec3 sway_t = Vec3::Zero();
-      if (f > 0) {
-        synthetic::Rng rng(o.seed, kJitterStream + (static_cast<std::uint64_t>(k) << 24) +
-                                       static_cast<std::uint64_t>(f));
-        const auto [g0, g1] = gaussian_pair(rng);
-        const auto [g2, g3] = gaussian_pair(rng);
-        const auto [g4, g5] = gaussian_pair(rng);
-        const Vec3d axis = Vec3d(g0, g1, g2).normalized();
-        sway_r = Eigen::AngleAxisd(o.jitter_rotation * g3, axis).toRotationMatrix().cast<float>();
-        sway_t = Vec3(static_cast<float>(o.jitter_translation * g4),
-                      static_cast<float>(o.jitter_translation * g5),
-                      static_cast<float>(o.jitter_translation * gaussian_pair(rng).first));
-      }
-      TofFrame& frame = view.frames[static_cast<std::size_t>(f)];
-      frame.depth_m.assign(pixels, 0.f);
-      frame.amplitude.assign(pixels, 0.f);
-      tbb::parallel_for(tbb::blocked_range<int>(0, H), [&](const tbb::blocked_range<int>& rows) {
-        for (int v = rows.begin(); v < rows.end(); ++v) {
-          synthetic::Rng rng(o.seed, kNoiseStream + (static_cast<std::uint64_t>(k) << 40) +
-                                         (static_cast<std::uint64_t>(f) << 16) +
-                                         static_cast<std::uint64_t>(v));
-          for (int u = 0; u < W; ++u) {
-            const std::size_t p = static_cast<std::size_t>(v) * W + u;
-            const PixelReturn& px = returns[p];
-            const auto [g_depth, g_amp] = gaussian_pair(rng);
-            if (px.person_amplitude <= 0 && px.wall_amplitude <= 0) continue;
-            const Vec3& c = centre_ray[p];
-            double range = 0, amplitude = 0;
-            float person_range = px.person_range;
-            if (px.person_amplitude > 0 && f > 0) {
-              // The swayed tangent plane crossed by the pixel's ray, against the still one.
-              const Vec3 n1 = sway_r * px.normal;
-              const Vec3 p1 = pivot_camera + sway_r * (px.point - pivot_camera) + sway_t;
-              const float c0 = px.normal.dot(c), c1 = n1.dot(c);
-              if (std::abs(c0) > 0.05f && std::abs(c1) > 0.05f) {
-                const float t0 = px.normal.dot(px.point) / c0, t1 = n1.dot(p1) / c1;
-                person_range += std::clamp(t1 - t0, -0.02f, 0.02f);
-              }
-            }
-            if (px.person_amplitude > 0 && px.wall_amplitude > 0) {
-              // Returns of one pixel add as phasors of the modulation.
-              const std::complex<double> sum = std::polar(static_cast<double>(px.person_amplitude),
-                                                          phase_per_metre * person_range) +
-                                               std::polar(static_cast<double>(px.wall_amplitude),
-                                                          phase_per_metre * px.wall_range);
-              amplitude = std::abs(sum);
-              double phase = std::arg(sum);
-              if (phase < 0) phase += kTwoPi;
-              range = phase / phase_per_metre;
-            } else if (px.person_amplitude > 0) {
-              amplitude = px.person_amplitude;
-              range = person_range;
-            } else {
-              amplitude = px.wall_amplitude;
-              range = px.wall_range;
-            }
-            const double hair =
-                px.hair_share * px.person_amplitude / (px.person_amplitude + px.wall_amplitude);
-            const double rel = range / o.reference_distance;
-            const double sigma =
-                o.depth_noise * rel * rel *
-                std::sqrt(reference_amplitude / std::max<double>(amplitude, o.min_amplitude));
-            const double sigma_hair = hair * o.hair_temporal_noise;
-            const double noisy_range =
-                range + std::sqrt(sigma * sigma + sigma_hair * sigma_hair) * g_depth;
-            const double noisy_amplitude =
-                std::clamp(amplitude + o.amplitude_noise * g_amp, 0.0, 1.0);
-            frame.amplitude[p] = static_cast<float>(noisy_amplitude);
-            if (noisy_amplitude >= o.min_amplitude && noisy_range > 0)
-              frame.depth_m[p] = static_cast<float>(noisy_range * c.z());
-          }
-        }
-      });
-    }
+    for (int f = 0; f < o.frames; ++f)
+      simulate_frame(c, returns, centre_ray, k, f, &view.frames[static_cast<std::size_t>(f)]);
   }
   capture.truth = std::move(truth);
   return capture;
