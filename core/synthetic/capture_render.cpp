@@ -545,103 +545,442 @@ float segment_angle(const Seg& s) {
   return a;
 }
 
-CaptureImage render(const Camera& camera, const MeshData* mesh, const StrandSetData& strands,
-                    const CaptureRenderOptions& o, bool shaded) {
+// render's input checks: options, strands and their colours.
+void check_render_input(const StrandSetData& strands, const CaptureRenderOptions& o) {
   check_options(o);
   if (const std::string problem = strands.validate(); !problem.empty())
     fail("invalid strands: " + problem);
   if (strands.point_count() >= kNone) fail("too many strand points");
   if (strands.colors.rows() != 0 && !strands.colors.allFinite())
     fail("invalid strands: non-finite colour");
-  const int k = o.samples;
-  const Lens lens = make_lens(camera, k);
+}
 
+// What the passes of one render share.
+struct RenderSetup {
+  const CaptureRenderOptions& o;
+  bool shaded;
+  int k;  // samples per pixel axis
+  Lens lens;
   std::vector<Light> lights;
-  for (const CaptureLight& l : o.lights) lights.push_back({l.direction.normalized(), l.color});
-
   TileGrid grid;
-  grid.k = k;
-  grid.width = camera.width;
-  grid.height = camera.height;
-  grid.nx = (camera.width + kTile - 1) / kTile;
-  grid.ny = (camera.height + kTile - 1) / kTile;
-  grid.span = static_cast<float>(kTile * k);
-  const float hw = 0.5f * o.strand_width * static_cast<float>(k);
+  float hw;  // half the strand width, in samples
+};
 
-  // ---- Mesh: camera-space corners, near-plane clipping, shading per corner. ----
+RenderSetup render_setup(const Camera& camera, const CaptureRenderOptions& o, bool shaded) {
+  const int k = o.samples;
+  RenderSetup r{o, shaded, k, make_lens(camera, k), {}, {}, 0.5f * o.strand_width * float(k)};
+  for (const CaptureLight& l : o.lights) r.lights.push_back({l.direction.normalized(), l.color});
+  r.grid.k = k;
+  r.grid.width = camera.width;
+  r.grid.height = camera.height;
+  r.grid.nx = (camera.width + kTile - 1) / kTile;
+  r.grid.ny = (camera.height + kTile - 1) / kTile;
+  r.grid.span = static_cast<float>(kTile * k);
+  return r;
+}
+
+// The mesh's triangles in sample coordinates: camera-space corners, clipped against the near
+// plane (Sutherland–Hodgman, one plane: at most four corners, so one or two triangles), each
+// corner shaded (two-sided) when the render is.
+std::vector<Tri> mesh_triangles(const RenderSetup& r, const MeshData* mesh) {
   std::vector<Tri> tris;
-  if (mesh && mesh->mesh.n_faces() > 0) {
-    const TriMesh& m = mesh->mesh;
-    const std::size_t nv = m.n_vertices();
-    std::vector<Vec3> cam(nv), normal(nv);
-    for (std::size_t v = 0; v < nv; ++v) {
-      const TriMesh::VertexHandle vh(static_cast<int>(v));
-      const auto& p = m.point(vh);
-      const Vec3 world(p[0], p[1], p[2]);
-      if (!world.allFinite()) fail("mesh vertex " + std::to_string(v) + " is not finite");
-      cam[v] = lens.to_camera(world);
-      const auto& n = m.normal(vh);
-      normal[v] = lens.r * Vec3(n[0], n[1], n[2]);
+  if (!mesh || mesh->mesh.n_faces() == 0) return tris;
+  const CaptureRenderOptions& o = r.o;
+  const Lens& lens = r.lens;
+  const bool shaded = r.shaded;
+  const TriMesh& m = mesh->mesh;
+  const std::size_t nv = m.n_vertices();
+  std::vector<Vec3> cam(nv), normal(nv);
+  for (std::size_t v = 0; v < nv; ++v) {
+    const TriMesh::VertexHandle vh(static_cast<int>(v));
+    const auto& p = m.point(vh);
+    const Vec3 world(p[0], p[1], p[2]);
+    if (!world.allFinite()) fail("mesh vertex " + std::to_string(v) + " is not finite");
+    cam[v] = lens.to_camera(world);
+    const auto& n = m.normal(vh);
+    normal[v] = lens.r * Vec3(n[0], n[1], n[2]);
+  }
+  const auto shade = [&](const Vec3& c, Vec3 n, const Vec3& face_n) {
+    if (!(n.allFinite() && n.squaredNorm() > 0.25f)) n = face_n;
+    n.normalize();
+    if (n.dot(c) > 0) n = -n;  // two-sided: face the eye
+    Vec3 light = Vec3::Constant(o.ambient);
+    for (const Light& l : r.lights) light += l.color * std::max(0.0f, n.dot(l.l));
+    return Vec3(o.skin_albedo.cwiseProduct(light));
+  };
+  tris.reserve(m.n_faces());
+  advise_huge_pages(tris.data(), sizeof(Tri) * m.n_faces());
+  struct Corner {
+    Vec3 c, col;
+  };
+  for (const auto fh : m.faces()) {
+    std::array<int, 3> idx{};
+    int n = 0;
+    for (const auto vh : m.fv_range(fh)) {
+      if (n == 3) break;
+      idx[static_cast<std::size_t>(n++)] = vh.idx();
     }
-    const auto shade = [&](const Vec3& c, Vec3 n, const Vec3& face_n) {
-      if (!(n.allFinite() && n.squaredNorm() > 0.25f)) n = face_n;
-      n.normalize();
-      if (n.dot(c) > 0) n = -n;  // two-sided: face the eye
-      Vec3 light = Vec3::Constant(o.ambient);
-      for (const Light& l : lights) light += l.color * std::max(0.0f, n.dot(l.l));
-      return Vec3(o.skin_albedo.cwiseProduct(light));
-    };
-    tris.reserve(m.n_faces());
-    advise_huge_pages(tris.data(), sizeof(Tri) * m.n_faces());
-    struct Corner {
-      Vec3 c, col;
-    };
-    for (const auto fh : m.faces()) {
-      std::array<int, 3> idx{};
-      int n = 0;
-      for (const auto vh : m.fv_range(fh)) {
-        if (n == 3) break;
-        idx[static_cast<std::size_t>(n++)] = vh.idx();
+    if (n != 3) continue;
+    Vec3 face_n = (cam[idx[1]] - cam[idx[0]]).cross(cam[idx[2]] - cam[idx[0]]);
+    if (!(face_n.squaredNorm() > 0)) continue;
+    face_n.normalize();
+    std::array<Corner, 3> corners;
+    for (int j = 0; j < 3; ++j)
+      corners[j] = {cam[idx[j]],
+                    shaded ? shade(cam[idx[j]], normal[idx[j]], face_n) : Vec3(Vec3::Zero())};
+    std::array<Corner, 4> poly;
+    int np = 0;
+    for (int j = 0; j < 3; ++j) {
+      const Corner& p = corners[j];
+      const Corner& q = corners[(j + 1) % 3];
+      const bool pin = p.c.z() > kNear, qin = q.c.z() > kNear;
+      if (pin) poly[np++] = p;
+      if (pin != qin) {
+        const float u = (kNear - p.c.z()) / (q.c.z() - p.c.z());
+        poly[np++] = {p.c + u * (q.c - p.c), p.col + u * (q.col - p.col)};
+        poly[np - 1].c.z() = kNear;
       }
-      if (n != 3) continue;
-      Vec3 face_n = (cam[idx[1]] - cam[idx[0]]).cross(cam[idx[2]] - cam[idx[0]]);
-      if (!(face_n.squaredNorm() > 0)) continue;
-      face_n.normalize();
-      std::array<Corner, 3> corners;
-      for (int j = 0; j < 3; ++j)
-        corners[j] = {cam[idx[j]],
-                      shaded ? shade(cam[idx[j]], normal[idx[j]], face_n) : Vec3(Vec3::Zero())};
-      // Clip against the near plane (Sutherland–Hodgman, one plane): at most four corners.
-      std::array<Corner, 4> poly;
-      int np = 0;
-      for (int j = 0; j < 3; ++j) {
-        const Corner& p = corners[j];
-        const Corner& q = corners[(j + 1) % 3];
-        const bool pin = p.c.z() > kNear, qin = q.c.z() > kNear;
-        if (pin) poly[np++] = p;
-        if (pin != qin) {
-          const float u = (kNear - p.c.z()) / (q.c.z() - p.c.z());
-          poly[np++] = {p.c + u * (q.c - p.c), p.col + u * (q.col - p.col)};
-          poly[np - 1].c.z() = kNear;
-        }
+    }
+    if (np < 3) continue;
+    std::array<Vec2, 4> s;
+    bool ok = true;
+    for (int j = 0; j < np && ok; ++j) ok = lens.to_samples(poly[j].c, &s[j]);
+    if (!ok) continue;
+    for (int j = 1; j + 1 < np; ++j) {
+      Tri t;
+      for (int q = 0; q < 3; ++q) {
+        const int from = q == 0 ? 0 : j + q - 1;
+        t.p[q] = s[from];
+        t.w[q] = 1 / poly[from].c.z();
+        t.c[q] = poly[from].col;
       }
-      if (np < 3) continue;
-      std::array<Vec2, 4> s;
-      bool ok = true;
-      for (int j = 0; j < np && ok; ++j) ok = lens.to_samples(poly[j].c, &s[j]);
-      if (!ok) continue;
-      for (int j = 1; j + 1 < np; ++j) {
-        Tri t;
-        for (int q = 0; q < 3; ++q) {
-          const int from = q == 0 ? 0 : j + q - 1;
-          t.p[q] = s[from];
-          t.w[q] = 1 / poly[from].c.z();
-          t.c[q] = poly[from].col;
-        }
-        tris.push_back(t);
-      }
+      tris.push_back(t);
     }
   }
+  return tris;
+}
+
+// The strands' segments in sample coordinates (one slot per point, the strand kNone where no
+// segment starts) and, when shaded, a colour per point.
+struct StrandProjection {
+  std::unique_ptr<Seg[]> segs;
+  std::unique_ptr<Vec3[]> colors;
+};
+
+// Strand s's segments into segs, each cut at the near plane when one end is behind it.
+void project_strand(const StrandSetData& strands, const Lens& lens, std::size_t s,
+                    std::vector<Vec3>& cam, std::vector<Vec2>& scr, std::vector<float>& inv,
+                    std::vector<char>& ok, Seg* segs) {
+  const std::size_t first = strands.offsets[s], n = strands.strand_size(s);
+  cam.resize(n), scr.resize(n), inv.resize(n), ok.resize(n);
+  for (std::size_t j = 0; j < n; ++j) {
+    cam[j] =
+        lens.to_camera(strands.positions.row(static_cast<Eigen::Index>(first + j)).transpose());
+    const bool ahead = cam[j].z() > kNear;
+    inv[j] = ahead ? 1 / cam[j].z() : 0;
+    ok[j] = ahead && lens.to_samples(cam[j], inv[j], &scr[j]);
+  }
+  if (n > 0) segs[first + n - 1].strand = kNone;
+  for (std::size_t j = 0; j + 1 < n; ++j) {
+    segs[first + j].strand = kNone;
+    Vec3 a = cam[j], b = cam[j + 1];
+    Vec2 sa = scr[j], sb = scr[j + 1];
+    float wa = inv[j], wb = inv[j + 1];
+    bool good = ok[j] && ok[j + 1];
+    if (!good && (a.z() > kNear) != (b.z() > kNear)) {
+      // One end behind the near plane: cut the segment there.
+      const float u = (kNear - a.z()) / (b.z() - a.z());
+      Vec3 cut = a + u * (b - a);
+      cut.z() = kNear;
+      Vec2 sc;
+      if (lens.to_samples(cut, &sc)) {
+        if (a.z() > kNear) {
+          b = cut, sb = sc, wb = 1 / kNear;
+          good = ok[j] != 0;
+        } else {
+          a = cut, sa = sc, wa = 1 / kNear;
+          good = ok[j + 1] != 0;
+        }
+      }
+    }
+    if (!good) continue;
+    segs[first + j] = {sa.x(), sa.y(), sb.x(), sb.y(), wa, wb, static_cast<std::uint32_t>(s)};
+  }
+}
+
+// Strand s's colours (Kajiya–Kay per point, camera points cam): per-strand brightness and
+// highlight shifts from the strand's own stream; the shell normal points away from `centre`.
+void shade_strand_points(const RenderSetup& r, const StrandSetData& strands, std::size_t s,
+                         const std::vector<Vec3>& cam, const Vec3& centre, Vec3* colors) {
+  const CaptureRenderOptions& o = r.o;
+  const std::size_t first = strands.offsets[s], n = strands.strand_size(s);
+  const bool has_colors = strands.colors.rows() != 0;
+  Rng rng(o.seed ^ kStrandSalt, s);
+  const float bright = 1 + o.albedo_jitter * rng.symmetric();
+  const float shift1 = o.primary_shift + o.shift_jitter * rng.symmetric();
+  const Shifts shifts(shift1, o.secondary_shift + o.shift_jitter * rng.symmetric());
+  for (std::size_t j = 0; j < n; ++j) {
+    Vec3 t = n < 2        ? Vec3::Zero()
+             : j == 0     ? Vec3(cam[1] - cam[0])
+             : j + 1 == n ? Vec3(cam[j] - cam[j - 1])
+                          : Vec3(cam[j + 1] - cam[j - 1]);
+    if (t.squaredNorm() > 0) t.normalize();
+    Vec3 d = cam[j] - centre;
+    Vec3 normal = d - d.dot(t) * t;
+    normal = normal.squaredNorm() > 1e-12f ? normal.normalized() : Vec3::Zero();
+    Vec3 v = -cam[j];
+    v = v.squaredNorm() > 0 ? v.normalized() : Vec3(0, 0, -1);
+    const Vec3 base =
+        has_colors ? Vec3(strands.colors.row(static_cast<Eigen::Index>(first + j)).transpose())
+                   : o.hair_color;
+    const Vec3 albedo = (base * bright).cwiseMax(0.0f).cwiseMin(1.0f);
+    colors[first + j] = shade_strand(t, normal, v, albedo, shifts, o, r.lights);
+  }
+}
+
+StrandProjection project_strands(const RenderSetup& r, const StrandSetData& strands) {
+  const Lens& lens = r.lens;
+  const std::size_t S = strands.strand_count(), P = strands.point_count();
+  StrandProjection out;
+  // Fresh buffers of a million entries and more: advised huge before the first touch.
+  out.segs.reset(new Seg[P]);
+  advise_huge_pages(out.segs.get(), sizeof(Seg) * P);
+  if (r.shaded) {
+    out.colors.reset(new Vec3[P]);
+    advise_huge_pages(out.colors.get(), sizeof(Vec3) * P);
+  }
+  Vec3 centre = Vec3::Zero();  // of the roots: the hair shell's normals point away from it
+  if (S > 0) {
+    Eigen::Vector3d sum = Eigen::Vector3d::Zero();
+    std::size_t n = 0;
+    for (std::size_t s = 0; s < S; ++s)
+      if (strands.strand_size(s) > 0) sum += strands.root(s).cast<double>(), ++n;
+    if (n > 0) centre = lens.to_camera((sum / static_cast<double>(n)).cast<float>());
+  }
+  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, S), [&](const auto& range) {
+    std::vector<Vec3> cam;
+    std::vector<Vec2> scr;
+    std::vector<float> inv;
+    std::vector<char> ok;
+    for (std::size_t s = range.begin(); s != range.end(); ++s) {
+      project_strand(strands, lens, s, cam, scr, inv, ok, out.segs.get());
+      if (r.shaded) shade_strand_points(r, strands, s, cam, centre, out.colors.get());
+    }
+  });
+  return out;
+}
+
+// The farthest 1/z each 8 x 8 sample block of a tile shows: exact when fresh, a lower bound
+// once written to (depths only come nearer), recomputed only when the bound alone cannot hide a
+// segment.
+class BlockFloors {
+ public:
+  BlockFloors(const Window& win, const TileBuffers& buf, std::vector<float>& floor,
+              std::vector<char>& stale)
+      : win_(win),
+        buf_(buf),
+        bw_((win.x1 - win.x0 + kBlock - 1) / kBlock),
+        floor_(floor),
+        stale_(stale) {
+    const int bh = (win.y1 - win.y0 + kBlock - 1) / kBlock;
+    floor_.assign(static_cast<std::size_t>(bw_) * bh, 0.0f);
+    stale_.assign(static_cast<std::size_t>(bw_) * bh, 1);
+  }
+  // Whether a segment whose nearest 1/z is `nearest` is hidden in block (bx, by).
+  bool hides(float nearest, int bx, int by) {
+    const std::size_t bi = static_cast<std::size_t>(by) * bw_ + bx;
+    if (nearest <= floor_[bi]) return true;
+    if (!stale_[bi]) return false;
+    refresh(bi, bx, by);
+    return nearest <= floor_[bi];
+  }
+  void written(int bx, int by) { stale_[static_cast<std::size_t>(by) * bw_ + bx] = 1; }
+
+ private:
+  void refresh(std::size_t bi, int bx, int by) {
+    static_assert(kBlock % kLanes == 0);
+    const int x0 = win_.x0 + bx * kBlock, x1 = std::min(win_.x1, x0 + kBlock);
+    const int y0 = win_.y0 + by * kBlock, y1 = std::min(win_.y1, y0 + kBlock);
+    float m = kInf;
+    if (x1 - x0 == kBlock) {
+      V4f m4 = V4f{} + kInf;
+      for (int y = y0; y < y1; ++y) {
+        const float* row = buf_.hair_w.data() + win_.at(x0, y);
+        for (int x = 0; x < kBlock; x += kLanes) {
+          const V4f v = load4(row + x);
+          m4 = v < m4 ? v : m4;
+        }
+      }
+      for (int l = 0; l < kLanes; ++l) m = std::min(m, m4[l]);
+    } else {
+      for (int y = y0; y < y1; ++y) {
+        const float* row = buf_.hair_w.data() + win_.at(x0, y);
+        for (int x = 0; x < x1 - x0; ++x) m = std::min(m, row[x]);
+      }
+    }
+    floor_[bi] = m;
+    stale_[bi] = 0;
+  }
+
+  const Window& win_;
+  const TileBuffers& buf_;
+  int bw_;
+  std::vector<float>& floor_;
+  std::vector<char>& stale_;
+};
+
+// Per-thread scratch of the tile pass, reused from tile to tile.
+struct TileScratch {
+  TileBuffers buf;
+  struct Hit {
+    std::uint32_t strand, seg;
+    float w;
+  };
+  std::vector<Hit> hits;
+  std::vector<std::uint64_t> order, scratch;
+  std::vector<float> block_floor;
+  std::vector<char> block_stale;
+};
+
+// The tile's segments, nearest first (ties in strand order); a segment behind everything its
+// 8 x 8 sample blocks already show is skipped. In dense hair that is nine segments in ten.
+void raster_tile_segments(const RenderSetup& r, const Bins& seg_bins, const Seg* segs, int tile,
+                          const Window& win, TileScratch& ts) {
+  const float hw = r.hw;
+  ts.order.assign(seg_bins.items.begin() + static_cast<std::ptrdiff_t>(seg_bins.start[tile]),
+                  seg_bins.items.begin() + static_cast<std::ptrdiff_t>(seg_bins.start[tile + 1]));
+  sort_by_key(ts.order, ts.scratch);
+  BlockFloors floors(win, ts.buf, ts.block_floor, ts.block_stale);
+  for (const std::uint64_t item : ts.order) {
+    const auto id = static_cast<std::uint32_t>(item);
+    const Seg& sg = segs[id];
+    int bx0, bx1, by0, by1;
+    if (!sample_span(std::min(sg.x0, sg.x1) - hw, std::max(sg.x0, sg.x1) + hw, win.x0, win.x1, &bx0,
+                     &bx1) ||
+        !sample_span(std::min(sg.y0, sg.y1) - hw, std::max(sg.y0, sg.y1) + hw, win.y0, win.y1, &by0,
+                     &by1))
+      continue;
+    bx0 = (bx0 - win.x0) / kBlock, bx1 = (bx1 - win.x0) / kBlock;
+    by0 = (by0 - win.y0) / kBlock, by1 = (by1 - win.y0) / kBlock;
+    const float nearest = std::max(sg.w0, sg.w1);
+    bool hidden = true;
+    for (int by = by0; by <= by1 && hidden; ++by)
+      for (int bx = bx0; bx <= bx1 && hidden; ++bx) hidden = floors.hides(nearest, bx, by);
+    if (hidden) continue;
+    const bool wrote = r.shaded ? raster_segment<true>(sg, id, hw, win, ts.buf)
+                                : raster_segment<false>(sg, id, hw, win, ts.buf);
+    if (wrote)
+      for (int by = by0; by <= by1; ++by)
+        for (int bx = bx0; bx <= bx1; ++bx) floors.written(bx, by);
+  }
+}
+
+// Pixel (px, py) from its k x k samples: the colour (when shaded), the body and hair masks by
+// majority, and the direction of the strand seen in most samples (among equals the nearest;
+// its nearest sample's segment).
+void resolve_pixel(const RenderSetup& r, const StrandProjection& proj, const Window& win, int px,
+                   int py, TileScratch& ts, CaptureImage* image) {
+  static const SrgbTable srgb;
+  const CaptureRenderOptions& o = r.o;
+  const int k = r.k;
+  const int kk = k * k;
+  const float inv_kk = 1.0f / static_cast<float>(kk);
+  const TileBuffers& buf = ts.buf;
+  const Seg* segs = proj.segs.get();
+  auto& hits = ts.hits;
+  Vec3 sum = Vec3::Zero();
+  int body = 0;
+  hits.clear();
+  for (int sy = py * k; sy < (py + 1) * k; ++sy)
+    for (int sx = px * k; sx < (px + 1) * k; ++sx) {
+      const std::size_t i = win.at(sx, sy);
+      const bool on_mesh = buf.mesh_w[i] > 0;
+      body += on_mesh;
+      const std::uint32_t seg = buf.hair_seg[i];
+      if (seg != kNone) {
+        hits.push_back({segs[seg].strand, seg, buf.hair_w[i]});
+        if (r.shaded) {
+          const float t = buf.hair_t[i];
+          sum += (proj.colors[seg] * (1 - t) + proj.colors[seg + 1] * t) *
+                 (1 - o.edge_darkening * buf.hair_u2[i]);
+        }
+      } else if (r.shaded) {
+        sum += on_mesh ? buf.mesh_c[i] : o.background;
+      }
+    }
+  const std::size_t p = static_cast<std::size_t>(py) * image->width + px;
+  if (r.shaded) {
+    sum *= inv_kk;
+    for (int c = 0; c < 3; ++c) image->rgb[p * 3 + c] = srgb(sum[c]);
+  }
+  if (2 * body > kk) image->body_mask[p] = 255;
+  if (2 * static_cast<int>(hits.size()) > kk) image->hair_mask[p] = 255;
+  if (hits.empty()) return;
+  std::size_t best = 0;
+  int best_count = 0;
+  for (std::size_t a = 0; a < hits.size(); ++a) {
+    int count = 0;
+    std::size_t nearest = a;
+    for (std::size_t b = 0; b < hits.size(); ++b)
+      if (hits[b].strand == hits[a].strand) {
+        ++count;
+        if (hits[b].w > hits[nearest].w) nearest = b;
+      }
+    if (count > best_count ||
+        (count == best_count &&
+         (hits[nearest].w > hits[best].w ||
+          (hits[nearest].w == hits[best].w && hits[nearest].strand < hits[best].strand)))) {
+      best_count = count;
+      best = nearest;
+    }
+  }
+  image->direction[p] = segment_angle(segs[hits[best].seg]);
+}
+
+// One tile: its triangles, then its segments over the mesh's biased depth, then its pixels.
+void render_tile(const RenderSetup& r, const std::vector<Tri>& tris, const Bins& tri_bins,
+                 const StrandProjection& proj, const Bins& seg_bins, int tile, TileScratch& ts,
+                 CaptureImage* image) {
+  const int k = r.k;
+  const int tx = tile % r.grid.nx, ty = tile / r.grid.nx;
+  const int px0 = tx * kTile, py0 = ty * kTile;
+  const int px1 = std::min(image->width, px0 + kTile), py1 = std::min(image->height, py0 + kTile);
+  const Window win{px0 * k, py0 * k, px1 * k, py1 * k, kTile * k};
+  TileBuffers& buf = ts.buf;
+  buf.reset(static_cast<std::size_t>(kTile * k) * (kTile * k), r.shaded);
+  for (std::size_t b = tri_bins.start[tile]; b < tri_bins.start[tile + 1]; ++b)
+    raster_triangle(tris[static_cast<std::uint32_t>(tri_bins.items[b])], win, buf, r.shaded);
+  // A strand shows where it is nearer than the mesh plus the bias: z < 1/mesh_w + bias.
+  const float bias = r.o.depth_bias;
+  for (std::size_t i = 0; i < buf.mesh_w.size(); ++i)
+    buf.hair_w[i] = buf.mesh_w[i] / (1 + bias * buf.mesh_w[i]);
+  raster_tile_segments(r, seg_bins, proj.segs.get(), tile, win, ts);
+  for (int py = py0; py < py1; ++py)
+    for (int px = px0; px < px1; ++px) resolve_pixel(r, proj, win, px, py, ts, image);
+}
+
+// One-pixel holes of the hair mask (all four neighbours in it) filled.
+void fill_mask_holes(CaptureImage* image) {
+  const std::vector<std::uint8_t> mask = image->hair_mask;
+  const int w = image->width;
+  tbb::parallel_for(tbb::blocked_range<int>(1, image->height - 1), [&](const auto& range) {
+    for (int y = range.begin(); y != range.end(); ++y)
+      for (int x = 1; x + 1 < w; ++x) {
+        const std::size_t p = static_cast<std::size_t>(y) * w + x;
+        if (!mask[p] && mask[p - 1] && mask[p + 1] && mask[p - w] && mask[p + w])
+          image->hair_mask[p] = 255;
+      }
+  });
+}
+
+CaptureImage render(const Camera& camera, const MeshData* mesh, const StrandSetData& strands,
+                    const CaptureRenderOptions& o, bool shaded) {
+  check_render_input(strands, o);
+  const RenderSetup r = render_setup(camera, o, shaded);
+  const TileGrid& grid = r.grid;
+  const float hw = r.hw;
+
+  const std::vector<Tri> tris = mesh_triangles(r, mesh);
   const Bins tri_bins = make_bins(
       grid, tris.size(),
       [&](std::size_t i, int* x0, int* y0, int* x1, int* y1) {
@@ -653,89 +992,10 @@ CaptureImage render(const Camera& camera, const MeshData* mesh, const StrandSetD
       },
       [](std::size_t) { return 0u; });
 
-  // ---- Strands: projected segments (one slot per point) and shaded colours per point. ----
-  const std::size_t S = strands.strand_count(), P = strands.point_count();
-  // Fresh buffers of a million entries and more: advised huge before the first touch.
-  std::unique_ptr<Seg[]> segs(new Seg[P]);
-  advise_huge_pages(segs.get(), sizeof(Seg) * P);
-  std::unique_ptr<Vec3[]> colors(shaded ? new Vec3[P] : nullptr);
-  if (shaded) advise_huge_pages(colors.get(), sizeof(Vec3) * P);
-  Vec3 centre = Vec3::Zero();  // of the roots: the hair shell's normals point away from it
-  if (S > 0) {
-    Eigen::Vector3d sum = Eigen::Vector3d::Zero();
-    std::size_t n = 0;
-    for (std::size_t s = 0; s < S; ++s)
-      if (strands.strand_size(s) > 0) sum += strands.root(s).cast<double>(), ++n;
-    if (n > 0) centre = lens.to_camera((sum / static_cast<double>(n)).cast<float>());
-  }
-  const bool has_colors = strands.colors.rows() != 0;
-  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, S), [&](const auto& range) {
-    std::vector<Vec3> cam;
-    std::vector<Vec2> scr;
-    std::vector<float> inv;
-    std::vector<char> ok;
-    for (std::size_t s = range.begin(); s != range.end(); ++s) {
-      const std::size_t first = strands.offsets[s], n = strands.strand_size(s);
-      cam.resize(n), scr.resize(n), inv.resize(n), ok.resize(n);
-      for (std::size_t j = 0; j < n; ++j) {
-        cam[j] =
-            lens.to_camera(strands.positions.row(static_cast<Eigen::Index>(first + j)).transpose());
-        const bool ahead = cam[j].z() > kNear;
-        inv[j] = ahead ? 1 / cam[j].z() : 0;
-        ok[j] = ahead && lens.to_samples(cam[j], inv[j], &scr[j]);
-      }
-      if (n > 0) segs[first + n - 1].strand = kNone;
-      for (std::size_t j = 0; j + 1 < n; ++j) {
-        segs[first + j].strand = kNone;
-        Vec3 a = cam[j], b = cam[j + 1];
-        Vec2 sa = scr[j], sb = scr[j + 1];
-        float wa = inv[j], wb = inv[j + 1];
-        bool good = ok[j] && ok[j + 1];
-        if (!good && (a.z() > kNear) != (b.z() > kNear)) {
-          // One end behind the near plane: cut the segment there.
-          const float u = (kNear - a.z()) / (b.z() - a.z());
-          Vec3 cut = a + u * (b - a);
-          cut.z() = kNear;
-          Vec2 sc;
-          if (lens.to_samples(cut, &sc)) {
-            if (a.z() > kNear) {
-              b = cut, sb = sc, wb = 1 / kNear;
-              good = ok[j] != 0;
-            } else {
-              a = cut, sa = sc, wa = 1 / kNear;
-              good = ok[j + 1] != 0;
-            }
-          }
-        }
-        if (!good) continue;
-        segs[first + j] = {sa.x(), sa.y(), sb.x(), sb.y(), wa, wb, static_cast<std::uint32_t>(s)};
-      }
-      if (!shaded) continue;
-      Rng rng(o.seed ^ kStrandSalt, s);
-      const float bright = 1 + o.albedo_jitter * rng.symmetric();
-      const float shift1 = o.primary_shift + o.shift_jitter * rng.symmetric();
-      const Shifts shifts(shift1, o.secondary_shift + o.shift_jitter * rng.symmetric());
-      for (std::size_t j = 0; j < n; ++j) {
-        Vec3 t = n < 2        ? Vec3::Zero()
-                 : j == 0     ? Vec3(cam[1] - cam[0])
-                 : j + 1 == n ? Vec3(cam[j] - cam[j - 1])
-                              : Vec3(cam[j + 1] - cam[j - 1]);
-        if (t.squaredNorm() > 0) t.normalize();
-        Vec3 d = cam[j] - centre;
-        Vec3 normal = d - d.dot(t) * t;
-        normal = normal.squaredNorm() > 1e-12f ? normal.normalized() : Vec3::Zero();
-        Vec3 v = -cam[j];
-        v = v.squaredNorm() > 0 ? v.normalized() : Vec3(0, 0, -1);
-        const Vec3 base =
-            has_colors ? Vec3(strands.colors.row(static_cast<Eigen::Index>(first + j)).transpose())
-                       : o.hair_color;
-        const Vec3 albedo = (base * bright).cwiseMax(0.0f).cwiseMin(1.0f);
-        colors[first + j] = shade_strand(t, normal, v, albedo, shifts, o, lights);
-      }
-    }
-  });
+  const StrandProjection proj = project_strands(r, strands);
+  const Seg* segs = proj.segs.get();
   const Bins seg_bins = make_bins(
-      grid, P,
+      grid, strands.point_count(),
       [&](std::size_t i, int* x0, int* y0, int* x1, int* y1) {
         const Seg& s = segs[i];
         if (s.strand == kNone) return false;
@@ -751,7 +1011,6 @@ CaptureImage render(const Camera& camera, const MeshData* mesh, const StrandSetD
         return ~bits;
       });
 
-  // ---- Tiles: rasterise, then resolve each pixel's samples. ----
   CaptureImage image;
   image.width = camera.width;
   image.height = camera.height;
@@ -760,165 +1019,12 @@ CaptureImage render(const Camera& camera, const MeshData* mesh, const StrandSetD
   fresh(image.hair_mask, pixels, std::uint8_t{0});
   fresh(image.body_mask, pixels, std::uint8_t{0});
   fresh(image.direction, pixels, std::numeric_limits<float>::quiet_NaN());
-  static const SrgbTable srgb;
-  const int kk = k * k;
-  const float inv_kk = 1.0f / static_cast<float>(kk);
-  const float bias = o.depth_bias;
-
   tbb::parallel_for(tbb::blocked_range<int>(0, grid.nx * grid.ny), [&](const auto& range) {
-    TileBuffers buf;
-    struct Hit {
-      std::uint32_t strand, seg;
-      float w;
-    };
-    std::vector<Hit> hits;
-    std::vector<std::uint64_t> order, scratch;
-    std::vector<float> block_floor;
-    std::vector<char> block_stale;
-    for (int tile = range.begin(); tile != range.end(); ++tile) {
-      const int tx = tile % grid.nx, ty = tile / grid.nx;
-      const int px0 = tx * kTile, py0 = ty * kTile;
-      const int px1 = std::min(camera.width, px0 + kTile),
-                py1 = std::min(camera.height, py0 + kTile);
-      const Window win{px0 * k, py0 * k, px1 * k, py1 * k, kTile * k};
-      buf.reset(static_cast<std::size_t>(kTile * k) * (kTile * k), shaded);
-      for (std::size_t b = tri_bins.start[tile]; b < tri_bins.start[tile + 1]; ++b)
-        raster_triangle(tris[static_cast<std::uint32_t>(tri_bins.items[b])], win, buf, shaded);
-      // A strand shows where it is nearer than the mesh plus the bias: z < 1/mesh_w + bias.
-      for (std::size_t i = 0; i < buf.mesh_w.size(); ++i)
-        buf.hair_w[i] = buf.mesh_w[i] / (1 + bias * buf.mesh_w[i]);
-      // Nearest segments first (ties in strand order); a segment behind everything its 8 x 8
-      // sample blocks already show is skipped. In dense hair that is nine segments in ten.
-      order.assign(seg_bins.items.begin() + static_cast<std::ptrdiff_t>(seg_bins.start[tile]),
-                   seg_bins.items.begin() + static_cast<std::ptrdiff_t>(seg_bins.start[tile + 1]));
-      sort_by_key(order, scratch);
-      const int bw = (win.x1 - win.x0 + kBlock - 1) / kBlock;
-      const int bh = (win.y1 - win.y0 + kBlock - 1) / kBlock;
-      block_floor.assign(static_cast<std::size_t>(bw) * bh, 0.0f);
-      block_stale.assign(static_cast<std::size_t>(bw) * bh, 1);
-      static_assert(kBlock % kLanes == 0);
-      // The farthest 1/z a block shows: exact when fresh, a lower bound once written to (depths
-      // only come nearer), recomputed only when the bound alone cannot hide a segment.
-      const auto refresh = [&](std::size_t bi, int bx, int by) {
-        const int x0 = win.x0 + bx * kBlock, x1 = std::min(win.x1, x0 + kBlock);
-        const int y0 = win.y0 + by * kBlock, y1 = std::min(win.y1, y0 + kBlock);
-        float m = kInf;
-        if (x1 - x0 == kBlock) {
-          V4f m4 = V4f{} + kInf;
-          for (int y = y0; y < y1; ++y) {
-            const float* row = buf.hair_w.data() + win.at(x0, y);
-            for (int x = 0; x < kBlock; x += kLanes) {
-              const V4f v = load4(row + x);
-              m4 = v < m4 ? v : m4;
-            }
-          }
-          for (int l = 0; l < kLanes; ++l) m = std::min(m, m4[l]);
-        } else {
-          for (int y = y0; y < y1; ++y) {
-            const float* row = buf.hair_w.data() + win.at(x0, y);
-            for (int x = 0; x < x1 - x0; ++x) m = std::min(m, row[x]);
-          }
-        }
-        block_floor[bi] = m;
-        block_stale[bi] = 0;
-      };
-      const auto hides = [&](float nearest, int bx, int by) {
-        const std::size_t bi = static_cast<std::size_t>(by) * bw + bx;
-        if (nearest <= block_floor[bi]) return true;
-        if (!block_stale[bi]) return false;
-        refresh(bi, bx, by);
-        return nearest <= block_floor[bi];
-      };
-      for (const std::uint64_t item : order) {
-        const auto id = static_cast<std::uint32_t>(item);
-        const Seg& sg = segs[id];
-        int bx0, bx1, by0, by1;
-        if (!sample_span(std::min(sg.x0, sg.x1) - hw, std::max(sg.x0, sg.x1) + hw, win.x0, win.x1,
-                         &bx0, &bx1) ||
-            !sample_span(std::min(sg.y0, sg.y1) - hw, std::max(sg.y0, sg.y1) + hw, win.y0, win.y1,
-                         &by0, &by1))
-          continue;
-        bx0 = (bx0 - win.x0) / kBlock, bx1 = (bx1 - win.x0) / kBlock;
-        by0 = (by0 - win.y0) / kBlock, by1 = (by1 - win.y0) / kBlock;
-        const float nearest = std::max(sg.w0, sg.w1);
-        bool hidden = true;
-        for (int by = by0; by <= by1 && hidden; ++by)
-          for (int bx = bx0; bx <= bx1 && hidden; ++bx) hidden = hides(nearest, bx, by);
-        if (hidden) continue;
-        const bool wrote = shaded ? raster_segment<true>(sg, id, hw, win, buf)
-                                  : raster_segment<false>(sg, id, hw, win, buf);
-        if (wrote)
-          for (int by = by0; by <= by1; ++by)
-            for (int bx = bx0; bx <= bx1; ++bx)
-              block_stale[static_cast<std::size_t>(by) * bw + bx] = 1;
-      }
-      for (int py = py0; py < py1; ++py)
-        for (int px = px0; px < px1; ++px) {
-          Vec3 sum = Vec3::Zero();
-          int body = 0;
-          hits.clear();
-          for (int sy = py * k; sy < (py + 1) * k; ++sy)
-            for (int sx = px * k; sx < (px + 1) * k; ++sx) {
-              const std::size_t i = win.at(sx, sy);
-              const bool on_mesh = buf.mesh_w[i] > 0;
-              body += on_mesh;
-              const std::uint32_t seg = buf.hair_seg[i];
-              if (seg != kNone) {
-                hits.push_back({segs[seg].strand, seg, buf.hair_w[i]});
-                if (shaded) {
-                  const float t = buf.hair_t[i];
-                  sum += (colors[seg] * (1 - t) + colors[seg + 1] * t) *
-                         (1 - o.edge_darkening * buf.hair_u2[i]);
-                }
-              } else if (shaded) {
-                sum += on_mesh ? buf.mesh_c[i] : o.background;
-              }
-            }
-          const std::size_t p = static_cast<std::size_t>(py) * camera.width + px;
-          if (shaded) {
-            sum *= inv_kk;
-            for (int c = 0; c < 3; ++c) image.rgb[p * 3 + c] = srgb(sum[c]);
-          }
-          if (2 * body > kk) image.body_mask[p] = 255;
-          if (2 * static_cast<int>(hits.size()) > kk) image.hair_mask[p] = 255;
-          if (hits.empty()) continue;
-          // The strand seen in most samples; among equals the nearest. Its direction is that of
-          // its nearest sample's segment.
-          std::size_t best = 0;
-          int best_count = 0;
-          for (std::size_t a = 0; a < hits.size(); ++a) {
-            int count = 0;
-            std::size_t nearest = a;
-            for (std::size_t b = 0; b < hits.size(); ++b)
-              if (hits[b].strand == hits[a].strand) {
-                ++count;
-                if (hits[b].w > hits[nearest].w) nearest = b;
-              }
-            if (count > best_count ||
-                (count == best_count &&
-                 (hits[nearest].w > hits[best].w ||
-                  (hits[nearest].w == hits[best].w && hits[nearest].strand < hits[best].strand)))) {
-              best_count = count;
-              best = nearest;
-            }
-          }
-          image.direction[p] = segment_angle(segs[hits[best].seg]);
-        }
-    }
+    TileScratch ts;
+    for (int tile = range.begin(); tile != range.end(); ++tile)
+      render_tile(r, tris, tri_bins, proj, seg_bins, tile, ts, &image);
   });
-
-  if (o.fill_mask_holes && camera.width >= 3 && camera.height >= 3) {
-    const std::vector<std::uint8_t> mask = image.hair_mask;
-    const int w = camera.width;
-    tbb::parallel_for(tbb::blocked_range<int>(1, camera.height - 1), [&](const auto& range) {
-      for (int y = range.begin(); y != range.end(); ++y)
-        for (int x = 1; x + 1 < w; ++x) {
-          const std::size_t p = static_cast<std::size_t>(y) * w + x;
-          if (!mask[p] && mask[p - 1] && mask[p + 1] && mask[p - w] && mask[p + w])
-            image.hair_mask[p] = 255;
-        }
-    });
-  }
+  if (o.fill_mask_holes && camera.width >= 3 && camera.height >= 3) fill_mask_holes(&image);
   return image;
 }
 
