@@ -54,7 +54,7 @@ inline void multiply(const Plan& plan, const float* S, float* Q) {
 #pragma GCC unroll 8
       for (int r = 0; r < kBlockRows; ++r)
 #pragma GCC unroll 8
-        for (int v = 0; v < kRegisterBlock; ++v) acc[r][v] = splat(0.0f);
+        for (int v = 0; v < kRegisterBlock; ++v) acc[r][v] = broadcast(0.0f);
       for (int j = 0; j < n; ++j) {
         const float* s = S + cols[j] + part;
         V sv[kRegisterBlock];
@@ -63,7 +63,7 @@ inline void multiply(const Plan& plan, const float* S, float* Q) {
         const float* a = coef + j * kBlockRows;
 #pragma GCC unroll 8
         for (int r = 0; r < kBlockRows; ++r) {
-          const V ar = splat(a[r]);
+          const V ar = broadcast(a[r]);
 #pragma GCC unroll 8
           for (int v = 0; v < kRegisterBlock; ++v) acc[r][v] = fmadd(ar, sv[v], acc[r][v]);
         }
@@ -84,7 +84,7 @@ inline void reduce(const Plan& plan, const float* Q, const float* margin, float*
                    BlockResult& out) {
   constexpr int kVectors = kBlock / kLanes;
   V sum[kVectors];
-  for (int v = 0; v < kVectors; ++v) sum[v] = splat(0.0f);
+  for (int v = 0; v < kVectors; ++v) sum[v] = broadcast(0.0f);
   auto put = [&](int bin, int v, V r) {
     const V f = vabs(r);
     store(F + bin * kBlock + v * kLanes, f);
@@ -118,21 +118,21 @@ inline void reduce(const Plan& plan, const float* Q, const float* margin, float*
   for (int v = 0; v < kVectors; ++v) {
     const int i = v * kLanes;
     // Ascending bins with a strict comparison: the first maximum wins, as numpy's argmax.
-    V best = splat(-1.0f), arg = splat(0.0f);
+    V best = broadcast(-1.0f), arg = broadcast(0.0f);
     for (int b = 0; b < kOrientationBins; ++b) {
       const V f = load(F + b * kBlock + i);
-      arg = select(f > best, splat(static_cast<float>(b)), arg);
+      arg = select(f > best, broadcast(static_cast<float>(b)), arg);
       best = vmax(best, f);
     }
     const V threshold = best - load(margin + i);
-    const V full = splat(static_cast<float>(kOrientationBins)), one = splat(1.0f);
-    V weighted = splat(0.0f), close = splat(0.0f);
+    const V full = broadcast(static_cast<float>(kOrientationBins)), one = broadcast(1.0f);
+    V weighted = broadcast(0.0f), close = broadcast(0.0f);
     for (int b = 0; b < kOrientationBins; ++b) {
       const V f = load(F + b * kBlock + i);
-      const V d0 = vabs(arg - splat(static_cast<float>(b)));
+      const V d0 = vabs(arg - broadcast(static_cast<float>(b)));
       const V d = vmin(d0, full - d0);
       weighted = fmadd(f, d * d, weighted);
-      close += select(f >= threshold, one, splat(0.0f));
+      close += select(f >= threshold, one, broadcast(0.0f));
     }
     store(out.bin + i, arg);
     store(out.peak + i, best);
@@ -147,7 +147,7 @@ inline void reduce(const Plan& plan, const float* Q, const float* margin, float*
 inline void column_energy(const float* T, int ts, int rows, float* V2) {
   for (int y = 0; y < rows; ++y) {
     float* dst = V2 + static_cast<std::ptrdiff_t>(y) * ts;
-    for (int c = 0; c < ts; c += kLanes) store(dst + c, splat(0.0f));
+    for (int c = 0; c < ts; c += kLanes) store(dst + c, broadcast(0.0f));
     for (int dy = 0; dy < 2 * kHalo + 1; ++dy) {
       const float* src = T + static_cast<std::ptrdiff_t>(y + dy) * ts;
       for (int c = 0; c < ts; c += kLanes) {
@@ -161,7 +161,7 @@ inline void column_energy(const float* T, int ts, int rows, float* V2) {
 // The 17x17 energy of the block's pixels from V2, times `scale`, into margin.
 inline void block_margin(const float* V2row, int xb, float scale, float* margin) {
   for (int i = 0; i < kBlock; i += kLanes) {
-    V e = splat(0.0f);
+    V e = broadcast(0.0f);
     for (int dx = 0; dx < 2 * kHalo + 1; ++dx) e += load(V2row + xb + i + dx);
     store(margin + i, e);
   }

@@ -27,13 +27,37 @@ typedef std::int32_t MF4 __attribute__((vector_size(16)));
 
 // ---- every lane alike, in float and in double ----
 
-// x in every lane, computed as 0 + x: a negative zero becomes +0.
+// x in every lane, computed as 0 + x: a negative zero becomes +0 (the form the dynamics and fit
+// kernels were verified with; for a value that varies in a hot loop it costs an add).
 inline VF splat(float x) {
   return VF{} + x;
 }
 inline VD splat(double x) {
   return VD{} + x;
 }
+// x in every lane as it is (a negative zero stays negative): one broadcast instruction.
+#if SS_SIMD_BYTES == 64
+inline VF broadcast(float x) {
+  return _mm512_set1_ps(x);
+}
+inline VD broadcast(double x) {
+  return _mm512_set1_pd(x);
+}
+#elif SS_SIMD_BYTES == 32
+inline VF broadcast(float x) {
+  return _mm256_set1_ps(x);
+}
+inline VD broadcast(double x) {
+  return _mm256_set1_pd(x);
+}
+#else
+inline VF broadcast(float x) {
+  return _mm_set1_ps(x);
+}
+inline VD broadcast(double x) {
+  return _mm_set1_pd(x);
+}
+#endif
 // Unaligned loads and stores (memcpy compiles to one vector move).
 inline VF load(const float* p) {
   VF v;

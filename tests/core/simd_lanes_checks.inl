@@ -12,6 +12,8 @@ inline LaneResults run_lanes() {
   const MF ma = a < b;
   store(r.f.splat, splat(kFloatA[0]));
   store(r.f.splat_zero, splat(-0.0f));
+  store(r.f.broadcast, broadcast(kFloatA[0]));
+  store(r.f.broadcast_zero, broadcast(-0.0f));
   store(r.f.loaded, a);
   store(r.f.selected, select(ma, a, c));
   store(r.f.zeroed, zero_unless(ma, c));
@@ -34,6 +36,8 @@ inline LaneResults run_lanes() {
   const ML mx = x < y;
   store(r.d.splat, splat(kDoubleA[0]));
   store(r.d.splat_zero, splat(-0.0));
+  store(r.d.broadcast, broadcast(kDoubleA[0]));
+  store(r.d.broadcast_zero, broadcast(-0.0));
   store(r.d.selected, select(mx, x, y));
   store(r.d.zeroed, zero_unless(mx, y));
   store(r.d.min, vmin(x, y));

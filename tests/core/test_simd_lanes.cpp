@@ -55,14 +55,15 @@ struct LaneResults {
   int float_lanes = 0, double_lanes = 0;
   bool fused = false, rows = false;
   struct {
-    float splat[16], splat_zero[16], loaded[16], selected[16], zeroed[16], min[16], max[16],
-        abs[16], sqrt[16];
+    float splat[16], splat_zero[16], broadcast[16], broadcast_zero[16], loaded[16], selected[16],
+        zeroed[16], min[16], max[16], abs[16], sqrt[16];
     float fmadd[16], gathered[16], prefix[16], last[16], row_full[48], row_part[48];
     std::int32_t selected_int[16];
     bool any_none, any_last;
   } f{};
   struct {
-    double splat[8], splat_zero[8], selected[8], zeroed[8], min[8], max[8], abs[8], to_double[8];
+    double splat[8], splat_zero[8], broadcast[8], broadcast_zero[8], selected[8], zeroed[8], min[8],
+        max[8], abs[8], to_double[8];
     double gathered[8], first[8], second[8], hmin, hmax, hsum;
     int to_int[8];
     long long widened[8];
@@ -132,6 +133,8 @@ void check(const LaneResults& r, const std::string& set) {
     const float a = kFloatA[l], b = kFloatB[l], c = kFloatC[l];
     EXPECT_TRUE(same(r.f.splat[l], kFloatA[0]));
     EXPECT_TRUE(same(r.f.splat_zero[l], 0.0f));  // 0 + x: a negative zero becomes +0
+    EXPECT_TRUE(same(r.f.broadcast[l], kFloatA[0]));
+    EXPECT_TRUE(same(r.f.broadcast_zero[l], -0.0f));  // copied as it is
     EXPECT_TRUE(same(r.f.loaded[l], a));
     EXPECT_TRUE(same(r.f.selected[l], a < b ? a : c));
     EXPECT_TRUE(same(r.f.zeroed[l], a < b ? c : 0.0f));
@@ -170,6 +173,8 @@ void check(const LaneResults& r, const std::string& set) {
     const double x = kDoubleA[l], y = kDoubleB[l], w = kDoubleFinite[l];
     EXPECT_TRUE(same(r.d.splat[l], kDoubleA[0]));
     EXPECT_TRUE(same(r.d.splat_zero[l], 0.0));
+    EXPECT_TRUE(same(r.d.broadcast[l], kDoubleA[0]));
+    EXPECT_TRUE(same(r.d.broadcast_zero[l], -0.0));
     EXPECT_TRUE(same(r.d.selected[l], x < y ? x : y));
     EXPECT_TRUE(same(r.d.zeroed[l], x < y ? y : 0.0));
     EXPECT_TRUE(same(r.d.min[l], x < y ? x : y));
