@@ -238,23 +238,202 @@ std::optional<double> parse_double(const std::string& s) {
   return v;
 }
 
-PoseTrackFile parse_csv(const fs::path& path, const std::string& text,
-                        const PoseTrackReadOptions& options) {
+const char* const kQuatColumns[4] = {"qw", "qx", "qy", "qz"};
+const char* const kMatColumns[9] = {"r00", "r01", "r02", "r10", "r11", "r12", "r20", "r21", "r22"};
+const char* const kTransColumns[3] = {"tx", "ty", "tz"};
+
+// parse_csv's state between lines: the header's columns, the frame rate given in a comment,
+// the time column's values and what was repaired.
+struct CsvTrack {
+  explicit CsvTrack(const fs::path& file) : path(file) {}
+  const fs::path& path;
   PoseTrackFile out;
-  RepairLog quats("had non-unit quaternions, normalised");
-  RepairLog mats("had non-orthonormal matrices, replaced by the nearest rotation");
+  RepairLog quats{"had non-unit quaternions, normalised"};
+  RepairLog mats{"had non-orthonormal matrices, replaced by the nearest rotation"};
   double fps = 0;
   std::map<std::string, int> col;
   int columns = 0;
   bool have_header = false;
+  bool use_quat = false, use_trans = false;
   std::vector<double> times;
   std::vector<std::size_t> time_lines;
+};
 
-  static const char* kQuat[4] = {"qw", "qx", "qy", "qz"};
-  static const char* kMat[9] = {"r00", "r01", "r02", "r10", "r11", "r12", "r20", "r21", "r22"};
-  static const char* kTrans[3] = {"tx", "ty", "tz"};
-  bool use_quat = false, use_trans = false;
+// A comment line: "# frames_per_second: 30" (or fps, '=' instead of ':') sets the frame rate;
+// anything else is ignored.
+void read_csv_comment(const std::string& t, std::size_t line_no, CsvTrack* csv) {
+  std::string body = trim(t.substr(1));
+  const std::size_t sep = body.find_first_of(":=");
+  if (sep == std::string::npos) return;
+  const std::string key = lower(trim(body.substr(0, sep)));
+  if (key != "frames_per_second" && key != "fps") return;
+  const auto v = parse_double(trim(body.substr(sep + 1)));
+  if (!v || !std::isfinite(*v) || *v <= 0)
+    throw FileError::at_line(
+        csv->path, line_no,
+        "frames_per_second is not a positive number: '" + trim(body.substr(sep + 1)) + "'");
+  csv->fps = *v;
+}
 
+// The header line: the column of each name, a rotation as a quaternion or as a matrix (one of
+// the two, complete), the translation complete or absent; unknown columns are warned about.
+void read_csv_header(const std::string& t, const std::vector<std::string>& fields,
+                     std::size_t line_no, CsvTrack* csv) {
+  const fs::path& path = csv->path;
+  auto& col = csv->col;
+  for (std::size_t i = 0; i < fields.size(); ++i) {
+    const std::string name = lower(fields[i]);
+    if (name.empty()) throw FileError::at_line(path, line_no, "empty column name");
+    if (col.count(name))
+      throw FileError::at_line(path, line_no, "column '" + name + "' appears twice");
+    col[name] = static_cast<int>(i);
+  }
+  csv->columns = static_cast<int>(fields.size());
+  const auto has_all = [&](const char* const* names, int n) {
+    int found = 0;
+    for (int i = 0; i < n; ++i) found += col.count(names[i]) ? 1 : 0;
+    return found;
+  };
+  const int q = has_all(kQuatColumns, 4), m = has_all(kMatColumns, 9),
+            tr = has_all(kTransColumns, 3);
+  if (q == 4 && m == 0) {
+    csv->use_quat = true;
+  } else if (m == 9 && q == 0) {
+    csv->use_quat = false;
+  } else {
+    throw FileError::at_line(path, line_no,
+                             "the header needs the columns qw,qx,qy,qz or r00..r22 (one of "
+                             "the two), found: " +
+                                 t);
+  }
+  if (tr != 0 && tr != 3)
+    throw FileError::at_line(path, line_no, "the header has some of tx,ty,tz but not all");
+  csv->use_trans = tr == 3;
+  std::vector<std::string> unknown;
+  for (const auto& [name, index] : col) {
+    bool known = name == "frame" || name == "time";
+    for (const char* n : kQuatColumns) known |= name == n;
+    for (const char* n : kMatColumns) known |= name == n;
+    for (const char* n : kTransColumns) known |= name == n;
+    if (!known) unknown.push_back(name);
+  }
+  if (!unknown.empty()) {
+    std::string list;
+    for (const auto& u : unknown) list += (list.empty() ? "" : ", ") + u;
+    csv->out.warnings.push_back(path.string() + ":" + std::to_string(line_no) +
+                                ": unknown columns ignored: " + list);
+  }
+  csv->have_header = true;
+}
+
+// A frame line: its frame number (consecutive from 0) and time when those columns exist, the
+// rotation made a unit quaternion (repairs logged) and the translation.
+void read_csv_frame(const std::vector<std::string>& fields, std::size_t line_no, CsvTrack* csv) {
+  const fs::path& path = csv->path;
+  PoseTrackData& track = csv->out.track;
+  if (static_cast<int>(fields.size()) != csv->columns)
+    throw FileError::at_line(
+        path, line_no,
+        std::to_string(fields.size()) + " fields, the header has " + std::to_string(csv->columns));
+  if (track.frame_count() >= kMaxFrames)
+    throw FileError::at_line(path, line_no, "more than " + std::to_string(kMaxFrames) + " frames");
+  const std::size_t frame = track.frame_count();
+  const auto value = [&](const std::string& name) {
+    const std::string& s = fields[static_cast<std::size_t>(csv->col.at(name))];
+    const auto v = parse_double(s);
+    if (!v)
+      throw FileError::at_line(path, line_no, "column " + name + ": '" + s + "' is not a number");
+    if (std::isnan(*v)) throw FileError::at_line(path, line_no, "column " + name + " is NaN");
+    if (!std::isfinite(*v))
+      throw FileError::at_line(path, line_no, "column " + name + " is not finite");
+    return *v;
+  };
+  if (csv->col.count("frame")) {
+    const double f = value("frame");
+    if (f != static_cast<double>(frame))
+      throw FileError::at_line(path, line_no,
+                               "frame " + number_text(f) + " where frame " + std::to_string(frame) +
+                                   " was expected (frames must be "
+                                   "consecutive from 0)");
+  }
+  if (csv->col.count("time")) {
+    csv->times.push_back(value("time"));
+    csv->time_lines.push_back(line_no);
+  }
+  Eigen::Quaternionf q;
+  const std::string at = "line " + std::to_string(line_no);
+  try {
+    if (csv->use_quat) {
+      double v[4];
+      for (int i = 0; i < 4; ++i) v[i] = value(kQuatColumns[i]);
+      double n = 1;
+      q = unit_quaternion(v, &n);
+      if (std::abs(n - 1.0) > kUnitTolerance) csv->quats.add(at, n);
+    } else {
+      Eigen::Matrix3d M;
+      for (int k = 0; k < 9; ++k) M(k / 3, k % 3) = value(kMatColumns[k]);
+      double dev = 0;
+      q = nearest_rotation(M, &dev);
+      if (dev > kUnitTolerance) csv->mats.add(at, dev);
+    }
+  } catch (const std::invalid_argument& e) {
+    throw FileError::at_line(path, line_no, e.what());
+  }
+  Eigen::Vector3f tr = Eigen::Vector3f::Zero();
+  if (csv->use_trans)
+    for (int i = 0; i < 3; ++i) tr[i] = static_cast<float>(value(kTransColumns[i]));
+  track.rotations.push_back(q);
+  track.translations.push_back(tr);
+}
+
+// The frame rate: the options', else the comment's, else from the time column, else 30 (with a
+// warning); a time column must agree with it, since frames are uniform samples.
+void settle_frame_rate(const PoseTrackReadOptions& options, CsvTrack* csv) {
+  const fs::path& path = csv->path;
+  const std::vector<double>& times = csv->times;
+  double fps = csv->fps;
+  if (options.frames_per_second > 0) fps = options.frames_per_second;
+  if (fps == 0 && times.size() >= 2) {
+    const double span = times.back() - times.front();
+    if (!(span > 0))
+      throw FileError::at_line(path, csv->time_lines.back(), "times do not increase");
+    fps = static_cast<double>(times.size() - 1) / span;
+  }
+  if (fps == 0) {
+    fps = 30;
+    csv->out.warnings.push_back(path.string() +
+                                ": no '# frames_per_second:' line or time column, 30 assumed");
+  }
+  try {
+    check_frame_rate(fps);
+  } catch (const std::invalid_argument& e) {
+    throw FileError(path, e.what());
+  }
+  for (std::size_t i = 0; i < times.size(); ++i) {
+    const double expected = times.front() + static_cast<double>(i) / fps;
+    if (std::abs(times[i] - expected) > 0.01 / fps)
+      throw FileError::at_line(path, csv->time_lines[i],
+                               "time " + number_text(times[i]) + " s is off the uniform " +
+                                   number_text(fps) + " fps sampling (expected " +
+                                   number_text(expected) + " s)");
+  }
+  csv->out.track.frames_per_second = fps;
+}
+
+// One trimmed line by its kind: blank (skipped), a comment, the header, or a frame.
+void read_csv_line(const std::string& t, std::size_t line_no, CsvTrack* csv) {
+  if (t.empty()) return;
+  if (t[0] == '#')
+    read_csv_comment(t, line_no, csv);
+  else if (!csv->have_header)
+    read_csv_header(t, split_fields(t), line_no, csv);
+  else
+    read_csv_frame(split_fields(t), line_no, csv);
+}
+
+PoseTrackFile parse_csv(const fs::path& path, const std::string& text,
+                        const PoseTrackReadOptions& options) {
+  CsvTrack csv(path);
   std::size_t line_no = 0;
   std::size_t pos = 0;
   while (pos <= text.size()) {
@@ -264,164 +443,15 @@ PoseTrackFile parse_csv(const fs::path& path, const std::string& text,
     pos = end + 1;
     ++line_no;
     if (!line.empty() && line.back() == '\r') line.pop_back();
-    const std::string t = trim(line);
-    if (t.empty()) {
-      if (end == text.size()) break;
-      continue;
-    }
-    if (t[0] == '#') {
-      // "# frames_per_second: 30" (or fps, '=' instead of ':')
-      std::string body = trim(t.substr(1));
-      const std::size_t sep = body.find_first_of(":=");
-      if (sep != std::string::npos) {
-        const std::string key = lower(trim(body.substr(0, sep)));
-        if (key == "frames_per_second" || key == "fps") {
-          const auto v = parse_double(trim(body.substr(sep + 1)));
-          if (!v || !std::isfinite(*v) || *v <= 0)
-            throw FileError::at_line(
-                path, line_no,
-                "frames_per_second is not a positive number: '" + trim(body.substr(sep + 1)) + "'");
-          fps = *v;
-        }
-      }
-      if (end == text.size()) break;
-      continue;
-    }
-    const std::vector<std::string> fields = split_fields(t);
-    if (!have_header) {
-      for (std::size_t i = 0; i < fields.size(); ++i) {
-        const std::string name = lower(fields[i]);
-        if (name.empty()) throw FileError::at_line(path, line_no, "empty column name");
-        if (col.count(name))
-          throw FileError::at_line(path, line_no, "column '" + name + "' appears twice");
-        col[name] = static_cast<int>(i);
-      }
-      columns = static_cast<int>(fields.size());
-      const auto has_all = [&](const char* const* names, int n) {
-        int found = 0;
-        for (int i = 0; i < n; ++i) found += col.count(names[i]) ? 1 : 0;
-        return found;
-      };
-      const int q = has_all(kQuat, 4), m = has_all(kMat, 9), tr = has_all(kTrans, 3);
-      if (q == 4 && m == 0) {
-        use_quat = true;
-      } else if (m == 9 && q == 0) {
-        use_quat = false;
-      } else {
-        throw FileError::at_line(path, line_no,
-                                 "the header needs the columns qw,qx,qy,qz or r00..r22 (one of "
-                                 "the two), found: " +
-                                     t);
-      }
-      if (tr != 0 && tr != 3)
-        throw FileError::at_line(path, line_no, "the header has some of tx,ty,tz but not all");
-      use_trans = tr == 3;
-      std::vector<std::string> unknown;
-      for (const auto& [name, index] : col) {
-        bool known = name == "frame" || name == "time";
-        for (const char* n : kQuat) known |= name == n;
-        for (const char* n : kMat) known |= name == n;
-        for (const char* n : kTrans) known |= name == n;
-        if (!known) unknown.push_back(name);
-      }
-      if (!unknown.empty()) {
-        std::string list;
-        for (const auto& u : unknown) list += (list.empty() ? "" : ", ") + u;
-        out.warnings.push_back(path.string() + ":" + std::to_string(line_no) +
-                               ": unknown columns ignored: " + list);
-      }
-      have_header = true;
-      if (end == text.size()) break;
-      continue;
-    }
-    if (static_cast<int>(fields.size()) != columns)
-      throw FileError::at_line(
-          path, line_no,
-          std::to_string(fields.size()) + " fields, the header has " + std::to_string(columns));
-    if (out.track.frame_count() >= kMaxFrames)
-      throw FileError::at_line(path, line_no,
-                               "more than " + std::to_string(kMaxFrames) + " frames");
-    const std::size_t frame = out.track.frame_count();
-    const auto value = [&](const std::string& name) {
-      const std::string& s = fields[static_cast<std::size_t>(col.at(name))];
-      const auto v = parse_double(s);
-      if (!v)
-        throw FileError::at_line(path, line_no, "column " + name + ": '" + s + "' is not a number");
-      if (std::isnan(*v)) throw FileError::at_line(path, line_no, "column " + name + " is NaN");
-      if (!std::isfinite(*v))
-        throw FileError::at_line(path, line_no, "column " + name + " is not finite");
-      return *v;
-    };
-    if (col.count("frame")) {
-      const double f = value("frame");
-      if (f != static_cast<double>(frame))
-        throw FileError::at_line(path, line_no,
-                                 "frame " + number_text(f) + " where frame " +
-                                     std::to_string(frame) +
-                                     " was expected (frames must be "
-                                     "consecutive from 0)");
-    }
-    if (col.count("time")) {
-      times.push_back(value("time"));
-      time_lines.push_back(line_no);
-    }
-    Eigen::Quaternionf q;
-    const std::string at = "line " + std::to_string(line_no);
-    try {
-      if (use_quat) {
-        double v[4];
-        for (int i = 0; i < 4; ++i) v[i] = value(kQuat[i]);
-        double n = 1;
-        q = unit_quaternion(v, &n);
-        if (std::abs(n - 1.0) > kUnitTolerance) quats.add(at, n);
-      } else {
-        Eigen::Matrix3d M;
-        for (int k = 0; k < 9; ++k) M(k / 3, k % 3) = value(kMat[k]);
-        double dev = 0;
-        q = nearest_rotation(M, &dev);
-        if (dev > kUnitTolerance) mats.add(at, dev);
-      }
-    } catch (const std::invalid_argument& e) {
-      throw FileError::at_line(path, line_no, e.what());
-    }
-    Eigen::Vector3f tr = Eigen::Vector3f::Zero();
-    if (use_trans)
-      for (int i = 0; i < 3; ++i) tr[i] = static_cast<float>(value(kTrans[i]));
-    out.track.rotations.push_back(q);
-    out.track.translations.push_back(tr);
+    read_csv_line(trim(line), line_no, &csv);
     if (end == text.size()) break;
   }
-  if (!have_header) throw FileError(path, "no header line (frame,qw,qx,qy,qz,tx,ty,tz)");
-  if (out.track.frame_count() == 0) throw FileError(path, "the track has no frames");
-  if (options.frames_per_second > 0) fps = options.frames_per_second;
-  if (fps == 0 && times.size() >= 2) {
-    const double span = times.back() - times.front();
-    if (!(span > 0)) throw FileError::at_line(path, time_lines.back(), "times do not increase");
-    fps = static_cast<double>(times.size() - 1) / span;
-  }
-  if (fps == 0) {
-    fps = 30;
-    out.warnings.push_back(path.string() +
-                           ": no '# frames_per_second:' line or time column, 30 assumed");
-  }
-  try {
-    check_frame_rate(fps);
-  } catch (const std::invalid_argument& e) {
-    throw FileError(path, e.what());
-  }
-  // A time column must agree with the frame rate: frames are uniform samples.
-  for (std::size_t i = 0; i < times.size(); ++i) {
-    const double expected = times.front() + static_cast<double>(i) / fps;
-    if (std::abs(times[i] - expected) > 0.01 / fps)
-      throw FileError::at_line(path, time_lines[i],
-                               "time " + number_text(times[i]) + " s is off the uniform " +
-                                   number_text(fps) + " fps sampling (expected " +
-                                   number_text(expected) + " s)");
-  }
-  out.track.frames_per_second = fps;
-  quats.flush(path.string(), out.warnings);
-  mats.flush(path.string(), out.warnings);
-  return out;
+  if (!csv.have_header) throw FileError(path, "no header line (frame,qw,qx,qy,qz,tx,ty,tz)");
+  if (csv.out.track.frame_count() == 0) throw FileError(path, "the track has no frames");
+  settle_frame_rate(options, &csv);
+  csv.quats.flush(path.string(), csv.out.warnings);
+  csv.mats.flush(path.string(), csv.out.warnings);
+  return std::move(csv.out);
 }
 
 // ---- glTF ----
@@ -647,11 +677,11 @@ void node_static(const tinygltf::Node& node, Eigen::Quaterniond* r, Eigen::Vecto
   if (node.scale.size() == 3) *s = Eigen::Vector3d(node.scale[0], node.scale[1], node.scale[2]);
 }
 
-PoseTrackFile parse_gltf(const fs::path& path, const PoseTrackReadOptions& options) {
+// The glTF file loaded, without decoding its images (never needed for a pose track).
+tinygltf::Model load_gltf_model(const fs::path& path) {
   tinygltf::Model model;
   tinygltf::TinyGLTF loader;
   std::string err, warn;
-  // Images are never needed for a pose track; skip decoding them.
   loader.SetImageLoader([](tinygltf::Image*, const int, std::string*, std::string*, int, int,
                            const unsigned char*, int, void*) { return true; },
                         nullptr);
@@ -668,6 +698,133 @@ PoseTrackFile parse_gltf(const fs::path& path, const PoseTrackReadOptions& optio
                                              static_cast<unsigned int>(bytes.size()), base);
   }
   if (!ok) throw FileError(path, "not a loadable glTF file: " + trim(err.empty() ? warn : err));
+  return model;
+}
+
+// The node the track follows: the one named in the options, else the first the animation
+// rotates or translates.
+int tracked_node(const tinygltf::Model& model, const tinygltf::Animation& anim,
+                 const std::string& anim_name, const PoseTrackReadOptions& options) {
+  int node = -1;
+  if (!options.gltf_node.empty()) {
+    for (std::size_t n = 0; n < model.nodes.size(); ++n)
+      if (model.nodes[n].name == options.gltf_node) {
+        node = static_cast<int>(n);
+        break;
+      }
+    if (node < 0) throw std::invalid_argument("no node named '" + options.gltf_node + "'");
+  } else {
+    for (const auto& ch : anim.channels)
+      if (ch.target_path == "rotation" || ch.target_path == "translation") {
+        node = ch.target_node;
+        break;
+      }
+    if (node < 0)
+      throw std::invalid_argument(anim_name + " neither rotates nor translates any node");
+  }
+  if (node < 0 || node >= static_cast<int>(model.nodes.size()))
+    throw std::invalid_argument(anim_name + " targets node " + std::to_string(node) +
+                                ", which does not exist");
+  return node;
+}
+
+// The tracked node's rotation and translation channels, and whether the animation also scales
+// it or moves one of its parents (which the track cannot follow, so the caller warns).
+struct NodeChannels {
+  std::optional<Channel> rot, trans;
+  bool parent_animated = false, scale_animated = false;
+};
+NodeChannels node_channels(const tinygltf::Model& model, const tinygltf::Animation& anim,
+                           const std::string& anim_name, int node, const std::vector<int>& parent) {
+  NodeChannels out;
+  for (std::size_t i = 0; i < anim.channels.size(); ++i) {
+    const auto& ch = anim.channels[i];
+    const std::string what =
+        anim_name + " channel " + std::to_string(i) + " (" + ch.target_path + ")";
+    if (ch.target_node == node) {
+      if (ch.target_path == "rotation") out.rot = load_channel(model, anim, ch, 4, what);
+      if (ch.target_path == "translation") out.trans = load_channel(model, anim, ch, 3, what);
+      if (ch.target_path == "scale") out.scale_animated = true;
+    } else {
+      for (int p = parent[static_cast<std::size_t>(node)]; p >= 0;
+           p = parent[static_cast<std::size_t>(p)])
+        if (p == ch.target_node) out.parent_animated = true;
+    }
+  }
+  return out;
+}
+
+// Static transforms: the node's own (for a path without a channel) and its parents' composed
+// (pr, pt); `scaled` when any of them has a scale, which the track ignores.
+struct StaticTransforms {
+  Eigen::Quaterniond r0, pr = Eigen::Quaterniond::Identity();
+  Eigen::Vector3d t0, s0, pt = Eigen::Vector3d::Zero();
+  bool scaled = false;
+};
+StaticTransforms static_transforms(const tinygltf::Model& model, int node,
+                                   const std::vector<int>& parent) {
+  StaticTransforms st;
+  node_static(model.nodes[static_cast<std::size_t>(node)], &st.r0, &st.t0, &st.s0);
+  st.scaled = (st.s0 - Eigen::Vector3d::Ones()).cwiseAbs().maxCoeff() > 1e-6;
+  for (int p = parent[static_cast<std::size_t>(node)]; p >= 0;
+       p = parent[static_cast<std::size_t>(p)]) {
+    Eigen::Quaterniond r;
+    Eigen::Vector3d t, s;
+    node_static(model.nodes[static_cast<std::size_t>(p)], &r, &t, &s);
+    st.scaled |= (s - Eigen::Vector3d::Ones()).cwiseAbs().maxCoeff() > 1e-6;
+    st.pt = r * st.pt + t;  // parent p applied after the ones below it
+    st.pr = r * st.pr;
+  }
+  return st;
+}
+
+// The channels sampled at the track's frame rate from their earliest to their latest key, in
+// world coordinates, into track.
+void sample_track(const NodeChannels& ch, const StaticTransforms& st, const std::string& anim_name,
+                  double fps, PoseTrackData* track) {
+  const std::optional<Channel>& rot = ch.rot;
+  const std::optional<Channel>& trans = ch.trans;
+  double start = std::numeric_limits<double>::infinity(), stop = -start;
+  for (const auto* c : {&rot, &trans})
+    if (*c) {
+      start = std::min(start, static_cast<double>((*c)->times.front()));
+      stop = std::max(stop, static_cast<double>((*c)->times.back()));
+    }
+  const double frames_d = std::floor((stop - start) * fps + 1e-6) + 1;
+  if (!(frames_d >= 1) || frames_d > static_cast<double>(kMaxFrames))
+    throw std::invalid_argument(anim_name + ": " + number_text(stop - start) + " s at " +
+                                number_text(fps) + " fps is too many frames");
+  const std::size_t frames = static_cast<std::size_t>(frames_d);
+  track->frames_per_second = fps;
+  track->rotations.resize(frames);
+  track->translations.resize(frames);
+  for (std::size_t f = 0; f < frames; ++f) {
+    const double t = start + static_cast<double>(f) / fps;
+    Eigen::Quaterniond r = st.r0;
+    Eigen::Vector3d tr = st.t0;
+    if (rot) {
+      float q[4];
+      sample_channel(*rot, t, true, q);
+      r = Eigen::Quaterniond(q[3], q[0], q[1], q[2]);
+      if (!(r.norm() > 1e-9))
+        throw std::invalid_argument(anim_name + ": frame " + std::to_string(f) +
+                                    " samples a zero rotation");
+      r.normalize();
+    }
+    if (trans) {
+      float v[3];
+      sample_channel(*trans, t, false, v);
+      tr = Eigen::Vector3d(v[0], v[1], v[2]);
+    }
+    const Eigen::Quaterniond wr = (st.pr * r).normalized();
+    const Eigen::Vector3d wt = st.pr * tr + st.pt;
+    track->rotations[f] = wr.cast<float>();
+    track->translations[f] = wt.cast<float>();
+  }
+}
+
+PoseTrackFile parse_gltf(const fs::path& path, const PoseTrackReadOptions& options) {
+  const tinygltf::Model model = load_gltf_model(path);
   PoseTrackFile out;
   try {
     if (model.animations.empty()) throw std::invalid_argument("the file has no animations");
@@ -680,116 +837,33 @@ PoseTrackFile parse_gltf(const fs::path& path, const PoseTrackReadOptions& optio
         model.animations[static_cast<std::size_t>(options.gltf_animation)];
     const std::string anim_name = "animation " + std::to_string(options.gltf_animation) +
                                   (anim.name.empty() ? std::string() : " '" + anim.name + "'");
-    int node = -1;
-    if (!options.gltf_node.empty()) {
-      for (std::size_t n = 0; n < model.nodes.size(); ++n)
-        if (model.nodes[n].name == options.gltf_node) {
-          node = static_cast<int>(n);
-          break;
-        }
-      if (node < 0) throw std::invalid_argument("no node named '" + options.gltf_node + "'");
-    } else {
-      for (const auto& ch : anim.channels)
-        if (ch.target_path == "rotation" || ch.target_path == "translation") {
-          node = ch.target_node;
-          break;
-        }
-      if (node < 0)
-        throw std::invalid_argument(anim_name + " neither rotates nor translates any node");
-    }
-    if (node < 0 || node >= static_cast<int>(model.nodes.size()))
-      throw std::invalid_argument(anim_name + " targets node " + std::to_string(node) +
-                                  ", which does not exist");
+    const int node = tracked_node(model, anim, anim_name, options);
     const std::string node_name =
         "node " + std::to_string(node) +
         (model.nodes[static_cast<std::size_t>(node)].name.empty()
              ? std::string()
              : " '" + model.nodes[static_cast<std::size_t>(node)].name + "'");
 
-    std::optional<Channel> rot, trans;
     std::vector<int> parent(model.nodes.size(), -1);
     for (std::size_t n = 0; n < model.nodes.size(); ++n)
       for (int c : model.nodes[n].children)
         if (c >= 0 && c < static_cast<int>(model.nodes.size()))
           parent[static_cast<std::size_t>(c)] = static_cast<int>(n);
-    bool parent_animated = false, scale_animated = false;
-    for (std::size_t i = 0; i < anim.channels.size(); ++i) {
-      const auto& ch = anim.channels[i];
-      const std::string what =
-          anim_name + " channel " + std::to_string(i) + " (" + ch.target_path + ")";
-      if (ch.target_node == node) {
-        if (ch.target_path == "rotation") rot = load_channel(model, anim, ch, 4, what);
-        if (ch.target_path == "translation") trans = load_channel(model, anim, ch, 3, what);
-        if (ch.target_path == "scale") scale_animated = true;
-      } else {
-        for (int p = parent[static_cast<std::size_t>(node)]; p >= 0;
-             p = parent[static_cast<std::size_t>(p)])
-          if (p == ch.target_node) parent_animated = true;
-      }
-    }
-    if (!rot && !trans)
+    const NodeChannels channels = node_channels(model, anim, anim_name, node, parent);
+    if (!channels.rot && !channels.trans)
       throw std::invalid_argument(anim_name + " neither rotates nor translates " + node_name);
 
-    // Static transforms: the node's own (for a path without a channel) and its parents'.
-    Eigen::Quaterniond r0, pr = Eigen::Quaterniond::Identity();
-    Eigen::Vector3d t0, s0, pt = Eigen::Vector3d::Zero();
-    node_static(model.nodes[static_cast<std::size_t>(node)], &r0, &t0, &s0);
-    bool scaled = scale_animated || (s0 - Eigen::Vector3d::Ones()).cwiseAbs().maxCoeff() > 1e-6;
-    for (int p = parent[static_cast<std::size_t>(node)]; p >= 0;
-         p = parent[static_cast<std::size_t>(p)]) {
-      Eigen::Quaterniond r;
-      Eigen::Vector3d t, s;
-      node_static(model.nodes[static_cast<std::size_t>(p)], &r, &t, &s);
-      scaled |= (s - Eigen::Vector3d::Ones()).cwiseAbs().maxCoeff() > 1e-6;
-      pt = r * pt + t;  // parent p applied after the ones below it
-      pr = r * pr;
-    }
-    if (scaled)
+    const StaticTransforms st = static_transforms(model, node, parent);
+    if (channels.scale_animated || st.scaled)
       out.warnings.push_back(path.string() + ": " + node_name +
                              " or its parents are scaled; the scale is ignored");
-    if (parent_animated)
+    if (channels.parent_animated)
       out.warnings.push_back(path.string() + ": " + anim_name + " also animates parents of " +
                              node_name + "; only their static transforms are used");
 
     const double fps = options.frames_per_second > 0 ? options.frames_per_second : 30.0;
     check_frame_rate(fps);
-    double start = std::numeric_limits<double>::infinity(), stop = -start;
-    for (const auto* c : {&rot, &trans})
-      if (*c) {
-        start = std::min(start, static_cast<double>((*c)->times.front()));
-        stop = std::max(stop, static_cast<double>((*c)->times.back()));
-      }
-    const double frames_d = std::floor((stop - start) * fps + 1e-6) + 1;
-    if (!(frames_d >= 1) || frames_d > static_cast<double>(kMaxFrames))
-      throw std::invalid_argument(anim_name + ": " + number_text(stop - start) + " s at " +
-                                  number_text(fps) + " fps is too many frames");
-    const std::size_t frames = static_cast<std::size_t>(frames_d);
-    out.track.frames_per_second = fps;
-    out.track.rotations.resize(frames);
-    out.track.translations.resize(frames);
-    for (std::size_t f = 0; f < frames; ++f) {
-      const double t = start + static_cast<double>(f) / fps;
-      Eigen::Quaterniond r = r0;
-      Eigen::Vector3d tr = t0;
-      if (rot) {
-        float q[4];
-        sample_channel(*rot, t, true, q);
-        r = Eigen::Quaterniond(q[3], q[0], q[1], q[2]);
-        if (!(r.norm() > 1e-9))
-          throw std::invalid_argument(anim_name + ": frame " + std::to_string(f) +
-                                      " samples a zero rotation");
-        r.normalize();
-      }
-      if (trans) {
-        float v[3];
-        sample_channel(*trans, t, false, v);
-        tr = Eigen::Vector3d(v[0], v[1], v[2]);
-      }
-      const Eigen::Quaterniond wr = (pr * r).normalized();
-      const Eigen::Vector3d wt = pr * tr + pt;
-      out.track.rotations[f] = wr.cast<float>();
-      out.track.translations[f] = wt.cast<float>();
-    }
+    sample_track(channels, st, anim_name, fps, &out.track);
     std::vector<std::string> repaired = repair_pose_track(out.track, path.string());
     out.warnings.insert(out.warnings.end(), repaired.begin(), repaired.end());
   } catch (const std::invalid_argument& e) {
