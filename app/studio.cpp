@@ -70,7 +70,10 @@ Studio::Studio(RenderEngine& engine, StudioOptions options)
 }
 
 Studio::~Studio() {
+  // Job bodies may use their module's members (the Animate export shares its follower lock):
+  // they end before the modules do.
   jobs_.cancel_all();
+  jobs_.wait_all();
 }
 
 WorkspaceModule& Studio::module(Workspace w) {
