@@ -46,5 +46,4 @@ std::string subcommand_help(const Subcommand& command);
 // and returns 2; any other error prints "strand-studio NAME: MESSAGE" and returns 1.
 int run_subcommand(const Subcommand& command, const std::vector<std::string>& words);
 
-
 }  // namespace ss::cli
