@@ -9,6 +9,7 @@
 #include "app/cli/convert_command.hpp"
 #include "app/cli/fit_command.hpp"
 #include "app/cli/groom_command.hpp"
+#include "app/cli/head_command.hpp"
 #include "app/cli/orient_command.hpp"
 #include "app/cli/scan_command.hpp"
 #include "app/cli/simulate_command.hpp"
@@ -362,6 +363,7 @@ const std::vector<Subcommand>& subcommands() {
       train_dynamics_subcommand(),
       compare_subcommand(),
       fit_subcommand(),
+      head_subcommand(),
       make_subcommand<MetricsCommand>(
           "metrics", "precision, recall and F-score of strands against a ground truth",
           "strand-studio metrics --pred A --gt B [--scale S] [--json FILE]", kMetricsOptions, 0,

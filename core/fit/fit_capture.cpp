@@ -1,5 +1,7 @@
 #include "core/fit/fit_capture.hpp"
 
+#include "core/fit/capture_head.hpp"
+
 #include "core/capture/capture_folder.hpp"
 #include "core/capture/capture_scene.hpp"
 #include "core/capture/undistort.hpp"
@@ -7,9 +9,6 @@
 #include "core/io/image_file.hpp"
 #include "core/io/mesh_file.hpp"
 #include "core/orientation/orientation_map.hpp"
-#include "core/synthetic/head_mesh.hpp"
-
-#include <nlohmann/json.hpp>
 
 #include <cmath>
 #include <fstream>
@@ -28,29 +27,80 @@ std::vector<std::uint8_t> mask_bytes(const ImageLayerData& layer) {
   return out;
 }
 
-// Labels for a synthetic capture's unlabelled head.obj from the procedural head it was made of.
-bool label_synthetic_head(const fs::path& root, MeshData& head, std::string* note) {
-  std::ifstream in(root / "capture.json");
-  if (!in) return false;
-  nlohmann::json meta;
+// The folder's head.obj in metres and y up, or null when it has none.
+std::shared_ptr<MeshData> folder_head(const CaptureFolder& folder) {
+  if (folder.head_mesh.empty()) return nullptr;
+  auto head = std::make_shared<MeshData>(read_mesh_file(folder.head_mesh));
+  head->source_path = folder.head_mesh.string();
+  const float scale = static_cast<float>(folder.scale);
+  for (auto v : head->mesh.vertices()) {
+    auto p = head->mesh.point(v) * scale;
+    if (folder.up == 'z') p = TriMesh::Point(p[0], p[2], -p[1]);
+    head->mesh.set_point(v, p);
+  }
+  head->update_normals();
+  return head;
+}
+
+// The mesh at `path` (metres, y up), or the folder's head.obj, or null when neither.
+std::shared_ptr<MeshData> given_head(const CaptureFolder& folder, const fs::path& path) {
+  if (path.empty()) return folder_head(folder);
+  auto head = std::make_shared<MeshData>(read_mesh_file(path));
+  head->source_path = path.string();
+  head->update_normals();
+  return head;
+}
+
+// head_for_capture with the mesh's file in its messages (FileError naming it, or the folder).
+CaptureHead head_for_views(const CaptureFolder& folder, const std::vector<FitViewInput>& views,
+                           std::shared_ptr<const MeshData> mesh, JobProgress* progress) {
+  CaptureHeadOptions o;
+  o.mesh = mesh;
+  o.progress = progress;
+  if (mesh) o.mesh_name = fs::path(mesh->source_path).filename().string();
   try {
-    in >> meta;
-  } catch (const std::exception&) {
-    return false;
+    CaptureHead built = head_for_capture(views, o);
+    if (mesh) built.head->source_path = mesh->source_path;
+    return built;
+  } catch (const std::invalid_argument& e) {
+    throw FileError(mesh ? fs::path(mesh->source_path) : folder.root,
+                    std::string("no head for the scalp: ") + e.what());
   }
-  if (!meta.is_object() || meta.value("source", std::string()) != "synth-capture") return false;
-  synthetic::HeadParams params;
-  params.seed = meta.value("seed", std::uint64_t{1});
-  const MeshData ref = synthetic::make_head_bust(params);
-  if (ref.mesh.n_vertices() != head.mesh.n_vertices()) return false;
-  for (std::size_t v = 0; v < ref.mesh.n_vertices(); ++v) {
-    const TriMesh::VertexHandle h(static_cast<int>(v));
-    if ((ref.mesh.point(h) - head.mesh.point(h)).norm() > 1e-4f) return false;
+}
+
+// The head of the fit: a labelled mesh as it is, else the one head_for_capture finds.
+std::shared_ptr<const MeshData> fit_head(const CaptureFolder& folder,
+                                         const FitCaptureOptions& options, FitCapture& capture) {
+  std::shared_ptr<MeshData> head = given_head(folder, options.head_mesh);
+  if (head && head->has_labels()) {
+    if (head->count_label(RegionLabel::Scalp) == 0)
+      throw FileError(head->source_path, "empty scalp: no vertex is labelled scalp");
+    return head;
   }
-  head.labels = ref.labels;
-  *note = "scalp labels of head.obj taken from the synthetic head of seed " +
-          std::to_string(params.seed);
-  return true;
+  const CaptureHead built = head_for_views(folder, capture.views, head, nullptr);
+  capture.notes.push_back("head: " + built.method);
+  for (const std::string& note : built.notes) capture.notes.push_back("head: " + note);
+  return built.head;
+}
+
+// The cameras and masks of every view (no orientation), for finding the head.
+std::vector<FitViewInput> read_view_masks(const CaptureFolder& folder, JobProgress* progress) {
+  std::vector<FitViewInput> views;
+  for (std::size_t i = 0; i < folder.rig.cameras.size(); ++i) {
+    throw_if_cancelled(progress);
+    set_job_fraction(progress, 0.2 * i / folder.rig.cameras.size());
+    std::vector<std::string> problems;
+    const CaptureViewPlaneFiles planes = read_capture_view_planes(folder, i, problems);
+    if (!problems.empty()) throw std::runtime_error(problems.front());
+    if (!planes.hair_mask) continue;
+    FitViewInput view;
+    view.camera = undistorted_camera(folder.rig.cameras[i]);
+    view.hair_mask = mask_bytes(*planes.hair_mask);
+    if (planes.body_mask) view.body_mask = mask_bytes(*planes.body_mask);
+    views.push_back(std::move(view));
+  }
+  if (views.empty()) throw FileError(folder.root, "no view has a hair mask (masks/hair/)");
+  return views;
 }
 
 }  // namespace
@@ -123,36 +173,17 @@ FitCapture load_fit_capture(const fs::path& dir, const FitCaptureOptions& option
     capture.notes.push_back("computed orientation maps for " + std::to_string(computed) + " of " +
                             std::to_string(V) + " views (the folder has none for them)");
 
-  auto head = std::make_shared<MeshData>();
-  if (!options.head_mesh.empty()) {
-    *head = read_mesh_file(options.head_mesh);
-    head->source_path = options.head_mesh.string();
-  } else {
-    if (folder.head_mesh.empty())
-      throw FileError(dir, "no head mesh (head.obj) for the scalp; give one with its labels");
-    *head = read_mesh_file(folder.head_mesh);
-    head->source_path = folder.head_mesh.string();
-    const float scale = static_cast<float>(folder.scale);
-    for (auto v : head->mesh.vertices()) {
-      auto p = head->mesh.point(v) * scale;
-      if (folder.up == 'z') p = TriMesh::Point(p[0], p[2], -p[1]);
-      head->mesh.set_point(v, p);
-    }
-  }
-  head->update_normals();
-  if (!head->has_labels()) {
-    std::string note;
-    if (!label_synthetic_head(folder.root, *head, &note))
-      throw FileError(head->source_path,
-                      "the head mesh has no region labels, so no scalp to "
-                      "root strands on (give a PLY with a 'label' property)");
-    capture.notes.push_back(note);
-  }
-  if (head->count_label(RegionLabel::Scalp) == 0)
-    throw FileError(head->source_path, "empty scalp: no vertex is labelled scalp");
-  capture.head = head;
+  if (progress && !progress(0.9)) throw std::runtime_error("cancelled");
+  capture.head = fit_head(folder, options, capture);
   if (progress && !progress(1.0)) throw std::runtime_error("cancelled");
   return capture;
+}
+
+CaptureHead find_capture_head(const fs::path& dir, const fs::path& mesh, bool use_template,
+                              JobProgress* progress) {
+  const CaptureFolder folder = scan_capture_folder(dir);
+  const std::vector<FitViewInput> views = read_view_masks(folder, progress);
+  return head_for_views(folder, views, use_template ? nullptr : given_head(folder, mesh), progress);
 }
 
 }  // namespace ss::fit

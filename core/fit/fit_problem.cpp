@@ -1,7 +1,7 @@
 #include "core/fit/fit_problem.hpp"
 
 #include "core/geom/distance_transform.hpp"
-#include "core/geom/iso_surface.hpp"
+#include "core/geom/grid_surface.hpp"
 #include "core/geom/surface_query.hpp"
 
 #include <tbb/parallel_for.h>
@@ -115,33 +115,6 @@ std::vector<std::uint8_t> inside_nodes(const geom::SurfaceQuery& query, int mesh
   return inside;
 }
 
-// Signed distance (metres, negative inside) of the node set `inside`, from two exact
-// distance transforms; the boundary is put half a cell beyond the last inside node.
-void signed_distance(const std::vector<std::uint8_t>& inside, geom::ScalarGrid* grid) {
-  std::vector<std::uint8_t> outside(inside.size());
-  for (std::size_t i = 0; i < inside.size(); ++i) outside[i] = !inside[i];
-  const std::vector<float> to_in =
-      geom::squared_distance_transform(inside, grid->nx, grid->ny, grid->nz);
-  const std::vector<float> to_out =
-      geom::squared_distance_transform(outside, grid->nx, grid->ny, grid->nz);
-  const float big = grid->spacing * static_cast<float>(grid->nx + grid->ny + grid->nz);
-  for (std::size_t i = 0; i < inside.size(); ++i) {
-    const float d = inside[i] ? -(std::sqrt(to_out[i]) - 0.5f) : std::sqrt(to_in[i]) - 0.5f;
-    grid->values[i] = std::isfinite(d) ? d * grid->spacing : (inside[i] ? -big : big);
-  }
-}
-
-MeshData mesh_from_iso(const geom::IsoSurface& iso) {
-  MeshData m;
-  std::vector<TriMesh::VertexHandle> vh;
-  vh.reserve(iso.points.size());
-  for (const Eigen::Vector3f& p : iso.points)
-    vh.push_back(m.mesh.add_vertex({p.x(), p.y(), p.z()}));
-  for (const auto& t : iso.triangles) m.mesh.add_face(vh[t[0]], vh[t[1]], vh[t[2]]);
-  m.update_normals();
-  return m;
-}
-
 // build_fit_problem's argument checks, before any work: one message per mistake.
 void check_problem_inputs(const std::vector<FitViewInput>& inputs, const MeshData& head,
                           const FitProblemOptions& options) {
@@ -219,22 +192,9 @@ std::vector<std::uint8_t> hair_nodes(const std::vector<std::uint8_t>& solid,
   return hair;
 }
 
-// The boundary of the hair volume (the grid's signed distance) as a mesh. Exact zeros are
-// nudged outward and the grid's border is forced outside, so the surface is closed.
+// The boundary of the hair volume (the grid's signed distance) as a closed mesh.
 std::shared_ptr<const MeshData> hair_volume_surface(const geom::ScalarGrid& grid) {
-  geom::ScalarGrid padded;
-  padded.allocate(grid.origin, grid.spacing, grid.nx, grid.ny, grid.nz);
-  for (std::size_t i = 0; i < grid.node_count(); ++i) {
-    float v = grid.values[i];
-    if (v == 0) v = 1e-6f;
-    padded.values[i] = v;
-  }
-  for (int k = 0; k < grid.nz; ++k)
-    for (int j = 0; j < grid.ny; ++j)
-      for (int i = 0; i < grid.nx; ++i)
-        if (i == 0 || j == 0 || k == 0 || i == grid.nx - 1 || j == grid.ny - 1 || k == grid.nz - 1)
-          padded.values[grid.index(i, j, k)] = grid.spacing;
-  auto mesh = std::make_shared<MeshData>(mesh_from_iso(geom::extract_iso_surface(padded)));
+  auto mesh = std::make_shared<MeshData>(geom::closed_surface_of_field(grid));
   if (mesh->mesh.n_faces() == 0)
     throw std::invalid_argument("build_fit_problem: the hair volume has no surface");
   return mesh;
@@ -339,7 +299,7 @@ FitProblem build_fit_problem(const std::vector<FitViewInput>& inputs, const Mesh
   const std::vector<std::uint8_t> solid = hair_ptr && query.is_closed(1)
                                               ? inside_nodes(query, 1, grid)
                                               : visual_hull(inputs, problem.views, grid);
-  signed_distance(hair_nodes(solid, in_head), &grid);
+  geom::signed_distance_from_inside(hair_nodes(solid, in_head), &grid);
 
   // The hair surface: the given mesh, else the boundary of the hair volume.
   if (!hair_ptr) {
@@ -355,7 +315,7 @@ FitProblem build_fit_problem(const std::vector<FitViewInput>& inputs, const Mesh
 
   geom::ScalarGrid head_sdf;
   head_sdf.allocate(grid.origin, grid.spacing, grid.nx, grid.ny, grid.nz);
-  signed_distance(in_head, &head_sdf);
+  geom::signed_distance_from_inside(in_head, &head_sdf);
   pick_surface_samples(inputs, head_sdf, options, &problem);
   return problem;
 }

@@ -1,4 +1,4 @@
-// Reading a capture folder for a fit: computed maps, labels of a synthetic head, bad input.
+// Reading a capture folder for a fit: computed maps, the head labelled from the masks, bad input.
 #include "core/fit/fit_capture.hpp"
 #include "core/io/image_file.hpp"
 #include "core/io/mesh_file.hpp"
@@ -23,9 +23,9 @@ fs::path capture_copy(const std::string& name) {
     fs::remove_all(dir);
     synthetic::SynthCaptureOptions o;
     o.out = dir;
-    o.views = 3;
-    o.width = 64;
-    o.height = 48;
+    o.views = 8;
+    o.width = 96;
+    o.height = 72;
     o.strands = 200;
     synthetic::write_synthetic_capture(o);
     return dir;
@@ -45,23 +45,26 @@ std::string error_of(const fs::path& dir, const FitCaptureOptions& options = {})
   return "";
 }
 
-TEST(FitCapture, ComputesMissingMapsAndLabelsTheSyntheticHead) {
+TEST(FitCapture, ComputesMissingMapsAndLabelsTheHeadFromTheMasks) {
   const fs::path dir = capture_copy("ok");
   const FitCapture c = load_fit_capture(dir);
-  ASSERT_EQ(c.views.size(), 3u);
+  ASSERT_EQ(c.views.size(), 8u);
   for (const FitViewInput& v : c.views) {
-    EXPECT_EQ(v.camera.width, 64);
-    EXPECT_EQ(v.angle.size(), 64u * 48u);
-    EXPECT_EQ(v.variance.size(), 64u * 48u);
-    EXPECT_EQ(v.hair_mask.size(), 64u * 48u);
+    EXPECT_EQ(v.camera.width, 96);
+    EXPECT_EQ(v.angle.size(), 96u * 72u);
+    EXPECT_EQ(v.variance.size(), 96u * 72u);
+    EXPECT_EQ(v.hair_mask.size(), 96u * 72u);
     EXPECT_FALSE(v.body_mask.empty());
     for (float a : v.angle) EXPECT_TRUE(a >= 0 && a < M_PI);
   }
   ASSERT_TRUE(c.head);
   EXPECT_GT(c.head->count_label(RegionLabel::Scalp), 0u);
   EXPECT_EQ(c.ground_truth, dir / "strands.hair");
-  ASSERT_EQ(c.notes.size(), 2u);
-  EXPECT_NE(c.notes[0].find("computed orientation maps for 3 of 3 views"), std::string::npos);
+  // head.obj has no labels: it is aligned to the capture and its scalp found in the masks.
+  ASSERT_GE(c.notes.size(), 2u);
+  EXPECT_NE(c.notes[0].find("computed orientation maps for 8 of 8 views"), std::string::npos);
+  EXPECT_NE(c.notes[1].find("head.obj aligned to the visual hull"), std::string::npos)
+      << c.notes[1];
   // Without computing, the missing maps are an error naming the photo.
   FitCaptureOptions strict;
   strict.compute_missing_maps = false;
@@ -94,24 +97,24 @@ TEST(FitCapture, ImagesOfAnotherSizeAreAnError) {
 TEST(FitCapture, NanInAMapIsAnError) {
   const fs::path dir = capture_copy("nan");
   Image8 bins;
-  bins.width = 64;
-  bins.height = 48;
+  bins.width = 96;
+  bins.height = 72;
   bins.channels = 1;
-  bins.pixels.assign(64 * 48, 10);
+  bins.pixels.assign(96 * 72, 10);
   fs::create_directories(dir / "orientation");
   fs::create_directories(dir / "variance");
   write_png(dir / "orientation" / "view_000.png", bins);
   FloatImage var;
-  var.width = 64;
-  var.height = 48;
-  var.pixels.assign(64 * 48, 0.1f);
+  var.width = 96;
+  var.height = 72;
+  var.pixels.assign(96 * 72, 0.1f);
   var.pixels[100] = NAN;
   write_float_tiff(dir / "variance" / "view_000.tiff", var);
   const std::string e = error_of(dir);
   EXPECT_NE(e.find("view_000.tiff"), std::string::npos) << e;
 }
 
-TEST(FitCapture, EmptyScalpAndMissingHeadAreErrors) {
+TEST(FitCapture, EmptyScalpIsAnErrorAndAMissingHeadIsBuilt) {
   const fs::path dir = capture_copy("scalp");
   MeshData bald = read_mesh_file(dir / "head.obj");
   bald.labels.assign(bald.mesh.n_vertices(), static_cast<std::uint8_t>(RegionLabel::Face));
@@ -121,16 +124,16 @@ TEST(FitCapture, EmptyScalpAndMissingHeadAreErrors) {
   std::string e = error_of(dir, o);
   EXPECT_NE(e.find("bald.ply"), std::string::npos) << e;
   EXPECT_NE(e.find("empty scalp"), std::string::npos) << e;
-  // An unlabelled head that is not the synthetic one cannot be labelled.
-  MeshData moved = read_mesh_file(dir / "head.obj");
-  for (auto v : moved.mesh.vertices()) moved.mesh.set_point(v, moved.mesh.point(v) * 1.01f);
-  write_mesh_file(dir / "head.obj", moved);
-  e = error_of(dir);
-  EXPECT_NE(e.find("head.obj"), std::string::npos) << e;
-  EXPECT_NE(e.find("no region labels"), std::string::npos) << e;
+  // Without head.obj the template is fitted to the masks; without body masks nothing tells
+  // the head from the hair.
   fs::remove(dir / "head.obj");
+  const FitCapture built = load_fit_capture(dir);
+  ASSERT_TRUE(built.head);
+  EXPECT_GT(built.head->count_label(RegionLabel::Scalp), 0u);
+  EXPECT_NE(built.notes[1].find("template bust fitted"), std::string::npos) << built.notes[1];
+  fs::remove_all(dir / "masks" / "body");
   e = error_of(dir);
-  EXPECT_NE(e.find("no head mesh"), std::string::npos) << e;
+  EXPECT_NE(e.find("no body masks"), std::string::npos) << e;
   EXPECT_NE(error_of(dir / "missing").find("missing"), std::string::npos);
 }
 

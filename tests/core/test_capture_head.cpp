@@ -1,0 +1,171 @@
+// A labelled head for any capture: the template fitted to masks alone, a moved mesh aligned
+// back, masks of the whole person, and the errors of captures where no head can be found.
+#include "core/fit/capture_head.hpp"
+#include "core/fit/fit_capture.hpp"
+#include "core/geom/point_kd_tree.hpp"
+#include "core/geom/surface_query.hpp"
+#include "core/io/mesh_file.hpp"
+#include "core/io/png_image.hpp"
+#include "core/synthetic/head_mesh.hpp"
+#include "core/synthetic/synth_capture.hpp"
+#include "tests/support/test_paths.hpp"
+
+#include <gtest/gtest.h>
+
+#include <Eigen/Geometry>
+
+namespace ss::fit {
+namespace {
+
+namespace fs = std::filesystem;
+
+// A synthetic capture of 16 views (seed 3, so the head differs from the template's canonical
+// proportions), written afresh for the running test.
+fs::path make_capture() {
+  const fs::path dir = test::own_output_dir("capture_head") / "capture";
+  fs::remove_all(dir);
+  synthetic::SynthCaptureOptions o;
+  o.out = dir;
+  o.views = 16;
+  o.width = 384;
+  o.height = 384;
+  o.seed = 3;
+  o.strands = 3000;
+  synthetic::write_synthetic_capture(o);
+  return dir;
+}
+
+MeshData true_head() {
+  synthetic::HeadParams params;
+  params.seed = 3;
+  return synthetic::make_head_bust(params);
+}
+
+Eigen::Vector3f point_of(const TriMesh& m, TriMesh::VertexHandle v) {
+  const auto& p = m.point(v);
+  return {p[0], p[1], p[2]};
+}
+
+// Mean distance from the true head's head part (scalp and face) to the built surface, metres.
+double mean_head_distance(const MeshData& truth, const MeshData& built) {
+  const geom::SurfaceQuery query({geom::SurfaceMesh{std::make_shared<MeshData>(built)}});
+  double sum = 0;
+  int count = 0;
+  for (const auto v : truth.mesh.vertices()) {
+    const auto label = static_cast<RegionLabel>(truth.labels[v.idx()]);
+    if (label != RegionLabel::Scalp && label != RegionLabel::Face) continue;
+    sum += query.closest_point(point_of(truth.mesh, v)).distance;
+    ++count;
+  }
+  return sum / count;
+}
+
+// Scalp IoU over the true head's vertices, each taking the label of the nearest built vertex.
+double scalp_iou(const MeshData& truth, const MeshData& built) {
+  std::vector<Eigen::Vector3f> points;
+  for (const auto v : built.mesh.vertices()) points.push_back(point_of(built.mesh, v));
+  geom::PointVectorAdaptor adaptor{&points};
+  geom::PointKdTree tree(3, adaptor, nanoflann::KDTreeSingleIndexAdaptorParams(16));
+  tree.buildIndex();
+  const auto scalp = static_cast<std::uint8_t>(RegionLabel::Scalp);
+  int both = 0, either = 0;
+  for (const auto v : truth.mesh.vertices()) {
+    const Eigen::Vector3f p = point_of(truth.mesh, v);
+    std::uint32_t index = 0;
+    float d2 = 0;
+    nanoflann::KNNResultSet<float, std::uint32_t> result(1);
+    result.init(&index, &d2);
+    tree.findNeighbors(result, p.data(), nanoflann::SearchParams());
+    const bool a = truth.labels[v.idx()] == scalp, b = built.labels[index] == scalp;
+    both += a && b;
+    either += a || b;
+  }
+  return static_cast<double>(both) / either;
+}
+
+std::string error_of(const fs::path& dir, const fs::path& mesh = {}, bool use_template = false) {
+  try {
+    find_capture_head(dir, mesh, use_template);
+  } catch (const std::exception& e) {
+    return e.what();
+  }
+  return "";
+}
+
+TEST(CaptureHead, TemplateFittedToMasksAloneFindsTheHeadAndItsScalp) {
+  const fs::path dir = make_capture();
+  fs::remove(dir / "head.obj");
+  const CaptureHead head = find_capture_head(dir);
+  EXPECT_EQ(head.masks, BodyMaskKind::Head);
+  EXPECT_NE(head.method.find("template bust fitted"), std::string::npos) << head.method;
+  const MeshData truth = true_head();
+  EXPECT_LT(mean_head_distance(truth, *head.head), 0.004);
+  EXPECT_GE(scalp_iou(truth, *head.head), 0.8);
+  EXPECT_GT(head.head->count_label(RegionLabel::Body), 0u);
+}
+
+TEST(CaptureHead, MovedAndScaledMeshIsAlignedBackAndLabelled) {
+  const fs::path dir = make_capture();
+  MeshData moved = read_mesh_file(dir / "head.obj");
+  const Eigen::Affine3f pose = Eigen::Translation3f(0.05f, -0.03f, 0.04f) *
+                               Eigen::AngleAxisf(0.35f, Eigen::Vector3f::UnitY()) *
+                               Eigen::Scaling(1.12f);
+  for (const auto v : moved.mesh.vertices()) {
+    const Eigen::Vector3f p = pose * point_of(moved.mesh, v);
+    moved.mesh.set_point(v, {p.x(), p.y(), p.z()});
+  }
+  write_mesh_file(dir / "moved.obj", moved);
+  const CaptureHead head = find_capture_head(dir, dir / "moved.obj");
+  EXPECT_NEAR(head.scale, 1 / 1.12, 0.02);
+  EXPECT_LT(head.residual, 0.004);
+  const MeshData truth = true_head();
+  EXPECT_LT(mean_head_distance(truth, *head.head), 0.003);
+  EXPECT_GE(scalp_iou(truth, *head.head), 0.8);
+  EXPECT_EQ(head.head->source_path, (dir / "moved.obj").string());
+}
+
+TEST(CaptureHead, PersonMasksStillPlaceTheHead) {
+  const fs::path dir = make_capture();
+  fs::remove(dir / "head.obj");
+  for (const auto& entry : fs::directory_iterator(dir / "masks" / "body")) {
+    Image8 body = read_png8(entry.path());
+    const Image8 hair = read_png8(dir / "masks" / "hair" / entry.path().filename());
+    for (std::size_t p = 0; p < body.pixels.size(); ++p)
+      body.pixels[p] = std::max(body.pixels[p], hair.pixels[p]);
+    write_png(entry.path(), body);
+  }
+  const CaptureHead head = find_capture_head(dir);
+  EXPECT_EQ(head.masks, BodyMaskKind::Person);
+  const MeshData truth = true_head();
+  // The skull under the hair is the template's: nothing in such masks shows it.
+  EXPECT_LT(mean_head_distance(truth, *head.head), 0.012);
+  EXPECT_GE(scalp_iou(truth, *head.head), 0.6);
+}
+
+TEST(CaptureHead, CapturesWithoutAHeadToFindAreClearErrors) {
+  const fs::path dir = make_capture();
+  // A mesh five times too small for this head is one in other units.
+  MeshData tiny = true_head();
+  for (const auto v : tiny.mesh.vertices()) tiny.mesh.set_point(v, tiny.mesh.point(v) * 0.2f);
+  write_mesh_file(dir / "tiny.ply", tiny);
+  std::string e = error_of(dir, dir / "tiny.ply");
+  EXPECT_NE(e.find("tiny.ply"), std::string::npos) << e;
+  EXPECT_NE(e.find("other units"), std::string::npos) << e;
+  // Nearly empty body masks leave no hull to place a head in.
+  for (const auto& entry : fs::directory_iterator(dir / "masks" / "body")) {
+    Image8 body = read_png8(entry.path());
+    std::fill(body.pixels.begin(), body.pixels.end(), 0);
+    body.pixels[body.pixels.size() / 2] = 255;
+    write_png(entry.path(), body);
+  }
+  e = error_of(dir, {}, true);
+  EXPECT_NE(e.find(dir.string()), std::string::npos) << e;
+  EXPECT_NE(e.find("hull"), std::string::npos) << e;
+  // Without body masks the head cannot be told from the hair.
+  fs::remove_all(dir / "masks" / "body");
+  e = error_of(dir, {}, true);
+  EXPECT_NE(e.find("no body masks"), std::string::npos) << e;
+}
+
+}  // namespace
+}  // namespace ss::fit
