@@ -1,6 +1,7 @@
 #pragma once
 // The Fit workspace's panel and error inset: what they show and what they ask for.
 #include "core/fit/fit_pipeline.hpp"
+#include "core/fit/fit_scores.hpp"
 #include "core/io/png_image.hpp"
 #include "core/metrics/strand_metrics.hpp"
 #include "core/scene/scene.hpp"
@@ -37,12 +38,30 @@ struct FitRun {
   std::atomic<bool> at_pause{false};  // the job is waiting in a pause
 };
 
+// One strand set scored against the open capture.
+struct FitSetScore {
+  NodeId node = 0;
+  std::string name;
+  fit::StrandSetScore score;
+  std::uint64_t image_version = 0;  // texture key of its error image
+};
+
 // What the Fit workspace runs and shows; the Fit module owns it.
 struct FitViewState {
   // What the next run fits, with the fit's defaults (fit::FitJobOptions); the capture folder is
   // the Capture workspace's, the hair surface the mesh node below.
   fit::FitJobOptions job;
   NodeId hair_mesh_node = 0;  // a scene mesh as the hair surface; 0: the masks' visual hull
+  // A scene mesh as the head (labelled: as it is; else aligned and labelled when the fit
+  // starts); 0: the capture's own (head.obj aligned and labelled, else the template fitted).
+  NodeId head_node = 0;
+  bool finding_head = false;  // Find head / Align to capture is running
+  // Strand sets scored against the capture side by side (another tool's fit, the fit itself),
+  // each drawn in its own colour while colour_by_set is on.
+  std::vector<NodeId> compared;
+  std::vector<FitSetScore> scores;
+  bool scoring = false;
+  bool color_by_set = true;
   int error_view = 0;
   std::shared_ptr<FitRun> run;
   bool running = false;
@@ -64,7 +83,16 @@ class FitCommands : public MessageSink {
   virtual void start_fit() = 0;
   virtual void set_fit_paused(bool paused) = 0;
   virtual void cancel_fit() = 0;
+  // As a job: the head node aligned to the capture and its scalp labelled from the masks (one
+  // undo step), or without a head node the capture's head found and added as a node.
+  virtual void find_head() = 0;
+  // As a job: P/R/F against the capture's ground truth and the error image of the error view
+  // for every compared strand set.
+  virtual void score_sets() = 0;
 };
+
+// The display colour of compared set `index` (linear RGB), one table for panel and viewport.
+Eigen::Vector3f compared_set_color(std::size_t index);
 
 struct FitPanelContext {
   Scene& scene;

@@ -36,6 +36,33 @@ void surface_combo(FitPanelContext& ctx) {
   ImGui::EndCombo();
 }
 
+// The head the fit roots strands on: the capture's own, or a scene mesh; and the button that
+// aligns that mesh to the capture (or finds the capture's head) with its scalp from the masks.
+void head_row(FitPanelContext& ctx) {
+  FitViewState& st = ctx.fit;
+  const Node* chosen = st.head_node ? ctx.scene.find(st.head_node) : nullptr;
+  if (!chosen || chosen->kind != NodeKind::Mesh) st.head_node = 0, chosen = nullptr;
+  if (ImGui::BeginCombo("Head", chosen ? chosen->name.c_str() : "from the capture")) {
+    if (ImGui::Selectable("from the capture", !chosen)) st.head_node = 0;
+    for (NodeId id : ctx.scene.nodes_of_kind(NodeKind::Mesh))
+      if (ImGui::Selectable(ctx.scene.find(id)->name.c_str(), id == st.head_node))
+        st.head_node = id;
+    ImGui::EndCombo();
+  }
+  if (ImGui::IsItemHovered())
+    ImGui::SetTooltip(
+        "from the capture: its head.obj aligned to the masks, else the template bust fitted to "
+        "them; a mesh with scalp labels is used as it is");
+  const bool busy = st.finding_head || ctx.capture_folder.empty();
+  if (busy) ImGui::BeginDisabled();
+  if (ImGui::Button(chosen ? "Align to capture" : "Find head")) ctx.commands.find_head();
+  if (busy) ImGui::EndDisabled();
+  if (st.finding_head) {
+    ImGui::SameLine();
+    ImGui::TextDisabled("working...");
+  }
+}
+
 void options_section(FitPanelContext& ctx) {
   FitViewState& st = ctx.fit;
   fit::FitOptions& o = st.job.solver;
@@ -54,6 +81,7 @@ void options_section(FitPanelContext& ctx) {
   if (ImGui::SliderFloat("Length (cm)", &length_cm, 1.f, 80.f, "%.0f"))
     init.length = length_cm / 100.f;
   surface_combo(ctx);
+  head_row(ctx);
   float lr = static_cast<float>(o.learning_rate);
   if (ImGui::SliderFloat("Learning rate", &lr, 1e-4f, 0.2f, "%.4f", ImGuiSliderFlags_Logarithmic))
     o.learning_rate = lr;
@@ -168,7 +196,57 @@ void metrics_section(const FitRun& run) {
   }
 }
 
+// Strand sets of the scene to score against the capture, their scores side by side.
+void compare_section(FitPanelContext& ctx) {
+  FitViewState& st = ctx.fit;
+  std::erase_if(st.compared, [&](NodeId id) { return !ctx.scene.contains(id); });
+  for (NodeId id : ctx.scene.nodes_of_kind(NodeKind::StrandSet)) {
+    const auto at = std::find(st.compared.begin(), st.compared.end(), id);
+    bool on = at != st.compared.end();
+    if (ImGui::Checkbox(ctx.scene.find(id)->name.c_str(), &on)) {
+      if (on)
+        st.compared.push_back(id);
+      else
+        st.compared.erase(at);
+    }
+  }
+  const bool idle = !st.scoring && !st.compared.empty() && !ctx.capture_folder.empty();
+  if (!idle) ImGui::BeginDisabled();
+  if (ImGui::Button("Score sets")) ctx.commands.score_sets();
+  if (!idle) ImGui::EndDisabled();
+  ImGui::SameLine();
+  ImGui::Checkbox("Colour by set", &st.color_by_set);
+  if (st.scores.empty() || !ImGui::BeginTable("sets", 5, ImGuiTableFlags_Borders)) return;
+  for (const char* h : {"set", "F 2/20", "F 3/30", "F 4/40", "error"}) ImGui::TableSetupColumn(h);
+  ImGui::TableHeadersRow();
+  for (std::size_t i = 0; i < st.scores.size(); ++i) {
+    const FitSetScore& s = st.scores[i];
+    ImGui::TableNextRow();
+    ImGui::TableNextColumn();
+    const Eigen::Vector3f c = compared_set_color(i);
+    ImGui::TextColored(ImVec4(c.x(), c.y(), c.z(), 1), "%s", s.name.c_str());
+    for (std::size_t t = 0; t < 3; ++t) {
+      ImGui::TableNextColumn();
+      if (t < s.score.prf.size())
+        ImGui::Text("%.1f", 100 * s.score.prf[t].f);
+      else
+        ImGui::TextDisabled("-");
+    }
+    ImGui::TableNextColumn();
+    ImGui::Text("%.1f deg", s.score.mean_error_degrees);
+  }
+  ImGui::EndTable();
+}
+
 }  // namespace
+
+Eigen::Vector3f compared_set_color(std::size_t index) {
+  static const Eigen::Vector3f kColors[] = {
+      {0.95f, 0.55f, 0.15f}, {0.2f, 0.65f, 0.95f}, {0.45f, 0.85f, 0.3f},
+      {0.9f, 0.3f, 0.6f},    {0.95f, 0.85f, 0.2f}, {0.6f, 0.45f, 0.95f},
+  };
+  return kColors[index % std::size(kColors)];
+}
 
 void draw_fit_view(FitPanelContext& ctx, const Rect& rect) {
   begin_workspace_panel("Fit", rect);
@@ -186,6 +264,7 @@ void draw_fit_view(FitPanelContext& ctx, const Rect& rect) {
     if (ImGui::CollapsingHeader("Orientation error", ImGuiTreeNodeFlags_DefaultOpen))
       error_section(ctx, *run);
   }
+  if (ImGui::CollapsingHeader("Compare strand sets")) compare_section(ctx);
   if (ImGui::CollapsingHeader("Display")) {
     ViewSettings& s = ctx.viewport.settings[static_cast<int>(Workspace::Fit)];
     const char* modes[] = {"uniform", "root-to-tip", "direction", "stored"};
@@ -199,9 +278,43 @@ void draw_fit_view(FitPanelContext& ctx, const Rect& rect) {
   end_workspace_panel();
 }
 
+namespace {
+
+// The compared sets' error images in a row along the top of the viewport, each captioned.
+void draw_compared_overlay(FitPanelContext& ctx, ImVec2 origin, float width) {
+  const FitViewState& st = ctx.fit;
+  const float n = static_cast<float>(st.scores.size());
+  const float w = std::min(240.f, (width - 16) / n - 8);
+  ImDrawList* draw = ImGui::GetWindowDrawList();
+  for (std::size_t i = 0; i < st.scores.size(); ++i) {
+    const FitSetScore& s = st.scores[i];
+    const Image8& image = s.score.error_image;
+    if (image.pixels.empty()) continue;
+    const std::uintptr_t texture =
+        ctx.engine.image_texture("fit-compare-" + std::to_string(i), image, s.image_version);
+    const float h = w * static_cast<float>(image.height) / static_cast<float>(image.width);
+    const ImVec2 a(origin.x + width - (n - static_cast<float>(i)) * (w + 8), origin.y + 26);
+    const ImVec2 b(a.x + w, a.y + h);
+    draw->AddImage(reinterpret_cast<ImTextureID>(texture), a, b);
+    const Eigen::Vector3f c = compared_set_color(i);
+    draw->AddRect(a, b, IM_COL32(c.x() * 255, c.y() * 255, c.z() * 255, 255), 0, 0, 2);
+    char caption[96];
+    std::snprintf(caption, sizeof(caption), "%.24s: %.1f deg", s.name.c_str(),
+                  s.score.mean_error_degrees);
+    draw->AddText(ImVec2(a.x, b.y + 4), IM_COL32(230, 230, 230, 220), caption);
+  }
+}
+
+}  // namespace
+
 void draw_fit_overlay(FitPanelContext& ctx, ImVec2 origin, float width) {
   const FitViewState& st = ctx.fit;
-  if (!st.run || !st.show_error_image) return;
+  if (!st.show_error_image) return;
+  if (!st.scores.empty() && !st.running) {
+    draw_compared_overlay(ctx, origin, width);
+    return;
+  }
+  if (!st.run) return;
   const FitRun& run = *st.run;
   std::lock_guard<std::mutex> lock(run.mutex);
   if (run.error_image.pixels.empty()) return;

@@ -189,7 +189,10 @@ const Subcommand& fit_subcommand() {
           {"capture", "DIR", "capture folder (docs/capture-folder.md)"},
           {"mesh", "M",
            "scan or imported hair mesh (.ply .obj); default: visual hull of the masks"},
-          {"head", "M", "labelled head mesh (.ply with 'label') instead of the folder's head.obj"},
+          {"head", "M",
+           "head mesh instead of the folder's head.obj: labelled (.ply with 'label') as it is, "
+           "else aligned to the capture and its scalp labelled from the masks; without either "
+           "the template bust is fitted to the capture"},
           {"init", "NAME", "groom (generic groom) or grow (follow the maps in the volume)",
            fit::init_method_name(d.init)},
           {"iterations", "N", "Adam iterations", std::to_string(d.solver.iterations)},

@@ -10,7 +10,7 @@ namespace ss::cli {
 // The declaration of head for the subcommand table.
 const Subcommand& head_subcommand();
 inline constexpr const char* kHeadUsage =
-    "strand-studio head --capture DIR [--mesh M] [--template] --out head.ply";
+    "strand-studio head --capture DIR [--mesh M] [--template] --out head.ply [--truth M]";
 inline constexpr const char* kHeadSummary =
     "a scalp-labelled head for a capture: a mesh aligned to it, or the template fitted to it";
 

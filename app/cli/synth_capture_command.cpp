@@ -38,6 +38,16 @@ synthetic::SynthCaptureOptions parse_synth_capture(const Args& args) {
     if (n < 1 || n > 10'000'000) throw UsageError("--strands: " + *s + " is outside 1..10000000");
     options.strands = static_cast<std::size_t>(n);
   }
+  if (auto s = args.get("units")) {
+    if (*s != "m" && *s != "cm" && *s != "mm")
+      throw UsageError("--units: expected m, cm or mm, not '" + *s + "'");
+    options.units = *s;
+  }
+  if (auto s = args.get("up")) {
+    if (*s != "y" && *s != "z") throw UsageError("--up: expected y or z, not '" + *s + "'");
+    options.up = (*s)[0];
+  }
+  options.person_masks = args.has("person-masks");
   return options;
 }
 
@@ -90,7 +100,10 @@ const Subcommand& synth_capture_subcommand() {
        {"size", "WxH", "image size in pixels", "1024x1024"},
        {"style", "STYLE", "hairstyle: straight (default), wavy or curly"},
        {"seed", "S", "seed of the head, hairstyle and shading", "1"},
-       {"strands", "N", "number of strands (default: the style's 10000)"}},
+       {"strands", "N", "number of strands (default: the style's 10000)"},
+       {"units", "U", "units of the folder's cameras, strands and head: m, cm or mm", "m"},
+       {"up", "AXIS", "up axis of the folder: y or z", "y"},
+       {"person-masks", "", "body masks of the whole person, hair included"}},
       0, parse_synth_capture, synth_capture);
   return command;
 }

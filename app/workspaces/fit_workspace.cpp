@@ -6,8 +6,7 @@
 #include <thread>
 
 #include "app/workspaces/capture_workspace.hpp"
-#include "core/capture/capture_composite.hpp"
-#include "core/orientation/orientation_error.hpp"
+#include "core/fit/fit_scores.hpp"
 #include "panels/panels.hpp"
 
 namespace ss {
@@ -15,34 +14,6 @@ namespace ss {
 namespace {
 
 using Clock = std::chrono::steady_clock;
-
-// Heat map of the π-periodic angle between the strands' projected direction and the map, inside
-// the weighted hair pixels (0 blue .. 90° red); other hair pixels grey, the rest dark.
-Image8 error_heat_image(const fit::FitView& view, const StrandSetData& strands,
-                        const MeshData* head, double* mean_degrees) {
-  const std::vector<float> direction = strand_direction_image(view.camera, strands, head, 1.4f, 1);
-  Image8 out{view.width, view.height, 3,
-             std::vector<std::uint8_t>(static_cast<std::size_t>(view.width) * view.height * 3)};
-  double sum = 0;
-  std::size_t count = 0;
-  for (std::size_t i = 0; i < direction.size(); ++i) {
-    std::uint8_t* px = &out.pixels[i * 3];
-    const bool hair = view.weight[i] > 0.f && std::isfinite(view.angle[i]);
-    if (hair && std::isfinite(direction[i])) {
-      const double e = orientation_distance(direction[i], view.angle[i]);
-      sum += e;
-      ++count;
-      const Eigen::Vector3f c = heat_color(static_cast<float>(e / (0.5 * M_PI)));
-      for (int k = 0; k < 3; ++k)
-        px[k] = static_cast<std::uint8_t>(std::clamp(c[k], 0.f, 1.f) * 255.f + 0.5f);
-    } else {
-      const std::uint8_t v = hair ? 70 : 24;
-      px[0] = px[1] = px[2] = v;
-    }
-  }
-  *mean_degrees = count ? sum / static_cast<double>(count) * 180.0 / M_PI : 0.0;
-  return out;
-}
 
 // Publishes a snapshot of the run's strands (with P/R/F, and the error image when asked) to the
 // UI under the run's mutex.
@@ -59,8 +30,8 @@ class FitSnapshots {
     const int view = std::clamp(run_.error_view_request.load(), 0,
                                 static_cast<int>(setup_.problem.views.size()) - 1);
     if (with_image)
-      image = error_heat_image(setup_.problem.views[static_cast<std::size_t>(view)], *copy,
-                               setup_.head.get(), &mean);
+      image = fit::orientation_error_image(setup_.problem.views[static_cast<std::size_t>(view)],
+                                           *copy, setup_.head.get(), &mean);
     std::lock_guard<std::mutex> lock(run_.mutex);
     run_.latest = copy;
     if (iteration == 0) run_.initial = copy;
@@ -135,6 +106,50 @@ void run_fit_job(FitRun& run, const fit::FitJobOptions& job, JobProgress& progre
 
 }  // namespace
 
+namespace {
+
+// A copy of node `id`'s payload in world coordinates (its parents' transforms applied).
+std::shared_ptr<const MeshData> world_mesh(const Scene& scene, NodeId id) {
+  const Node* n = scene.find(id);
+  if (!n || n->kind != NodeKind::Mesh) return nullptr;
+  const Eigen::Matrix4f m = scene.world_matrix(id);
+  const auto local = n->as<MeshData>();
+  if (m.isIdentity()) return local;
+  auto world = std::make_shared<MeshData>(*local);
+  for (const auto v : world->mesh.vertices()) {
+    const auto& p = world->mesh.point(v);
+    const Eigen::Vector4f q = m * Eigen::Vector4f(p[0], p[1], p[2], 1);
+    world->mesh.set_point(v, {q.x(), q.y(), q.z()});
+  }
+  world->update_normals();
+  return world;
+}
+
+std::shared_ptr<const StrandSetData> world_strands(const Scene& scene, NodeId id) {
+  const Node* n = scene.find(id);
+  if (!n || n->kind != NodeKind::StrandSet) return nullptr;
+  const Eigen::Matrix4f m = scene.world_matrix(id);
+  const auto local = n->as<StrandSetData>();
+  if (m.isIdentity()) return local;
+  auto world = std::make_shared<StrandSetData>(*local);
+  for (Eigen::Index i = 0; i < world->positions.rows(); ++i)
+    world->positions.row(i) =
+        (m.topLeftCorner<3, 3>() * world->positions.row(i).transpose() + m.topRightCorner<3, 1>())
+            .transpose();
+  return world;
+}
+
+// The set drawn in one colour: every point's stored colour set to `color`.
+std::shared_ptr<const StrandSetData> colored(const StrandSetData& strands,
+                                             const Eigen::Vector3f& color) {
+  auto out = std::make_shared<StrandSetData>(strands);
+  out->colors.resize(out->positions.rows(), 3);
+  out->colors.rowwise() = color.transpose();
+  return out;
+}
+
+}  // namespace
+
 ViewSettings FitWorkspace::view_defaults() {
   ViewSettings s;
   s.show_cameras = true;
@@ -149,8 +164,9 @@ fit::FitJobOptions FitWorkspace::job_options() const {
   fit::FitJobOptions job = state_.job;
   job.capture = host_.module_of<CaptureWorkspace>().state().folder;
   job.hair_mesh_data.reset();
-  if (const Node* n = state_.hair_mesh_node ? host_.scene().find(state_.hair_mesh_node) : nullptr)
-    if (n->kind == NodeKind::Mesh) job.hair_mesh_data = n->as<MeshData>();
+  if (state_.hair_mesh_node) job.hair_mesh_data = world_mesh(host_.scene(), state_.hair_mesh_node);
+  job.head_mesh_data.reset();
+  if (state_.head_node) job.head_mesh_data = world_mesh(host_.scene(), state_.head_node);
   return job;
 }
 
@@ -192,12 +208,16 @@ void FitWorkspace::cancel_fit() {
 
 std::vector<NodeId> FitWorkspace::referenced_nodes() const {
   std::vector<NodeId> ids;
-  for (NodeId id : {state_.fit_node, state_.hair_mesh_node})
+  for (NodeId id : {state_.fit_node, state_.hair_mesh_node, state_.head_node})
     if (id) ids.push_back(id);
+  for (NodeId id : state_.compared) ids.push_back(id);
   return ids;
 }
 
 void FitWorkspace::on_job_finished(const JobOutcome& outcome) {
+  // A failed or cancelled head or score job ran no completion (the studio posts its error).
+  if (outcome.id == head_job_) state_.finding_head = false;
+  if (outcome.id == score_job_) state_.scoring = false;
   if (outcome.id != fit_job_ || !state_.running) return;
   if (outcome.cancelled || !outcome.error.empty()) {
     // Cancelled or failed: the strands stay at the last snapshot, as one undo step.
@@ -238,6 +258,119 @@ void FitWorkspace::finish_fit(const FitRun& run) {
 
 void FitWorkspace::tick(double, bool) {
   update_fit_strands();
+  update_display();
+}
+
+void FitWorkspace::find_head() {
+  const std::filesystem::path folder = host_.module_of<CaptureWorkspace>().state().folder;
+  if (folder.empty()) {
+    post(Message::Warning, "Fit: open a capture folder first (File > Open capture...)");
+    return;
+  }
+  if (state_.finding_head) return;
+  fit::CaptureHeadRequest request;
+  const NodeId node = state_.head_node;
+  if (node) request.mesh = world_mesh(host_.scene(), node);
+  state_.finding_head = true;
+  head_job_ = host_.jobs().submit(
+      node ? "Align head to capture" : "Find head",
+      [this, folder, request, node](JobProgress& progress) -> JobCompletion {
+        auto head =
+            std::make_shared<fit::CaptureHead>(fit::find_capture_head(folder, request, &progress));
+        return [this, head, node] {
+          state_.finding_head = false;
+          place_head(*head, node);
+        };
+      });
+}
+
+void FitWorkspace::place_head(const fit::CaptureHead& head, NodeId replaced) {
+  Scene& scene = host_.scene();
+  UndoStack& undo = host_.undo();
+  std::shared_ptr<const MeshData> mesh = head.head;
+  if (replaced && scene.contains(replaced)) {
+    // The result is in world coordinates: the node moves to the root with no transform.
+    undo.begin("Align head to capture");
+    scene.set_parent(replaced, 0);
+    scene.set_transform(replaced, Transform{});
+    scene.set_payload(replaced, mesh);
+    undo.commit();
+  } else {
+    undo.begin("Find head");
+    state_.head_node = scene.add("Head (capture)", mesh);
+    undo.commit();
+  }
+  post(Message::Info, "Head: " + head.method);
+  for (const std::string& note : head.notes) post(Message::Info, "Head: " + note);
+}
+
+void FitWorkspace::score_sets() {
+  if (state_.scoring) return;
+  fit::FitJobOptions job = job_options();
+  if (job.capture.empty()) {
+    post(Message::Warning, "Fit: open a capture folder first (File > Open capture...)");
+    return;
+  }
+  std::vector<FitSetScore> sets;
+  std::vector<std::shared_ptr<const StrandSetData>> strands;
+  for (NodeId id : state_.compared)
+    if (auto s = world_strands(host_.scene(), id)) {
+      sets.push_back({id, host_.scene().find(id)->name, {}, 0});
+      strands.push_back(std::move(s));
+    }
+  if (sets.empty()) return;
+  job.init = fit::InitMethod::Groom;  // the problem alone is needed: the cheapest start
+  job.init_options.strands = 1;
+  const int view = state_.error_view;
+  state_.scoring = true;
+  score_job_ = host_.jobs().submit(
+      "Score strand sets",
+      [this, job, sets, strands, view](JobProgress& progress) mutable -> JobCompletion {
+        const fit::FitSetup setup = fit::prepare_fit(job, [&](double f) {
+          progress.set_fraction(0.5 * f);
+          return !progress.cancelled();
+        });
+        const bool has_truth = setup.truth.has_value();
+        for (std::size_t i = 0; i < sets.size(); ++i) {
+          throw_if_cancelled(&progress);
+          sets[i].score = fit::score_strand_set(setup, *strands[i], view);
+          progress.set_fraction(0.5 + 0.5 * (i + 1) / sets.size());
+        }
+        return [this, has_truth, sets = std::move(sets)]() mutable {
+          state_.scoring = false;
+          if (!has_truth) post(Message::Warning, "Fit: the capture has no ground truth for P/R/F");
+          for (FitSetScore& s : sets) s.image_version = ++display_version_;
+          state_.scores = std::move(sets);
+        };
+      });
+}
+
+void FitWorkspace::update_display() {
+  const Scene& scene = host_.scene();
+  std::erase_if(state_.compared, [&](NodeId id) { return !scene.contains(id); });
+  if (!state_.color_by_set || state_.compared.empty()) {
+    if (display_) display_.reset(), ++display_version_;
+    return;
+  }
+  if (display_ && display_sets_ == state_.compared && display_scene_version_ == scene.version())
+    return;
+  auto display = std::make_shared<Scene>(scene);
+  display->set_observer(nullptr);
+  for (std::size_t i = 0; i < state_.compared.size(); ++i) {
+    const Node* n = display->find(state_.compared[i]);
+    if (!n || n->kind != NodeKind::StrandSet) continue;
+    display->set_payload(state_.compared[i],
+                         colored(*n->as<StrandSetData>(), compared_set_color(i)));
+    display->set_visible(state_.compared[i], true);
+  }
+  display_ = std::move(display);
+  display_sets_ = state_.compared;
+  display_scene_version_ = scene.version();
+  ++display_version_;
+}
+
+void FitWorkspace::adjust_view_settings(ViewSettings& settings) const {
+  if (display_) settings.strand_color = StrandColorMode::Stored;
 }
 
 void FitWorkspace::update_fit_strands() {
@@ -277,6 +410,12 @@ void FitWorkspace::on_scene_replaced() {
   state_.run.reset();
   state_.fit_node = 0;
   state_.hair_mesh_node = 0;
+  state_.head_node = 0;
+  state_.compared.clear();
+  state_.scores.clear();
+  state_.finding_head = state_.scoring = false;
+  display_.reset();
+  ++display_version_;
   state_.initial.reset();
   state_.shown_version = 0;
   state_.has_ground_truth = false;

@@ -23,6 +23,9 @@ class FitWorkspace final : public WorkspaceModule, public FitCommands {
   bool busy() const override { return state_.running; }
   void draw_panel(const Rect& rect) override;
   void draw_viewport_overlay(const ViewportFrame& frame) override;
+  const Scene* display_scene() const override { return display_.get(); }
+  std::uint64_t display_version() const override { return display_version_; }
+  void adjust_view_settings(ViewSettings& settings) const override;
   const std::vector<Shortcut>& shortcuts() const override { return shortcuts_; }
   nlohmann::json save_state() const override;
   void load_state(const nlohmann::json& state) override;
@@ -32,6 +35,8 @@ class FitWorkspace final : public WorkspaceModule, public FitCommands {
   void start_fit() override;
   void set_fit_paused(bool paused) override;
   void cancel_fit() override;
+  void find_head() override;
+  void score_sets() override;
   void post(Message::Level level, std::string text) override { host_.post(level, text); }
 
   FitViewState& state() { return state_; }
@@ -43,10 +48,18 @@ class FitWorkspace final : public WorkspaceModule, public FitCommands {
   // Shows the fit's latest snapshot (or the initialisation) in the "Fit" strand set.
   void update_fit_strands();
   void finish_fit(const FitRun& run);
+  // Puts a found head into the scene: the head node's new payload, or a new node.
+  void place_head(const fit::CaptureHead& head, NodeId replaced);
+  // The scene with every compared set in its own colour while colour by set is on.
+  void update_display();
 
   WorkspaceHost& host_;
   FitViewState state_;
   JobId fit_job_ = 0;
+  JobId head_job_ = 0, score_job_ = 0;
+  std::shared_ptr<Scene> display_;
+  std::uint64_t display_version_ = 0, display_scene_version_ = 0;
+  std::vector<NodeId> display_sets_;
   std::vector<Shortcut> shortcuts_;
 };
 

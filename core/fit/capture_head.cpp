@@ -28,6 +28,8 @@ constexpr float kSlab = 0.10f;          // metres below the top taken as the cra
 constexpr float kSkinBand = 0.25f;      // metres below the top where skin tells the face
 constexpr float kDeformReach = 0.015f;  // metres: farther hull points do not pull the template
 constexpr double kDeformStiffness = 2.0;
+constexpr float kCrownDrops[] = {0.0f, 0.03f, 0.06f, 0.1f};  // metres, coarse starts below the top
+constexpr float kKeepWeight = 0.05f;  // pull of vertices without a hull target to where they are
 
 Eigen::Vector3f to_eigen(const TriMesh::Point& p) {
   return {p[0], p[1], p[2]};
@@ -82,6 +84,9 @@ HullTargets hull_targets(const std::vector<FitViewInput>& views, BodyMaskKind ki
   for (const FitViewInput& v : views) cameras.push_back(v.camera);
   VisualHullOptions options;
   options.resolution = resolution;
+  // Half the views: regions fewer views see are the cones a sparse rig cannot carve (with 8
+  // views they rise 14 cm above the head), and the subject fills every picture anyway.
+  options.min_views = std::max<int>(2, static_cast<int>(cameras.size()) / 2);
   const VisualHull hull =
       carve_visual_hull(silhouettes(views, kind), camera_look_box(cameras), options);
   HullTargets t;
@@ -201,15 +206,26 @@ Alignment align_to_hull(const MeshData& source, const HullTargets& hull, bool in
   const Crown source_crown = crown_of(samples), hull_crown = crown_of(hull.all);
   std::vector<Eigen::Affine3d> starts;
   if (in_place) starts.push_back(Eigen::Affine3d::Identity());
+  // A hull carved by few views rises above the crown: the crowns are also matched lower.
   for (double yaw : yaw_candidates(hull, hull_crown))
-    starts.push_back(coarse_pose(source_crown, hull_crown, yaw));
-  geom::SimilarityIcpOptions options;
-  options.max_distance = 0.05f;
+    for (float drop : kCrownDrops) {
+      Crown lowered = hull_crown;
+      lowered.top -= drop;
+      starts.push_back(coarse_pose(source_crown, lowered, yaw));
+    }
+  geom::SimilarityIcpOptions rigid;
+  rigid.max_distance = 0.05f;
+  rigid.scale = false;
+  geom::SimilarityIcpOptions similar = rigid;
+  similar.scale = true;
   Alignment best;
   for (const Eigen::Affine3d& start : starts) {
+    // Rigid first: far from the answer, pairs are poor and a free scale shrinks to fit them.
+    const geom::SimilarityIcpResult near =
+        geom::similarity_icp(hull.targets, samples, start.inverse(), rigid);
     const geom::SimilarityIcpResult r =
-        geom::similarity_icp(hull.targets, samples, start.inverse(), options);
-    if (r.pairs < options.min_pairs || !(r.rms < best.rms)) continue;
+        geom::similarity_icp(hull.targets, samples, near.transform, similar);
+    if (r.pairs < similar.min_pairs || !(r.rms < best.rms)) continue;
     best = {r.transform.inverse(), r.rms, r.pairs, 1.0 / r.scale};
   }
   return best;
@@ -232,18 +248,24 @@ void deform_onto_hull(MeshData& head, const HullTargets& hull) {
   geom::PointVectorAdaptor adaptor{&hull.targets};
   geom::PointKdTree tree(3, adaptor, nanoflann::KDTreeSingleIndexAdaptorParams(16));
   tree.buildIndex();
+  // The nearest hull target within kDeformReach, or -1.
+  const auto nearest_target = [&](const Eigen::Vector3f& p) {
+    std::uint32_t index = 0;
+    float d2 = 0;
+    nanoflann::KNNResultSet<float, std::uint32_t> result(1);
+    result.init(&index, &d2);
+    tree.findNeighbors(result, p.data(), nanoflann::SearchParams());
+    return d2 <= kDeformReach * kDeformReach ? static_cast<int>(index) : -1;
+  };
   for (int round = 0; round < 2; ++round) {
     std::vector<geom::DeformTarget> targets;
     for (const auto v : head.mesh.vertices()) {
       const Eigen::Vector3f p = to_eigen(head.mesh.point(v));
-      std::uint32_t index = 0;
-      float d2 = 0;
-      nanoflann::KNNResultSet<float, std::uint32_t> result(1);
-      result.init(&index, &d2);
-      tree.findNeighbors(result, p.data(), nanoflann::SearchParams());
-      if (d2 > kDeformReach * kDeformReach) continue;
-      if (to_eigen(head.mesh.normal(v)).dot(hull.target_normals[index]) < 0.5f) continue;
-      targets.push_back({v.idx(), hull.targets[index], 1.0f});
+      const int hit = nearest_target(p);
+      if (hit >= 0 && to_eigen(head.mesh.normal(v)).dot(hull.target_normals[hit]) >= 0.5f)
+        targets.push_back({v.idx(), hull.targets[hit], 1.0f});
+      else  // held softly where it is: no free drift of the parts the hull says nothing about
+        targets.push_back({v.idx(), p, kKeepWeight});
     }
     const PointList moved = geom::laplacian_deform(head.mesh, targets, kDeformStiffness);
     for (const auto v : head.mesh.vertices()) {
@@ -304,37 +326,35 @@ void check_alignment(const Alignment& a, const std::string& name, double max_res
                                 " accepted)");
 }
 
-// The template bust aligned to the hull, labelled as the template is.
-MeshData aligned_template(const HullTargets& hull, const CaptureHeadOptions& options,
+// The template bust, labelled as the template is, aligned onto `target`.
+MeshData aligned_template(const HullTargets& target, const CaptureHeadOptions& options,
                           CaptureHead* out) {
   synthetic::HeadParams params;
   params.variation = 0;
   const MeshData bust = synthetic::make_head_bust(params);
-  const Alignment a = align_to_hull(bust, hull, false);
+  const Alignment a = align_to_hull(bust, target, false);
   check_alignment(a, "the template bust", options.max_residual);
   out->residual = a.rms;
   out->scale = a.scale;
   return transformed(bust, a.source_to_capture);
 }
 
-// The given mesh aligned to the hull, with the labels of the template aligned onto it.
+// The given mesh aligned to the hull, with the labels of the template aligned onto it (onto
+// the mesh itself, a better target than the hull it was aligned to).
 MeshData aligned_mesh(const HullTargets& hull, const CaptureHeadOptions& options,
                       CaptureHead* out) {
   check_mesh(*options.mesh, options.mesh_name);
   const Alignment a = align_to_hull(*options.mesh, hull, true);
   check_alignment(a, options.mesh_name, options.max_residual);
   MeshData head = transformed(*options.mesh, a.source_to_capture);
-  head.labels.clear();
+  HullTargets surface;
+  surface.all = surface_samples(head, 0.6f * hull.cell);
+  surface.targets = surface.all;
+  surface.skin = hull.skin;
+  surface.top = crown_of(surface.all).top;
+  surface.cell = hull.cell;
   CaptureHead ignored;
-  const MeshData bust = aligned_template(hull, options, &ignored);
-  geom::SimilarityIcpOptions icp;
-  icp.max_distance = 0.05f;
-  const geom::SimilarityIcpResult onto = geom::similarity_icp(
-      surface_samples(head, 0.6f * hull.cell), vertices_of(bust), Eigen::Affine3d::Identity(), icp);
-  // The head's points mapped into the template's place: labels follow the nearest vertex there.
-  MeshData probe = transformed(head, onto.transform);
-  transfer_labels(probe, bust);
-  head.labels = probe.labels;
+  transfer_labels(head, aligned_template(surface, options, &ignored));
   out->residual = a.rms;
   out->scale = a.scale;
   return head;
@@ -383,7 +403,10 @@ CaptureHead head_for_capture(const std::vector<FitViewInput>& views,
   MeshData head =
       options.mesh ? aligned_mesh(hull, options, &out) : aligned_template(hull, options, &out);
   throw_if_cancelled(options.progress);
-  if (!options.mesh) deform_onto_hull(head, hull);
+  // Masks of the whole person show the skull only where it is skin: the face, whose hull
+  // points are too few and too near the hair to reshape the template by (measured: the
+  // deformation made the head farther from the truth there), so the template keeps its shape.
+  if (!options.mesh && out.masks == BodyMaskKind::Head) deform_onto_hull(head, hull);
   set_job_fraction(options.progress, 0.8);
   set_job_status(options.progress, "labelling the scalp");
   const ScalpLabelStats stats = label_scalp_from_views(head, views);

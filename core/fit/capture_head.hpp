@@ -1,7 +1,8 @@
 #pragma once
 // A scalp-labelled head in a capture's frame, for any capture: a given head mesh aligned to the
 // capture's visual hull (rigid + uniform scale), or the template bust fitted to it (the same
-// alignment, then a Laplacian deformation onto the hull), and in both cases the scalp labelled
+// alignment, then, when the body masks leave the hair out, a Laplacian deformation onto the
+// hull), and in both cases the scalp labelled
 // from the capture's hair masks (core/fit/scalp_labels.hpp). Metres, y up.
 #include "core/fit/fit_problem.hpp"
 #include "core/jobs/job_progress.hpp"

@@ -71,7 +71,9 @@ CaptureHead head_for_views(const CaptureFolder& folder, const std::vector<FitVie
 // The head of the fit: a labelled mesh as it is, else the one head_for_capture finds.
 std::shared_ptr<const MeshData> fit_head(const CaptureFolder& folder,
                                          const FitCaptureOptions& options, FitCapture& capture) {
-  std::shared_ptr<MeshData> head = given_head(folder, options.head_mesh);
+  std::shared_ptr<MeshData> head = options.head_data
+                                       ? std::make_shared<MeshData>(*options.head_data)
+                                       : given_head(folder, options.head_mesh);
   if (head && head->has_labels()) {
     if (head->count_label(RegionLabel::Scalp) == 0)
       throw FileError(head->source_path, "empty scalp: no vertex is labelled scalp");
@@ -179,11 +181,13 @@ FitCapture load_fit_capture(const fs::path& dir, const FitCaptureOptions& option
   return capture;
 }
 
-CaptureHead find_capture_head(const fs::path& dir, const fs::path& mesh, bool use_template,
+CaptureHead find_capture_head(const fs::path& dir, const CaptureHeadRequest& request,
                               JobProgress* progress) {
   const CaptureFolder folder = scan_capture_folder(dir);
   const std::vector<FitViewInput> views = read_view_masks(folder, progress);
-  return head_for_views(folder, views, use_template ? nullptr : given_head(folder, mesh), progress);
+  std::shared_ptr<const MeshData> mesh = request.mesh;
+  if (!mesh && !request.use_template) mesh = given_head(folder, request.mesh_file);
+  return head_for_views(folder, views, mesh, progress);
 }
 
 }  // namespace ss::fit

@@ -19,6 +19,8 @@ struct FitCaptureOptions {
   // applied: metres, y up): with labels as it is, without aligned and labelled; empty = the
   // folder's head.obj, else one built from the masks.
   std::filesystem::path head_mesh;
+  // A head mesh already in memory (a scene node), metres and y up; wins over head_mesh.
+  std::shared_ptr<const MeshData> head_data;
   bool compute_missing_maps = true;  // else a view without orientation map is an error
   int threads = 0;                   // orientation maps; 0 = all cores
 };
@@ -45,14 +47,21 @@ struct FitCapture {
 FitCapture load_fit_capture(const std::filesystem::path& dir, const FitCaptureOptions& options = {},
                             const std::function<bool(double)>& progress = {});
 
-// The head of the capture in `dir` for the fit, written by `strand-studio head`: the mesh at
-// `mesh` (metres, y up), else the folder's head.obj (capture units and axes applied), aligned to
-// the capture and its scalp labelled; neither, or `use_template`: the template bust fitted to
-// the capture (see head_for_capture). Throws FileError naming the folder or the mesh as
-// head_for_capture and scan_capture_folder describe; JobCancelled when `progress` (may be null) is
-// cancelled.
+// Which head find_capture_head starts from.
+struct CaptureHeadRequest {
+  std::filesystem::path mesh_file;       // a head mesh file, metres and y up
+  std::shared_ptr<const MeshData> mesh;  // or a mesh in memory (a scene node); wins over the file
+  bool use_template = false;             // neither: ignore the folder's head.obj too
+};
+
+// The head of the capture in `dir` for the fit, written by `strand-studio head` and the Fit
+// workspace's Find head: the requested mesh, else the folder's head.obj (capture units and axes
+// applied), aligned to the capture and its scalp labelled; neither (or use_template): the
+// template bust fitted to the capture (see head_for_capture). Throws FileError naming the folder
+// or the mesh as head_for_capture and scan_capture_folder describe; JobCancelled when
+// `progress` (may be null) is cancelled.
 CaptureHead find_capture_head(const std::filesystem::path& dir,
-                              const std::filesystem::path& mesh = {}, bool use_template = false,
+                              const CaptureHeadRequest& request = {},
                               JobProgress* progress = nullptr);
 
 }  // namespace ss::fit

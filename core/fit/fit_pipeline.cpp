@@ -84,6 +84,7 @@ std::shared_ptr<const MeshData> hair_surface(const FitJobOptions& options, std::
 FitSetup prepare_fit(const FitJobOptions& options, const std::function<bool(double)>& progress) {
   FitCaptureOptions capture_options;
   capture_options.head_mesh = options.head_mesh;
+  capture_options.head_data = options.head_mesh_data;
   capture_options.threads = options.threads;
   FitCapture capture = load_fit_capture(options.capture, capture_options, [&](double f) {
     return !progress || progress(kReadShare * f);

@@ -29,9 +29,12 @@ FitOptions default_capture_fit_options();
 
 struct FitJobOptions {
   std::filesystem::path capture;  // the capture folder (docs/capture-folder.md)
-  // A labelled head mesh (PLY with a per-vertex 'label'), metres and y up; empty: the folder's
-  // head.obj in the capture's units and axes.
+  // A head mesh, metres and y up: labelled, used as it is; unlabelled, aligned to the capture
+  // and its scalp labelled from the masks. Empty: the folder's head.obj in the capture's units
+  // and axes (aligned and labelled), else the template bust fitted to the capture.
+  // `head_mesh_data` (a mesh already in memory, such as a scene node) wins over `head_mesh`.
   std::filesystem::path head_mesh;
+  std::shared_ptr<const MeshData> head_mesh_data;
   // The hair surface instead of the masks' visual hull: a scan or imported mesh, metres and y up.
   // `hair_mesh_data` (a mesh already in memory, such as a scene node) wins over `hair_mesh`.
   std::filesystem::path hair_mesh;

@@ -89,6 +89,9 @@ void check_capture_options(const SynthCaptureOptions& o) {
     fail(std::string(who) + ": views " + std::to_string(o.views) + " outside [1, 10000]");
   check_size(who, o.width, o.height);
   if (o.strands > 10'000'000) fail(std::string(who) + ": more than 10,000,000 strands");
+  if (o.units != "m" && o.units != "cm" && o.units != "mm")
+    fail(std::string(who) + ": units must be m, cm or mm");
+  if (o.up != 'y' && o.up != 'z') fail(std::string(who) + ": up must be y or z");
   std::error_code ec;
   if (fs::exists(o.out, ec) && !fs::is_directory(o.out, ec))
     throw FileError(o.out, "exists and is not a folder");
@@ -144,6 +147,52 @@ void framing_sphere(const CaptureSubject& subject, Eigen::Vector3d* target, doub
   *radius = r;
 }
 
+// From the studio's frame (metres, y up) to the folder's: file units per metre and, for z up,
+// (x, y, z) -> (x, -z, y), the inverse of what reading applies.
+struct FolderFrame {
+  double per_metre = 1;
+  bool z_up = false;
+
+  explicit FolderFrame(const SynthCaptureOptions& o)
+      : per_metre(o.units == "mm"   ? 1000
+                  : o.units == "cm" ? 100
+                                    : 1),
+        z_up(o.up == 'z') {}
+  Eigen::Matrix3d axes() const {
+    Eigen::Matrix3d m = Eigen::Matrix3d::Identity();
+    if (z_up) m << 1, 0, 0, 0, 0, -1, 0, 1, 0;
+    return m;
+  }
+  Eigen::Vector3f point(const Eigen::Vector3f& p) const {
+    return (per_metre * (axes() * p.cast<double>())).cast<float>();
+  }
+  // x_cam = R p + t = R M^-1 (q / s) + t, and scaling camera coordinates leaves the pixels.
+  CameraRigData rig(CameraRigData rig) const {
+    for (Camera& c : rig.cameras) {
+      c.rotation = Eigen::Quaterniond(c.rotation.toRotationMatrix() * axes().transpose());
+      c.translation *= per_metre;
+    }
+    return rig;
+  }
+  MeshData mesh(MeshData m) const {
+    for (const auto v : m.mesh.vertices()) {
+      const auto& p = m.mesh.point(v);
+      const Eigen::Vector3f q = point(Eigen::Vector3f(p[0], p[1], p[2]));
+      m.mesh.set_point(v, {q.x(), q.y(), q.z()});
+    }
+    m.update_normals();
+    return m;
+  }
+  StrandSetData strands(StrandSetData s) const {
+    for (Eigen::Index i = 0; i < s.positions.rows(); ++i)
+      s.positions.row(i) = point(s.positions.row(i).transpose()).transpose();
+    if (s.root_normals.rows() > 0)
+      s.root_normals = (s.root_normals.cast<double>() * axes().transpose()).cast<float>();
+    if (s.thickness.size() > 0) s.thickness *= static_cast<float>(per_metre);
+    return s;
+  }
+};
+
 // The capture's folders (docs/capture-folder.md).
 struct CaptureFolders {
   fs::path images, hair_masks, body_masks, model;
@@ -175,6 +224,9 @@ RenderedViews render_views(const SynthCaptureOptions& o, const CameraRigData& ri
       CaptureImage image;
       tbb::this_task_arena::isolate(
           [&] { image = render_capture(cam, &subject.head, subject.hair, render); });
+      if (o.person_masks)
+        for (std::size_t p = 0; p < image.body_mask.size(); ++p)
+          image.body_mask[p] = std::max(image.body_mask[p], image.hair_mask[p]);
       write_png(dirs.images / cam.name, Image8{image.width, image.height, 3, std::move(image.rgb)});
       write_png(dirs.hair_masks / cam.name,
                 Image8{image.width, image.height, 1, std::move(image.hair_mask)});
@@ -192,8 +244,9 @@ RenderedViews render_views(const SynthCaptureOptions& o, const CameraRigData& ri
 void write_capture_metadata(const SynthCaptureOptions& o, const SynthCaptureResult& result) {
   const nlohmann::json meta = {{"format", "strand-studio-capture"},
                                {"version", 1},
-                               {"units", "m"},
-                               {"up", "y"},
+                               {"units", o.units},
+                               {"up", std::string(1, o.up)},
+                               {"body_masks", o.person_masks ? "person" : "head and body"},
                                {"source", "synth-capture"},
                                {"style", hair_preset_name(o.style)},
                                {"seed", o.seed},
@@ -285,12 +338,15 @@ SynthCaptureResult write_synthetic_capture(const SynthCaptureOptions& o) {
     make_folder(dir);
 
   report(0.04, "writing cameras, strands and mesh");
-  write_colmap_text(rig, dirs.model);
+  const FolderFrame frame(o);
+  write_colmap_text(frame.rig(rig), dirs.model);
   char info[88];
-  std::snprintf(info, sizeof info, "strand-studio synth-capture %s seed %llu; metres, y up",
-                hair_preset_name(o.style), static_cast<unsigned long long>(o.seed));
-  write_hair_file(o.out / "strands.hair", hair_from_strands(subject.hair, info));
-  write_mesh_file(o.out / "head.obj", subject.head);
+  std::snprintf(info, sizeof info, "strand-studio synth-capture %s seed %llu; %s, %c up",
+                hair_preset_name(o.style), static_cast<unsigned long long>(o.seed),
+                o.units == "m" ? "metres" : o.units.c_str(), o.up);
+  write_hair_file(o.out / "strands.hair", hair_from_strands(frame.strands(subject.hair), info));
+  write_mesh_file(o.out / "head.obj", frame.mesh(subject.head));
+  write_mesh_file(o.out / "head_truth.ply", subject.head);  // with its region labels
   for (Camera& cam : rig.cameras) {
     cam.image_path = (dirs.images / cam.name).string();
     cam.mask_path = (dirs.hair_masks / cam.name).string();

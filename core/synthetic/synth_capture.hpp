@@ -42,6 +42,13 @@ struct SynthCaptureOptions {
   double fill = 0.7;                         // share of the smaller side the head and hair span
   double lowest = -0.5;                      // see make_capture_cameras
   CaptureRenderOptions render;               // shading and sampling; its seed is replaced by `seed`
+  // The folder's frame, as other tools write theirs: "m", "cm" or "mm", and 'y' or 'z' up.
+  // Cameras, strands.hair and head.obj are written in it and capture.json states it.
+  std::string units = "m";
+  char up = 'y';
+  // Body masks of the whole person, hair included (Neural Haircut's mask/), instead of the
+  // head and bust alone.
+  bool person_masks = false;
   // Optional: receives the fraction done and a status line, and its cancel request stops the
   // capture before the next view.
   JobProgress* progress = nullptr;
@@ -65,14 +72,17 @@ struct SynthCaptureResult {
 //   masks/body/view_NNN.png  255 where the head and bust mesh covers the pixel, else 0
 //   sparse/0/{cameras,images,points3D}.txt  COLMAP text model (no points)
 //   strands.hair  the ground-truth hairstyle, metres, y up
-//   head.obj      the head and bust mesh, metres, y up
+//   head.obj      the head and bust mesh, metres, y up (OBJ: no labels)
+//   head_truth.ply  the same with its true region labels, metres and y up whatever `units` and
+//                 `up` say (the frame a capture is read into), for measuring a found head
 //   capture.json  format, version, units, up, source, style, seed, views, size (written last)
 // The head is make_head_bust with the seed, the hair grow_hairstyle(hair_params(style)) with the
 // seed (and the strand count), exactly as build_demo_scene builds them. The cameras look at the
 // centre of the box around the head (scalp and face vertices) and the hair, and `fill` applies to
 // the sphere around it through the farthest of those points. Views render in parallel; every
 // file is written atomically and is the same for any thread count. Throws std::invalid_argument
-// for bad options and FileError when a file or folder cannot be written.
+// for bad options (also units or up outside the lists above) and FileError when a file or folder
+// cannot be written.
 SynthCaptureResult write_synthetic_capture(const SynthCaptureOptions& options);
 
 }  // namespace ss::synthetic

@@ -25,7 +25,7 @@ const fs::path& small_capture() {
     fs::remove_all(d);
     synthetic::SynthCaptureOptions options;
     options.out = d;
-    options.views = 4;
+    options.views = 8;
     options.width = options.height = 128;
     options.strands = 1500;
     synthetic::write_synthetic_capture(options);
@@ -147,6 +147,64 @@ TEST_F(FitWorkspaceTest, PausesBetweenIterationsAndCancelsQuickly) {
   EXPECT_FALSE(studio_->module<FitWorkspace>().busy());
   // The strands stay at the last snapshot, as one undo step.
   EXPECT_EQ(studio_->undo().undo_label(), "Fit strands");
+}
+
+TEST_F(FitWorkspaceTest, FindHeadAddsTheCapturesHeadAndAlignReplacesAMeshAsOneUndoStepEach) {
+  FitWorkspace& fit = studio_->module<FitWorkspace>();
+  Scene& scene = studio_->scene();
+  const std::size_t nodes = scene.size();
+  fit.find_head();
+  settle();
+  ASSERT_NE(fit.state().head_node, 0u);
+  EXPECT_EQ(scene.size(), nodes + 1);
+  const auto head = scene.find(fit.state().head_node)->as<MeshData>();
+  EXPECT_GT(head->count_label(RegionLabel::Scalp), 100u);
+  EXPECT_EQ(studio_->undo().undo_label(), "Find head");
+  // The found head, moved away, is aligned back in place of its payload.
+  Transform moved;
+  moved.translation = Eigen::Vector3f(0.03f, 0.02f, -0.02f);
+  scene.set_transform(fit.state().head_node, moved);
+  fit.find_head();
+  settle();
+  EXPECT_EQ(studio_->undo().undo_label(), "Align head to capture");
+  EXPECT_EQ(scene.size(), nodes + 1);
+  EXPECT_TRUE(scene.find(fit.state().head_node)->local == Transform{});
+  const auto aligned = scene.find(fit.state().head_node)->as<MeshData>();
+  const auto& a = aligned->mesh.point(TriMesh::VertexHandle(0));
+  const auto& b = head->mesh.point(TriMesh::VertexHandle(0));
+  EXPECT_LT((a - b).norm(), 0.005f);
+  // The fit roots its strands on the chosen head.
+  EXPECT_EQ(fit.job_options().head_mesh_data, aligned);
+  studio_->undo().undo();
+  EXPECT_TRUE(scene.find(fit.state().head_node)->local == moved);
+}
+
+TEST_F(FitWorkspaceTest, ScoresComparedSetsSideBySideInTheirOwnColours) {
+  FitWorkspace& fit = studio_->module<FitWorkspace>();
+  Scene& scene = studio_->scene();
+  const NodeId truth = scene.nodes_of_kind(NodeKind::StrandSet).front();
+  // A second set: the truth shifted by 1 cm, as another tool's poorer fit.
+  auto shifted = std::make_shared<StrandSetData>(*scene.find(truth)->as<StrandSetData>());
+  shifted->positions.col(0).array() += 0.01f;
+  const NodeId other = scene.add("Other fit", std::shared_ptr<const StrandSetData>(shifted));
+  fit.state().compared = {truth, other};
+  fit.score_sets();
+  settle();
+  const std::vector<FitSetScore>& scores = fit.state().scores;
+  ASSERT_EQ(scores.size(), 2u);
+  ASSERT_EQ(scores[0].score.prf.size(), 3u);
+  EXPECT_NEAR(scores[0].score.prf[1].f, 1.0, 1e-9);  // the truth against itself
+  EXPECT_LT(scores[1].score.prf[0].f, scores[0].score.prf[0].f);
+  EXPECT_FALSE(scores[1].score.error_image.pixels.empty());
+  // Colour by set: the viewport shows each compared set in its colour.
+  ASSERT_NE(fit.display_scene(), nullptr);
+  const auto drawn = fit.display_scene()->find(other)->as<StrandSetData>();
+  ASSERT_EQ(drawn->colors.rows(), drawn->positions.rows());
+  EXPECT_TRUE(drawn->colors.row(0).transpose().isApprox(compared_set_color(1)));
+  ViewSettings settings;
+  settings.strand_color = StrandColorMode::Direction;
+  fit.adjust_view_settings(settings);
+  EXPECT_EQ(settings.strand_color, StrandColorMode::Stored);
 }
 
 TEST(FitWorkspaceWithoutCapture, SaysWhatIsMissing) {

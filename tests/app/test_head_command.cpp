@@ -49,9 +49,11 @@ TEST(HeadCommand, WritesALabelledHeadWithAndWithoutHeadObj) {
   ASSERT_TRUE(written.has_labels());
   EXPECT_GT(written.count_label(RegionLabel::Scalp), 500u);
 
-  r = head({"--capture", dir.string(), "--template", "--out", out.string()});
+  r = head({"--capture", dir.string(), "--template", "--out", out.string(), "--truth",
+            (dir / "head_truth.ply").string()});
   ASSERT_EQ(r.code, 0) << r.err;
   EXPECT_NE(r.out.find("template bust fitted"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("scalp IoU 0."), std::string::npos) << r.out;
   written = read_mesh_file(out);
   EXPECT_GT(written.count_label(RegionLabel::Scalp), 500u);
 }

@@ -2,10 +2,9 @@
 // back, masks of the whole person, and the errors of captures where no head can be found.
 #include "core/fit/capture_head.hpp"
 #include "core/fit/fit_capture.hpp"
-#include "core/geom/point_kd_tree.hpp"
-#include "core/geom/surface_query.hpp"
 #include "core/io/mesh_file.hpp"
 #include "core/io/png_image.hpp"
+#include "core/metrics/head_metrics.hpp"
 #include "core/synthetic/head_mesh.hpp"
 #include "core/synthetic/synth_capture.hpp"
 #include "tests/support/test_paths.hpp"
@@ -41,51 +40,17 @@ MeshData true_head() {
   return synthetic::make_head_bust(params);
 }
 
-Eigen::Vector3f point_of(const TriMesh& m, TriMesh::VertexHandle v) {
-  const auto& p = m.point(v);
-  return {p[0], p[1], p[2]};
-}
-
-// Mean distance from the true head's head part (scalp and face) to the built surface, metres.
 double mean_head_distance(const MeshData& truth, const MeshData& built) {
-  const geom::SurfaceQuery query({geom::SurfaceMesh{std::make_shared<MeshData>(built)}});
-  double sum = 0;
-  int count = 0;
-  for (const auto v : truth.mesh.vertices()) {
-    const auto label = static_cast<RegionLabel>(truth.labels[v.idx()]);
-    if (label != RegionLabel::Scalp && label != RegionLabel::Face) continue;
-    sum += query.closest_point(point_of(truth.mesh, v)).distance;
-    ++count;
-  }
-  return sum / count;
+  return compare_heads(truth, built).mean_distance;
 }
 
-// Scalp IoU over the true head's vertices, each taking the label of the nearest built vertex.
 double scalp_iou(const MeshData& truth, const MeshData& built) {
-  std::vector<Eigen::Vector3f> points;
-  for (const auto v : built.mesh.vertices()) points.push_back(point_of(built.mesh, v));
-  geom::PointVectorAdaptor adaptor{&points};
-  geom::PointKdTree tree(3, adaptor, nanoflann::KDTreeSingleIndexAdaptorParams(16));
-  tree.buildIndex();
-  const auto scalp = static_cast<std::uint8_t>(RegionLabel::Scalp);
-  int both = 0, either = 0;
-  for (const auto v : truth.mesh.vertices()) {
-    const Eigen::Vector3f p = point_of(truth.mesh, v);
-    std::uint32_t index = 0;
-    float d2 = 0;
-    nanoflann::KNNResultSet<float, std::uint32_t> result(1);
-    result.init(&index, &d2);
-    tree.findNeighbors(result, p.data(), nanoflann::SearchParams());
-    const bool a = truth.labels[v.idx()] == scalp, b = built.labels[index] == scalp;
-    both += a && b;
-    either += a || b;
-  }
-  return static_cast<double>(both) / either;
+  return compare_heads(truth, built).scalp_iou;
 }
 
 std::string error_of(const fs::path& dir, const fs::path& mesh = {}, bool use_template = false) {
   try {
-    find_capture_head(dir, mesh, use_template);
+    find_capture_head(dir, {mesh, nullptr, use_template});
   } catch (const std::exception& e) {
     return e.what();
   }
@@ -111,11 +76,12 @@ TEST(CaptureHead, MovedAndScaledMeshIsAlignedBackAndLabelled) {
                                Eigen::AngleAxisf(0.35f, Eigen::Vector3f::UnitY()) *
                                Eigen::Scaling(1.12f);
   for (const auto v : moved.mesh.vertices()) {
-    const Eigen::Vector3f p = pose * point_of(moved.mesh, v);
+    const auto& q = moved.mesh.point(v);
+    const Eigen::Vector3f p = pose * Eigen::Vector3f(q[0], q[1], q[2]);
     moved.mesh.set_point(v, {p.x(), p.y(), p.z()});
   }
   write_mesh_file(dir / "moved.obj", moved);
-  const CaptureHead head = find_capture_head(dir, dir / "moved.obj");
+  const CaptureHead head = find_capture_head(dir, {dir / "moved.obj"});
   EXPECT_NEAR(head.scale, 1 / 1.12, 0.02);
   EXPECT_LT(head.residual, 0.004);
   const MeshData truth = true_head();

@@ -250,8 +250,8 @@ TEST(SynthCapture, SameFilesForAnyThreadCount) {
     EXPECT_EQ(read_file_bytes(entry.path()), read_file_bytes(o.out / rel)) << rel;
     ++files;
   }
-  // 3 x (image, hair mask, body mask), 3 COLMAP files, strands, head, capture.json.
-  EXPECT_EQ(files, 15u);
+  // 3 x (image, hair mask, body mask), 3 COLMAP files, strands, head, true head, capture.json.
+  EXPECT_EQ(files, 16u);
 }
 
 TEST(SynthCapture, CancelStopsBetweenViews) {
