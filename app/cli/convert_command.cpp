@@ -1,5 +1,6 @@
 #include "app/cli/convert_command.hpp"
 
+#include "core/io/file_formats.hpp"
 #include "core/io/strand_file.hpp"
 
 #include <charconv>
@@ -20,9 +21,12 @@ ConvertCommand parse_convert(const Args& args) {
   if (args.positional().size() != 2) throw UsageError("expected IN and OUT file names");
   c.in = args.positional()[0];
   c.out = args.positional()[1];
-  for (const std::string* f : {&c.in, &c.out})
-    if (!is_strand_file(*f))
-      throw UsageError(*f + ": unknown strand file extension (.hair, .data, .bin, .ply, .obj)");
+  if (!is_strand_file(c.in))
+    throw UsageError(c.in + ": unknown strand file extension (" +
+                     extension_list([](const FileFormat& f) { return f.reads_strands; }) + ")");
+  if (!is_strand_write_file(c.out))
+    throw UsageError(c.out + ": cannot write strands as this extension (" +
+                     extension_list([](const FileFormat& f) { return f.writes_strands; }) + ")");
   if (auto s = args.get("scale")) {
     float v = 0;
     const auto r = std::from_chars(s->data(), s->data() + s->size(), v);

@@ -102,7 +102,7 @@ GroomCommand parse_groom(const Args& args) {
   const auto o = args.get("out");
   if (!o) throw UsageError("--out FILE is required");
   c.out = *o;
-  if (!is_strand_file(c.out))
+  if (!is_strand_write_file(c.out))
     throw UsageError(c.out + ": unknown strand file extension (.hair, .data, .bin, .ply, .obj)");
   parse_fibre_shape(args, c.job.description);
   c.job.contain = !args.has("no-contain");

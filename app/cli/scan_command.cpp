@@ -29,7 +29,8 @@ ScanCommand parse_scan(const Args& args) {
   if (!args.has("out")) throw UsageError("--out MESH is required");
   c.job.folder = *args.get("in");
   c.out = *args.get("out");
-  if (!is_mesh_file(c.out)) throw UsageError("--out: " + c.out.string() + " is not .ply or .obj");
+  if (!is_mesh_write_file(c.out))
+    throw UsageError("--out: " + c.out.string() + " is not .ply or .obj");
   if (auto r = args.get("report")) c.report = *r;
   scan::ScanOptions& o = c.job.scan;
   if (auto n = args.get("iterations"))

@@ -101,7 +101,7 @@ void parse_output(const Args& args, SimulateCommand& c) {
   c.report = args.get("report");
   if (auto v = args.get("format")) {
     c.ext = "." + *v;
-    if (!is_strand_file("x" + c.ext))
+    if (!is_strand_write_file("x" + c.ext))
       throw UsageError("--format: unknown strand format '" + *v + "' (hair, ply, data, bin, obj)");
   }
   if (auto v = args.get("threads"))

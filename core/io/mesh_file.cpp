@@ -2,7 +2,11 @@
 
 #include "core/io/atomic_file.hpp"
 #include "core/io/file_error.hpp"
+#include "core/io/file_formats.hpp"
+#include "core/io/gltf_import.hpp"
+#include "core/io/mesh_soup.hpp"
 #include "core/io/ply_reader.hpp"
+#include "core/io/stl_mesh.hpp"
 #include "core/io/text_words.hpp"
 
 #include <algorithm>
@@ -22,13 +26,6 @@ namespace {
 
 namespace fs = std::filesystem;
 
-std::string lower_extension(const fs::path& path) {
-  std::string ext = path.extension().string();
-  std::transform(ext.begin(), ext.end(), ext.begin(),
-                 [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
-  return ext;
-}
-
 bool parse_double(std::string_view s, double* v) {
   const auto r = std::from_chars(s.data(), s.data() + s.size(), *v);
   return r.ec == std::errc() && r.ptr == s.data() + s.size();
@@ -40,60 +37,13 @@ bool parse_i64(std::string_view s, long long* v) {
   return r.ec == std::errc() && r.ptr == s.data() + s.size();
 }
 
-// Collected geometry before it becomes an OpenMesh mesh.
-struct Soup {
-  std::vector<float> xyz;
-  std::vector<long long> labels;  // -1 where a vertex has none
-  std::vector<std::array<std::uint32_t, 3>> triangles;
-  std::vector<std::size_t> triangle_source;  // face number in the file, for errors
-};
-
-// Splits polygon `ids` into a fan; polygons repeating a vertex are dropped (they have no area
-// and OpenMesh cannot hold them).
-void add_polygon(Soup& soup, const std::vector<std::uint32_t>& ids, std::size_t face) {
-  for (std::size_t a = 0; a < ids.size(); ++a)
-    for (std::size_t b = a + 1; b < ids.size(); ++b)
-      if (ids[a] == ids[b]) return;
-  for (std::size_t k = 1; k + 1 < ids.size(); ++k) {
-    soup.triangles.push_back({ids[0], ids[k], ids[k + 1]});
-    soup.triangle_source.push_back(face);
-  }
-}
-
-MeshData to_mesh(const Soup& soup, const fs::path& path) {
-  MeshData data;
-  TriMesh& mesh = data.mesh;
-  const std::size_t nv = soup.xyz.size() / 3;
-  mesh.reserve(nv, nv + soup.triangles.size() + 16, soup.triangles.size());
-  std::vector<TriMesh::VertexHandle> handles(nv);
-  for (std::size_t v = 0; v < nv; ++v)
-    handles[v] =
-        mesh.add_vertex(TriMesh::Point(soup.xyz[3 * v], soup.xyz[3 * v + 1], soup.xyz[3 * v + 2]));
-  for (std::size_t t = 0; t < soup.triangles.size(); ++t) {
-    const auto& tri = soup.triangles[t];
-    if (!mesh.add_face(handles[tri[0]], handles[tri[1]], handles[tri[2]]).is_valid())
-      throw FileError(path, "face " + std::to_string(soup.triangle_source[t]) +
-                                " makes the mesh non-manifold (an edge with more than two faces, "
-                                "or faces of opposite orientation)");
-  }
-  const bool all_labelled = nv > 0 && std::all_of(soup.labels.begin(), soup.labels.end(),
-                                                  [](long long l) { return l >= 0; });
-  if (all_labelled && soup.labels.size() == nv) {
-    data.labels.resize(nv);
-    for (std::size_t v = 0; v < nv; ++v) data.labels[v] = static_cast<std::uint8_t>(soup.labels[v]);
-  }
-  data.source_path = path.string();
-  data.update_normals();
-  return data;
-}
-
 // ---- PLY ----
 
 MeshData read_ply(const fs::path& path, const std::vector<std::uint8_t>& bytes) {
   const PlyHeader header = read_ply_header(bytes, path);
   const std::vector<PlyElement>& elements = header.elements;
 
-  Soup soup;
+  MeshSoup soup;
   PlyBody in(bytes, header, path);
   bool have_vertices = false;
   std::uint64_t vertex_count = 0;
@@ -169,13 +119,13 @@ MeshData read_ply(const fs::path& path, const std::vector<std::uint8_t>& bytes) 
     }
   }
   if (!have_vertices) throw FileError(path, "no vertex element");
-  return to_mesh(soup, path);
+  return mesh_from_soup(soup, path);
 }
 
 // ---- OBJ ----
 
 MeshData read_obj(const fs::path& path, const std::vector<std::uint8_t>& bytes) {
-  Soup soup;
+  MeshSoup soup;
   std::vector<std::uint32_t> ids;
   std::size_t pos = 0, line = 0, face = 0;
   while (pos < bytes.size()) {
@@ -217,28 +167,39 @@ MeshData read_obj(const fs::path& path, const std::vector<std::uint8_t>& bytes) 
       add_polygon(soup, ids, face++);
     }
   }
-  return to_mesh(soup, path);
+  return mesh_from_soup(soup, path);
 }
 
 }  // namespace
 
 bool is_mesh_file(const fs::path& path) {
-  const std::string ext = lower_extension(path);
-  return ext == ".ply" || ext == ".obj";
+  const FileFormat* format = find_file_format(path);
+  return format && format->reads_mesh;
+}
+
+bool is_mesh_write_file(const fs::path& path) {
+  const FileFormat* format = find_file_format(path);
+  return format && format->writes_mesh;
 }
 
 MeshData read_mesh_file(const fs::path& path) {
+  if (!is_mesh_file(path))
+    throw FileError(path, "unknown mesh file extension '" + lower_extension(path) + "' (" +
+                              extension_list([](const FileFormat& f) { return f.reads_mesh; }) +
+                              ")");
   const std::string ext = lower_extension(path);
-  if (ext != ".ply" && ext != ".obj")
-    throw FileError(path, "unknown mesh file extension '" + ext + "' (.ply, .obj)");
+  if (ext == ".gltf" || ext == ".glb") return mesh_from_soup(read_gltf_triangles(path), path);
   const std::vector<std::uint8_t> bytes = read_file_bytes(path);
+  if (ext == ".stl") return mesh_from_soup(parse_stl(bytes, path), path);
   return ext == ".ply" ? read_ply(path, bytes) : read_obj(path, bytes);
 }
 
 void write_mesh_file(const fs::path& path, const MeshData& data) {
+  if (!is_mesh_write_file(path))
+    throw FileError(path, "cannot write meshes as '" + lower_extension(path) + "' (" +
+                              extension_list([](const FileFormat& f) { return f.writes_mesh; }) +
+                              ")");
   const std::string ext = lower_extension(path);
-  if (ext != ".ply" && ext != ".obj")
-    throw FileError(path, "unknown mesh file extension '" + ext + "' (.ply, .obj)");
   const TriMesh& mesh = data.mesh;
   for (const auto vh : mesh.vertices()) {
     const auto& q = mesh.point(vh);

@@ -1,6 +1,8 @@
 #include "core/io/strand_file.hpp"
 
 #include "core/io/file_error.hpp"
+#include "core/io/file_formats.hpp"
+#include "core/io/gltf_import.hpp"
 #include "core/io/hair_file.hpp"
 #include "core/io/obj_polylines.hpp"
 #include "core/io/strand_ply.hpp"
@@ -17,26 +19,32 @@ namespace ss {
 namespace {
 
 std::string extension_of(const std::filesystem::path& path) {
-  std::string e = path.extension().string();
-  std::transform(e.begin(), e.end(), e.begin(),
-                 [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
-  return e;
+  return lower_extension(path);
 }
 
 std::string number(double v) {
-  char buf[32];
-  std::snprintf(buf, sizeof buf, "%.3g", v);
-  return buf;
+  return guess_number(v);
 }
 
-const char* kUnknownExtension =
-    "unknown strand file extension (expected .hair, .data, .bin, .ply or .obj)";
+std::string unknown_extension(bool writing) {
+  return std::string(writing ? "cannot write strands as this extension"
+                             : "unknown strand file extension") +
+         " (expected " + extension_list([writing](const FileFormat& f) {
+           return writing ? f.writes_strands : f.reads_strands;
+         }) +
+         ")";
+}
 
 }  // namespace
 
 bool is_strand_file(const std::filesystem::path& path) {
-  const std::string e = extension_of(path);
-  return e == ".hair" || e == ".data" || e == ".bin" || e == ".ply" || e == ".obj";
+  const FileFormat* format = find_file_format(path);
+  return format && format->reads_strands;
+}
+
+bool is_strand_write_file(const std::filesystem::path& path) {
+  const FileFormat* format = find_file_format(path);
+  return format && format->writes_strands;
 }
 
 void rotate_z_up_to_y_up(StrandSetData& d) {
@@ -55,7 +63,8 @@ StrandImportGuess guess_strand_import(const StrandSetData& raw, const std::strin
                                       const StrandImportOptions& options,
                                       const std::string& hair_info) {
   StrandImportGuess g;
-  std::string units_note, up_note;
+  std::string& units_note = g.units_note;
+  std::string& up_note = g.up_note;
   const bool ours = extension == ".hair" && hair_info.rfind(kStrandStudioHairInfo, 0) == 0;
   if (options.scale) {
     g.scale = *options.scale;
@@ -67,21 +76,14 @@ StrandImportGuess guess_strand_import(const StrandSetData& raw, const std::strin
       diagonal = (raw.positions.colwise().maxCoeff() - raw.positions.colwise().minCoeff())
                      .cast<double>()
                      .norm();
-    const std::string why = " (bounding-box diagonal " + number(diagonal);
-    if (diagonal > 300) {
-      g.scale = 0.001f;
-      units_note = "units: millimetres" + why + " > 300), scaled by 0.001";
-    } else if (diagonal > 3) {
-      g.scale = 0.01f;
-      units_note = "units: centimetres" + why + " > 3), scaled by 0.01";
-    } else {
-      units_note = "units: metres" + why + " <= 3)";
-    }
+    guess_units_from_diagonal(diagonal, g);
   }
   if (options.up) {
     g.up = *options.up;
   } else if (ours) {
     up_note = "up axis: y (from the file's info field)";
+  } else if (extension == ".gltf" || extension == ".glb") {
+    up_note = "up axis: y (the glTF convention)";
   } else if (extension == ".hair") {
     g.up = 'z';
     up_note = "up axis: z (the .hair convention), rotated to y up";
@@ -106,14 +108,20 @@ StrandImportGuess guess_strand_import(const StrandSetData& raw, const std::strin
       up_note = "up axis: y" + dir + ")";
     }
   }
-  std::string guessed = units_note;
-  if (!up_note.empty()) guessed += (guessed.empty() ? "" : "; ") + up_note;
-  if (!guessed.empty()) g.note = "guessed " + guessed + " (set --scale / --up to override)";
+  finish_guess_note(g);
   return g;
 }
 
 StrandSetData read_strands(const std::filesystem::path& path, const StrandImportOptions& options,
                            std::string* note) {
+  StrandImportGuess guess;
+  StrandSetData d = read_strands(path, options, &guess);
+  if (note) *note = guess.note;
+  return d;
+}
+
+StrandSetData read_strands(const std::filesystem::path& path, const StrandImportOptions& options,
+                           StrandImportGuess* guess) {
   if (options.scale && !(std::isfinite(*options.scale) && *options.scale > 0))
     throw FileError(path, "the scale must be a positive finite number");
   if (options.up && *options.up != 'y' && *options.up != 'z')
@@ -133,8 +141,10 @@ StrandSetData read_strands(const std::filesystem::path& path, const StrandImport
     d = read_strand_ply(path);
   } else if (ext == ".obj") {
     d = read_obj_polylines(path);
+  } else if (ext == ".gltf" || ext == ".glb") {
+    d = read_gltf_strands(path);
   } else {
-    throw FileError(path, kUnknownExtension);
+    throw FileError(path, unknown_extension(false));
   }
   const StrandImportGuess g = guess_strand_import(d, ext, options, info);
   if (g.scale != 1.0f) {
@@ -144,7 +154,7 @@ StrandSetData read_strands(const std::filesystem::path& path, const StrandImport
   if (g.up == 'z') rotate_z_up_to_y_up(d);
   if (const std::string problem = d.validate(); !problem.empty())
     throw FileError(path, "after conversion: " + problem);
-  if (note) *note = g.note;
+  if (guess) *guess = g;
   return d;
 }
 
@@ -167,7 +177,7 @@ void write_strands(const std::filesystem::path& path, const StrandSetData& stran
   } else if (ext == ".obj") {
     write_obj_polylines(path, strands);
   } else {
-    throw FileError(path, kUnknownExtension);
+    throw FileError(path, unknown_extension(true));
   }
 }
 

@@ -1,6 +1,8 @@
 #pragma once
 // One entry point for strand files: the format follows the extension (.hair, .data, .bin, .ply,
-// .obj, any case); see docs/strand-formats.md.
+// .obj, any case; .gltf and .glb line primitives are read only); see docs/strand-formats.md. The
+// formats are the rows of file_formats() (core/io/file_formats.hpp).
+#include "core/io/unit_guess.hpp"
 #include "core/scene/strand_set.hpp"
 
 #include <filesystem>
@@ -16,15 +18,12 @@ struct StrandImportOptions {
 
 // How read_strands interprets a file: the scale and up axis it applied and a one-line account
 // of what it guessed (empty when nothing was guessed).
-struct StrandImportGuess {
-  float scale = 1.0f;
-  char up = 'y';
-  std::string note;
-};
+using StrandImportGuess = ImportGuess;
 
 // Decides scale and up axis for strands read from a file of format `extension` (".hair", ...)
 // holding `raw` in file units and axes. Units: the bounding-box diagonal > 300 means
-// millimetres (0.001), > 3 centimetres (0.01), else metres. Up axis: z for .hair, otherwise z
+// millimetres (0.001), > 3 centimetres (0.01), else metres. Up axis: y for .gltf and .glb (the
+// glTF convention), z for .hair, otherwise z
 // when the mean root-to-tip direction points mostly along -z (its -z part exceeds the x and y
 // parts), else y. A .hair whose info field starts with kStrandStudioHairInfo was written by
 // write_strands and is read as metres, y up. Given options are used as they are.
@@ -39,6 +38,9 @@ StrandImportGuess guess_strand_import(const StrandSetData& raw, const std::strin
 // fail StrandSetData::validate().
 StrandSetData read_strands(const std::filesystem::path& path, const StrandImportOptions& options,
                            std::string* note = nullptr);
+// read_strands, handing back the whole guess (scale, up axis and their notes).
+StrandSetData read_strands(const std::filesystem::path& path, const StrandImportOptions& options,
+                           StrandImportGuess* guess);
 
 // Writes strands (metres, y up, no conversion) in the format of the extension, atomically: .hair
 // with segment, point and optional thickness/colour arrays and kStrandStudioHairInfo in its info
@@ -46,8 +48,11 @@ StrandSetData read_strands(const std::filesystem::path& path, const StrandImport
 // FileError naming the file for unknown extensions, data the format cannot hold, or I/O errors.
 void write_strands(const std::filesystem::path& path, const StrandSetData& strands);
 
-// True when the extension of `path` names a strand format read_strands and write_strands know.
+// True when the extension of `path` names a strand format read_strands knows (.gltf and .glb
+// too, though such a file may hold only a mesh: read_strands then says so).
 bool is_strand_file(const std::filesystem::path& path);
+// True when write_strands can write the extension of `path` (not .gltf / .glb: see write_gltf).
+bool is_strand_write_file(const std::filesystem::path& path);
 
 inline constexpr const char* kStrandStudioHairInfo = "Strand Studio strands: metres, y up";
 

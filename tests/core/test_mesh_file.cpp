@@ -60,7 +60,9 @@ TEST(MeshFile, RoundTrips) {
   expect_same(head(), obj, false);
   EXPECT_FALSE(obj.has_labels());
   EXPECT_TRUE(is_mesh_file("a.Ply"));
-  EXPECT_FALSE(is_mesh_file("a.stl"));
+  EXPECT_TRUE(is_mesh_file("a.stl"));
+  EXPECT_FALSE(is_mesh_write_file("a.stl"));
+  EXPECT_FALSE(is_mesh_file("a.hair"));
 }
 
 TEST(MeshFile, AsciiPlyAndPolygons) {
@@ -136,7 +138,7 @@ TEST(MeshFile, BadInputNamesTheFileAndPlace) {
             std::string::npos);
   EXPECT_NE(error_of(text("obj.obj", "v 0 0 0\nf 1 2 3\n")).find("obj.obj:2"), std::string::npos);
   EXPECT_NE(error_of(dir / "missing.ply").find("missing.ply"), std::string::npos);
-  EXPECT_NE(error_of(dir / "mesh.stl").find("extension"), std::string::npos);
+  EXPECT_NE(error_of(dir / "mesh.abc").find("extension"), std::string::npos);
   EXPECT_NE(error_of(text("no.ply", "hello\n")).find("not a PLY"), std::string::npos);
   EXPECT_NE(error_of(text("open.ply", "ply\nformat ascii 1.0\n")).find("end_header"),
             std::string::npos);
