@@ -156,10 +156,14 @@ Image8 render_snapshot(const SnapshotRequest& request, SnapshotTimings* timings)
   } else if (!request.project.empty()) {
     std::string error;
     if (!studio.open_project_now(request.project, &error)) throw std::runtime_error(error);
-  } else if (!request.scan.empty()) {
+  } else if (!request.scan.empty() || (!request.imports.empty() && request.demo.empty())) {
     studio.new_scene();
   } else {
     studio.load_demo_now(request.demo.empty() ? "wavy" : request.demo);
+  }
+  for (const std::filesystem::path& file : request.imports) {
+    std::string error;
+    if (!studio.import_now(file, {}, 0, &error)) throw std::runtime_error(error);
   }
   configure_view(studio, request);
   if (!request.scan.empty()) {

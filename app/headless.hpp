@@ -4,6 +4,7 @@
 #include <filesystem>
 #include <optional>
 #include <string>
+#include <vector>
 
 #include "core/capture/capture_composite.hpp"
 #include "core/io/png_image.hpp"
@@ -15,6 +16,9 @@ struct SnapshotRequest {
   std::string demo;  // preset name, or empty when `project` is set
   std::filesystem::path project;
   std::filesystem::path capture;  // a capture folder (docs/capture-folder.md)
+  // Imported (as detected) into the scene before the snapshot; with no other source, into an
+  // empty scene.
+  std::vector<std::filesystem::path> imports;
   // A time-of-flight capture (docs/scan-format.md) scanned into an empty scene before the
   // snapshot (Scan workspace), with this many refinement iterations.
   std::filesystem::path scan;

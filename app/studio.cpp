@@ -9,8 +9,10 @@
 #include "app/workspaces/capture_workspace.hpp"
 #include "core/capture/capture_folder.hpp"
 #include "core/capture/capture_scene.hpp"
+#include "core/geom/surface_query.hpp"
 #include "core/io/gltf_export.hpp"
 #include "core/io/project_file.hpp"
+#include "core/io/scene_import.hpp"
 #include "core/synthetic/demo_scene.hpp"
 #include "panels/panels.hpp"
 #include "render/scene_bounds.hpp"
@@ -83,10 +85,10 @@ WorkspaceModule& Studio::module(Workspace w) {
 }
 
 StudioContext Studio::context() {
-  return {scene_,    undo_,        jobs_,        engine_,
-          *this,     workspace_,   module_list_, module(workspace_),
-          viewport_, file_dialog_, messages_,    keys_,
-          shortcuts_};
+  return {scene_,    undo_,        jobs_,          engine_,
+          *this,     workspace_,   module_list_,   module(workspace_),
+          viewport_, file_dialog_, import_dialog_, messages_,
+          keys_,     shortcuts_};
 }
 
 void Studio::post(Message::Level level, std::string text) {
@@ -152,6 +154,85 @@ void Studio::open_capture(const std::filesystem::path& folder) {
         return [this, scene, folder, problems] {
           busy_loading_ = false;
           install_capture(std::move(*scene), folder, std::move(*problems));
+        };
+      });
+}
+
+ImportOptions Studio::with_bind_candidates(ImportOptions options, NodeId bind_mesh) const {
+  if (options.as != ImportKind::Guides) return options;
+  for (const geom::SurfaceMesh& m : geom::scene_surfaces(scene_, false))
+    if (bind_mesh == 0 || m.tag == bind_mesh) options.bind_to.push_back(m);
+  return options;
+}
+
+void Studio::install_import(const ImportResult& r) {
+  const bool was_empty = scene_.size() == 0;
+  undo_.begin("Import " + r.name);
+  NodeId id = 0;
+  if (r.mesh)
+    id = scene_.add(r.name, r.mesh);
+  else if (r.strands)
+    id = scene_.add(r.name, r.strands);
+  else if (r.guides)
+    id = scene_.add(r.name, r.guides);
+  scene_.select_only(id);
+  undo_.commit();
+  if (was_empty) frame_all();
+  post(Message::Info, "Imported " + r.summary);
+  if (r.unbound_roots > 0)
+    post(Message::Warning, r.name + ": " + std::to_string(r.unbound_roots) +
+                               " guide roots are too far from the mesh and stay unbound");
+}
+
+bool Studio::import_now(const std::filesystem::path& path, const ImportOptions& options,
+                        NodeId bind_mesh, std::string* error) {
+  try {
+    install_import(load_import(path, with_bind_candidates(options, bind_mesh)));
+    return true;
+  } catch (const std::exception& e) {
+    if (error) *error = e.what();
+    return false;
+  }
+}
+
+void Studio::import_file(const std::filesystem::path& path, const ImportOptions& options,
+                         NodeId bind_mesh) {
+  const ImportOptions prepared = with_bind_candidates(options, bind_mesh);
+  if (path.has_parent_path()) file_dialog_.directory = path.parent_path();
+  jobs_.submit(
+      "Import " + path.filename().string(),
+      [this, path, prepared](JobProgress& progress) -> JobCompletion {
+        auto result = std::make_shared<ImportResult>(load_import(path, prepared, &progress));
+        return [this, result] {
+          // The mesh the guides were bound to may have gone while the job ran.
+          if (result->guides && result->guides->mesh && !scene_.contains(result->guides->mesh)) {
+            post(Message::Error,
+                 "Import " + result->name + ": the mesh to bind to was removed meanwhile");
+            return;
+          }
+          install_import(*result);
+        };
+      });
+}
+
+void Studio::request_import(std::vector<std::filesystem::path> paths) {
+  for (auto& p : paths) import_dialog_.waiting.push_back(std::move(p));
+  preview_next_import();
+}
+
+void Studio::preview_next_import() {
+  ImportDialogState& st = import_dialog_;
+  if (st.open || st.inspecting || st.waiting.empty()) return;
+  const std::filesystem::path path = st.waiting.front();
+  st.waiting.pop_front();
+  st.inspecting = true;
+  inspect_job_ = jobs_.submit(
+      "Read " + path.filename().string(), [this, path](JobProgress& progress) -> JobCompletion {
+        progress.set_status("reading");
+        auto preview = std::make_shared<ImportPreview>(inspect_import(path));
+        return [this, preview] {
+          import_dialog_.inspecting = false;
+          import_dialog_.show(std::move(*preview));
         };
       });
 }
@@ -423,7 +504,7 @@ bool Studio::dispatch_shortcut(const KeyEvent& event) {
 
 void Studio::handle_shortcuts() {
   const ImGuiIO& io = ImGui::GetIO();
-  if (io.WantTextInput || file_dialog_.open) return;
+  if (io.WantTextInput || file_dialog_.open || import_dialog_.open) return;
   for (const KeyEvent& e : pressed_keys(keys_, viewport_.hovered)) dispatch_shortcut(e);
 }
 
@@ -526,6 +607,7 @@ void Studio::build_ui() {
   draw_status_bar(ctx, layout.status_bar);
   drag_panel_borders(layout, settings_.panels, settings_.ui_scale);
   draw_file_dialog(file_dialog_);
+  draw_import_dialog(ctx);
   draw_modals();
   // After the viewport has said whether the mouse is over it.
   handle_shortcuts();
@@ -544,12 +626,14 @@ void Studio::tick(double now, bool user_active) {
   for (const JobOutcome& outcome : jobs_.poll()) {
     // A load that failed or was cancelled ran no completion: the studio is no longer loading.
     if (outcome.id == load_job_) busy_loading_ = false;
+    if (outcome.id == inspect_job_) import_dialog_.inspecting = false;
     for (WorkspaceModule* m : module_list_) m->on_job_finished(outcome);
     if (outcome.cancelled)
       post(Message::Warning, outcome.name + ": cancelled");
     else if (!outcome.error.empty())
       post(Message::Error, outcome.name + ": " + outcome.error);
   }
+  preview_next_import();
   if (user_active) last_input_ = now;
   for (WorkspaceModule* m : module_list_) m->tick(now, m->info().id == workspace_);
   autosave_if_idle(now);

@@ -40,6 +40,7 @@ class Studio final : public StudioCommands, public WorkspaceHost {
   RenderEngine& engine() override { return engine_; }
   ViewportState& viewport() override { return viewport_; }
   FileDialogState& file_dialog() override { return file_dialog_; }
+  ImportDialogState& import_dialog() { return import_dialog_; }
   Workspace workspace() const override { return workspace_; }
   void set_workspace(Workspace w) override { workspace_ = w; }
   WorkspaceModule& module(Workspace w) override;
@@ -63,6 +64,10 @@ class Studio final : public StudioCommands, public WorkspaceHost {
   bool open_project_now(const std::filesystem::path& path, std::string* error);
   // Replaces the scene with a capture folder (synchronously); false with the reason in `error`.
   bool open_capture_now(const std::filesystem::path& folder, std::string* error);
+  // Imports a file (synchronously) as import_file does; on error leaves the scene as it was and
+  // returns false with the reason in `error`.
+  bool import_now(const std::filesystem::path& path, const ImportOptions& options, NodeId bind_mesh,
+                  std::string* error);
   const std::deque<Message>& messages() const { return messages_; }
 
   // Lays out and draws every panel; call between ImGui::NewFrame() and ImGui::Render().
@@ -97,6 +102,9 @@ class Studio final : public StudioCommands, public WorkspaceHost {
   void open_project(const std::filesystem::path& path) override;
   void save_project(const std::filesystem::path& path) override;
   void open_capture(const std::filesystem::path& folder) override;
+  void request_import(std::vector<std::filesystem::path> paths) override;
+  void import_file(const std::filesystem::path& path, const ImportOptions& options,
+                   NodeId bind_mesh = 0) override;
   void export_gltf(const std::filesystem::path& path) override;
   const std::filesystem::path& project_path() const override { return project_path_; }
   void request_quit() override;
@@ -118,6 +126,12 @@ class Studio final : public StudioCommands, public WorkspaceHost {
                        const nlohmann::json& state);
   void install_capture(Scene&& scene, const std::filesystem::path& folder,
                        std::vector<std::string> problems);
+  // The options with the meshes guides may bind to: node `bind_mesh`, or every mesh for 0.
+  ImportOptions with_bind_candidates(ImportOptions options, NodeId bind_mesh) const;
+  // Adds an import's payload to the scene as one undo step and selects it.
+  void install_import(const ImportResult& result);
+  // Starts reading the preview of the next waiting file, when the dialog is free.
+  void preview_next_import();
   void make_shortcuts();
   void handle_shortcuts();
   void apply_ui_scale();
@@ -140,6 +154,8 @@ class Studio final : public StudioCommands, public WorkspaceHost {
   Workspace workspace_ = Workspace::Groom;
   ViewportState viewport_;
   FileDialogState file_dialog_;
+  ImportDialogState import_dialog_;
+  JobId inspect_job_ = 0;
   std::vector<std::unique_ptr<WorkspaceModule>> modules_;
   std::vector<WorkspaceModule*> module_list_;
   std::vector<Shortcut> shortcuts_;

@@ -51,7 +51,21 @@ bool user_input_this_frame(const ImGuiIO& io) {
   return !io.InputQueueCharacters.empty();
 }
 
+// The studio the drop callback hands files to (one window per process).
+StudioCommands* g_drop_target = nullptr;
+
+void on_glfw_drop(GLFWwindow*, int count, const char** paths) {
+  if (g_drop_target) drop_files(*g_drop_target, count, paths);
+}
+
 }  // namespace
+
+void drop_files(StudioCommands& commands, int count, const char** paths) {
+  std::vector<std::filesystem::path> files;
+  for (int i = 0; i < count; ++i)
+    if (paths[i]) files.emplace_back(paths[i]);
+  if (!files.empty()) commands.request_import(std::move(files));
+}
 
 namespace {
 
@@ -78,15 +92,33 @@ GLFWwindow* open_window(const WindowOptions& options, int width, int height) {
   return window;
 }
 
+// With files to import the scene opens at once (an import job finishing before a scene job would
+// be replaced by it), then each file is imported as a job with what was detected in it.
+void start_scene_then_import(Studio& studio, const WindowOptions& options) {
+  std::string error;
+  bool opened = true;
+  if (!options.capture.empty())
+    opened = studio.open_capture_now(options.capture, &error);
+  else if (!options.project.empty())
+    opened = studio.open_project_now(options.project, &error);
+  else if (!options.empty_scene)
+    studio.load_demo_now(options.demo);
+  if (!opened) studio.post(Message::Error, error);
+  for (const std::filesystem::path& file : options.imports) studio.import_file(file, {});
+}
+
 // The scene loads as a job so the first frame appears at once, with progress in the status
 // bar; a screenshot waits for it.
 void start_scene(Studio& studio, const WindowOptions& options) {
-  if (!options.capture.empty())
+  if (!options.imports.empty()) {
+    start_scene_then_import(studio, options);
+  } else if (!options.capture.empty()) {
     studio.open_capture(options.capture);
-  else if (!options.project.empty())
+  } else if (!options.project.empty()) {
     studio.open_project(options.project);
-  else
+  } else {
     studio.load_demo(options.demo);
+  }
   if (options.workspace) studio.set_workspace(*options.workspace);
 }
 
@@ -129,7 +161,7 @@ void run_frames(GLFWwindow* window, Studio& studio, const WindowOptions& options
     int fb_width = 0, fb_height = 0;
     const bool active = draw_frame(window, studio, options, &fb_width, &fb_height);
     if (frame == 0) std::cerr << "strand-studio: first frame after " << ms_since(start) << " ms\n";
-    const bool loading = studio.loading();
+    const bool loading = studio.loading() || (!options.imports.empty() && !studio.jobs().idle());
     if (!loading && !reported_ready) {
       reported_ready = true;
       std::cerr << "strand-studio: scene ready after " << ms_since(start) << " ms\n";
@@ -183,9 +215,13 @@ int run_window(const WindowOptions& options) {
       studio_options.worker_threads = 2;
       Studio studio(*engine, studio_options);
       studio.set_key_bindings(glfw_keys());
+      g_drop_target = &studio;
+      glfwSetDropCallback(window, on_glfw_drop);
       if (!warning.empty()) studio.post(Message::Warning, warning);
       start_scene(studio, options);
       run_frames(window, studio, options, start);
+      glfwSetDropCallback(window, nullptr);
+      g_drop_target = nullptr;
       int w = width, h = height;
       glfwGetWindowSize(window, &w, &h);
       studio.shutdown(w, h);

@@ -3,9 +3,23 @@
 #include <system_error>
 #include <vector>
 
+#include "core/io/file_formats.hpp"
 #include "panels/panels.hpp"
 
 namespace ss {
+
+namespace {
+
+// Whether the dialog lists a file: one of its extensions, or any file when it has none.
+bool shows_file(const FileDialogState& st, const std::filesystem::path& path) {
+  if (!st.extensions.empty()) {
+    const std::string ext = lower_extension(path);
+    return std::find(st.extensions.begin(), st.extensions.end(), ext) != st.extensions.end();
+  }
+  return st.extension.empty() || path.extension() == st.extension;
+}
+
+}  // namespace
 
 void open_file_dialog(FileDialogState& state, std::string title, bool saving, std::string extension,
                       std::function<void(const std::filesystem::path&)> on_accept) {
@@ -14,12 +28,19 @@ void open_file_dialog(FileDialogState& state, std::string title, bool saving, st
   state.title = std::move(title);
   state.extension = std::move(extension);
   state.pick_folder = false;
+  state.extensions.clear();
   state.on_accept = std::move(on_accept);
   state.error.clear();
   std::error_code ec;
   if (state.directory.empty() || !std::filesystem::is_directory(state.directory, ec))
     state.directory = std::filesystem::current_path(ec);
   if (saving && state.file_name.empty()) state.file_name = "untitled" + state.extension;
+}
+
+void open_import_file_dialog(FileDialogState& state,
+                             std::function<void(const std::filesystem::path&)> on_accept) {
+  open_file_dialog(state, "Import a mesh or strands", false, "", std::move(on_accept));
+  for (const FileFormat& f : file_formats()) state.extensions.push_back(f.extension);
 }
 
 void open_folder_dialog(FileDialogState& state, std::string title,
@@ -69,8 +90,7 @@ void draw_file_dialog(FileDialogState& st) {
     if (name.empty() || name[0] == '.') continue;
     std::error_code type_ec;
     const bool folder = it->is_directory(type_ec);
-    if (folder ||
-        (!st.pick_folder && (st.extension.empty() || it->path().extension() == st.extension)))
+    if (folder || (!st.pick_folder && shows_file(st, it->path())))
       entries.push_back({name, folder});
   }
   if (ec) st.error = st.directory.string() + ": " + ec.message();

@@ -71,6 +71,10 @@ float draw_main_menu(StudioContext& ctx) {
       open_folder_dialog(
           ctx.file_dialog, "Open a capture folder (images/, masks/, sparse/0/)",
           [&cmd = ctx.commands](const std::filesystem::path& p) { cmd.open_capture(p); });
+    if (ImGui::MenuItem("Import..."))
+      open_import_file_dialog(
+          ctx.file_dialog,
+          [&cmd = ctx.commands](const std::filesystem::path& p) { cmd.request_import({p}); });
     const bool has_path = !ctx.commands.project_path().empty();
     if (ImGui::MenuItem("Save", hint(ctx, "save"))) {
       if (has_path)

@@ -35,6 +35,9 @@ void draw_inspector(StudioContext& ctx, const Rect& rect);
 void draw_viewport(StudioContext& ctx, const Rect& rect);
 void draw_status_bar(StudioContext& ctx, const Rect& rect);
 void draw_file_dialog(FileDialogState& state);
+// The import dialog (a modal): what the file holds, units, up axis and kind; Import issues
+// commands.import_file.
+void draw_import_dialog(StudioContext& ctx);
 void draw_help_overlay(StudioContext& ctx, const Rect& viewport);
 // What the help overlay (F1) lists: mouse gestures, then the studio's shortcut table, then each
 // workspace's, in the registry's order.
@@ -50,6 +53,10 @@ ViewCamera current_view_camera(const Scene& scene, const ViewportState& viewport
 // Opens the file dialog for opening or saving a file with the given extension.
 void open_file_dialog(FileDialogState& state, std::string title, bool saving, std::string extension,
                       std::function<void(const std::filesystem::path&)> on_accept);
+
+// Opens the file dialog for opening a file of any importable format (file_formats()).
+void open_import_file_dialog(FileDialogState& state,
+                             std::function<void(const std::filesystem::path&)> on_accept);
 
 // Opens the file dialog for choosing a folder: it accepts the folder it shows.
 void open_folder_dialog(FileDialogState& state, std::string title,

@@ -3,6 +3,7 @@
 // file dialog, help) see: the scene, the undo stack, jobs, the engine, the studio's commands and
 // the workspace modules. Each workspace's own panel gets a narrower context of its own
 // (panels/*_panel.hpp).
+#include "core/io/scene_import.hpp"
 #include "core/jobs/job_runner.hpp"
 #include "core/scene/scene.hpp"
 #include "core/scene/undo_stack.hpp"
@@ -45,12 +46,35 @@ struct FileDialogState {
   bool open = false;
   bool saving = false;
   std::string title;
-  std::string extension;     // ".ssproj"
+  std::string extension;  // ".ssproj"
+  // Instead of `extension`: any of these (lower case, compared without regard to case).
+  std::vector<std::string> extensions;
   bool pick_folder = false;  // accept a folder (the current one) instead of a file
   std::filesystem::path directory;
   std::string file_name;
   std::string error;
   std::function<void(const std::filesystem::path&)> on_accept;
+};
+
+// File > Import and files dropped on the window: the preview of the file being imported and the
+// user's choices, drawn by draw_import_dialog.
+struct ImportDialogState {
+  enum Units { GuessedUnits, Metres, Centimetres, Millimetres, CustomScale };
+  enum Up { GuessedUp, YUp, ZUp };
+  bool open = false;
+  ImportPreview preview;
+  ImportKind as = ImportKind::Mesh;
+  Units units = GuessedUnits;
+  float custom_scale = 1.f;  // file units to metres, with CustomScale
+  Up up = GuessedUp;
+  NodeId bind_mesh = 0;                       // guides: the mesh node to bind to, 0 = the nearest
+  std::deque<std::filesystem::path> waiting;  // files still to preview (a drop of several)
+  bool inspecting = false;                    // a preview is being read (a job)
+
+  // The dialog set up for a fresh preview: its detected kind, the guessed units and axis.
+  void show(ImportPreview p);
+  // The load options the choices stand for (bind_to is filled by the studio).
+  ImportOptions options() const;
 };
 
 struct Message {
@@ -75,6 +99,14 @@ class StudioCommands : public MessageSink {
   virtual void save_project(const std::filesystem::path& path) = 0;
   // Replaces the scene with a capture folder (docs/capture-folder.md), as a job.
   virtual void open_capture(const std::filesystem::path& folder) = 0;
+  // Previews the files one after the other (each read as a job) in the import dialog; File >
+  // Import and files dropped on the window both come here.
+  virtual void request_import(std::vector<std::filesystem::path> paths) = 0;
+  // Loads `path` as a job and adds it to the scene as one undo step; guides bind to mesh node
+  // `bind_mesh`, or with 0 to the mesh nearest their roots. A failure changes nothing and posts
+  // the error.
+  virtual void import_file(const std::filesystem::path& path, const ImportOptions& options,
+                           NodeId bind_mesh = 0) = 0;
   // Writes the visible meshes, strands, guides and cameras as glTF (.glb or .gltf), as a job.
   virtual void export_gltf(const std::filesystem::path& path) = 0;
   virtual const std::filesystem::path& project_path() const = 0;
@@ -100,6 +132,7 @@ struct StudioContext {
   WorkspaceModule& active;
   ViewportState& viewport;
   FileDialogState& file_dialog;
+  ImportDialogState& import_dialog;
   const std::deque<Message>& messages;
   const KeyBindings& keys;
   // The studio's own shortcuts (file, edit, view), for the help overlay.

@@ -31,8 +31,9 @@ Args::Args(const std::vector<std::string>& words, const std::vector<OptionSpec>&
     } else if (spec->value.empty() && inline_value) {
       throw UsageError("--" + name + " takes no value");
     }
-    if (values_.count(name)) throw UsageError("--" + name + " given twice");
+    if (values_.count(name) && !spec->repeatable) throw UsageError("--" + name + " given twice");
     values_[name] = value;
+    all_values_[name].push_back(value);
   }
 }
 
@@ -40,6 +41,11 @@ std::optional<std::string> Args::get(const std::string& name) const {
   auto it = values_.find(name);
   if (it == values_.end()) return std::nullopt;
   return it->second;
+}
+
+std::vector<std::string> Args::get_all(const std::string& name) const {
+  auto it = all_values_.find(name);
+  return it == all_values_.end() ? std::vector<std::string>{} : it->second;
 }
 
 int parse_int(const std::string& text, const std::string& option) {

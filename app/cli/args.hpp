@@ -20,6 +20,7 @@ struct OptionSpec {
   std::string value;  // value placeholder for help ("FILE"), empty for a flag
   std::string help;
   std::string fallback = {};  // the value used when the option is absent, for help; may be empty
+  bool repeatable = false;    // may be given more than once (get_all has every value)
 };
 
 class Args {
@@ -28,11 +29,15 @@ class Args {
   Args(const std::vector<std::string>& words, const std::vector<OptionSpec>& specs,
        std::size_t max_positional = 0);
   bool has(const std::string& name) const { return values_.count(name) != 0; }
+  // The value (the last one of a repeatable option).
   std::optional<std::string> get(const std::string& name) const;
+  // Every value of the option, in the order given.
+  std::vector<std::string> get_all(const std::string& name) const;
   const std::vector<std::string>& positional() const { return positional_; }
 
  private:
   std::map<std::string, std::string> values_;
+  std::map<std::string, std::vector<std::string>> all_values_;
   std::vector<std::string> positional_;
 };
 

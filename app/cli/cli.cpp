@@ -20,7 +20,9 @@
 #include "app/window.hpp"
 #include "app/workspace_registry.hpp"
 #include "core/io/atomic_file.hpp"
+#include "core/io/file_formats.hpp"
 #include "core/io/png_image.hpp"
+#include "core/io/scene_import.hpp"
 #include "core/io/strand_file.hpp"
 #include "core/metrics/strand_metrics.hpp"
 #include "core/synthetic/hairstyle.hpp"
@@ -28,6 +30,11 @@
 namespace ss::cli {
 
 namespace {
+
+// The importable extensions, from the format table.
+std::string import_extensions() {
+  return extension_list([](const FileFormat&) { return true; });
+}
 
 const std::vector<OptionSpec> kStudioOptions = {
     {"demo", "STYLE", "open the demo scene: straight, wavy (default) or curly"},
@@ -49,6 +56,9 @@ const std::vector<OptionSpec> kSnapshotOptions = {
     {"capture", "DIR", "render a capture folder (docs/capture-folder.md)"},
     {"scan", "DIR", "scan a time-of-flight capture (docs/scan-format.md) and show the result"},
     {"scan-iterations", "N", "with --scan: refinement iterations", "7"},
+    {"import", "FILE",
+     "import FILE into the scene first, as detected (repeatable; " + import_extensions() + ")", "",
+     true},
     {"workspace", "NAME", workspace_key_list() + " (default groom; scan with --scan)"},
     {"camera", "N", "look through camera N of the scene's camera rig"},
     {"image-view", "", "capture workspace: show camera N's picture instead of the 3D view"},
@@ -74,6 +84,8 @@ const std::vector<OptionSpec> kDemoOptions = {
     {"out", "DIR", "output folder", "./strand-studio-demo"},
     {"style", "STYLE", "straight, wavy (default) or curly"},
     {"size", "WxH", "snapshot size (default 1280x720)"}};
+
+constexpr std::size_t kMaxImportFiles = 256;
 
 Workspace workspace_option(const Args& args) {
   Workspace w = Workspace::Groom;
@@ -168,11 +180,18 @@ CaptureLayerToggles parse_layers(const std::string& list) {
 
 // What is rendered: the source, the workspace and the capture picture's layers.
 void parse_snapshot_scene(const Args& args, SnapshotRequest& request) {
+  for (const std::string& file : args.get_all("import")) {
+    if (!is_importable_file(file))
+      throw UsageError("--import " + file + ": cannot import this kind of file (" +
+                       import_extensions() + ")");
+    request.imports.push_back(file);
+  }
   const int sources =
       args.has("project") + args.has("demo") + args.has("capture") + args.has("scan");
-  if (sources != 1)
+  if (sources > 1 || (sources == 0 && request.imports.empty()))
     throw UsageError(
-        "give exactly one of --project FILE, --demo STYLE, --capture DIR or --scan DIR");
+        "give exactly one of --project FILE, --demo STYLE, --capture DIR or --scan DIR (or "
+        "only --import FILE)");
   if (auto s = args.get("scan")) request.scan = *s;
   if (auto p = args.get("project")) request.project = *p;
   if (auto d = args.get("demo")) request.demo = *d;
@@ -308,6 +327,13 @@ StudioCommand parse_studio(const Args& args) {
   if (auto n = args.get("frames")) options.frames = std::max(1, parse_int(*n, "frames"));
   options.isolated = args.has("isolated") || !options.screenshot.empty();
   if (auto o = args.get("demo-out")) c.demo_out = *o;
+  for (const std::string& file : args.positional()) {
+    if (!is_importable_file(file))
+      throw UsageError(file + ": cannot import this kind of file (" + import_extensions() + ")");
+    options.imports.push_back(file);
+  }
+  options.empty_scene =
+      !options.imports.empty() && !args.has("project") && !args.has("demo") && !args.has("capture");
   return c;
 }
 
@@ -341,11 +367,14 @@ const std::vector<Subcommand>& subcommands() {
   static const std::vector<Subcommand> table = {
       make_subcommand<StudioCommand>(
           "studio", "open the studio window (the default subcommand)",
-          "strand-studio [studio] [--demo STYLE | --project FILE] [--workspace NAME]",
-          kStudioOptions, 0, parse_studio, studio),
+          "strand-studio [studio] [--demo STYLE | --project FILE] [--workspace NAME] [FILE...]\n"
+          "  FILE...: files to import into the scene, as detected (" +
+              import_extensions() + ")",
+          kStudioOptions, kMaxImportFiles, parse_studio, studio),
       make_subcommand<SnapshotCommand>(
           "snapshot", "render what the studio shows to a PNG, headless (OSMesa)",
           "strand-studio snapshot (--project P | --demo STYLE | --capture DIR | --scan DIR) "
+          "[--import FILE]... "
           "--workspace NAME (--camera N | --orbit AZ,EL,DIST) --size WxH [--no-ui] --out FILE.png",
           kSnapshotOptions, 0, parse_snapshot, snapshot),
       make_subcommand<DemoCommand>(

@@ -98,7 +98,8 @@ TEST(Cli, UnknownThingsFailWithOneLine) {
        {"frobnicate", "snapshot --demo wavy --out x.png --bogus", "snapshot --demo wavy",
         "snapshot --size 12 --demo wavy --out a.png",
         "snapshot --demo wavy --project p.ssproj --out a.png",
-        "snapshot --demo wavy --orbit 1,2 --out a.png"}) {
+        "snapshot --demo wavy --orbit 1,2 --out a.png", "studio notes.txt",
+        "snapshot --demo wavy --import notes.txt --out a.png"}) {
     const auto r = test::run_command(studio() + " " + args);
     EXPECT_EQ(r.exit_code, 2) << args << ": " << r.output;
     EXPECT_EQ(test::line_count(r.output), 1) << args << ": " << r.output;

@@ -4,9 +4,12 @@
 
 #include "app/headless.hpp"
 #include "app/workspace_registry.hpp"
+#include "core/io/gltf_export.hpp"
 #include "core/io/image_compare.hpp"
+#include "core/io/mesh_file.hpp"
 #include "core/scan/tof_capture_io.hpp"
 #include "core/scan/tof_simulator.hpp"
+#include "core/synthetic/demo_scene.hpp"
 #include "core/synthetic/synth_capture.hpp"
 #include "support/test_paths.hpp"
 
@@ -179,6 +182,28 @@ TEST(Snapshot, IsDeterministic) {
   const Image8 a = render_snapshot(request);
   const Image8 b = render_snapshot(request);
   EXPECT_EQ(a.pixels, b.pixels);
+}
+
+TEST(Snapshot, ImportsFilesIntoAnEmptyScene) {
+  const auto dir = test::output_dir("snapshot_import");
+  Scene demo;
+  synthetic::build_demo_scene(demo, synthetic::HairPreset::Straight, 1);
+  write_mesh_file(dir / "head.obj", *demo.first_of_kind(NodeKind::Mesh)->as<MeshData>());
+  write_gltf(dir / "hair.glb", demo, {false, true, false, false});
+  SnapshotRequest request;
+  request.imports = {dir / "head.obj", dir / "hair.glb"};
+  request.width = 96;
+  request.height = 64;
+  request.ui = false;
+  const Image8 image = render_snapshot(request);
+  EXPECT_EQ(image.width, 96);
+  request.imports.push_back(dir / "missing.stl");
+  try {
+    render_snapshot(request);
+    FAIL();
+  } catch (const std::exception& e) {
+    EXPECT_NE(std::string(e.what()).find("missing.stl"), std::string::npos) << e.what();
+  }
 }
 
 TEST(Snapshot, RejectsBadRequests) {
