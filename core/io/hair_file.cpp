@@ -29,11 +29,14 @@ T load(const std::uint8_t* p) {
 // Reads `count` finite floats at `offset`; the caller has checked the size.
 void load_floats(std::span<const std::uint8_t> bytes, std::uint64_t offset, std::size_t count,
                  float* out, const std::filesystem::path& name, const char* what) {
-  for (std::size_t i = 0; i < count; ++i) {
-    out[i] = load<float>(bytes.data() + offset + 4 * i);
+  // One copy, then a check the compiler can vectorise: the error path is rare.
+  std::memcpy(out, bytes.data() + offset, 4 * count);
+  bool finite = true;
+  for (std::size_t i = 0; i < count; ++i) finite &= std::isfinite(out[i]);
+  if (finite) return;
+  for (std::size_t i = 0; i < count; ++i)
     if (!std::isfinite(out[i]))
       throw FileError::at_offset(name, offset + 4 * i, std::string("non-finite ") + what);
-  }
 }
 
 }  // namespace
@@ -197,17 +200,22 @@ void write_hair_file(const std::filesystem::path& path, const HairFile& hair) {
 }
 
 StrandSetData hair_to_strands(const HairFile& h) {
+  HairFile copy = h;
+  return hair_to_strands(std::move(copy));
+}
+
+StrandSetData hair_to_strands(HairFile&& h) {
   StrandSetData d;
-  d.positions = h.points;
+  d.positions = std::move(h.points);
   d.offsets.resize(h.hair_count + 1);
   d.offsets[0] = 0;
   for (std::uint32_t s = 0; s < h.hair_count; ++s) {
     const std::uint32_t segs = h.segments.empty() ? h.default_segments : h.segments[s];
     d.offsets[s + 1] = d.offsets[s] + segs + 1;
   }
-  const auto P = static_cast<Eigen::Index>(h.point_count());
+  const auto P = d.positions.rows();
   if (h.colors.rows() != 0)
-    d.colors = h.colors;
+    d.colors = std::move(h.colors);
   else if (h.default_color != Eigen::Vector3f::Ones())
     d.colors = h.default_color.transpose().replicate(P, 1);
   if (!h.thickness.empty())

@@ -51,6 +51,8 @@ void write_hair_file(const std::filesystem::path& path, const HairFile& hair);
 // or from the default colour when it is not white; thickness (a diameter in .hair) becomes a
 // radius (half of it), from the array or from a default other than 1. Transparency is dropped.
 StrandSetData hair_to_strands(const HairFile& hair);
+// The same, taking the arrays over instead of copying them (big files).
+StrandSetData hair_to_strands(HairFile&& hair);
 // A .hair file holding `strands` with a segment array, and thickness (2 x radius) and colour
 // arrays when the strands have them. Throws std::invalid_argument for strands of 0 or more than
 // 65536 points, or for strands that fail StrandSetData::validate().

@@ -130,9 +130,9 @@ StrandSetData read_strands(const std::filesystem::path& path, const StrandImport
   StrandSetData d;
   std::string info;
   if (ext == ".hair") {
-    const HairFile h = read_hair_file(path);
+    HairFile h = read_hair_file(path);
     info = h.info_text();
-    d = hair_to_strands(h);
+    d = hair_to_strands(std::move(h));
   } else if (ext == ".data") {
     d = read_usc_hair_data(path);
   } else if (ext == ".bin") {
