@@ -21,6 +21,8 @@ namespace fs = std::filesystem;
 
 // Sizes past which a file is refused rather than allocated for (hostile counts).
 constexpr std::uint64_t kMaxElements = 1ull << 28;
+constexpr std::uint64_t kMaxViewlessElements = 1ull << 24;  // sparse accessors start from zeros
+constexpr std::uint64_t kMaxStride = 252;                   // the specification's maximum
 constexpr int kMaxNodeDepth = 256;
 
 std::uint32_t u32_at(const std::vector<std::uint8_t>& b, std::size_t at) {
@@ -89,6 +91,13 @@ class AccessorReader {
     if (tinygltf::GetNumComponentsInType(static_cast<std::uint32_t>(a.type)) != components)
       fail(what, "has " + std::to_string(tinygltf::GetNumComponentsInType(a.type)) +
                      " components, " + std::to_string(components) + " expected");
+    // Checked before allocating, so a count the file cannot hold is an error, not an allocation.
+    if (a.bufferView >= 0)
+      elements(a.bufferView, a.byteOffset, a.count, a.componentType, components, what);
+    else if (!a.sparse.isSparse)
+      fail(what, "accessor without a buffer view");
+    else if (a.count > kMaxViewlessElements)
+      fail(what, "sparse accessor of " + std::to_string(a.count) + " elements without a view");
     std::vector<float> out(a.count * static_cast<std::size_t>(components));
     if (a.bufferView >= 0)
       for_each(a.bufferView, a.byteOffset, a.count, a.componentType, components, what,
@@ -112,6 +121,7 @@ class AccessorReader {
     if (a.type != TINYGLTF_TYPE_SCALAR) fail(what, "indices are not scalars");
     if (a.sparse.isSparse) fail(what, "sparse index accessors are not supported");
     if (a.bufferView < 0) fail(what, "indices without a buffer view");
+    elements(a.bufferView, a.byteOffset, a.count, a.componentType, 1, what);
     out.resize(a.count);
     for_each(a.bufferView, a.byteOffset, a.count, a.componentType, 1, what,
              [&](std::size_t i, const std::uint8_t* p) { out[i] = integer(p, a.componentType); });
@@ -205,14 +215,17 @@ class AccessorReader {
     return normalized ? std::max(raw / unit, lowest) : raw;
   }
 
-  // Calls visit(i, bytes of element i) for `count` elements of a buffer view, after checking
-  // that the last one ends inside the view and the buffer.
-  template <class Visit>
-  void for_each(int view_index, std::size_t offset, std::size_t count, int type, int components,
-                const std::string& what, Visit visit) const {
+  // Where `count` elements of a buffer view start and how far apart they are, after checking
+  // that the last one ends inside the view and the view inside its buffer.
+  struct Elements {
+    const std::uint8_t* base = nullptr;
+    std::size_t stride = 0;
+  };
+  Elements elements(int view_index, std::size_t offset, std::size_t count, int type, int components,
+                    const std::string& what) const {
     const int csize = component_size(type);
     if (csize == 0) fail(what, "unknown component type " + std::to_string(type));
-    if (view_index >= static_cast<int>(model_.bufferViews.size()))
+    if (view_index < 0 || view_index >= static_cast<int>(model_.bufferViews.size()))
       fail(what, "buffer view " + std::to_string(view_index) + " does not exist");
     const tinygltf::BufferView& view = model_.bufferViews[static_cast<std::size_t>(view_index)];
     if (view.buffer < 0 || view.buffer >= static_cast<int>(model_.buffers.size()))
@@ -220,14 +233,22 @@ class AccessorReader {
     const auto& data = model_.buffers[static_cast<std::size_t>(view.buffer)].data;
     const std::uint64_t elem = static_cast<std::uint64_t>(csize) * components;
     const std::uint64_t stride = view.byteStride ? view.byteStride : elem;
-    if (stride < elem) fail(what, "byte stride " + std::to_string(stride) + " < element size");
-    if (count == 0) return;
-    const std::uint64_t end = offset + stride * (count - 1) + elem;
-    if (end > view.byteLength || view.byteOffset + view.byteLength > data.size())
+    if (stride < elem || stride > kMaxStride)
+      fail(what, "byte stride " + std::to_string(stride) + " outside [element size, 252]");
+    const std::uint64_t end = count == 0 ? offset : offset + stride * (count - 1) + elem;
+    if (end > view.byteLength || view.byteOffset > data.size() ||
+        view.byteLength > data.size() - view.byteOffset)
       fail(what, "reaches past the end of its buffer view (" + std::to_string(end) + " > " +
                      std::to_string(view.byteLength) + " bytes, or the view past its buffer)");
-    const std::uint8_t* base = data.data() + view.byteOffset + offset;
-    for (std::size_t i = 0; i < count; ++i) visit(i, base + i * stride);
+    return {data.data() + view.byteOffset + offset, static_cast<std::size_t>(stride)};
+  }
+
+  // Calls visit(i, bytes of element i) for `count` checked elements of a buffer view.
+  template <class Visit>
+  void for_each(int view_index, std::size_t offset, std::size_t count, int type, int components,
+                const std::string& what, Visit visit) const {
+    const Elements e = elements(view_index, offset, count, type, components, what);
+    for (std::size_t i = 0; i < count; ++i) visit(i, e.base + i * e.stride);
   }
 
   void apply_sparse(const tinygltf::Accessor& a, int components, const std::string& what,

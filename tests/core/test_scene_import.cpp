@@ -230,5 +230,49 @@ TEST(SceneImport, BadInputNamesTheFileAndTheProblem) {
   EXPECT_NE(import_error(out("head_m.ply"), sideways).find("'y' or 'z'"), std::string::npos);
 }
 
+TEST(SceneImport, ThirdPartySamplesImportAsMillimetreStrands) {
+  const fs::path dir = test::thirdparty_dir() / "hairutil-samples";
+  if (!fs::exists(dir / "Bangs_100.hair")) GTEST_SKIP() << dir << " is absent";
+  for (const char* name : {"Bangs_100.hair", "Bangs_100.data", "Bangs_100.bin",
+                           "Bangs_100_ascii.ply", "Bangs_100_binary.ply", "Curly_100.ply"}) {
+    const ImportPreview p = inspect_import(dir / name);
+    EXPECT_EQ(p.detected, ImportKind::Strands) << name;
+    EXPECT_EQ(p.strands, 100u) << name;
+    EXPECT_FLOAT_EQ(p.guess.scale, 0.001f) << name << ": " << p.guess.units_note;
+    const ImportResult r = load_import(dir / name, {});
+    ASSERT_TRUE(r.strands) << name;
+    if (std::string(name).rfind("Bangs", 0) == 0) {
+      EXPECT_EQ(r.strands->point_count(), 1165u) << name;
+    }
+  }
+}
+
+// Cut or scrambled files fail with a FileError naming the file, never anything worse.
+TEST(SceneImport, DamagedFilesOnlyEverThrowFileError) {
+  Scene scene;
+  scene.add("Head", std::make_shared<const MeshData>(head()));
+  scene.add("Hair", std::make_shared<const StrandSetData>(two_strands()));
+  write_gltf(out("whole.glb"), scene);
+  write_mesh_file(out("whole.ply"), head());
+  for (const char* name : {"whole.glb", "whole.ply"}) {
+    const std::vector<std::uint8_t> bytes = read_file_bytes(out(name));
+    const std::string ext = fs::path(name).extension().string();
+    for (std::size_t cut = 0; cut < bytes.size(); cut += 1 + bytes.size() / 97) {
+      std::vector<std::uint8_t> damaged(bytes.begin(), bytes.begin() + static_cast<long>(cut));
+      if (cut % 2 == 1)  // scramble a byte further in instead of cutting
+        damaged = bytes, damaged[cut] ^= 0xA5;
+      const fs::path path = out("damaged" + ext);
+      write_file_atomic(path, std::span<const std::uint8_t>(damaged));
+      try {
+        load_import(path, {});
+      } catch (const FileError& e) {
+        EXPECT_NE(std::string(e.what()).find("damaged"), std::string::npos) << e.what();
+      } catch (const std::exception& e) {
+        ADD_FAILURE() << name << " at " << cut << ": not a FileError: " << e.what();
+      }
+    }
+  }
+}
+
 }  // namespace
 }  // namespace ss
