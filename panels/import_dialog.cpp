@@ -43,7 +43,9 @@ namespace {
 
 void draw_detected(const ImportPreview& p) {
   ImGui::TextWrapped("%s", p.path.filename().string().c_str());
-  ImGui::TextDisabled("%s", p.format.c_str());
+  ImGui::PushStyleColor(ImGuiCol_Text, ImGui::GetStyleColorVec4(ImGuiCol_TextDisabled));
+  ImGui::TextWrapped("%s", p.format.c_str());
+  ImGui::PopStyleColor();
   ImGui::Text("Detected: %s", p.counts().c_str());
   for (const std::string& label : p.labels) ImGui::BulletText("%s", label.c_str());
   if (!p.guess.units_note.empty()) ImGui::TextWrapped("Guessed %s", p.guess.units_note.c_str());

@@ -156,8 +156,11 @@ std::string guide_note(std::size_t guides, std::size_t unbound, const std::strin
          mesh + ", " + std::to_string(unbound) + " farther than the tolerance stay unbound";
 }
 
-void load_mesh(const fs::path& path, const ImportOptions& options, ImportResult& r) {
+void load_mesh(const fs::path& path, const ImportOptions& options, ImportResult& r,
+               JobProgress* progress) {
   MeshData mesh = read_raw_mesh(path);
+  throw_if_cancelled(progress);
+  set_job_fraction(progress, 0.7);
   r.guess = guess_mesh_import(mesh, path, options);
   convert_mesh(mesh, r.guess);
   check_size(path, mesh_box(mesh).sizes().norm(), r.guess);
@@ -180,6 +183,7 @@ void bind_loaded_guides(const fs::path& path, const ImportOptions& options, Stra
 void load_strands(const fs::path& path, const ImportOptions& options, ImportResult& r,
                   JobProgress* progress) {
   StrandSetData s = read_strands(path, strand_options(options), &r.guess);
+  set_job_fraction(progress, 0.7);
   check_size(path, strands_diagonal(s), r.guess);
   r.summary =
       std::to_string(s.strand_count()) + " strands, " + std::to_string(s.point_count()) + " points";
@@ -248,7 +252,7 @@ ImportResult load_import(const fs::path& path, const ImportOptions& options,
   throw_if_cancelled(progress);
   set_job_fraction(progress, 0.1);
   if (r.kind == ImportKind::Mesh)
-    load_mesh(path, options, r);
+    load_mesh(path, options, r, progress);
   else
     load_strands(path, options, r, progress);
   throw_if_cancelled(progress);

@@ -3,6 +3,7 @@
 // File > Import, and guides bind to the mesh under their roots.
 #include <gtest/gtest.h>
 
+#include "app/gui_frame.hpp"
 #include "app/studio.hpp"
 #include "app/window.hpp"
 #include "core/io/atomic_file.hpp"
@@ -180,6 +181,46 @@ TEST(StudioImport, GuidesBindToTheNearestMesh) {
   EXPECT_GE(guides->root_faces[0], 0);
   EXPECT_EQ(studio.messages().back().level, Message::Warning);
   EXPECT_NE(studio.messages().back().text.find("1 guide roots"), std::string::npos);
+}
+
+// The dialog as the window draws it, for every kind (guides list the meshes to bind to).
+TEST(StudioImport, DialogDrawsForEveryKind) {
+  ImGuiContext* gui = create_gui_context();
+  unsigned char* pixels = nullptr;
+  int w = 0, h = 0;
+  ImGui::GetIO().Fonts->GetTexDataAsRGBA32(&pixels, &w, &h);
+  {
+    test::FakeEngine engine;
+    Studio studio(engine, {});
+    studio.load_demo_now("straight");
+    const fs::path file = write_head_mm(studio, "drawn_mm.ply");
+    const auto frame = [&] {
+      ImGuiIO& io = ImGui::GetIO();
+      io.DisplaySize = ImVec2(1280, 720);
+      io.DeltaTime = 1.f / 60.f;
+      ImGui::NewFrame();
+      studio.build_ui();
+      ImGui::Render();
+      studio.jobs().wait_all();
+      studio.tick(0.0, false);
+    };
+    studio.request_import({file});
+    for (int i = 0; i < 3; ++i) frame();
+    ImportDialogState& dialog = studio.import_dialog();
+    ASSERT_TRUE(dialog.open);
+    for (ImportKind kind : {ImportKind::Mesh, ImportKind::Strands, ImportKind::Guides}) {
+      dialog.as = kind;
+      dialog.units = ImportDialogState::CustomScale;
+      frame();
+      frame();
+    }
+    EXPECT_TRUE(dialog.open);
+    const std::size_t nodes = studio.scene().size();
+    dialog.open = false;  // Cancel
+    frame();
+    EXPECT_EQ(studio.scene().size(), nodes);
+  }
+  ImGui::DestroyContext(gui);
 }
 
 }  // namespace
