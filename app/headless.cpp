@@ -188,6 +188,13 @@ Image8 render_snapshot(const SnapshotRequest& request, SnapshotTimings* timings)
       throw std::runtime_error("--fit-iteration needs a capture folder (--capture DIR)");
     fit.run->pause_at = *request.fit_iteration;
   }
+  if (request.score_sets) {
+    FitWorkspace& fit = studio.module<FitWorkspace>();
+    fit.state().compared = studio.scene().nodes_of_kind(NodeKind::StrandSet);
+    fit.score_sets();
+    if (!fit.state().scoring)
+      throw std::runtime_error("--score-sets needs a capture folder and strand sets to score");
+  }
   const double scene_ms = ms_since(scene_start);
 
   const auto render_start = Clock::now();

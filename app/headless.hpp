@@ -43,6 +43,9 @@ struct SnapshotRequest {
   // take the snapshot while the run is paused after iteration fit_iteration.
   std::optional<int> fit_iteration;
   std::size_t fit_strands = 1000;
+  // Fit workspace (a capture): score every strand set of the scene (the ground truth, imports)
+  // against the capture and show them side by side.
+  bool score_sets = false;
   bool mip_filter = true;
   std::string track = "shake";
   bool trails = false;

@@ -251,7 +251,8 @@ Eigen::Vector3f compared_set_color(std::size_t index) {
 void draw_fit_view(FitPanelContext& ctx, const Rect& rect) {
   begin_workspace_panel("Fit", rect);
   controls_section(ctx);
-  if (ImGui::CollapsingHeader("Options", ctx.fit.run ? 0 : ImGuiTreeNodeFlags_DefaultOpen)) {
+  const bool options_first = !ctx.fit.run && ctx.fit.compared.empty();
+  if (ImGui::CollapsingHeader("Options", options_first ? ImGuiTreeNodeFlags_DefaultOpen : 0)) {
     if (ctx.fit.running) ImGui::BeginDisabled();
     options_section(ctx);
     if (ctx.fit.running) ImGui::EndDisabled();
@@ -264,7 +265,9 @@ void draw_fit_view(FitPanelContext& ctx, const Rect& rect) {
     if (ImGui::CollapsingHeader("Orientation error", ImGuiTreeNodeFlags_DefaultOpen))
       error_section(ctx, *run);
   }
-  if (ImGui::CollapsingHeader("Compare strand sets")) compare_section(ctx);
+  if (ImGui::CollapsingHeader("Compare strand sets",
+                              ctx.fit.compared.empty() ? 0 : ImGuiTreeNodeFlags_DefaultOpen))
+    compare_section(ctx);
   if (ImGui::CollapsingHeader("Display")) {
     ViewSettings& s = ctx.viewport.settings[static_cast<int>(Workspace::Fit)];
     const char* modes[] = {"uniform", "root-to-tip", "direction", "stored"};
@@ -284,7 +287,8 @@ namespace {
 void draw_compared_overlay(FitPanelContext& ctx, ImVec2 origin, float width) {
   const FitViewState& st = ctx.fit;
   const float n = static_cast<float>(st.scores.size());
-  const float w = std::min(240.f, (width - 16) / n - 8);
+  // Together at most half the viewport's width, so the sets stay visible beside them.
+  const float w = std::min(200.f, 0.5f * width / n - 8);
   ImDrawList* draw = ImGui::GetWindowDrawList();
   for (std::size_t i = 0; i < st.scores.size(); ++i) {
     const FitSetScore& s = st.scores[i];
@@ -299,8 +303,8 @@ void draw_compared_overlay(FitPanelContext& ctx, ImVec2 origin, float width) {
     const Eigen::Vector3f c = compared_set_color(i);
     draw->AddRect(a, b, IM_COL32(c.x() * 255, c.y() * 255, c.z() * 255, 255), 0, 0, 2);
     char caption[96];
-    std::snprintf(caption, sizeof(caption), "%.24s: %.1f deg", s.name.c_str(),
-                  s.score.mean_error_degrees);
+    // The name is in the table, in the frame's colour; the caption fits under a small inset.
+    std::snprintf(caption, sizeof(caption), "%.1f deg", s.score.mean_error_degrees);
     draw->AddText(ImVec2(a.x, b.y + 4), IM_COL32(230, 230, 230, 220), caption);
   }
 }

@@ -112,6 +112,7 @@ void draw_inspector(StudioContext& ctx, const Rect& rect) {
   }
 
   if (ImGui::CollapsingHeader("Transform", ImGuiTreeNodeFlags_DefaultOpen)) {
+    draw_gizmo_options(ctx.viewport.gizmo);
     Transform t = node.local;
     const std::string key = "transform:" + std::to_string(id);
     float translation[3] = {t.translation.x(), t.translation.y(), t.translation.z()};

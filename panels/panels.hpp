@@ -47,6 +47,16 @@ struct HelpRow {
 std::vector<HelpRow> help_overlay_rows(const std::vector<Shortcut>& studio,
                                        const std::vector<WorkspaceModule*>& workspaces);
 // The camera the viewport shows at width x height: the orbit camera or a rig camera.
+// The transform gizmo of the single selected node (not a camera rig): updates the handle under
+// the mouse and, while the left button drags one, the node's transform, one undo step per drag.
+// True while it owns the left button (a handle is hovered or dragged). `origin` is the
+// picture's top-left corner on screen.
+bool update_transform_gizmo(StudioContext& ctx, const ViewCamera& camera, ImVec2 origin);
+// Draws the gizmo over the picture.
+void draw_transform_gizmo(StudioContext& ctx, const ViewCamera& camera, ImVec2 origin);
+// Its mode (move, rotate, scale) and snapping, for the inspector.
+void draw_gizmo_options(GizmoState& gizmo);
+
 ViewCamera current_view_camera(const Scene& scene, const ViewportState& viewport, int width,
                                int height);
 

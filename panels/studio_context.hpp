@@ -26,6 +26,21 @@ constexpr int kWorkspaceCount = 5;
 
 class WorkspaceModule;
 
+// The viewport's transform gizmo: which handles it shows and the drag in progress.
+enum class GizmoMode { Move, Rotate, Scale };
+struct GizmoState {
+  GizmoMode mode = GizmoMode::Move;
+  bool snap = false;  // 1 cm, 15 degrees, 0.1 of scale (Ctrl while dragging does the same)
+  // The handle under the mouse or being dragged: 0..2 the x, y, z axis, 3 the centre (moves in
+  // the view plane; scales uniformly), -1 none.
+  int hot = -1;
+  bool dragging = false;
+  NodeId node = 0;
+  Transform start;                                  // the node's transform when the drag began
+  Eigen::Vector3f pivot = Eigen::Vector3f::Zero();  // world origin of the node
+  float start_x = 0, start_y = 0;                   // mouse at the start, viewport pixels
+};
+
 struct ViewportState {
   OrbitCamera orbit;
   int rig_camera = -1;                     // >= 0: look through that camera of the first rig
@@ -40,6 +55,7 @@ struct ViewportState {
   float screen_x = 0, screen_y = 0;
   int width = 0, height = 0;
   bool hovered = false;  // the mouse was over the viewport last frame (its shortcuts apply)
+  GizmoState gizmo;
 };
 
 struct FileDialogState {

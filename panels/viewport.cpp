@@ -175,9 +175,13 @@ void draw_viewport(StudioContext& ctx, const Rect& rect) {
     const ViewCamera before = current_view_camera(ctx.scene, vp, width, height);
     ctx.active.handle_viewport_tool({before, origin, w, h, hovered});
   }
-  move_camera(vp, tool_owns_left, hovered, height);
+  // The gizmo of the selected node takes the left button over its handles.
+  const bool gizmo_owns_left =
+      !tool_owns_left &&
+      update_transform_gizmo(ctx, current_view_camera(ctx.scene, vp, width, height), origin);
+  move_camera(vp, tool_owns_left || gizmo_owns_left, hovered, height);
   const ViewCamera camera = current_view_camera(ctx.scene, vp, width, height);
-  if (!tool_owns_left) click_select(ctx, camera, origin);
+  if (!tool_owns_left && !gizmo_owns_left) click_select(ctx, camera, origin);
 
   ViewSettings settings = vp.settings[static_cast<int>(ctx.workspace)];
   ctx.active.adjust_view_settings(settings);
@@ -186,6 +190,7 @@ void draw_viewport(StudioContext& ctx, const Rect& rect) {
   settings.strand_fraction = interacting ? vp.moving_strand_fraction : 1.f;
   render_if_changed(ctx, camera, width, height, settings);
   draw_picture_and_overlays(ctx, {camera, origin, w, h, hovered}, settings);
+  if (!tool_owns_left) draw_transform_gizmo(ctx, camera, origin);
   ImGui::End();
   draw_help_overlay(ctx, rect);
 }

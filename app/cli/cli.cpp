@@ -75,6 +75,9 @@ const std::vector<OptionSpec> kSnapshotOptions = {
     {"fit-iteration", "N",
      "fit workspace with --capture: fit for 2N iterations, snapshot while paused after N"},
     {"fit-strands", "K", "with --fit-iteration: strands fitted", "1000"},
+    {"score-sets", "",
+     "fit workspace with --capture: score every strand set (ground truth, imports) against the "
+     "capture, side by side"},
     {"no-mip", "", "gaussians without the 2D Mip filter (to see the aliasing it removes)"},
     {"orbit", "AZ,EL,DIST", "orbit view: azimuth and elevation in degrees, distance in metres"},
     {"size", "WxH", "image size in pixels", "1280x720"},
@@ -254,6 +257,11 @@ void parse_snapshot_jobs(const Args& args, SnapshotRequest& request) {
     }
   } else if (args.has("fit-strands")) {
     throw UsageError("--fit-strands needs --fit-iteration N");
+  }
+  if (args.has("score-sets")) {
+    if (request.workspace != Workspace::Fit || request.capture.empty())
+      throw UsageError("--score-sets needs --workspace fit and --capture DIR");
+    request.score_sets = true;
   }
   if (auto f = args.get("frame")) {
     if (request.workspace != Workspace::Animate)

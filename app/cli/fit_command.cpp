@@ -64,7 +64,7 @@ FitCommand parse_fit_command(const Args& args) {
   const auto out = args.get("out");
   if (!out) throw UsageError("--out FILE is required");
   c.out = *out;
-  if (!is_strand_file(c.out))
+  if (!is_strand_write_file(c.out))
     throw UsageError(c.out.string() +
                      ": unknown strand file extension (.hair, .data, .bin, .ply, .obj)");
   if (auto n = args.get("iterations"))

@@ -28,7 +28,7 @@ HeadCommand parse_head(const Args& args) {
   if (!out) throw UsageError("--out FILE is required");
   c.capture = *capture;
   c.out = *out;
-  if (!is_mesh_file(c.out)) throw UsageError("--out: expected a .ply or .obj file");
+  if (!is_mesh_write_file(c.out)) throw UsageError("--out: expected a .ply or .obj file");
   if (auto m = args.get("mesh")) c.mesh = *m;
   c.use_template = args.has("template");
   if (auto t = args.get("truth")) c.truth = *t;

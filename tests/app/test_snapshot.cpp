@@ -7,6 +7,7 @@
 #include "core/io/gltf_export.hpp"
 #include "core/io/image_compare.hpp"
 #include "core/io/mesh_file.hpp"
+#include "core/io/strand_file.hpp"
 #include "core/scan/tof_capture_io.hpp"
 #include "core/scan/tof_simulator.hpp"
 #include "core/synthetic/demo_scene.hpp"
@@ -130,6 +131,25 @@ TEST(GoldenSnapshot, FitViewPausedMidRun) {
   request.width = kWidth;
   request.height = kHeight;
   check_golden(request, "fit_view_iteration6");
+}
+
+TEST(GoldenSnapshot, FitViewComparesTwoStrandSets) {
+  // Another tool's fit: the ground truth with every point but the root 6 mm to the side, as the
+  // point-only PLY such tools write.
+  StrandSetData other = read_strands(small_capture() / "strands.hair", {1.0f, 'y'});
+  for (std::size_t s = 0; s < other.strand_count(); ++s)
+    for (std::uint32_t p = other.offsets[s] + 1; p < other.offsets[s + 1]; ++p)
+      other.positions(p, 0) += 0.006f;
+  const auto file = test::output_dir("snapshot_compare") / "other_fit.ply";
+  write_strands(file, other);
+  SnapshotRequest request;
+  request.capture = small_capture();
+  request.imports = {file};
+  request.workspace = Workspace::Fit;
+  request.score_sets = true;
+  request.width = kWidth;
+  request.height = kHeight;
+  check_golden(request, "fit_view_compare_sets");
 }
 
 TEST(GoldenSnapshot, CaptureCameraImageWithOrientationMap) {

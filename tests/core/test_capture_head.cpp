@@ -81,7 +81,7 @@ TEST(CaptureHead, MovedAndScaledMeshIsAlignedBackAndLabelled) {
     moved.mesh.set_point(v, {p.x(), p.y(), p.z()});
   }
   write_mesh_file(dir / "moved.obj", moved);
-  const CaptureHead head = find_capture_head(dir, {dir / "moved.obj"});
+  const CaptureHead head = find_capture_head(dir, {dir / "moved.obj", nullptr, false});
   EXPECT_NEAR(head.scale, 1 / 1.12, 0.02);
   EXPECT_LT(head.residual, 0.004);
   const MeshData truth = true_head();
@@ -117,6 +117,27 @@ TEST(CaptureHead, CapturesWithoutAHeadToFindAreClearErrors) {
   std::string e = error_of(dir, dir / "tiny.ply");
   EXPECT_NE(e.find("tiny.ply"), std::string::npos) << e;
   EXPECT_NE(e.find("other units"), std::string::npos) << e;
+  // A box the size of a head fits no head: the residual is given.
+  MeshData box;
+  std::vector<TriMesh::VertexHandle> corner;
+  for (int i = 0; i < 8; ++i)
+    corner.push_back(box.mesh.add_vertex(
+        {(i & 1 ? 0.09f : -0.09f), (i & 2 ? 0.1f : -0.2f), (i & 4 ? 0.1f : -0.1f)}));
+  const int faces[12][3] = {{0, 2, 1}, {1, 2, 3}, {4, 5, 6}, {5, 7, 6}, {0, 1, 4}, {1, 5, 4},
+                            {2, 6, 3}, {3, 6, 7}, {0, 4, 2}, {2, 4, 6}, {1, 3, 5}, {3, 7, 5}};
+  for (const auto& f : faces) box.mesh.add_face(corner[f[0]], corner[f[1]], corner[f[2]]);
+  write_mesh_file(dir / "box.ply", box);
+  e = error_of(dir, dir / "box.ply");
+  EXPECT_NE(e.find("box.ply"), std::string::npos) << e;
+  EXPECT_NE(e.find("residual"), std::string::npos) << e;
+  // A body mask of another size is named with both sizes.
+  const fs::path first = *fs::directory_iterator(dir / "masks" / "body");
+  Image8 small{32, 32, 1, std::vector<std::uint8_t>(32 * 32, 255)};
+  const Image8 original = read_png8(first);
+  write_png(first, small);
+  e = error_of(dir, {}, true);
+  EXPECT_NE(e.find(first.filename().string()), std::string::npos) << e;
+  write_png(first, original);
   // Nearly empty body masks leave no hull to place a head in.
   for (const auto& entry : fs::directory_iterator(dir / "masks" / "body")) {
     Image8 body = read_png8(entry.path());

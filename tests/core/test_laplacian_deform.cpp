@@ -52,8 +52,10 @@ TEST(LaplacianDeform, AHandleDragsItsNeighbourhoodSmoothly) {
   const float follow = moved[neighbour].y() - point_of(head.mesh, neighbour).y();
   EXPECT_GT(follow, 0.003f);
   EXPECT_LT(follow, 0.0105f);
-  for (const DeformTarget& t : targets)
-    if (t.vertex != top) EXPECT_LT((moved[t.vertex] - t.position).norm(), 1e-4f);
+  for (const DeformTarget& t : targets) {
+    if (t.vertex == top) continue;
+    EXPECT_LT((moved[t.vertex] - t.position).norm(), 1e-4f);
+  }
 }
 
 TEST(LaplacianDeform, BadTargetsAreRejected) {

@@ -1,0 +1,108 @@
+// The viewport's transform gizmo driven through ImGui's input: a drag along the x arrow moves
+// the selected node along x only, snapped when asked; the centre box scales uniformly; each
+// drag is one undo step.
+#include <gtest/gtest.h>
+
+#include "app/gui_frame.hpp"
+#include "app/studio.hpp"
+#include "render/gui_backend.hpp"
+#include "render/offscreen/offscreen_context.hpp"
+
+namespace ss {
+namespace {
+
+constexpr int kWidth = 1024, kHeight = 640;
+
+class TransformGizmoTest : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    context_ = create_offscreen_context(kWidth, kHeight);
+    gui_ = create_gui_context();
+    ASSERT_TRUE(gui_backend_init());
+    engine_ = create_gl_engine(std::filesystem::path(SS_SOURCE_DIR) / "resources" / "shaders");
+    studio_ = std::make_unique<Studio>(*engine_, StudioOptions{});
+    studio_->load_demo_now("straight");
+    studio_->set_workspace(Workspace::Capture);
+    head_ = studio_->scene().first_of_kind(NodeKind::Mesh)->id;
+    studio_->scene().select_only(head_);
+    frame();
+    frame();
+  }
+  void TearDown() override {
+    studio_.reset();
+    engine_.reset();
+    gui_backend_shutdown();
+    ImGui::DestroyContext(gui_);
+    context_.reset();
+  }
+  void frame(float x = -1, float y = -1, bool down = false) {
+    ImGuiIO& io = ImGui::GetIO();
+    io.DisplaySize = ImVec2(kWidth, kHeight);
+    io.DeltaTime = 1.f / 60.f;
+    io.MousePos = ImVec2(x, y);
+    io.MouseDown[0] = down;
+    gui_backend_new_frame();
+    ImGui::NewFrame();
+    studio_->build_ui();
+    ImGui::Render();
+    gui_backend_render(ImGui::GetDrawData(), kWidth, kHeight);
+    studio_->tick(0.0, true);
+  }
+  Eigen::Vector2f screen(const Eigen::Vector3f& p) {
+    const ViewportState& vp = studio_->viewport();
+    const Eigen::Vector3f q = vp.orbit.view(vp.width, vp.height).project(p);
+    return {vp.screen_x + q.x(), vp.screen_y + q.y()};
+  }
+  // A drag from `from` to `to` in screen pixels, in 10 steps.
+  void drag(const Eigen::Vector2f& from, const Eigen::Vector2f& to) {
+    frame(from.x(), from.y(), false);
+    for (int i = 0; i <= 10; ++i) {
+      const Eigen::Vector2f p = from + (to - from) * (static_cast<float>(i) / 10.f);
+      frame(p.x(), p.y(), true);
+    }
+    frame(to.x(), to.y(), false);
+  }
+  const Transform& local() { return studio_->scene().find(head_)->local; }
+
+  std::unique_ptr<OffscreenContext> context_;
+  ImGuiContext* gui_ = nullptr;
+  std::unique_ptr<RenderEngine> engine_;
+  std::unique_ptr<Studio> studio_;
+  NodeId head_ = 0;
+};
+
+TEST_F(TransformGizmoTest, DragAlongTheXArrowMovesAlongXAsOneUndoStep) {
+  const Eigen::Vector2f pivot = screen(Eigen::Vector3f::Zero());
+  const Eigen::Vector2f x_dir = (screen(Eigen::Vector3f(0.01f, 0, 0)) - pivot).normalized();
+  drag(pivot + 50.f * x_dir, pivot + 110.f * x_dir);
+  EXPECT_GT(local().translation.x(), 0.01f);
+  EXPECT_NEAR(local().translation.y(), 0.f, 1e-6f);
+  EXPECT_NEAR(local().translation.z(), 0.f, 1e-6f);
+  EXPECT_EQ(studio_->undo().undo_label(), "Move Head");
+  studio_->undo().undo();
+  EXPECT_TRUE(local() == Transform{});
+}
+
+TEST_F(TransformGizmoTest, SnappedMovesLandOnCentimetresAndTheCentreBoxScalesUniformly) {
+  studio_->viewport().gizmo.snap = true;
+  const Eigen::Vector2f pivot = screen(Eigen::Vector3f::Zero());
+  const Eigen::Vector2f y_dir = (screen(Eigen::Vector3f(0, 0.01f, 0)) - pivot).normalized();
+  drag(pivot + 40.f * y_dir, pivot + 97.f * y_dir);
+  const float cm = local().translation.y() * 100.f;
+  EXPECT_GT(cm, 0.5f);
+  EXPECT_NEAR(cm, std::round(cm), 1e-3f);
+  studio_->viewport().gizmo.mode = GizmoMode::Scale;
+  studio_->viewport().gizmo.snap = false;
+  const Eigen::Vector2f moved = screen(local().translation);
+  drag(moved + Eigen::Vector2f(6, 6), moved + Eigen::Vector2f(18, 18));
+  EXPECT_NEAR(local().scale.x(), 3.f, 0.1f);
+  EXPECT_FLOAT_EQ(local().scale.x(), local().scale.y());
+  EXPECT_FLOAT_EQ(local().scale.x(), local().scale.z());
+  EXPECT_EQ(studio_->undo().undo_label(), "Scale Head");
+  studio_->undo().undo();
+  EXPECT_FLOAT_EQ(local().scale.x(), 1.f);
+  EXPECT_EQ(studio_->undo().undo_label(), "Move Head");
+}
+
+}  // namespace
+}  // namespace ss
