@@ -2,6 +2,7 @@
 
 #include "core/io/colmap_model.hpp"
 #include "core/io/file_error.hpp"
+#include "core/io/mesh_file.hpp"
 #include "core/io/neus_cameras.hpp"
 
 #include <nlohmann/json.hpp>
@@ -16,6 +17,20 @@
 namespace fs = std::filesystem;
 
 namespace ss {
+
+MeshData read_capture_head(const CaptureFolder& folder) {
+  if (folder.head_mesh.empty()) throw FileError(folder.root, "the capture has no head.obj");
+  MeshData head = read_mesh_file(folder.head_mesh);
+  head.source_path = folder.head_mesh.string();
+  const float scale = static_cast<float>(folder.scale);
+  for (auto v : head.mesh.vertices()) {
+    auto p = head.mesh.point(v) * scale;
+    if (folder.up == 'z') p = TriMesh::Point(p[0], p[2], -p[1]);
+    head.mesh.set_point(v, p);
+  }
+  head.update_normals();
+  return head;
+}
 
 bool is_image_file(const fs::path& path) {
   std::string ext = path.extension().string();

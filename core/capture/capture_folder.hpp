@@ -3,6 +3,7 @@
 // and body masks, orientation maps and, for synthetic captures, the ground truth. Scanning finds
 // and matches the files; nothing but the cameras and one image header is read.
 #include "core/scene/camera_rig.hpp"
+#include "core/scene/mesh.hpp"
 
 #include <filesystem>
 #include <string>
@@ -42,6 +43,10 @@ CaptureFolder scan_capture_folder(const std::filesystem::path& dir);
 // Brings a rig from capture units and axes to metres and y up: positions scale by `scale`,
 // z-up worlds rotate by (x, y, z) -> (x, z, -y), as strands do in core/io/strand_file.hpp.
 void convert_rig_to_metres_y_up(CameraRigData& rig, double scale, char up);
+
+// The folder's head.obj in metres and y up (the capture's scale and up axis applied, normals
+// recomputed, source_path set). Throws FileError when the folder has none or it cannot be read.
+MeshData read_capture_head(const CaptureFolder& folder);
 
 // True for the extensions of photographs and masks the studio reads (png, jpg, jpeg, tif, tiff,
 // bmp; any case).

@@ -197,15 +197,7 @@ CaptureNodes add_capture_to_scene(Scene& scene, const CaptureFolder& folder,
   std::shared_ptr<MeshData> head;
   if (!folder.head_mesh.empty()) {
     try {
-      head = std::make_shared<MeshData>(read_mesh_file(folder.head_mesh));
-      const float scale = static_cast<float>(folder.scale);
-      for (auto v : head->mesh.vertices()) {
-        auto p = head->mesh.point(v) * scale;
-        if (folder.up == 'z') p = TriMesh::Point(p[0], p[2], -p[1]);
-        head->mesh.set_point(v, p);
-      }
-      head->update_normals();
-      head->source_path = folder.head_mesh.string();
+      head = std::make_shared<MeshData>(read_capture_head(folder));
     } catch (const std::exception& e) {
       problems.push_back(e.what());
       head.reset();

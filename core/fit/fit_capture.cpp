@@ -30,16 +30,7 @@ std::vector<std::uint8_t> mask_bytes(const ImageLayerData& layer) {
 // The folder's head.obj in metres and y up, or null when it has none.
 std::shared_ptr<MeshData> folder_head(const CaptureFolder& folder) {
   if (folder.head_mesh.empty()) return nullptr;
-  auto head = std::make_shared<MeshData>(read_mesh_file(folder.head_mesh));
-  head->source_path = folder.head_mesh.string();
-  const float scale = static_cast<float>(folder.scale);
-  for (auto v : head->mesh.vertices()) {
-    auto p = head->mesh.point(v) * scale;
-    if (folder.up == 'z') p = TriMesh::Point(p[0], p[2], -p[1]);
-    head->mesh.set_point(v, p);
-  }
-  head->update_normals();
-  return head;
+  return std::make_shared<MeshData>(read_capture_head(folder));
 }
 
 // The mesh at `path` (metres, y up), or the folder's head.obj, or null when neither.

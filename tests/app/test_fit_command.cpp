@@ -3,13 +3,13 @@
 #include "app/cli/fit_command.hpp"
 
 #include "core/io/strand_file.hpp"
-#include "core/synthetic/synth_capture.hpp"
 #include "support/test_paths.hpp"
 
 #include <gtest/gtest.h>
 
 #include <nlohmann/json.hpp>
 #include "support/captured_run.hpp"
+#include "support/synthetic_capture.hpp"
 
 #include <filesystem>
 #include <fstream>
@@ -29,16 +29,8 @@ Outcome fit(const std::vector<std::string>& args) {
 
 const fs::path& capture() {
   static const fs::path dir = [] {
-    const fs::path d = test::own_output_dir("fit_command") / "capture";
-    fs::remove_all(d);
-    synthetic::SynthCaptureOptions o;
-    o.out = d;
-    o.views = 4;
-    o.width = 96;
-    o.height = 96;
-    o.strands = 300;
-    synthetic::write_synthetic_capture(o);
-    return d;
+    return test::write_test_capture(test::own_output_dir("fit_command") / "capture", 4, 96, 96,
+                                    300);
   }();
   return dir;
 }

@@ -2,67 +2,19 @@
 // draws a guide rooted on the scalp; Move drags a control point; undo takes both back.
 #include <gtest/gtest.h>
 
-#include "app/gui_frame.hpp"
-#include "app/studio.hpp"
 #include "app/workspaces/groom_workspace.hpp"
 #include "core/groom/guide_edit.hpp"
-#include "render/gui_backend.hpp"
-#include "render/offscreen/offscreen_context.hpp"
+#include "support/gui_studio.hpp"
 
 namespace ss {
 namespace {
 
-constexpr int kWidth = 1024, kHeight = 640;
-
-class GroomToolsTest : public ::testing::Test {
+class GroomToolsTest : public test::GuiStudioTest {
  protected:
-  void SetUp() override {
-    context_ = create_offscreen_context(kWidth, kHeight);
-    gui_ = create_gui_context();
-    ASSERT_TRUE(gui_backend_init());
-    engine_ = create_gl_engine(std::filesystem::path(SS_SOURCE_DIR) / "resources" / "shaders");
-    studio_ = std::make_unique<Studio>(*engine_, StudioOptions{});
-    studio_->load_demo_now("straight");
-    studio_->set_workspace(Workspace::Groom);
-    frame();
-    frame();
-  }
-  void TearDown() override {
-    studio_.reset();
-    engine_.reset();
-    gui_backend_shutdown();
-    ImGui::DestroyContext(gui_);
-    context_.reset();
-  }
-  // One frame with the mouse at (x, y) in screen pixels and the left button as given.
-  void frame(float x = -1, float y = -1, bool down = false) {
-    ImGuiIO& io = ImGui::GetIO();
-    io.DisplaySize = ImVec2(kWidth, kHeight);
-    io.DeltaTime = 1.f / 60.f;
-    io.MousePos = ImVec2(x, y);
-    io.MouseDown[0] = down;
-    gui_backend_new_frame();
-    ImGui::NewFrame();
-    studio_->build_ui();
-    ImGui::Render();
-    gui_backend_render(ImGui::GetDrawData(), kWidth, kHeight);
-    studio_->tick(0.0, true);
-  }
-  // Screen position of a world point in the viewport.
-  Eigen::Vector2f screen(const Eigen::Vector3f& p) {
-    const ViewportState& vp = studio_->viewport();
-    const ViewCamera camera = vp.orbit.view(vp.width, vp.height);
-    const Eigen::Vector3f q = camera.project(p);
-    return {vp.screen_x + q.x(), vp.screen_y + q.y()};
-  }
+  void SetUp() override { open("straight", Workspace::Groom); }
   std::shared_ptr<const GuideSetData> guides() {
     return studio_->scene().first_of_kind(NodeKind::GuideSet)->as<GuideSetData>();
   }
-
-  std::unique_ptr<OffscreenContext> context_;
-  ImGuiContext* gui_ = nullptr;
-  std::unique_ptr<RenderEngine> engine_;
-  std::unique_ptr<Studio> studio_;
 };
 
 TEST_F(GroomToolsTest, RecordedDragDrawsAGuideOnTheScalp) {

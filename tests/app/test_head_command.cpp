@@ -3,8 +3,8 @@
 #include "app/cli/head_command.hpp"
 
 #include "core/io/mesh_file.hpp"
-#include "core/synthetic/synth_capture.hpp"
 #include "support/captured_run.hpp"
+#include "support/synthetic_capture.hpp"
 #include "support/test_paths.hpp"
 
 #include <gtest/gtest.h>
@@ -27,16 +27,8 @@ test::Outcome head(const std::vector<std::string>& args) {
 }
 
 fs::path make_capture() {
-  const fs::path dir = test::own_output_dir("head_command") / "capture";
-  fs::remove_all(dir);
-  synthetic::SynthCaptureOptions o;
-  o.out = dir;
-  o.views = 10;
-  o.width = 160;
-  o.height = 160;
-  o.strands = 1000;
-  synthetic::write_synthetic_capture(o);
-  return dir;
+  return test::write_test_capture(test::own_output_dir("head_command") / "capture", 10, 160, 160,
+                                  1000);
 }
 
 TEST(HeadCommand, WritesALabelledHeadWithAndWithoutHeadObj) {

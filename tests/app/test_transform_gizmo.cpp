@@ -3,55 +3,18 @@
 // drag is one undo step.
 #include <gtest/gtest.h>
 
-#include "app/gui_frame.hpp"
-#include "app/studio.hpp"
-#include "render/gui_backend.hpp"
-#include "render/offscreen/offscreen_context.hpp"
+#include "support/gui_studio.hpp"
 
 namespace ss {
 namespace {
 
-constexpr int kWidth = 1024, kHeight = 640;
-
-class TransformGizmoTest : public ::testing::Test {
+class TransformGizmoTest : public test::GuiStudioTest {
  protected:
   void SetUp() override {
-    context_ = create_offscreen_context(kWidth, kHeight);
-    gui_ = create_gui_context();
-    ASSERT_TRUE(gui_backend_init());
-    engine_ = create_gl_engine(std::filesystem::path(SS_SOURCE_DIR) / "resources" / "shaders");
-    studio_ = std::make_unique<Studio>(*engine_, StudioOptions{});
-    studio_->load_demo_now("straight");
-    studio_->set_workspace(Workspace::Capture);
+    open("straight", Workspace::Capture);
     head_ = studio_->scene().first_of_kind(NodeKind::Mesh)->id;
     studio_->scene().select_only(head_);
     frame();
-    frame();
-  }
-  void TearDown() override {
-    studio_.reset();
-    engine_.reset();
-    gui_backend_shutdown();
-    ImGui::DestroyContext(gui_);
-    context_.reset();
-  }
-  void frame(float x = -1, float y = -1, bool down = false) {
-    ImGuiIO& io = ImGui::GetIO();
-    io.DisplaySize = ImVec2(kWidth, kHeight);
-    io.DeltaTime = 1.f / 60.f;
-    io.MousePos = ImVec2(x, y);
-    io.MouseDown[0] = down;
-    gui_backend_new_frame();
-    ImGui::NewFrame();
-    studio_->build_ui();
-    ImGui::Render();
-    gui_backend_render(ImGui::GetDrawData(), kWidth, kHeight);
-    studio_->tick(0.0, true);
-  }
-  Eigen::Vector2f screen(const Eigen::Vector3f& p) {
-    const ViewportState& vp = studio_->viewport();
-    const Eigen::Vector3f q = vp.orbit.view(vp.width, vp.height).project(p);
-    return {vp.screen_x + q.x(), vp.screen_y + q.y()};
   }
   // A drag from `from` to `to` in screen pixels, in 10 steps.
   void drag(const Eigen::Vector2f& from, const Eigen::Vector2f& to) {
@@ -64,10 +27,6 @@ class TransformGizmoTest : public ::testing::Test {
   }
   const Transform& local() { return studio_->scene().find(head_)->local; }
 
-  std::unique_ptr<OffscreenContext> context_;
-  ImGuiContext* gui_ = nullptr;
-  std::unique_ptr<RenderEngine> engine_;
-  std::unique_ptr<Studio> studio_;
   NodeId head_ = 0;
 };
 

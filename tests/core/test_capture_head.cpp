@@ -6,8 +6,8 @@
 #include "core/io/png_image.hpp"
 #include "core/metrics/head_metrics.hpp"
 #include "core/synthetic/head_mesh.hpp"
-#include "core/synthetic/synth_capture.hpp"
-#include "tests/support/test_paths.hpp"
+#include "support/synthetic_capture.hpp"
+#include "support/test_paths.hpp"
 
 #include <gtest/gtest.h>
 
@@ -21,17 +21,8 @@ namespace fs = std::filesystem;
 // A synthetic capture of 16 views (seed 3, so the head differs from the template's canonical
 // proportions), written afresh for the running test.
 fs::path make_capture() {
-  const fs::path dir = test::own_output_dir("capture_head") / "capture";
-  fs::remove_all(dir);
-  synthetic::SynthCaptureOptions o;
-  o.out = dir;
-  o.views = 16;
-  o.width = 384;
-  o.height = 384;
-  o.seed = 3;
-  o.strands = 3000;
-  synthetic::write_synthetic_capture(o);
-  return dir;
+  return test::write_test_capture(test::own_output_dir("capture_head") / "capture", 16, 384, 384,
+                                  3000, 3);
 }
 
 MeshData true_head() {

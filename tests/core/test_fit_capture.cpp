@@ -3,7 +3,7 @@
 #include "core/io/image_file.hpp"
 #include "core/io/mesh_file.hpp"
 #include "core/io/png_image.hpp"
-#include "core/synthetic/synth_capture.hpp"
+#include "support/synthetic_capture.hpp"
 #include "support/test_paths.hpp"
 
 #include <gtest/gtest.h>
@@ -19,16 +19,7 @@ namespace {
 // A fresh copy of a tiny synthetic capture (written once per run).
 fs::path capture_copy(const std::string& name) {
   static const fs::path master = [] {
-    const fs::path dir = test::own_output_dir("fit_capture") / "master";
-    fs::remove_all(dir);
-    synthetic::SynthCaptureOptions o;
-    o.out = dir;
-    o.views = 8;
-    o.width = 96;
-    o.height = 72;
-    o.strands = 200;
-    synthetic::write_synthetic_capture(o);
-    return dir;
+    return test::write_test_capture(test::own_output_dir("fit_capture") / "master", 8, 96, 72, 200);
   }();
   const fs::path dir = test::output_dir("fit_capture") / name;
   fs::remove_all(dir);
