@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <string>
+#include <unordered_map>
 
 namespace ss {
 
@@ -17,7 +18,65 @@ void add_polygon(MeshSoup& soup, const std::vector<std::uint32_t>& ids, std::siz
   }
 }
 
-MeshData mesh_from_soup(const MeshSoup& soup, const std::filesystem::path& path) {
+namespace {
+
+using Triangle = std::array<std::uint32_t, 3>;
+
+std::uint64_t edge_key(std::uint32_t a, std::uint32_t b) {
+  return (static_cast<std::uint64_t>(std::min(a, b)) << 32) | std::max(a, b);
+}
+
+// True when triangle t runs from a to b (the edge in that direction).
+bool runs(const Triangle& t, std::uint32_t a, std::uint32_t b) {
+  for (int k = 0; k < 3; ++k)
+    if (t[k] == a && t[(k + 1) % 3] == b) return true;
+  return false;
+}
+
+// Flips triangles so that every manifold edge is crossed in opposite directions by its two
+// faces (breadth first from the first face of each piece, then whichever orientation most of
+// the piece's faces had). Edges with more than two faces are
+// left alone: the mesh is refused for them afterwards.
+void orient_consistently(std::vector<Triangle>& triangles) {
+  std::unordered_map<std::uint64_t, std::vector<std::uint32_t>> faces_of;
+  faces_of.reserve(triangles.size() * 2);
+  for (std::uint32_t t = 0; t < triangles.size(); ++t)
+    for (int k = 0; k < 3; ++k)
+      faces_of[edge_key(triangles[t][k], triangles[t][(k + 1) % 3])].push_back(t);
+  std::vector<std::uint8_t> seen(triangles.size(), 0);
+  std::vector<std::uint32_t> queue;
+  for (std::uint32_t seed = 0; seed < triangles.size(); ++seed) {
+    if (seen[seed]) continue;
+    seen[seed] = 1;
+    queue.assign(1, seed);
+    std::size_t flipped = 0;
+    for (std::size_t q = 0; q < queue.size(); ++q) {
+      const Triangle& t = triangles[queue[q]];
+      for (int k = 0; k < 3; ++k) {
+        const std::uint32_t a = t[k], b = t[(k + 1) % 3];
+        const auto& faces = faces_of[edge_key(a, b)];
+        if (faces.size() != 2) continue;
+        const std::uint32_t other = faces[0] == queue[q] ? faces[1] : faces[0];
+        if (seen[other]) continue;
+        seen[other] = 1;
+        if (runs(triangles[other], a, b)) {
+          std::swap(triangles[other][1], triangles[other][2]);
+          ++flipped;
+        }
+        queue.push_back(other);
+      }
+    }
+    // The seed may be the odd face out: keep the orientation most of the piece had.
+    if (2 * flipped > queue.size())
+      for (std::uint32_t t : queue) std::swap(triangles[t][1], triangles[t][2]);
+  }
+}
+
+}  // namespace
+
+MeshData mesh_from_soup(const MeshSoup& soup_in, const std::filesystem::path& path) {
+  MeshSoup soup = soup_in;
+  orient_consistently(soup.triangles);
   MeshData data;
   TriMesh& mesh = data.mesh;
   const std::size_t nv = soup.vertex_count();
@@ -31,7 +90,7 @@ MeshData mesh_from_soup(const MeshSoup& soup, const std::filesystem::path& path)
     if (!mesh.add_face(handles[tri[0]], handles[tri[1]], handles[tri[2]]).is_valid())
       throw FileError(path, "face " + std::to_string(soup.triangle_source[t]) +
                                 " makes the mesh non-manifold (an edge with more than two faces, "
-                                "or faces of opposite orientation)");
+                                "or a vertex where separate sheets of faces meet)");
   }
   const bool all_labelled =
       nv > 0 && soup.labels.size() == nv &&

@@ -23,8 +23,10 @@ struct MeshSoup {
 // are dropped (they have no area and OpenMesh cannot hold them).
 void add_polygon(MeshSoup& soup, const std::vector<std::uint32_t>& ids, std::size_t face);
 
-// The mesh of the soup with normals, labels kept when every vertex has one. Throws FileError
-// naming `path` for a face that would make the mesh non-manifold.
+// The mesh of the soup with normals, labels kept when every vertex has one. Faces wound against
+// their neighbours are turned to agree with most faces of their piece (as files from
+// modelling tools often have them; the surface is the same). Throws FileError naming `path` for
+// a face that would make the mesh non-manifold.
 MeshData mesh_from_soup(const MeshSoup& soup, const std::filesystem::path& path);
 
 }  // namespace ss

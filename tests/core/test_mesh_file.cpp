@@ -87,6 +87,23 @@ TEST(MeshFile, AsciiPlyAndPolygons) {
   EXPECT_EQ(o.mesh.n_faces(), 2u);  // the quad as two triangles; the repeated-vertex face dropped
 }
 
+TEST(MeshFile, FacesWoundAgainstTheirNeighboursAreTurned) {
+  // A tetrahedron, outward, with its first face written the other way round.
+  const auto path = test::output_dir("mesh_file") / "flipped.obj";
+  write_file_atomic(path,
+                    "v 0 0 0\nv 1 0 0\nv 0 1 0\nv 0 0 1\n"
+                    "f 1 2 3\nf 1 2 4\nf 2 3 4\nf 1 4 3\n");
+  const MeshData m = read_mesh_file(path);
+  ASSERT_EQ(m.mesh.n_faces(), 4u);
+  // Every face's normal points away from the centroid.
+  const TriMesh::Point centre(0.25f, 0.25f, 0.25f);
+  for (const auto f : m.mesh.faces()) {
+    TriMesh::Point c(0, 0, 0);
+    for (const auto v : m.mesh.fv_range(f)) c += m.mesh.point(v) / 3.f;
+    EXPECT_GT(OpenMesh::dot(m.mesh.normal(f), c - centre), 0.f);
+  }
+}
+
 TEST(MeshFile, BadInputNamesTheFileAndPlace) {
   const fs::path dir = test::output_dir("mesh_file");
   write_mesh_file(dir / "good.ply", head());
