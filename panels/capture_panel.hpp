@@ -49,6 +49,9 @@ class CaptureCommands : public MessageSink {
   // Computes orientation maps for every camera with a photograph, as a job; replaces existing
   // maps in one undo step.
   virtual void compute_orientation_maps() = 0;
+  // The capture's scalp-labelled head (head.obj aligned to the masks, else the template fitted
+  // to them) added to the scene as a job, one undo step: the Fit workspace's Find head.
+  virtual void find_head() = 0;
 };
 
 struct CapturePanelContext {

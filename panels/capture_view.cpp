@@ -81,6 +81,13 @@ void draw_capture_view(CapturePanelContext& ctx, const Rect& rect) {
   ImGui::EndDisabled();
   if (st.computing_maps) ImGui::TextDisabled("computing (see the status bar)...");
 
+  ImGui::Separator();
+  ImGui::TextUnformatted("Head and scalp");
+  ImGui::TextWrapped(
+      "head.obj aligned to the masks' visual hull, else the template bust fitted to it; the "
+      "scalp from the hair masks.");
+  if (ImGui::Button("Find head")) ctx.commands.find_head();
+
   if (!st.problems.empty() &&
       ImGui::CollapsingHeader(("Problems (" + std::to_string(st.problems.size()) + ")").c_str())) {
     for (const std::string& p : st.problems) ImGui::TextWrapped("%s", p.c_str());

@@ -1,5 +1,7 @@
 #include "app/workspaces/capture_workspace.hpp"
 
+#include "app/workspaces/fit_workspace.hpp"
+
 #include <cmath>
 #include <numbers>
 
@@ -181,6 +183,13 @@ void CaptureWorkspace::reset_state() {
   state_.image_view = false;
   state_.camera = 0;
   state_.toggles = CaptureLayerToggles{};
+}
+
+void CaptureWorkspace::find_head() {
+  // One implementation: the Fit workspace's, which also makes the head the one it fits on.
+  FitWorkspace& fit = host_.module_of<FitWorkspace>();
+  fit.state().head_node = 0;
+  fit.find_head();
 }
 
 void CaptureWorkspace::compute_orientation_maps() {

@@ -34,6 +34,7 @@ class CaptureWorkspace final : public WorkspaceModule, public CaptureCommands {
   // CaptureCommands
   void open_capture(const std::filesystem::path& folder) override { host_.open_capture(folder); }
   void compute_orientation_maps() override;
+  void find_head() override;
   void post(Message::Level level, std::string text) override { host_.post(level, text); }
 
   CaptureViewState& state() { return state_; }

@@ -7,6 +7,7 @@
 #include <thread>
 
 #include "app/studio.hpp"
+#include "app/workspaces/capture_workspace.hpp"
 #include "app/workspaces/fit_workspace.hpp"
 #include "core/synthetic/synth_capture.hpp"
 #include "render/offscreen/offscreen_context.hpp"
@@ -177,6 +178,16 @@ TEST_F(FitWorkspaceTest, FindHeadAddsTheCapturesHeadAndAlignReplacesAMeshAsOneUn
   EXPECT_EQ(fit.job_options().head_mesh_data, aligned);
   studio_->undo().undo();
   EXPECT_TRUE(scene.find(fit.state().head_node)->local == moved);
+}
+
+TEST_F(FitWorkspaceTest, TheCaptureWorkspaceFindsTheHeadTheFitUses) {
+  studio_->set_workspace(Workspace::Capture);
+  studio_->module<CaptureWorkspace>().find_head();
+  settle();
+  const NodeId head = studio_->module<FitWorkspace>().state().head_node;
+  ASSERT_NE(head, 0u);
+  EXPECT_EQ(studio_->scene().find(head)->name, "Head (capture)");
+  EXPECT_EQ(studio_->undo().undo_label(), "Find head");
 }
 
 TEST_F(FitWorkspaceTest, ScoresComparedSetsSideBySideInTheirOwnColours) {
