@@ -1,6 +1,7 @@
 #include "core/io/file_error.hpp"
 #include "core/io/gltf_export.hpp"
 #include "support/test_paths.hpp"
+#include "support/tetra_scene.hpp"
 
 #include <gtest/gtest.h>
 #include <tiny_gltf.h>
@@ -16,22 +17,7 @@ namespace ss {
 namespace {
 
 Scene make_scene() {
-  Scene scene;
-  auto mesh = std::make_shared<MeshData>();
-  TriMesh::VertexHandle v[4] = {mesh->mesh.add_vertex({0, 0, 0}), mesh->mesh.add_vertex({1, 0, 0}),
-                                mesh->mesh.add_vertex({0, 1, 0}), mesh->mesh.add_vertex({0, 0, 1})};
-  mesh->mesh.add_face(v[0], v[2], v[1]);
-  mesh->mesh.add_face(v[0], v[1], v[3]);
-  mesh->mesh.add_face(v[0], v[3], v[2]);
-  mesh->mesh.add_face(v[1], v[2], v[3]);
-  mesh->update_normals();
-  scene.add("Tetra", std::shared_ptr<const MeshData>(mesh));
-  auto strands = std::make_shared<StrandSetData>(StrandSetData::from_polylines(
-      {{{0, 0, 0}, {0, -0.1f, 0}, {0, -0.2f, 0.01f}}, {{0.1f, 0, 0}, {0.1f, -0.1f, 0}}}));
-  strands->colors = PointMatrix::Constant(5, 3, 0.5f);
-  Transform moved;
-  moved.translation = Eigen::Vector3f(0, 1, 0);
-  scene.add("Hair", std::shared_ptr<const StrandSetData>(strands), 0, moved);
+  Scene scene = test::tetra_and_hair_scene();
   auto hidden =
       std::make_shared<StrandSetData>(StrandSetData::from_polylines({{{0, 0, 0}, {1, 1, 1}}}));
   const NodeId h = scene.add("Hidden", std::shared_ptr<const StrandSetData>(hidden));

@@ -9,6 +9,7 @@
 #include "core/io/mesh_file.hpp"
 #include "core/io/strand_file.hpp"
 #include "support/test_paths.hpp"
+#include "support/tetra_scene.hpp"
 
 #include <gtest/gtest.h>
 #include <tiny_gltf.h>
@@ -19,26 +20,6 @@ namespace ss {
 namespace {
 
 namespace fs = std::filesystem;
-
-Scene tetra_and_hair() {
-  Scene scene;
-  auto mesh = std::make_shared<MeshData>();
-  TriMesh::VertexHandle v[4] = {mesh->mesh.add_vertex({0, 0, 0}), mesh->mesh.add_vertex({1, 0, 0}),
-                                mesh->mesh.add_vertex({0, 1, 0}), mesh->mesh.add_vertex({0, 0, 1})};
-  mesh->mesh.add_face(v[0], v[2], v[1]);
-  mesh->mesh.add_face(v[0], v[1], v[3]);
-  mesh->mesh.add_face(v[0], v[3], v[2]);
-  mesh->mesh.add_face(v[1], v[2], v[3]);
-  mesh->update_normals();
-  scene.add("Tetra", std::shared_ptr<const MeshData>(mesh));
-  auto strands = std::make_shared<StrandSetData>(StrandSetData::from_polylines(
-      {{{0, 0, 0}, {0, -0.1f, 0}, {0, -0.2f, 0.01f}}, {{0.1f, 0, 0}, {0.1f, -0.1f, 0}}}));
-  strands->colors = PointMatrix::Constant(5, 3, 0.5f);
-  Transform moved;
-  moved.translation = Eigen::Vector3f(0, 1, 0);
-  scene.add("Hair", std::shared_ptr<const StrandSetData>(strands), 0, moved);
-  return scene;
-}
 
 std::string error_of(const fs::path& path) {
   try {
@@ -52,7 +33,7 @@ std::string error_of(const fs::path& path) {
 TEST(GltfImport, WhatWriteGltfWritesReadsBack) {
   const fs::path dir = test::output_dir("gltf_import");
   for (const char* name : {"scene.glb", "scene.gltf"}) {
-    write_gltf(dir / name, tetra_and_hair());
+    write_gltf(dir / name, test::tetra_and_hair_scene());
     const GltfGeometry g = read_gltf_geometry(dir / name);
     EXPECT_EQ(g.triangles.triangles.size(), 4u) << name;
     ASSERT_EQ(g.strands.strand_count(), 2u) << name;
@@ -195,7 +176,7 @@ TEST(GltfImport, AccessorPastItsBufferIsAnError) {
 
 TEST(GltfImport, BadGlbChunkLengthsNameTheProblem) {
   const fs::path dir = test::output_dir("gltf_import");
-  write_gltf(dir / "good.glb", tetra_and_hair());
+  write_gltf(dir / "good.glb", test::tetra_and_hair_scene());
   std::vector<std::uint8_t> bytes = read_file_bytes(dir / "good.glb");
   std::vector<std::uint8_t> bad = bytes;
   const std::uint32_t huge = 0x7FFFFFF0;
@@ -213,7 +194,7 @@ TEST(GltfImport, BadGlbChunkLengthsNameTheProblem) {
 
 TEST(GltfImport, MissingPrimitivesAreNamed) {
   const fs::path dir = test::output_dir("gltf_import");
-  Scene hair_only = tetra_and_hair();
+  Scene hair_only = test::tetra_and_hair_scene();
   hair_only.remove(hair_only.first_of_kind(NodeKind::Mesh)->id);
   write_gltf(dir / "hair.glb", hair_only);
   try {
