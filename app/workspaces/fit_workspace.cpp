@@ -406,6 +406,9 @@ void FitWorkspace::update_fit_strands() {
 
 void FitWorkspace::on_scene_replaced() {
   if (state_.running) host_.jobs().cancel(fit_job_);
+  // Their completions would put a head or scores of the old scene into the new one.
+  if (state_.finding_head) host_.jobs().cancel(head_job_);
+  if (state_.scoring) host_.jobs().cancel(score_job_);
   state_.running = state_.preparing = false;
   state_.run.reset();
   state_.fit_node = 0;

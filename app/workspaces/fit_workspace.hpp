@@ -20,7 +20,7 @@ class FitWorkspace final : public WorkspaceModule, public FitCommands {
   std::vector<NodeId> referenced_nodes() const override;
   void tick(double now, bool active) override;
   void on_job_finished(const JobOutcome& outcome) override;
-  bool busy() const override { return state_.running; }
+  bool busy() const override { return state_.running || state_.finding_head || state_.scoring; }
   void draw_panel(const Rect& rect) override;
   void draw_viewport_overlay(const ViewportFrame& frame) override;
   const Scene* display_scene() const override { return display_.get(); }
