@@ -1,5 +1,8 @@
 #include "render/strand_geometry.hpp"
 
+#include <tbb/blocked_range.h>
+#include <tbb/parallel_for.h>
+
 #include <algorithm>
 #include <cmath>
 #include <numeric>
@@ -32,6 +35,31 @@ std::vector<std::uint32_t> strand_draw_order(const StrandSetData& strands, std::
   return order;
 }
 
+namespace {
+
+void fill_strand_vertices(const StrandSetData& strands, std::size_t s, bool has_colors,
+                          const float default_color[3], StrandVertex* out) {
+  const std::uint32_t begin = strands.offsets[s], end = strands.offsets[s + 1];
+  const std::uint32_t n = end - begin;
+  for (std::uint32_t i = begin; i < end; ++i) {
+    StrandVertex& v = out[i];
+    const auto p = strands.positions.row(i);
+    v.position[0] = p.x(), v.position[1] = p.y(), v.position[2] = p.z();
+    Eigen::Vector3f t = Eigen::Vector3f::UnitY();
+    if (n > 1) {
+      const std::uint32_t a = (i + 1 < end) ? i : i - 1;
+      t = (strands.positions.row(a + 1) - strands.positions.row(a)).transpose();
+      const float len = t.norm();
+      t = len > 0.f ? Eigen::Vector3f(t / len) : Eigen::Vector3f::UnitY();
+    }
+    v.tangent[0] = t.x(), v.tangent[1] = t.y(), v.tangent[2] = t.z();
+    v.param = n > 1 ? static_cast<float>(i - begin) / static_cast<float>(n - 1) : 0.f;
+    for (int c = 0; c < 3; ++c) v.color[c] = has_colors ? strands.colors(i, c) : default_color[c];
+  }
+}
+
+}  // namespace
+
 StrandGeometry build_strand_geometry(const StrandSetData& strands, const float default_color[3],
                                      std::uint64_t seed) {
   StrandGeometry g;
@@ -39,25 +67,12 @@ StrandGeometry build_strand_geometry(const StrandSetData& strands, const float d
   const std::size_t n_points = strands.point_count();
   g.vertices.resize(n_points);
   const bool has_colors = strands.colors.rows() == static_cast<Eigen::Index>(n_points);
-  for (std::size_t s = 0; s < n_strands; ++s) {
-    const std::uint32_t begin = strands.offsets[s], end = strands.offsets[s + 1];
-    const std::uint32_t n = end - begin;
-    for (std::uint32_t i = begin; i < end; ++i) {
-      StrandVertex& v = g.vertices[i];
-      const auto p = strands.positions.row(i);
-      v.position[0] = p.x(), v.position[1] = p.y(), v.position[2] = p.z();
-      Eigen::Vector3f t = Eigen::Vector3f::UnitY();
-      if (n > 1) {
-        const std::uint32_t a = (i + 1 < end) ? i : i - 1;
-        t = (strands.positions.row(a + 1) - strands.positions.row(a)).transpose();
-        const float len = t.norm();
-        t = len > 0.f ? Eigen::Vector3f(t / len) : Eigen::Vector3f::UnitY();
-      }
-      v.tangent[0] = t.x(), v.tangent[1] = t.y(), v.tangent[2] = t.z();
-      v.param = n > 1 ? static_cast<float>(i - begin) / static_cast<float>(n - 1) : 0.f;
-      for (int c = 0; c < 3; ++c) v.color[c] = has_colors ? strands.colors(i, c) : default_color[c];
-    }
-  }
+  // Strands are independent: built in parallel, which also spreads the first touch of the
+  // array's pages over the threads.
+  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, n_strands, 1024), [&](const auto& range) {
+    for (std::size_t s = range.begin(); s != range.end(); ++s)
+      fill_strand_vertices(strands, s, has_colors, default_color, g.vertices.data());
+  });
   g.strip_indices.reserve(n_points + n_strands);
   g.index_prefix.reserve(n_strands + 1);
   g.segment_prefix.reserve(n_strands + 1);

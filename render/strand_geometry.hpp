@@ -5,6 +5,8 @@
 #include "core/scene/strand_set.hpp"
 
 #include <cstdint>
+#include <memory>
+#include <utility>
 #include <vector>
 
 namespace ss {
@@ -19,8 +21,29 @@ static_assert(sizeof(StrandVertex) == 40, "tightly packed vertex");
 
 constexpr std::uint32_t kStripRestart = 0xFFFFFFFFu;
 
+// Leaves elements uninitialised on resize: the vertex array of a big set (400 MB for 10 M points)
+// is written once anyway, and zeroing it first cost a third of building it.
+template <class T>
+struct UninitialisedAllocator : std::allocator<T> {
+  template <class U>
+  struct rebind {
+    using other = UninitialisedAllocator<U>;
+  };
+  UninitialisedAllocator() = default;
+  template <class U>
+  UninitialisedAllocator(const UninitialisedAllocator<U>&) noexcept {}
+  template <class U>
+  void construct(U* p) noexcept {
+    ::new (static_cast<void*>(p)) U;
+  }
+  template <class U, class... Args>
+  void construct(U* p, Args&&... args) {
+    ::new (static_cast<void*>(p)) U(std::forward<Args>(args)...);
+  }
+};
+
 struct StrandGeometry {
-  std::vector<StrandVertex> vertices;
+  std::vector<StrandVertex, UninitialisedAllocator<StrandVertex>> vertices;
   // Each drawn strand's point indices followed by kStripRestart, strands in draw order. Strands
   // with fewer than two points are left out.
   std::vector<std::uint32_t> strip_indices;
