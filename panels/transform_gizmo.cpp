@@ -104,6 +104,26 @@ Eigen::Matrix3f parent_rotation(const Scene& scene, NodeId id) {
   return Eigen::Quaternionf(m).normalized().toRotationMatrix();
 }
 
+// The turn about `axis` (radians, right-handed) from the mouse at `start` to `mouse`: measured
+// in the ring's plane where the mouse rays meet it, or, with the plane seen edge-on, as the
+// angle the mouse sweeps around the pivot on screen.
+float ring_angle(const ViewCamera& camera, const GizmoState& g, const Eigen::Vector3f& axis,
+                 const GizmoFrame& f, const Eigen::Vector2f& start, const Eigen::Vector2f& mouse,
+                 ImVec2 origin) {
+  const Ray a = camera.pick_ray(start.x() - origin.x, start.y() - origin.y);
+  const Ray b = camera.pick_ray(mouse.x() - origin.x, mouse.y() - origin.y);
+  const float da = axis.dot(a.direction), db = axis.dot(b.direction);
+  if (std::abs(da) > 0.15f && std::abs(db) > 0.15f) {
+    const Eigen::Vector3f u = a.origin + axis.dot(g.pivot - a.origin) / da * a.direction - g.pivot;
+    const Eigen::Vector3f v = b.origin + axis.dot(g.pivot - b.origin) / db * b.direction - g.pivot;
+    return std::atan2(axis.dot(u.cross(v)), u.dot(v));
+  }
+  const Eigen::Vector2f p = start - f.pivot, q = mouse - f.pivot;
+  const float angle = std::atan2(p.x() * q.y() - p.y() * q.x(), p.dot(q));  // screen, y down
+  // Seen from the side the axis points to, a positive turn is anticlockwise on screen.
+  return axis.dot(camera.eye - g.pivot) > 0 ? -angle : angle;
+}
+
 // The node's transform for the drag so far (mouse at `mouse`, viewport pixels).
 Transform dragged(const Scene& scene, const GizmoState& g, const ViewCamera& camera,
                   const GizmoFrame& f, const Eigen::Vector2f& mouse, ImVec2 origin, bool snap) {
@@ -130,12 +150,10 @@ Transform dragged(const Scene& scene, const GizmoState& g, const ViewCamera& cam
     }
     t.translation += to_parent * world;
   } else if (g.mode == GizmoMode::Rotate) {
-    const Eigen::Vector2f a = start - f.pivot, b = mouse - f.pivot;
-    float angle = std::atan2(a.x() * b.y() - a.y() * b.x(), a.dot(b));  // screen, y down
-    // Seen from the side the axis points to, a positive turn is anticlockwise on screen.
     const Eigen::Vector3f axis = Eigen::Vector3f::Unit(g.hot);
-    if (axis.dot(camera.eye - g.pivot) > 0) angle = -angle;
-    const float degrees = snapped(angle * 180 / std::numbers::pi_v<float>, kSnapDegrees, snap);
+    const float degrees = snapped(
+        ring_angle(camera, g, axis, f, start, mouse, origin) * 180 / std::numbers::pi_v<float>,
+        kSnapDegrees, snap);
     const Eigen::Vector3f local_axis = to_parent * axis;
     t.rotation = (Eigen::Quaternionf(
                       Eigen::AngleAxisf(degrees * std::numbers::pi_v<float> / 180, local_axis)) *

@@ -1,6 +1,6 @@
 // The viewport's transform gizmo driven through ImGui's input: a drag along the x arrow moves
 // the selected node along x only, snapped when asked; the centre box scales uniformly; each
-// drag is one undo step.
+// drag is one undo step; a drag along a ring turns about its axis.
 #include <gtest/gtest.h>
 
 #include "support/gui_studio.hpp"
@@ -61,6 +61,35 @@ TEST_F(TransformGizmoTest, SnappedMovesLandOnCentimetresAndTheCentreBoxScalesUni
   studio_->undo().undo();
   EXPECT_FLOAT_EQ(local().scale.x(), 1.f);
   EXPECT_EQ(studio_->undo().undo_label(), "Move Head");
+}
+
+TEST_F(TransformGizmoTest, DragAlongTheYRingTurnsAboutY) {
+  studio_->viewport().gizmo.mode = GizmoMode::Rotate;
+  // From above, so that the horizontal ring is seen as a ring and not edge-on.
+  studio_->viewport().orbit.elevation = 0.6f;
+  frame();
+  // The ring's world radius, as the gizmo sizes it: 80 pixels along the longest-looking axis.
+  const ViewportState& vp = studio_->viewport();
+  const Eigen::Vector3f eye = vp.orbit.view(vp.width, vp.height).eye;
+  const float probe = 0.01f * eye.norm();
+  float longest = 0;
+  for (int a = 0; a < 3; ++a)
+    longest = std::max(
+        longest,
+        (screen(probe * Eigen::Vector3f::Unit(a)) - screen(Eigen::Vector3f::Zero())).norm() /
+            probe);
+  const float radius = 80.f / longest;
+  // Points of the y ring (in the z-x plane) at two angles a quarter turn apart.
+  const auto ring = [&](float t) {
+    return screen(
+        radius * (std::cos(t) * Eigen::Vector3f::UnitZ() + std::sin(t) * Eigen::Vector3f::UnitX()));
+  };
+  drag(ring(0.3f), ring(0.3f + 1.5708f));
+  const Eigen::AngleAxisf turn(local().rotation);
+  EXPECT_GT(std::abs(turn.axis().y()), 0.99f);
+  EXPECT_NEAR(turn.angle(), 1.5708f, 0.25f);
+  EXPECT_TRUE(local().translation.isZero());
+  EXPECT_EQ(studio_->undo().undo_label(), "Rotate Head");
 }
 
 }  // namespace
