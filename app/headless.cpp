@@ -127,29 +127,9 @@ void wait_for_fit_pause(Studio& studio, const Frame& frame) {
   }
 }
 
-}  // namespace
-
-Image8 render_snapshot(const SnapshotRequest& request, SnapshotTimings* timings) {
-  const auto start = Clock::now();
-  if (request.width < 16 || request.height < 16 || request.width > 8192 || request.height > 8192)
-    throw std::runtime_error("--size must be between 16x16 and 8192x8192");
-  auto context = create_offscreen_context(request.width, request.height);
-  ImGuiContext* gui = create_gui_context();
-  struct GuiGuard {
-    ImGuiContext* gui;
-    bool backend = false;
-    ~GuiGuard() {
-      if (backend) gui_backend_shutdown();
-      ImGui::DestroyContext(gui);
-    }
-  } guard{gui};
-  if (!gui_backend_init()) throw std::runtime_error("the ImGui OpenGL3 backend failed to start");
-  guard.backend = true;
-  auto engine = create_gl_engine(resource_dir() / "shaders");
-  const double context_ms = ms_since(start);
-
-  const auto scene_start = Clock::now();
-  Studio studio(*engine, StudioOptions{});
+// The scene the snapshot shows: a capture, a project, an empty scene (for a scan or imports
+// alone) or a demo; then the requested imports.
+void open_requested_scene(Studio& studio, const SnapshotRequest& request) {
   if (!request.capture.empty()) {
     std::string error;
     if (!studio.open_capture_now(request.capture, &error)) throw std::runtime_error(error);
@@ -165,7 +145,10 @@ Image8 render_snapshot(const SnapshotRequest& request, SnapshotTimings* timings)
     std::string error;
     if (!studio.import_now(file, {}, 0, &error)) throw std::runtime_error(error);
   }
-  configure_view(studio, request);
+}
+
+// The jobs whose results the snapshot shows: scan, maps, fibres, bake, fit, set scores.
+void start_requested_jobs(Studio& studio, const SnapshotRequest& request) {
   if (!request.scan.empty()) {
     const std::size_t before = studio.messages().size();
     studio.module<ScanWorkspace>().open_scan_capture(request.scan);
@@ -195,6 +178,34 @@ Image8 render_snapshot(const SnapshotRequest& request, SnapshotTimings* timings)
     if (!fit.state().scoring)
       throw std::runtime_error("--score-sets needs a capture folder and strand sets to score");
   }
+}
+
+}  // namespace
+
+Image8 render_snapshot(const SnapshotRequest& request, SnapshotTimings* timings) {
+  const auto start = Clock::now();
+  if (request.width < 16 || request.height < 16 || request.width > 8192 || request.height > 8192)
+    throw std::runtime_error("--size must be between 16x16 and 8192x8192");
+  auto context = create_offscreen_context(request.width, request.height);
+  ImGuiContext* gui = create_gui_context();
+  struct GuiGuard {
+    ImGuiContext* gui;
+    bool backend = false;
+    ~GuiGuard() {
+      if (backend) gui_backend_shutdown();
+      ImGui::DestroyContext(gui);
+    }
+  } guard{gui};
+  if (!gui_backend_init()) throw std::runtime_error("the ImGui OpenGL3 backend failed to start");
+  guard.backend = true;
+  auto engine = create_gl_engine(resource_dir() / "shaders");
+  const double context_ms = ms_since(start);
+
+  const auto scene_start = Clock::now();
+  Studio studio(*engine, StudioOptions{});
+  open_requested_scene(studio, request);
+  configure_view(studio, request);
+  start_requested_jobs(studio, request);
   const double scene_ms = ms_since(scene_start);
 
   const auto render_start = Clock::now();

@@ -6,6 +6,30 @@
 
 namespace ss {
 
+namespace {
+
+// Orientation maps for every photograph and the capture's head, each a job.
+void maps_and_head_section(CapturePanelContext& ctx, bool with_maps) {
+  const CaptureViewState& st = ctx.capture;
+  ImGui::Separator();
+  ImGui::TextUnformatted("Orientation maps");
+  ImGui::TextWrapped("180 Gabor filters per photograph (Neural Haircut), inside the hair mask.");
+  ImGui::BeginDisabled(st.computing_maps);
+  if (ImGui::Button(with_maps ? "Recompute orientation maps" : "Compute orientation maps"))
+    ctx.commands.compute_orientation_maps();
+  ImGui::EndDisabled();
+  if (st.computing_maps) ImGui::TextDisabled("computing (see the status bar)...");
+
+  ImGui::Separator();
+  ImGui::TextUnformatted("Head and scalp");
+  ImGui::TextWrapped(
+      "head.obj aligned to the masks' visual hull, else the template bust fitted to it; the "
+      "scalp from the hair masks.");
+  if (ImGui::Button("Find head")) ctx.commands.find_head();
+}
+
+}  // namespace
+
 void draw_capture_view(CapturePanelContext& ctx, const Rect& rect) {
   begin_workspace_panel("Capture", rect);
   CaptureViewState& st = ctx.capture;
@@ -72,22 +96,7 @@ void draw_capture_view(CapturePanelContext& ctx, const Rect& rect) {
     ImGui::Text("Mean orientation error: %.1f deg (%zu px)", st.picture->mean_error_degrees,
                 st.picture->error_pixels);
 
-  ImGui::Separator();
-  ImGui::TextUnformatted("Orientation maps");
-  ImGui::TextWrapped("180 Gabor filters per photograph (Neural Haircut), inside the hair mask.");
-  ImGui::BeginDisabled(st.computing_maps);
-  if (ImGui::Button(with_maps ? "Recompute orientation maps" : "Compute orientation maps"))
-    ctx.commands.compute_orientation_maps();
-  ImGui::EndDisabled();
-  if (st.computing_maps) ImGui::TextDisabled("computing (see the status bar)...");
-
-  ImGui::Separator();
-  ImGui::TextUnformatted("Head and scalp");
-  ImGui::TextWrapped(
-      "head.obj aligned to the masks' visual hull, else the template bust fitted to it; the "
-      "scalp from the hair masks.");
-  if (ImGui::Button("Find head")) ctx.commands.find_head();
-
+  maps_and_head_section(ctx, with_maps > 0);
   if (!st.problems.empty() &&
       ImGui::CollapsingHeader(("Problems (" + std::to_string(st.problems.size()) + ")").c_str())) {
     for (const std::string& p : st.problems) ImGui::TextWrapped("%s", p.c_str());
