@@ -16,4 +16,22 @@ std::vector<std::string_view> split_words(std::string_view line) {
   return out;
 }
 
+std::string quote_token(std::string_view token, std::size_t max_chars) {
+  static constexpr char kHex[] = "0123456789abcdef";
+  const bool cut = token.size() > max_chars;
+  std::string out = "'";
+  for (const char c : cut ? token.substr(0, max_chars) : token) {
+    const auto u = static_cast<unsigned char>(c);
+    if (u >= 0x20 && u < 0x7f) {
+      out += c;
+    } else {
+      out += "\\x";
+      out += kHex[u >> 4];
+      out += kHex[u & 0xf];
+    }
+  }
+  if (cut) return out + "...' (" + std::to_string(token.size()) + " bytes)";
+  return out + "'";
+}
+
 }  // namespace ss

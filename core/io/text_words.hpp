@@ -1,5 +1,8 @@
 #pragma once
-// Splitting a line of a text format (OBJ, PLY headers, COLMAP text) into its words.
+// Splitting a line of a text format (OBJ, PLY headers, COLMAP text) into its words, and quoting
+// a word of the file in an error message.
+#include <cstddef>
+#include <string>
 #include <string_view>
 #include <vector>
 
@@ -8,5 +11,11 @@ namespace ss {
 // The words of `line`: runs of characters other than space, tab and carriage return (so lines
 // with Windows endings split the same). The views point into `line`.
 std::vector<std::string_view> split_words(std::string_view line);
+
+// `token` in single quotes for an error message: bytes other than printable ASCII written as
+// \xNN, and a token longer than `max_chars` cut with "..." and its length, so that a binary
+// file or a huge line read as text still gives a short, one-line message:
+// 'abc', 'a\x00b', 'aaaa...' (5000 bytes).
+std::string quote_token(std::string_view token, std::size_t max_chars = 40);
 
 }  // namespace ss

@@ -28,5 +28,14 @@ TEST(TextWords, SplitsOnSpacesTabsAndCarriageReturns) {
   EXPECT_EQ(w[1].data(), line.data() + 2);
 }
 
+TEST(TextWords, QuotesTokensShortAndPrintable) {
+  EXPECT_EQ(quote_token("1.5x"), "'1.5x'");
+  EXPECT_EQ(quote_token(std::string("a\0b\x7f\xff", 5)), "'a\\x00b\\x7f\\xff'");
+  EXPECT_EQ(quote_token(std::string(40, 'a')), "'" + std::string(40, 'a') + "'");
+  EXPECT_EQ(quote_token(std::string(5000, 'a')), "'" + std::string(40, 'a') + "...' (5000 bytes)");
+  EXPECT_EQ(quote_token("abcdef", 3), "'abc...' (6 bytes)");
+  EXPECT_EQ(quote_token(""), "''");
+}
+
 }  // namespace
 }  // namespace ss
