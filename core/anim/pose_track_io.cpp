@@ -2,6 +2,7 @@
 
 #include "core/io/atomic_file.hpp"
 #include "core/io/file_error.hpp"
+#include "core/io/json_error.hpp"
 
 #include <tiny_gltf.h>
 #include <Eigen/SVD>
@@ -104,17 +105,7 @@ double json_number(const json& v, const std::string& what) {
 
 PoseTrackFile parse_json(const fs::path& path, const std::string& text,
                          const PoseTrackReadOptions& options) {
-  json doc;
-  try {
-    doc = json::parse(text);
-  } catch (const json::parse_error& e) {
-    const std::size_t byte = std::min<std::size_t>(e.byte, text.size());
-    const std::size_t line =
-        1 + static_cast<std::size_t>(std::count(text.begin(), text.begin() + byte, '\n'));
-    throw FileError::at_line(path, line, std::string("not valid JSON: ") + e.what());
-  } catch (const json::exception& e) {  // for example a number too large for a double
-    throw FileError(path, std::string("not valid JSON: ") + e.what());
-  }
+  const json doc = parse_json_text(path, text);
   PoseTrackFile out;
   RepairLog quats("had non-unit quaternions, normalised");
   RepairLog mats("had non-orthonormal matrices, replaced by the nearest rotation");

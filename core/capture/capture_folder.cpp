@@ -2,6 +2,7 @@
 
 #include "core/io/colmap_model.hpp"
 #include "core/io/file_error.hpp"
+#include "core/io/json_error.hpp"
 #include "core/io/mesh_file.hpp"
 #include "core/io/neus_cameras.hpp"
 
@@ -11,6 +12,7 @@
 #include <algorithm>
 #include <cctype>
 #include <fstream>
+#include <iterator>
 #include <map>
 #include <set>
 
@@ -84,13 +86,11 @@ std::map<std::string, fs::path> files_by_stem(const fs::path& dir, bool images_o
 }
 
 void read_capture_json(const fs::path& file, CaptureFolder& folder) {
-  std::ifstream in(file);
-  nlohmann::json j;
-  try {
-    j = nlohmann::json::parse(in);
-  } catch (const nlohmann::json::exception& e) {
-    throw FileError(file, std::string("not valid JSON: ") + e.what());
-  }
+  std::ifstream in(file, std::ios::binary);
+  if (!in) throw FileError(file, "cannot be opened");
+  const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  if (in.bad()) throw FileError(file, "cannot be read");
+  const nlohmann::json j = parse_json_text(file, text);
   if (!j.is_object()) throw FileError(file, "expected a JSON object");
   if (j.contains("units")) {
     const auto& u = j["units"];

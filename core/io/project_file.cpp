@@ -2,6 +2,7 @@
 
 #include "core/io/atomic_file.hpp"
 #include "core/io/file_error.hpp"
+#include "core/io/json_error.hpp"
 #include "core/memory/huge_pages.hpp"
 
 #include <algorithm>
@@ -751,9 +752,9 @@ json ProjectReader::read_manifest() {
   json manifest;
   try {
     manifest = json::parse(text);
-  } catch (const json::parse_error& e) {
-    fail_at(manifest_offset_ + (e.byte > 0 ? e.byte - 1 : 0),
-            std::string("manifest is not valid JSON: ") + e.what());
+  } catch (const json::exception& e) {
+    const auto at = json_parse_offset(e, text.size());
+    fail_at(manifest_offset_ + at.value_or(0), "manifest: " + json_parse_problem(e, text.size()));
   }
   if (!manifest.is_object()) fail_at(manifest_offset_, "manifest is not a JSON object");
   const json& format = member(manifest, "format", "manifest");

@@ -2,6 +2,7 @@
 
 #include "core/io/atomic_file.hpp"
 #include "core/io/file_error.hpp"
+#include "core/io/json_error.hpp"
 #include "core/io/mesh_file.hpp"
 #include "core/io/png_image.hpp"
 
@@ -77,18 +78,8 @@ void for_each_frame(int n, const Body& body) {
 
 json parse_json_file(const fs::path& path) {
   const std::vector<std::uint8_t> bytes = read_file_bytes(path);
-  try {
-    return json::parse(bytes.begin(), bytes.end());
-  } catch (const json::parse_error& e) {
-    std::size_t line = 1;
-    const std::size_t end = std::min<std::size_t>(e.byte > 0 ? e.byte - 1 : 0, bytes.size());
-    for (std::size_t i = 0; i < end; ++i) line += bytes[i] == '\n';
-    // nlohmann's text repeats the position: keep the column and the reason only.
-    std::string what = e.what();
-    if (const auto column = what.find("column "); column != std::string::npos)
-      what = what.substr(column);
-    throw FileError::at_line(path, line, "malformed JSON at " + what);
-  }
+  return parse_json_text(
+      path, std::string_view(reinterpret_cast<const char*>(bytes.data()), bytes.size()));
 }
 
 double number_field(const json& object, const char* key, const fs::path& path) {

@@ -118,6 +118,25 @@ TEST(CaptureFolder, UnitsAndUpAxisFromCaptureJson) {
   EXPECT_THROW(scan_capture_folder(d), FileError);
 }
 
+TEST(CaptureFolder, BadCaptureJsonNamedInTheStudiosWords) {
+  const fs::path d = make_capture("bad_json");
+  const auto message = [&] {
+    try {
+      scan_capture_folder(d);
+    } catch (const FileError& e) {
+      return std::string(e.what());
+    }
+    return std::string("no error");
+  };
+  const std::string file = (d / "capture.json").string();
+  write_text(d / "capture.json", "{\"units\": \"cm\",\n \"scale\": 1e999}");
+  EXPECT_EQ(message(), file + ": a number is out of range ('1e999')");
+  write_text(d / "capture.json", "{\"units\": \"cm\",\n \"up\": z}");
+  EXPECT_EQ(message(), file + ":2: not valid JSON at byte 23");
+  write_text(d / "capture.json", "{\"units\": \"cm\",\n");
+  EXPECT_EQ(message(), file + ":2: not valid JSON: the text ends before the JSON does (16 bytes)");
+}
+
 TEST(CaptureFolder, ClearErrorsForUnusableFolders) {
   auto message = [](const fs::path& d) {
     try {

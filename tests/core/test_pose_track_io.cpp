@@ -181,8 +181,8 @@ TEST(PoseTrackIo, BadJsonNamesTheFileAndLineOrFrame) {
   e = read_error(write(
       "inf.json",
       R"({"fps": 30, "frames": [{"rotation": [1, 0, 0, 0], "translation": [0, 1e999, 0]}]})"));
-  EXPECT_TRUE(contains(e, "inf.json: not valid JSON")) << e;
-  EXPECT_TRUE(contains(e, "overflow")) << e;
+  EXPECT_TRUE(contains(e, "inf.json: a number is out of range ('1e999')")) << e;
+  EXPECT_FALSE(contains(e, "json.exception")) << e;
   e = read_error(write("norot.json", R"({"fps": 30, "frames": [{"translation": [0, 0, 0]}]})"));
   EXPECT_TRUE(contains(e, "frame 0: no \"rotation\"")) << e;
   e = read_error(write("noframes.json", R"({"fps": 30})"));

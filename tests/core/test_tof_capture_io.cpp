@@ -154,6 +154,23 @@ TEST(TofCaptureIo, FramesCountedWhenCaptureJsonListsNone) {
   expect_load_error(dir, dir / "view_00" / "amplitude_0002.png", "depth without amplitude");
 }
 
+TEST(TofCaptureIo, JsonErrorsInTheStudiosWords) {
+  const fs::path dir = fresh_capture("json_words");
+  const fs::path file = dir / "view_00" / "intrinsics.json";
+  const auto message = [&] {
+    try {
+      load_tof_capture(dir);
+    } catch (const FileError& e) {
+      return std::string(e.what());
+    }
+    return std::string("no error");
+  };
+  write_text(file, R"({"width": 20, "height": 16, "fx": 1e999, "fy": 26.5, "cx": 10, "cy": 8})");
+  EXPECT_EQ(message(), file.string() + ": a number is out of range ('1e999')");
+  write_text(file, "{\"width\": 20,\n\"height\": 16,\n\"fx\": 25,, \"fy\": 26.5}");
+  EXPECT_EQ(message(), file.string() + ":3: not valid JSON at byte 37");
+}
+
 TEST(TofCaptureIo, BadFoldersNameTheFile) {
   const auto check = [](const std::string& name,
                         const std::function<fs::path(const fs::path&)>& spoil) {

@@ -1,0 +1,61 @@
+#include "core/io/json_error.hpp"
+
+#include <algorithm>
+
+#include "core/io/file_error.hpp"
+#include "core/io/text_words.hpp"
+
+namespace ss {
+
+namespace {
+
+constexpr int kNumberOverflow = 406;  // nlohmann's out_of_range id for a number beyond a double
+
+}  // namespace
+
+std::optional<std::size_t> json_parse_offset(const nlohmann::json::exception& e,
+                                             std::size_t text_size) {
+  const auto* parse = dynamic_cast<const nlohmann::json::parse_error*>(&e);
+  if (!parse) return std::nullopt;
+  // nlohmann counts the bytes read, so the offending byte is the one before.
+  return std::min<std::size_t>(parse->byte > 0 ? parse->byte - 1 : 0, text_size);
+}
+
+std::string json_parse_problem(const nlohmann::json::exception& e, std::size_t text_size) {
+  if (e.id == kNumberOverflow) {
+    // The text is "... number overflow parsing '<token>'": quote the number ourselves.
+    const std::string what = e.what();
+    const auto first = what.find('\'');
+    const auto last = what.rfind('\'');
+    if (first != std::string::npos && last > first)
+      return "a number is out of range (" +
+             quote_token(std::string_view(what).substr(first + 1, last - first - 1)) + ")";
+    return "a number is out of range";
+  }
+  const auto offset = json_parse_offset(e, text_size);
+  if (!offset) return "not valid JSON";
+  if (*offset >= text_size)
+    return "not valid JSON: the text ends before the JSON does (" + std::to_string(text_size) +
+           " bytes)";
+  return "not valid JSON at byte " + std::to_string(*offset);
+}
+
+void throw_json_file_error(const std::filesystem::path& path, std::string_view text,
+                           const nlohmann::json::exception& e) {
+  const std::string problem = json_parse_problem(e, text.size());
+  const auto offset = json_parse_offset(e, text.size());
+  if (!offset) throw FileError(path, problem);
+  const auto line =
+      1 + static_cast<std::size_t>(std::count(text.begin(), text.begin() + *offset, '\n'));
+  throw FileError::at_line(path, line, problem);
+}
+
+nlohmann::json parse_json_text(const std::filesystem::path& path, std::string_view text) {
+  try {
+    return nlohmann::json::parse(text);
+  } catch (const nlohmann::json::exception& e) {
+    throw_json_file_error(path, text, e);
+  }
+}
+
+}  // namespace ss
