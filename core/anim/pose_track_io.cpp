@@ -3,6 +3,7 @@
 #include "core/io/atomic_file.hpp"
 #include "core/io/file_error.hpp"
 #include "core/io/json_error.hpp"
+#include "core/io/text_words.hpp"
 
 #include <tiny_gltf.h>
 #include <Eigen/SVD>
@@ -428,14 +429,12 @@ PoseTrackFile parse_csv(const fs::path& path, const std::string& text,
   std::size_t line_no = 0;
   std::size_t pos = 0;
   while (pos <= text.size()) {
-    std::size_t end = text.find('\n', pos);
-    if (end == std::string::npos) end = text.size();
-    std::string line = text.substr(pos, end - pos);
-    pos = end + 1;
+    const TextLine l = text_line(text, pos);
+    const std::string line = text.substr(pos, l.end - pos);
+    pos = l.next;
     ++line_no;
-    if (!line.empty() && line.back() == '\r') line.pop_back();
     read_csv_line(trim(line), line_no, &csv);
-    if (end == text.size()) break;
+    if (l.end == text.size()) break;
   }
   if (!csv.have_header) throw FileError(path, "no header line (frame,qw,qx,qy,qz,tx,ty,tz)");
   if (csv.out.track.frame_count() == 0) throw FileError(path, "the track has no frames");

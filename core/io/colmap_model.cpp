@@ -182,10 +182,9 @@ class TextFile {
   // The next physical line (without its line break); false at the end of the file.
   bool next(std::string_view& line) {
     if (pos_ >= text_.size()) return false;
-    const std::size_t end = std::min(text_.find('\n', pos_), text_.size());
-    line = std::string_view(text_).substr(pos_, end - pos_);
-    if (!line.empty() && line.back() == '\r') line.remove_suffix(1);
-    pos_ = end + 1;
+    const TextLine l = text_line(text_, pos_);
+    line = std::string_view(text_).substr(pos_, l.end - pos_);
+    pos_ = l.next;
     ++line_;
     return true;
   }

@@ -127,13 +127,12 @@ MeshData read_ply(const fs::path& path, const std::vector<std::uint8_t>& bytes) 
 MeshData read_obj(const fs::path& path, const std::vector<std::uint8_t>& bytes) {
   MeshSoup soup;
   std::vector<std::uint32_t> ids;
+  const std::string_view all(reinterpret_cast<const char*>(bytes.data()), bytes.size());
   std::size_t pos = 0, line = 0, face = 0;
-  while (pos < bytes.size()) {
-    std::size_t eol = std::find(bytes.begin() + static_cast<std::ptrdiff_t>(pos), bytes.end(),
-                                std::uint8_t('\n')) -
-                      bytes.begin();
-    const std::string_view text(reinterpret_cast<const char*>(bytes.data()) + pos, eol - pos);
-    pos = eol + 1;
+  while (pos < all.size()) {
+    const TextLine l = text_line(all, pos);
+    const std::string_view text = all.substr(pos, l.end - pos);
+    pos = l.next;
     ++line;
     const auto w = split_words(text);
     if (w.empty() || w[0][0] == '#') continue;

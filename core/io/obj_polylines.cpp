@@ -34,10 +34,9 @@ StrandSetData parse_obj_polylines(std::string_view text, const std::filesystem::
   std::vector<std::uint32_t> offsets{0};
   std::size_t line_no = 0, at = 0;
   while (at < text.size()) {
-    std::size_t nl = text.find('\n', at);
-    if (nl == std::string_view::npos) nl = text.size();
-    std::string_view line = text.substr(at, nl - at);
-    at = nl + 1;
+    const TextLine l = text_line(text, at);
+    std::string_view line = text.substr(at, l.end - at);
+    at = l.next;
     ++line_no;
     if (const auto hash = line.find('#'); hash != std::string_view::npos)
       line = line.substr(0, hash);

@@ -68,14 +68,16 @@ PlyHeader read_ply_header(std::span<const std::uint8_t> bytes, const std::filesy
   const std::string_view text(reinterpret_cast<const char*>(bytes.data()), bytes.size());
   PlyHeader h;
   std::size_t at = 0, line = 0;
-  bool have_format = false, ended = false;
+  bool have_format = false, ended = false, lone_cr = false;
   while (!ended) {
-    const std::size_t nl = at < text.size() ? text.find('\n', at) : std::string_view::npos;
-    if (nl == std::string_view::npos)
+    const TextLine tl = text_line(text, at);
+    if (tl.end == text.size())
       throw FileError::at_line(path, line + 1, "truncated header: no end_header line");
-    std::string_view l = text.substr(at, nl - at);
-    if (!l.empty() && l.back() == '\r') l.remove_suffix(1);
-    at = nl + 1;
+    const std::string_view l = text.substr(at, tl.end - at);
+    // A header of lone-CR lines ends at the CR of end_header even if the binary data that
+    // follows starts with an LF byte.
+    if (line == 0) lone_cr = tl.next == tl.end + 1 && text[tl.end] == '\r';
+    at = lone_cr ? tl.end + 1 : tl.next;
     ++line;
     const auto w = split_words(l);
     if (line == 1) {
@@ -218,7 +220,7 @@ void PlyBody::skip(const PlyProperty& p) {
 void PlyBody::skip_space() {
   while (at_ < b_.size()) {
     const char c = static_cast<char>(b_[at_]);
-    if (c == '\n') {
+    if (c == '\n' || (c == '\r' && (at_ + 1 == b_.size() || b_[at_ + 1] != '\n'))) {
       ++line_;
     } else if (c != ' ' && c != '\t' && c != '\r') {
       break;

@@ -8,6 +8,7 @@
 #include "core/io/mesh_file.hpp"
 #include "core/io/ply_reader.hpp"
 #include "core/io/strand_file.hpp"
+#include "core/io/text_words.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -25,12 +26,11 @@ constexpr double kLargestDiagonal = 100.0;
 bool obj_has_faces(const std::vector<std::uint8_t>& bytes) {
   const std::string_view text(reinterpret_cast<const char*>(bytes.data()), bytes.size());
   for (std::size_t pos = 0; pos < text.size();) {
-    std::size_t eol = text.find('\n', pos);
-    if (eol == std::string_view::npos) eol = text.size();
-    const std::string_view line = text.substr(pos, eol - pos);
+    const TextLine l = text_line(text, pos);
+    const std::string_view line = text.substr(pos, l.end - pos);
     if (line.size() > 2 && line[0] == 'f' && (line[1] == ' ' || line[1] == '\t')) return true;
     if (line.size() > 2 && line[0] == 'l' && (line[1] == ' ' || line[1] == '\t')) return false;
-    pos = eol + 1;
+    pos = l.next;
   }
   return true;  // neither faces nor lines: read as a mesh, which then says it has no faces
 }

@@ -94,10 +94,9 @@ MeshSoup parse_ascii(std::span<const std::uint8_t> bytes, const fs::path& name) 
   std::size_t pos = 0, line = 0, facet = 0;
   bool in_loop = false;
   while (pos < text.size()) {
-    std::size_t eol = text.find('\n', pos);
-    if (eol == std::string_view::npos) eol = text.size();
-    const auto w = split_words(text.substr(pos, eol - pos));
-    pos = eol + 1;
+    const TextLine l = text_line(text, pos);
+    const auto w = split_words(text.substr(pos, l.end - pos));
+    pos = l.next;
     ++line;
     if (w.empty()) continue;
     if (w[0] == "outer") {

@@ -1,5 +1,7 @@
 #include "core/io/text_words.hpp"
 
+#include <algorithm>
+
 namespace ss {
 
 std::vector<std::string_view> split_words(std::string_view line) {
@@ -14,6 +16,13 @@ std::vector<std::string_view> split_words(std::string_view line) {
     i = j;
   }
   return out;
+}
+
+TextLine text_line(std::string_view text, std::size_t pos) {
+  const std::size_t end = std::min(text.find_first_of("\r\n", pos), text.size());
+  if (end == text.size()) return {end, end};
+  const bool crlf = text[end] == '\r' && end + 1 < text.size() && text[end + 1] == '\n';
+  return {end, end + (crlf ? 2 : 1)};
 }
 
 std::string quote_token(std::string_view token, std::size_t max_chars) {

@@ -12,6 +12,15 @@ namespace ss {
 // with Windows endings split the same). The views point into `line`.
 std::vector<std::string_view> split_words(std::string_view line);
 
+// The line of `text` that starts at `pos`: `end` is where its line break starts (text.size() for
+// a last line without one) and `next` where the following line starts. A line ends at LF, CRLF
+// or a lone CR, so files written on Unix, Windows and classic Mac OS read the same.
+struct TextLine {
+  std::size_t end;
+  std::size_t next;
+};
+TextLine text_line(std::string_view text, std::size_t pos);
+
 // `token` in single quotes for an error message: bytes other than printable ASCII written as
 // \xNN, and a token longer than `max_chars` cut with "..." and its length, so that a binary
 // file or a huge line read as text still gives a short, one-line message:

@@ -393,6 +393,29 @@ FileError expect_error(const fs::path& dir, const std::string& file, const std::
   return FileError(dir, "none");
 }
 
+TEST(ColmapModel, TextWithAnyLineEnds) {
+  // Classic Mac OS (CR), Windows (CRLF) and Unix (LF) line ends, and a mix, read the same.
+  const std::string cams = "# cameras\n1 PINHOLE 100 80 50 50 50 40\n";
+  const std::string imgs = "# images\n1 1 0 0 0 0 0 0 1 a.png\n1 2 -1\n2 1 0 0 0 1 2 3 1 b.png\n\n";
+  const std::string pts = "# points\n7 1 2 3 10 20 30 0.5 1 0\n";
+  const auto with_ends = [](std::string text, const std::string& end) {
+    std::string out;
+    for (const char c : text) out += c == '\n' ? end : std::string(1, c);
+    return out;
+  };
+  const fs::path dir = test::fresh_output_dir("colmap_model", "line_ends");
+  for (const std::string end : {"\n", "\r", "\r\n"}) {
+    SCOPED_TRACE(testing::PrintToString(end));
+    spit(dir / "cameras.txt", with_ends(cams, end));
+    spit(dir / "images.txt", with_ends(imgs, end));
+    spit(dir / "points3D.txt", with_ends(pts, end));
+    const ColmapModel m = read_colmap_model(dir);
+    ASSERT_EQ(m.rig.cameras.size(), 2u);
+    EXPECT_EQ(m.rig.cameras[1].name, "b.png");
+    EXPECT_EQ(m.points.rows(), 1);
+  }
+}
+
 TEST(ColmapModel, BadTextLinesNameTheLine) {
   const std::string cams =
       "# comment\n1 PINHOLE 100 80 50 50 50 40\n2 SIMPLE_PINHOLE 10 10 5 5 5\n";

@@ -87,6 +87,27 @@ TEST(MeshFile, AsciiPlyAndPolygons) {
   EXPECT_EQ(o.mesh.n_faces(), 2u);  // the quad as two triangles; the repeated-vertex face dropped
 }
 
+TEST(MeshFile, ObjAndAsciiPlyWithLoneCarriageReturns) {
+  // Line ends of classic Mac OS: lone CRs.
+  const fs::path dir = test::output_dir("mesh_file");
+  write_file_atomic(dir / "cr.obj",
+                    std::string("# square\rv 0 0 0\rv 1 0 0\rv 1 1 0\rv 0 1 0\rf 1 2 3 4\r"));
+  const MeshData o = read_mesh_file(dir / "cr.obj");
+  EXPECT_EQ(o.mesh.n_vertices(), 4u);
+  EXPECT_EQ(o.mesh.n_faces(), 2u);
+  write_file_atomic(dir / "cr.ply",
+                    std::string("ply\rformat ascii 1.0\relement vertex 3\rproperty float x\r"
+                                "property float y\rproperty float z\relement face 1\r"
+                                "property list uchar int vertex_indices\rend_header\r"
+                                "0 0 0\r1 0 0\r0 1 0\r3 0 1 2\r"));
+  const MeshData p = read_mesh_file(dir / "cr.ply");
+  EXPECT_EQ(p.mesh.n_vertices(), 3u);
+  EXPECT_EQ(p.mesh.n_faces(), 1u);
+  write_file_atomic(dir / "cr_bad.obj", std::string("v 0 0 0\rv 1 0 0\rv 1 x 0\r"));
+  EXPECT_NE(error_of(dir / "cr_bad.obj").find("cr_bad.obj:3:"), std::string::npos)
+      << error_of(dir / "cr_bad.obj");
+}
+
 TEST(MeshFile, FacesWoundAgainstTheirNeighboursAreTurned) {
   // A tetrahedron, outward, with its first face written the other way round.
   const auto path = test::output_dir("mesh_file") / "flipped.obj";

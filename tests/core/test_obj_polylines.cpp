@@ -63,6 +63,15 @@ TEST(ObjPolylines, ReadsIndexFormsAndIgnoresOtherRecords) {
   EXPECT_EQ(parse_obj_polylines("", "e.obj").strand_count(), 0u);
 }
 
+TEST(ObjPolylines, AnyLineEnds) {
+  for (const std::string end : {"\n", "\r", "\r\n"}) {
+    const std::string text = "v 0 0 0" + end + "v 1 0 0" + end + "v 2 0 0" + end + "l 1 2 3" + end;
+    const StrandSetData d = parse_obj_polylines(text, "e.obj");
+    EXPECT_EQ(d.offsets, (std::vector<std::uint32_t>{0, 3})) << testing::PrintToString(end);
+  }
+  expect_error("v 0 0 0\rv 1 1 1\rl 1 3\r", 3, "out of range");
+}
+
 TEST(ObjPolylines, BadInputNamesTheLine) {
   expect_error("v 0 0 0\nv 1 1 1\nl 1 3\n", 3, "out of range");
   expect_error("v 0 0 0\nl 0\n", 2, "not a vertex index");

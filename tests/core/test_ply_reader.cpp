@@ -114,6 +114,40 @@ TEST(PlyReader, AsciiValuesAreCheckedAgainstTheirType) {
   EXPECT_EQ(error_of("+7\n", PlyType::U8), "");
 }
 
+TEST(PlyReader, HeadersAndAsciiBodiesWithAnyLineEnds) {
+  // A header of lone CRs ends at end_header's CR even when the binary body starts with an LF byte.
+  std::string text =
+      "ply\rformat binary_little_endian 1.0\relement v 1\rproperty uchar a\r"
+      "property uchar b\rend_header\r";
+  const std::size_t body = text.size();
+  text += "\n\x07";
+  std::vector<std::uint8_t> b = bytes_of(text);
+  const PlyHeader h = read_ply_header(b, "t.ply");
+  EXPECT_EQ(h.body_offset, body);
+  ASSERT_EQ(h.elements.size(), 1u);
+  EXPECT_EQ(h.elements[0].props.size(), 2u);
+  PlyBody bin(b, h, "t.ply");
+  EXPECT_EQ(bin.value(PlyType::U8), 10);
+  EXPECT_EQ(bin.value(PlyType::U8), 7);
+  // CRLF: the body starts after the LF.
+  text =
+      "ply\r\nformat binary_little_endian 1.0\r\nelement v 1\r\nproperty uchar a\r\n"
+      "end_header\r\n\x05";
+  b = bytes_of(text);
+  EXPECT_EQ(read_ply_header(b, "t.ply").body_offset, text.size() - 1);
+  // ASCII lines ended by lone CRs are counted as lines in messages.
+  text = "ply\rformat ascii 1.0\relement v 2\rproperty uchar a\rend_header\r1\r256\r";
+  b = bytes_of(text);
+  PlyBody ascii(b, read_ply_header(b, "t.ply"), "t.ply");
+  EXPECT_EQ(ascii.value(PlyType::U8), 1);
+  try {
+    ascii.value(PlyType::U8);
+    ADD_FAILURE() << "256 read as a uchar";
+  } catch (const FileError& e) {
+    EXPECT_EQ(e.line(), 7u) << e.what();
+  }
+}
+
 TEST(PlyReader, ListsAreSkippedOrBoundedByTheRestOfTheFile) {
   const std::string head =
       "ply\nformat ascii 1.0\nelement f 1\nproperty list char int i\nproperty uchar k\n"

@@ -138,6 +138,17 @@ TEST(PoseTrackIo, CsvWithMatricesTimesAndUnknownColumns) {
   EXPECT_EQ(read_pose_track(q, o).track.frames_per_second, 60.0);
 }
 
+TEST(PoseTrackIo, CsvWithLoneCarriageReturns) {
+  const PoseTrackFile f = read_pose_track(write("cr.csv",
+                                                "# fps: 10\rqw,qx,qy,qz,tx,ty,tz\r1,0,0,0,0,0,0\r"
+                                                "1,0,0,0,0,0.5,0\r1,0,0,0,0,1,0"));
+  EXPECT_EQ(f.track.frames_per_second, 10.0);
+  ASSERT_EQ(f.track.frame_count(), 3u);
+  EXPECT_FLOAT_EQ(f.track.translations[2].y(), 1.0f);
+  const std::string e = read_error(write("cr_bad.csv", "qw,qx,qy,qz\r1,0,0,0\r1,0,x,0\r"));
+  EXPECT_TRUE(contains(e, "cr_bad.csv:3:")) << e;
+}
+
 TEST(PoseTrackIo, BadCsvNamesTheFileAndLine) {
   const std::string header = "# frames_per_second: 30\nframe,qw,qx,qy,qz,tx,ty,tz\n";
   const auto err = [&](const std::string& name, const std::string& body) {

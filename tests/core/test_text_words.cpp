@@ -28,6 +28,21 @@ TEST(TextWords, SplitsOnSpacesTabsAndCarriageReturns) {
   EXPECT_EQ(w[1].data(), line.data() + 2);
 }
 
+TEST(TextWords, LinesEndAtLfCrlfOrLoneCr) {
+  const std::string_view text = "a\nbb\r\nc\rd";
+  std::vector<std::string> lines;
+  for (std::size_t pos = 0; pos < text.size();) {
+    const TextLine l = text_line(text, pos);
+    lines.emplace_back(text.substr(pos, l.end - pos));
+    pos = l.next;
+  }
+  EXPECT_EQ(lines, (std::vector<std::string>{"a", "bb", "c", "d"}));
+  EXPECT_EQ(text_line("x\r", 0).next, 2u);
+  EXPECT_EQ(text_line("x", 0).end, 1u);
+  EXPECT_EQ(text_line("x", 0).next, 1u);
+  EXPECT_EQ(text_line("\r\r\n", 0).next, 1u);  // a CR, then a CRLF: two empty lines
+}
+
 TEST(TextWords, QuotesTokensShortAndPrintable) {
   EXPECT_EQ(quote_token("1.5x"), "'1.5x'");
   EXPECT_EQ(quote_token(std::string("a\0b\x7f\xff", 5)), "'a\\x00b\\x7f\\xff'");
