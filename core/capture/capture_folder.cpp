@@ -137,6 +137,11 @@ CaptureFolder scan_capture_folder(const fs::path& dir) {
   if (const fs::path model = colmap_model_dir(dir); !model.empty()) {
     folder.camera_source = model;
     folder.rig = read_colmap_model(model, images_dir).rig;
+    if (folder.rig.cameras.empty()) {
+      const bool binary = fs::is_regular_file(model / "cameras.bin", ec) &&
+                          fs::is_regular_file(model / "images.bin", ec);
+      throw FileError(model / (binary ? "images.bin" : "images.txt"), "no images in the model");
+    }
   } else {
     fs::path npz;
     for (const char* name : {"cameras.npz", "cameras_sphere.npz"})

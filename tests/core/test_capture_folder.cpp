@@ -157,6 +157,12 @@ TEST(CaptureFolder, ClearErrorsForUnusableFolders) {
   write_image(orphan / "images" / "other.png");
   EXPECT_NE(message(orphan).find("none of the 3 cameras"), std::string::npos);
 
+  // A model without images (for example an images.txt the reader found empty) says so.
+  const fs::path empty = make_capture("empty_model");
+  write_colmap_text(CameraRigData{}, empty / "sparse" / "0");
+  EXPECT_EQ(message(empty),
+            (empty / "sparse" / "0" / "images.txt").string() + ": no images in the model");
+
   const fs::path broken = make_capture("broken_model");
   write_text(broken / "sparse" / "0" / "cameras.txt", "1 FISHEYE 8 6 1 2 3\n");
   EXPECT_NE(message(broken).find("cameras.txt:1"), std::string::npos);
