@@ -220,13 +220,16 @@ std::vector<std::string> split_fields(const std::string& line) {
   return fields;
 }
 
-std::optional<double> parse_double(const std::string& s) {
+std::optional<double> parse_double(const std::string& s, std::errc* error = nullptr) {
   double v = 0;
   const char* b = s.data();
   const char* e = s.data() + s.size();
   if (b != e && *b == '+') ++b;
   const auto r = std::from_chars(b, e, v);
-  if (r.ec != std::errc() || r.ptr != e || b == e) return std::nullopt;
+  if (r.ec != std::errc() || r.ptr != e || b == e) {
+    if (error) *error = r.ptr == e && b != e ? r.ec : std::errc::invalid_argument;
+    return std::nullopt;
+  }
   return v;
 }
 
@@ -263,7 +266,7 @@ void read_csv_comment(const std::string& t, std::size_t line_no, CsvTrack* csv) 
   if (!v || !std::isfinite(*v) || *v <= 0)
     throw FileError::at_line(
         csv->path, line_no,
-        "frames_per_second is not a positive number: '" + trim(body.substr(sep + 1)) + "'");
+        "frames_per_second is not a positive number: " + quote_token(trim(body.substr(sep + 1))));
   csv->fps = *v;
 }
 
@@ -332,9 +335,10 @@ void read_csv_frame(const std::vector<std::string>& fields, std::size_t line_no,
   const std::size_t frame = track.frame_count();
   const auto value = [&](const std::string& name) {
     const std::string& s = fields[static_cast<std::size_t>(csv->col.at(name))];
-    const auto v = parse_double(s);
+    std::errc error{};
+    const auto v = parse_double(s, &error);
     if (!v)
-      throw FileError::at_line(path, line_no, "column " + name + ": '" + s + "' is not a number");
+      throw FileError::at_line(path, line_no, "column " + name + ": " + number_problem(s, error));
     if (std::isnan(*v)) throw FileError::at_line(path, line_no, "column " + name + " is NaN");
     if (!std::isfinite(*v))
       throw FileError::at_line(path, line_no, "column " + name + " is not finite");
@@ -555,7 +559,7 @@ Channel load_channel(const tinygltf::Model& model, const tinygltf::Animation& an
   c.components = components;
   c.interpolation = s.interpolation.empty() ? "LINEAR" : s.interpolation;
   if (c.interpolation != "LINEAR" && c.interpolation != "STEP" && c.interpolation != "CUBICSPLINE")
-    throw std::invalid_argument(what + ": unknown interpolation '" + c.interpolation + "'");
+    throw std::invalid_argument(what + ": unknown interpolation " + quote_token(c.interpolation));
   c.times = accessor_floats(model, s.input, 1, what + " input");
   c.values = accessor_floats(model, s.output, components, what + " output");
   const std::size_t per_key = c.interpolation == "CUBICSPLINE" ? 3 : 1;

@@ -5,6 +5,7 @@
 #include "core/io/json_error.hpp"
 #include "core/io/mesh_file.hpp"
 #include "core/io/neus_cameras.hpp"
+#include "core/io/text_words.hpp"
 
 #include <nlohmann/json.hpp>
 #include <opencv2/imgcodecs.hpp>
@@ -101,14 +102,16 @@ void read_capture_json(const fs::path& file, CaptureFolder& folder) {
     else if (u == "mm")
       folder.scale = 0.001;
     else
-      throw FileError(file, "units must be \"m\", \"cm\" or \"mm\", not " + u.dump());
+      throw FileError(file, "units must be \"m\", \"cm\" or \"mm\", not " +
+                                quote_token(u.is_string() ? u.get<std::string>() : u.dump()));
   }
   if (j.contains("up")) {
     const auto& u = j["up"];
     if (u == "y" || u == "z")
       folder.up = u.get<std::string>()[0];
     else
-      throw FileError(file, "up must be \"y\" or \"z\", not " + u.dump());
+      throw FileError(file, "up must be \"y\" or \"z\", not " +
+                                quote_token(u.is_string() ? u.get<std::string>() : u.dump()));
   }
 }
 

@@ -66,7 +66,7 @@ std::string unsupported_model_message(std::string_view name) {
     if (name == known)
       return "unsupported camera model " + std::string(name) +
              " (supported: SIMPLE_PINHOLE, PINHOLE, SIMPLE_RADIAL, RADIAL, OPENCV)";
-  return "unknown camera model '" + std::string(name) + "'";
+  return "unknown camera model " + quote_token(name);
 }
 
 struct Intrinsics {
@@ -165,13 +165,6 @@ std::string_view trim(std::string_view s) {
   return s;
 }
 
-std::string quoted(std::string_view token) {
-  constexpr std::size_t kMax = 40;
-  std::string s(token.substr(0, kMax));
-  if (token.size() > kMax) s += "...";
-  return "'" + s + "'";
-}
-
 class TextFile {
  public:
   explicit TextFile(const fs::path& path) : path_(path) {
@@ -209,9 +202,9 @@ class TextFile {
     double v = 0;
     const auto r = std::from_chars(tok.data(), tok.data() + tok.size(), v);
     if (r.ec == std::errc::result_out_of_range)
-      fail(std::string(what) + " " + quoted(tok) + " is out of range");
+      fail(std::string(what) + " " + quote_token(tok) + " is out of range");
     if (r.ec != std::errc() || r.ptr != tok.data() + tok.size())
-      fail(std::string(what) + " " + quoted(tok) + " is not a number");
+      fail(std::string(what) + " " + quote_token(tok) + " is not a number");
     if (!std::isfinite(v)) fail(std::string(what) + " is not finite");
     return v;
   }
@@ -221,8 +214,8 @@ class TextFile {
     std::int64_t v = 0;
     const auto r = std::from_chars(tok.data(), tok.data() + tok.size(), v);
     if (r.ec != std::errc() || r.ptr != tok.data() + tok.size())
-      fail(std::string(what) + " " + quoted(tok) + " is not an integer in [" + std::to_string(lo) +
-           ", " + std::to_string(hi) + "]");
+      fail(std::string(what) + " " + quote_token(tok) + " is not an integer in [" +
+           std::to_string(lo) + ", " + std::to_string(hi) + "]");
     if (v < lo || v > hi)
       fail(std::string(what) + " " + std::to_string(v) + " is out of range [" + std::to_string(lo) +
            ", " + std::to_string(hi) + "]");
@@ -233,7 +226,7 @@ class TextFile {
     std::uint64_t v = 0;
     const auto r = std::from_chars(tok.data(), tok.data() + tok.size(), v);
     if (r.ec != std::errc() || r.ptr != tok.data() + tok.size())
-      fail(std::string(what) + " " + quoted(tok) + " is not an unsigned integer");
+      fail(std::string(what) + " " + quote_token(tok) + " is not an unsigned integer");
     return v;
   }
 

@@ -142,8 +142,7 @@ MeshData read_obj(const fs::path& path, const std::vector<std::uint8_t>& bytes) 
       for (int d = 0; d < 3; ++d) {
         double x = 0;
         if (!parse_double(w[1 + d], &x) || !std::isfinite(x) || std::abs(x) > 3.0e38)
-          throw FileError::at_line(path, line,
-                                   "bad vertex coordinate '" + std::string(w[1 + d]) + "'");
+          throw FileError::at_line(path, line, "bad vertex coordinate " + quote_token(w[1 + d]));
         soup.xyz.push_back(static_cast<float>(x));
       }
       soup.labels.push_back(-1);
@@ -155,7 +154,7 @@ MeshData read_obj(const fs::path& path, const std::vector<std::uint8_t>& bytes) 
         const std::string_view ref = w[k].substr(0, w[k].find('/'));
         long long id = 0;
         if (!parse_i64(ref, &id) || id == 0)
-          throw FileError::at_line(path, line, "bad face vertex '" + std::string(w[k]) + "'");
+          throw FileError::at_line(path, line, "bad face vertex " + quote_token(w[k]));
         const long long index = id > 0 ? id - 1 : nv + id;
         if (index < 0 || index >= nv)
           throw FileError::at_line(path, line,

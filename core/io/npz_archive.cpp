@@ -2,6 +2,7 @@
 
 #include "core/io/atomic_file.hpp"
 #include "core/io/file_error.hpp"
+#include "core/io/text_words.hpp"
 
 #include <zlib.h>
 
@@ -345,7 +346,7 @@ class Archive {
       const Entry& prev = *by_offset[i - 1];
       const Entry& next = *by_offset[i];
       if (prev.data_at + prev.compressed > next.local_at)
-        fail(next.central_at, next, "overlaps entry '" + prev.name + "'");
+        fail(next.central_at, next, "overlaps entry " + quote_token(prev.name));
     }
   }
   template <class T>

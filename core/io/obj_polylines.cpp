@@ -13,10 +13,11 @@ namespace ss {
 
 namespace {
 
-bool to_float(std::string_view s, float* v) {
+// std::errc() when all of `s` is a float.
+std::errc to_float(std::string_view s, float* v) {
   if (!s.empty() && s[0] == '+') s.remove_prefix(1);
   const auto r = std::from_chars(s.data(), s.data() + s.size(), *v);
-  return r.ec == std::errc() && r.ptr == s.data() + s.size();
+  return r.ptr == s.data() + s.size() ? r.ec : std::errc::invalid_argument;
 }
 
 void append_float(std::string& out, float v) {
@@ -49,10 +50,10 @@ StrandSetData parse_obj_polylines(std::string_view text, const std::filesystem::
                                  "a v record needs 3 coordinates (and optionally w or r g b)");
       float v[6];
       for (std::size_t k = 1; k < w.size() && k <= 6; ++k) {
-        if (!to_float(w[k], &v[k - 1]))
-          throw FileError::at_line(name, line_no, "'" + std::string(w[k]) + "' is not a number");
+        if (const std::errc ec = to_float(w[k], &v[k - 1]); ec != std::errc())
+          throw FileError::at_line(name, line_no, number_problem(w[k], ec));
         if (!std::isfinite(v[k - 1]))
-          throw FileError::at_line(name, line_no, "non-finite number " + std::string(w[k]));
+          throw FileError::at_line(name, line_no, "non-finite number " + quote_token(w[k]));
       }
       if (xyz.size() / 3 >= std::numeric_limits<std::uint32_t>::max())
         throw FileError::at_line(name, line_no, "more than 2^32 - 1 vertices");
@@ -69,8 +70,7 @@ StrandSetData parse_obj_polylines(std::string_view text, const std::filesystem::
         std::int64_t i = 0;
         const auto r = std::from_chars(tok.data(), tok.data() + tok.size(), i);
         if (r.ec != std::errc() || r.ptr != tok.data() + tok.size() || i == 0)
-          throw FileError::at_line(name, line_no,
-                                   "'" + std::string(w[k]) + "' is not a vertex index");
+          throw FileError::at_line(name, line_no, quote_token(w[k]) + " is not a vertex index");
         const std::int64_t v = i > 0 ? i - 1 : nv + i;
         if (v < 0 || v >= nv)
           throw FileError::at_line(name, line_no,

@@ -92,7 +92,7 @@ PlyHeader read_ply_header(std::span<const std::uint8_t> bytes, const std::filesy
       } else if (w[1] == "binary_little_endian") {
         h.ascii = false;
       } else {
-        throw FileError::at_line(path, line, "unsupported PLY format '" + std::string(w[1]) + "'");
+        throw FileError::at_line(path, line, "unsupported PLY format " + quote_token(w[1]));
       }
       have_format = true;
     } else if (w[0] == "element") {
@@ -123,7 +123,7 @@ PlyHeader read_ply_header(std::span<const std::uint8_t> bytes, const std::filesy
     } else if (w[0] == "end_header") {
       ended = true;
     } else {
-      throw FileError::at_line(path, line, "unknown header line '" + std::string(w[0]) + "'");
+      throw FileError::at_line(path, line, "unknown header line " + quote_token(w[0]));
     }
   }
   if (!have_format) throw FileError::at_line(path, line, "header has no format line");
@@ -243,16 +243,18 @@ double PlyBody::ascii_value(PlyType t) {
     if (t == PlyType::F32) {
       float f = 0;
       const auto r = std::from_chars(first, end, f);
-      if (r.ec != std::errc() || r.ptr != end) fail("'" + std::string(token) + "' is not a number");
+      if (r.ec != std::errc() || r.ptr != end)
+        fail(number_problem(token, r.ptr == end ? r.ec : std::errc::invalid_argument));
       v = f;
     } else {
       const auto r = std::from_chars(first, end, v);
-      if (r.ec != std::errc() || r.ptr != end) fail("'" + std::string(token) + "' is not a number");
+      if (r.ec != std::errc() || r.ptr != end)
+        fail(number_problem(token, r.ptr == end ? r.ec : std::errc::invalid_argument));
     }
   } else {
     std::int64_t i = 0;
     const auto r = std::from_chars(first, end, i);
-    if (r.ec != std::errc() || r.ptr != end) fail("'" + std::string(token) + "' is not an integer");
+    if (r.ec != std::errc() || r.ptr != end) fail(quote_token(token) + " is not an integer");
     const bool is_signed = t == PlyType::I8 || t == PlyType::I16 || t == PlyType::I32;
     const int bits = static_cast<int>(8 * ply_size_of(t));
     const std::int64_t lo = is_signed ? -(std::int64_t{1} << (bits - 1)) : 0;

@@ -3,6 +3,7 @@
 #include "core/io/atomic_file.hpp"
 #include "core/io/file_error.hpp"
 #include "core/io/json_error.hpp"
+#include "core/io/text_words.hpp"
 #include "core/memory/huge_pages.hpp"
 
 #include <algorithm>
@@ -915,7 +916,7 @@ Payload ProjectReader::read_camera_rig(const json& p, const std::string& at,
         c.model = kModels[k];
         known = true;
       }
-    if (!known) fail("manifest: " + w + ": unknown camera model '" + model + "'");
+    if (!known) fail("manifest: " + w + ": unknown camera model " + quote_token(model));
     c.width = static_cast<int>(as_int(member(j, "width", w), 0, kMaxCameraSide, w + ".width"));
     c.height = static_cast<int>(as_int(member(j, "height", w), 0, kMaxCameraSide, w + ".height"));
     c.fx = as_double(member(j, "fx", w), w + ".fx");
@@ -948,7 +949,7 @@ Payload ProjectReader::read_image_layer(const json& p, const std::string& at,
       d->semantic = s;
       known = true;
     }
-  if (!known) fail("manifest: " + at + ": unknown image semantic '" + semantic + "'");
+  if (!known) fail("manifest: " + at + ": unknown image semantic " + quote_token(semantic));
   d->camera_index = static_cast<int>(as_int(member(p, "camera_index", at), -1,
                                             std::numeric_limits<int>::max(), at + ".camera_index"));
   d->width = static_cast<int>(as_int(member(p, "width", at), 0, kMaxImageSide, at + ".width"));
@@ -1037,7 +1038,7 @@ json ProjectReader::load(std::vector<Node>& nodes, NodeId& next_id) {
     max_id = std::max(max_id, n.id);
     const std::string kind = as_string(member(j, "kind", where), where + ".kind");
     if (!parse_node_kind(kind, &n.kind))
-      fail("manifest: " + where + " has unknown kind '" + kind + "'");
+      fail("manifest: " + where + " has unknown kind " + quote_token(kind));
     n.name = as_string(member(j, "name", where), where + ".name");
     const std::string node_where = describe(n.id, n.name, n.kind);
     n.parent = as_u64(member(j, "parent", where), where + ".parent");

@@ -111,7 +111,7 @@ MeshSoup parse_ascii(std::span<const std::uint8_t> bytes, const fs::path& name) 
         if (!parse_float(w[1 + static_cast<std::size_t>(d)], &p[d]) || !finite_coordinate(p[d]))
           throw FileError::at_line(
               name, line,
-              "bad vertex coordinate '" + std::string(w[1 + static_cast<std::size_t>(d)]) + "'");
+              "bad vertex coordinate " + quote_token(w[1 + static_cast<std::size_t>(d)]));
       ids.push_back(welder.add(p));
     } else if (w[0] == "endloop") {
       if (!in_loop) throw FileError::at_line(name, line, "'endloop' without 'outer loop'");
@@ -120,7 +120,7 @@ MeshSoup parse_ascii(std::span<const std::uint8_t> bytes, const fs::path& name) 
       add_polygon(soup, ids, facet++);
       in_loop = false;
     } else if (w[0] != "solid" && w[0] != "facet" && w[0] != "endfacet" && w[0] != "endsolid") {
-      throw FileError::at_line(name, line, "unexpected '" + std::string(w[0]) + "'");
+      throw FileError::at_line(name, line, "unexpected " + quote_token(w[0]));
     }
   }
   if (in_loop) throw FileError::at_line(name, line, "the file ends inside a facet (truncated?)");

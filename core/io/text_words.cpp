@@ -43,4 +43,9 @@ std::string quote_token(std::string_view token, std::size_t max_chars) {
   return out + "'";
 }
 
+std::string number_problem(std::string_view token, std::errc ec) {
+  return quote_token(token) +
+         (ec == std::errc::result_out_of_range ? " is out of range" : " is not a number");
+}
+
 }  // namespace ss

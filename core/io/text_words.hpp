@@ -4,6 +4,7 @@
 #include <cstddef>
 #include <string>
 #include <string_view>
+#include <system_error>
 #include <vector>
 
 namespace ss {
@@ -26,5 +27,9 @@ TextLine text_line(std::string_view text, std::size_t pos);
 // file or a huge line read as text still gives a short, one-line message:
 // 'abc', 'a\x00b', 'aaaa...' (5000 bytes).
 std::string quote_token(std::string_view token, std::size_t max_chars = 40);
+
+// What is wrong with `token` after std::from_chars failed on it with `ec`: "'x' is not a number",
+// or "'1e-400' is out of range" for a number the type cannot hold.
+std::string number_problem(std::string_view token, std::errc ec);
 
 }  // namespace ss

@@ -151,6 +151,8 @@ TEST(MeshFile, BadInputNamesTheFileAndPlace) {
   EXPECT_NE(
       error_of(text("range.ply", header + "0 0 0\n1 0 0\n0 1 0\n3 0 1 5\n")).find("range.ply:"),
       std::string::npos);
+  EXPECT_EQ(error_of(text("ctl.obj", "v 0 0 0\nv 1 \x01\x02 0\n")),
+            (dir / "ctl.obj").string() + ":2: bad vertex coordinate '\\x01\\x02'");
   EXPECT_NE(
       error_of(text("nan.ply", header + "0 0 0\nnan 0 0\n0 1 0\n3 0 1 2\n")).find("non-finite"),
       std::string::npos);

@@ -77,6 +77,8 @@ TEST(ObjPolylines, BadInputNamesTheLine) {
   expect_error("v 0 0 0\nl 0\n", 2, "not a vertex index");
   expect_error("v 0 0 0\nl -2\n", 2, "out of range");
   expect_error("v 0 0 0\nv 1 x 1\n", 2, "not a number");
+  expect_error("v 0 0 1e-400\n", 1, "'1e-400' is out of range");
+  expect_error("v 0 0 0\nl 1\x02\n", 2, "'1\\x02' is not a vertex index");
   expect_error("v 0 0 0\nv 1 nan 1\n", 2, "non-finite");
   expect_error("v 0 0 0\nv 1 inf 1\n", 2, "non-finite");
   expect_error("v 0 0\n", 1, "3 coordinates");

@@ -112,6 +112,14 @@ TEST(PlyReader, AsciiValuesAreCheckedAgainstTheirType) {
   EXPECT_NE(error_of("x\n", PlyType::F64).find("not a number"), std::string::npos);
   EXPECT_NE(error_of("\n\n", PlyType::F32).find("ends before the last value"), std::string::npos);
   EXPECT_EQ(error_of("+7\n", PlyType::U8), "");
+  // Numbers beyond the type are out of range, not "not a number".
+  EXPECT_EQ(error_of("1e-400\n", PlyType::F64), "t.ply:6: '1e-400' is out of range");
+  EXPECT_EQ(error_of("1e999\n", PlyType::F32), "t.ply:6: '1e999' is out of range");
+  // Tokens are quoted short and printable.
+  EXPECT_EQ(error_of(std::string(300, '9') + "x\n", PlyType::F64),
+            "t.ply:6: '" + std::string(40, '9') + "...' (301 bytes) is not a number");
+  EXPECT_EQ(error_of("1\x01\x7f\n", PlyType::F32), "t.ply:6: '1\\x01\\x7f' is not a number");
+  EXPECT_EQ(error_of("1\x01\n", PlyType::I32), "t.ply:6: '1\\x01' is not an integer");
 }
 
 TEST(PlyReader, HeadersAndAsciiBodiesWithAnyLineEnds) {

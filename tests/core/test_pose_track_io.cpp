@@ -160,6 +160,8 @@ TEST(PoseTrackIo, BadCsvNamesTheFileAndLine) {
   EXPECT_TRUE(contains(e, "inf.csv:3: column ty is not finite")) << e;
   e = err("text.csv", "0,1,0,0,0,0,zero,0\n");
   EXPECT_TRUE(contains(e, "text.csv:3: column ty: 'zero' is not a number")) << e;
+  e = err("tiny.csv", "0,1,0,0,0,0,1e-400,0\n");
+  EXPECT_TRUE(contains(e, "tiny.csv:3: column ty: '1e-400' is out of range")) << e;
   e = err("short.csv", "0,1,0,0,0,0,0\n");
   EXPECT_TRUE(contains(e, "short.csv:3: 7 fields, the header has 8")) << e;
   e = err("zero.csv", "0,0,0,0,0,0,0,0\n");
