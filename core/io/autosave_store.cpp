@@ -72,9 +72,22 @@ std::string host_name() {
   return name;
 }
 
+// State letter of a process (field 3 of /proc/<pid>/stat), or '\0' when it cannot be read.
+char process_state(long long pid) {
+  const std::string stat = read_small_file("/proc/" + std::to_string(pid) + "/stat");
+  const std::size_t paren = stat.rfind(')');
+  if (paren == std::string::npos || paren + 2 >= stat.size()) return '\0';
+  return stat[paren + 2];
+}
+
+// Whether the process runs. A zombie (state Z, or X while it is being reaped) has exited and only
+// waits for its parent to collect its status: its session crashed like any other, so it counts as
+// gone even though kill() still finds its pid.
 bool process_exists(long long pid) {
   if (pid <= 0 || pid > std::numeric_limits<pid_t>::max()) return false;
-  return ::kill(static_cast<pid_t>(pid), 0) == 0 || errno == EPERM;
+  if (::kill(static_cast<pid_t>(pid), 0) != 0 && errno != EPERM) return false;
+  const char state = process_state(pid);
+  return state != 'Z' && state != 'X';
 }
 
 // Parses "<prefix><pid><suffix>"; returns the pid or 0.

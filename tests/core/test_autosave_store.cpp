@@ -9,7 +9,9 @@
 #include <chrono>
 #include <cstdlib>
 #include <fstream>
+#include <iterator>
 #include <optional>
+#include <sstream>
 #include <thread>
 
 #include <signal.h>
@@ -171,6 +173,43 @@ TEST(AutosaveStore, LockOfADeadPidIsRecoverable) {
   EXPECT_EQ(load_project(store.recoverable_path(), restored)["origin"], dead);
   EXPECT_EQ(name_of_last(restored), "Left by a dead process");
   store.end_session();
+  EXPECT_TRUE(fs::is_empty(dir));
+}
+
+// Field `n` (1-based) of /proc/<pid>/stat, or "".
+std::string stat_field(pid_t pid, int n) {
+  std::ifstream in("/proc/" + std::to_string(pid) + "/stat");
+  const std::string stat((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  const std::size_t paren = stat.rfind(')');
+  if (paren == std::string::npos) return "";
+  std::istringstream fields(stat.substr(paren + 1));
+  std::string field;
+  for (int i = 3; i <= n; ++i)
+    if (!(fields >> field)) return "";
+  return field;
+}
+
+TEST(AutosaveStore, LockOfAZombieIsRecoverable) {
+  // A process that exited but was not reaped by its parent is a zombie: kill(pid, 0) still finds
+  // it, but its session is over.
+  const fs::path dir = test::fresh_output_dir("autosave_store", "zombie");
+  const pid_t child = ::fork();
+  ASSERT_GE(child, 0);
+  if (child == 0) ::_exit(0);
+  // Not waited for: poll until the kernel shows it as a zombie.
+  for (int i = 0; i < 1000 && stat_field(child, 3) != "Z"; ++i)
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  ASSERT_EQ(stat_field(child, 3), "Z");
+  ASSERT_EQ(::kill(child, 0), 0);
+  const Scene scene = small_scene("Left by a zombie");
+  // The lock's start time is the zombie's own, so only its state tells it is gone.
+  plant_session(dir, child, json{{"pid", child}, {"start_time", stat_field(child, 22)}}, &scene);
+  AutosaveStore store(dir);
+  store.begin_session();
+  EXPECT_TRUE(store.has_recoverable());
+  store.end_session();
+  int status = 0;
+  ASSERT_EQ(::waitpid(child, &status, 0), child);
   EXPECT_TRUE(fs::is_empty(dir));
 }
 
