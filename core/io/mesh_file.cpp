@@ -31,6 +31,14 @@ bool parse_double(std::string_view s, double* v) {
   return r.ec == std::errc() && r.ptr == s.data() + s.size();
 }
 
+// A value read from a file as the shortest text that reads back to it: a whole number without
+// a fraction ("-2147483648", not "-2147483648.000000").
+std::string value_text(double v) {
+  char buf[32];
+  const auto r = std::to_chars(buf, buf + sizeof(buf), v);
+  return std::string(buf, r.ptr);
+}
+
 bool parse_i64(std::string_view s, long long* v) {
   if (!s.empty() && s[0] == '+') s.remove_prefix(1);
   const auto r = std::from_chars(s.data(), s.data() + s.size(), *v);
@@ -105,10 +113,14 @@ MeshData read_ply(const fs::path& path, const std::vector<std::uint8_t>& bytes) 
           if (count < 3) in.fail("face " + std::to_string(f) + " has fewer than 3 vertices");
           ids.resize(count);
           for (std::size_t k = 0; k < count; ++k) {
+            const PlyBody::Mark at = in.mark();  // the index's own place, for messages
             const double id = in.value(p.type);
-            if (id < 0 || id >= static_cast<double>(vertex_count) || id != std::floor(id))
-              in.fail("face " + std::to_string(f) + " refers to vertex " + std::to_string(id) +
-                      " of " + std::to_string(vertex_count));
+            if (id != std::floor(id))
+              in.fail(at, "face " + std::to_string(f) + " has a vertex index " + value_text(id) +
+                              " that is not a whole number");
+            if (id < 0 || id >= static_cast<double>(vertex_count))
+              in.fail(at, "face " + std::to_string(f) + " refers to vertex " + value_text(id) +
+                              " of " + std::to_string(vertex_count));
             ids[k] = static_cast<std::uint32_t>(id);
           }
           add_polygon(soup, ids, f);

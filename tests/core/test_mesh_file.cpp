@@ -151,6 +151,19 @@ TEST(MeshFile, BadInputNamesTheFileAndPlace) {
   EXPECT_NE(
       error_of(text("range.ply", header + "0 0 0\n1 0 0\n0 1 0\n3 0 1 5\n")).find("range.ply:"),
       std::string::npos);
+  // Indices are written as integers, whatever the property type.
+  EXPECT_NE(error_of(text("neg.ply", header + "0 0 0\n1 0 0\n0 1 0\n3 0 1 -2147483648\n"))
+                .find(":13: face 0 refers to vertex -2147483648 of 3"),
+            std::string::npos)
+      << error_of(dir / "neg.ply");
+  EXPECT_NE(error_of(text("frac.ply",
+                          "ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\n"
+                          "property float y\nproperty float z\nelement face 1\n"
+                          "property list uchar float vertex_indices\nend_header\n"
+                          "0 0 0\n1 0 0\n0 1 0\n3 0 1 1.5\n"))
+                .find("face 0 has a vertex index 1.5 that is not a whole number"),
+            std::string::npos)
+      << error_of(dir / "frac.ply");
   EXPECT_EQ(error_of(text("ctl.obj", "v 0 0 0\nv 1 \x01\x02 0\n")),
             (dir / "ctl.obj").string() + ":2: bad vertex coordinate '\\x01\\x02'");
   EXPECT_NE(
