@@ -3,6 +3,7 @@
 #include "core/geom/distance_transform.hpp"
 #include "core/geom/iso_surface.hpp"
 #include "core/geom/surface_query.hpp"
+#include "core/scene/mesh.hpp"
 
 #include <tbb/blocked_range.h>
 #include <tbb/parallel_for.h>
@@ -336,6 +337,7 @@ std::shared_ptr<MeshData> surface_mesh(const IsoSurface& iso) {
   for (std::size_t v = 0; v < iso.points.size(); ++v)
     handles[v] =
         mesh.add_vertex(TriMesh::Point(iso.points[v].x(), iso.points[v].y(), iso.points[v].z()));
+  const QuietOpenMesh quiet;  // a rejected face is reported below
   for (const auto& t : iso.triangles)
     if (!mesh.add_face(handles[t[0]], handles[t[1]], handles[t[2]]).is_valid())
       throw std::runtime_error("build_hair_volume: marching produced a non-manifold triangle");

@@ -1,6 +1,7 @@
 #include "core/io/mesh_soup.hpp"
 
 #include "core/io/file_error.hpp"
+#include "core/scene/mesh.hpp"
 
 #include <algorithm>
 #include <string>
@@ -85,6 +86,7 @@ MeshData mesh_from_soup(const MeshSoup& soup_in, const std::filesystem::path& pa
   for (std::size_t v = 0; v < nv; ++v)
     handles[v] =
         mesh.add_vertex(TriMesh::Point(soup.xyz[3 * v], soup.xyz[3 * v + 1], soup.xyz[3 * v + 2]));
+  const QuietOpenMesh quiet;  // a rejected face is reported below, in the studio's words
   for (std::size_t t = 0; t < soup.triangles.size(); ++t) {
     const auto& tri = soup.triangles[t];
     if (!mesh.add_face(handles[tri[0]], handles[tri[1]], handles[tri[2]]).is_valid())

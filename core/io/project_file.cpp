@@ -5,6 +5,7 @@
 #include "core/io/json_error.hpp"
 #include "core/io/text_words.hpp"
 #include "core/memory/huge_pages.hpp"
+#include "core/scene/mesh.hpp"
 
 #include <algorithm>
 #include <array>
@@ -846,6 +847,7 @@ Payload ProjectReader::read_mesh(const json& p, const std::string& at, const std
   m.reserve(nv, nf * 3 / 2 + 3, nf);
   for (std::size_t v = 0; v < nv; ++v)
     m.add_vertex(TriMesh::Point(vertices[3 * v], vertices[3 * v + 1], vertices[3 * v + 2]));
+  const QuietOpenMesh quiet;  // a rejected face is reported below
   for (std::size_t f = 0; f < nf; ++f) {
     const auto fh = m.add_face(OpenMesh::VertexHandle(static_cast<int>(faces[3 * f])),
                                OpenMesh::VertexHandle(static_cast<int>(faces[3 * f + 1])),

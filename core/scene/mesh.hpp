@@ -37,4 +37,15 @@ struct MeshData {
   std::size_t count_label(RegionLabel label) const;
 };
 
+// While one is alive, OpenMesh's own diagnostics (omerr, omlog) are off. Code that builds a mesh
+// and reports a rejected face itself holds one, so that OpenMesh's "PolyMeshT::add_face: complex
+// edge" does not reach stderr before the studio's own message. Nests; safe from several threads.
+class QuietOpenMesh {
+ public:
+  QuietOpenMesh();
+  ~QuietOpenMesh();
+  QuietOpenMesh(const QuietOpenMesh&) = delete;
+  QuietOpenMesh& operator=(const QuietOpenMesh&) = delete;
+};
+
 }  // namespace ss

@@ -183,12 +183,14 @@ TEST(MeshFile, BadInputNamesTheFileAndPlace) {
                           "end_header\n0 0 0 300\n"))
                 .find("label"),
             std::string::npos);
-  // Three triangles on one edge.
+  // Three triangles on one edge: the studio's message only, none of OpenMesh's on stderr.
+  testing::internal::CaptureStderr();
   EXPECT_NE(error_of(text("fan.obj",
                           "v 0 0 0\nv 1 0 0\nv 0 1 0\nv 0 -1 0\nv 0 0 1\n"
                           "f 1 2 3\nf 2 1 4\nf 1 2 5\n"))
                 .find("non-manifold"),
             std::string::npos);
+  EXPECT_EQ(testing::internal::GetCapturedStderr(), "");
   EXPECT_NE(error_of(text("obj.obj", "v 0 0 0\nf 1 2 3\n")).find("obj.obj:2"), std::string::npos);
   EXPECT_NE(error_of(dir / "missing.ply").find("missing.ply"), std::string::npos);
   EXPECT_NE(error_of(dir / "mesh.abc").find("extension"), std::string::npos);
