@@ -2,9 +2,11 @@
 
 #include <cstdio>
 #include <fstream>
+#include <iterator>
 
 #include "app/resources.hpp"
 #include "core/io/file_error.hpp"
+#include "core/io/json_error.hpp"
 #include "core/scan/scan_job.hpp"
 #include "core/scan/tof_capture_io.hpp"
 
@@ -48,21 +50,25 @@ Transform place(const Eigen::Isometry3d& camera_to_output) {
 bool read_capture_outline(const std::filesystem::path& folder, int* views, int* frames, bool* truth,
                           std::string* error) {
   const auto file = folder / "capture.json";
-  std::ifstream in(file);
+  std::ifstream in(file, std::ios::binary);
   if (!in) {
     *error = file.string() + ": missing (not a time-of-flight capture folder)";
     return false;
   }
+  const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
   try {
-    const nlohmann::json j = nlohmann::json::parse(in);
-    const auto& list = j.at("views");
-    *views = static_cast<int>(list.size());
+    const nlohmann::json j = parse_json_text(file, text);
+    if (!j.is_object() || !j.contains("views") || !j["views"].is_array()) {
+      *error = file.string() + ": no \"views\" list";
+      return false;
+    }
+    *views = static_cast<int>(j["views"].size());
     *frames = 0;
     if (j.contains("frames") && j["frames"].is_array() && !j["frames"].empty() &&
         j["frames"].front().is_number_integer())
       *frames = j["frames"].front().get<int>();
-  } catch (const std::exception& e) {
-    *error = file.string() + ": " + e.what();
+  } catch (const FileError& e) {
+    *error = e.what();
     return false;
   }
   *truth = std::filesystem::exists(folder / "truth");

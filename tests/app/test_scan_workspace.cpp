@@ -4,6 +4,8 @@
 #include <gtest/gtest.h>
 
 #include <chrono>
+#include <filesystem>
+#include <fstream>
 #include <thread>
 
 #include "app/studio.hpp"
@@ -124,6 +126,17 @@ TEST_F(ScanWorkspaceTest, AFolderWithoutCaptureIsReported) {
   ASSERT_GT(studio_->messages().size(), before);
   EXPECT_EQ(studio_->messages().back().level, Message::Error);
   EXPECT_NE(studio_->messages().back().text.find("capture.json"), std::string::npos);
+}
+
+TEST_F(ScanWorkspaceTest, ABadCaptureJsonIsReportedInTheStudiosWords) {
+  const auto dir = test::output_dir("scan_workspace") / "overflow";
+  std::filesystem::create_directories(dir);
+  std::ofstream(dir / "capture.json") << R"({"format": "strand-studio-tof", "version": 1e999})";
+  const std::size_t before = studio_->messages().size();
+  studio_->module<ScanWorkspace>().open_scan_capture(dir);
+  ASSERT_GT(studio_->messages().size(), before);
+  EXPECT_EQ(studio_->messages().back().text,
+            "Scan: " + (dir / "capture.json").string() + ": a number is out of range ('1e999')");
 }
 
 }  // namespace
