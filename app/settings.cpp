@@ -2,9 +2,12 @@
 
 #include <cstdlib>
 #include <fstream>
+#include <iterator>
 #include <nlohmann/json.hpp>
 
 #include "core/io/atomic_file.hpp"
+#include "core/io/file_error.hpp"
+#include "core/io/json_error.hpp"
 
 namespace ss {
 
@@ -59,10 +62,11 @@ StudioSettings load_settings(const std::filesystem::path& dir, std::string* warn
   StudioSettings s;
   if (dir.empty()) return s;
   const auto path = dir / "settings.json";
-  std::ifstream in(path);
+  std::ifstream in(path, std::ios::binary);
   if (!in) return s;
+  const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
   try {
-    const nlohmann::json j = nlohmann::json::parse(in);
+    const nlohmann::json j = parse_json_text(path, text);
     s.window_width = std::clamp(j.value("window_width", s.window_width), 320, 16384);
     s.window_height = std::clamp(j.value("window_height", s.window_height), 240, 16384);
     Workspace w;
@@ -83,8 +87,12 @@ StudioSettings load_settings(const std::filesystem::path& dir, std::string* warn
       s.panels.right = std::clamp(p.value("right", 0.f), 0.f, 4000.f);
       s.panels.outliner_share = std::clamp(p.value("outliner_share", 0.4f), 0.15f, 0.85f);
     }
-  } catch (const std::exception& e) {
-    if (warning) *warning = path.string() + ": settings ignored (" + e.what() + ")";
+  } catch (const FileError& e) {
+    if (warning) *warning = std::string(e.what()) + "; settings ignored";
+    return StudioSettings{};
+  } catch (const std::exception&) {  // nlohmann's type errors, whose text names no setting
+    if (warning)
+      *warning = path.string() + ": a setting has a value of the wrong type; settings ignored";
     return StudioSettings{};
   }
   return s;

@@ -45,7 +45,15 @@ TEST(Settings, DamagedOrHostileFileGivesDefaultsAndAWarning) {
   std::string warning;
   StudioSettings s = load_settings(dir, &warning);
   EXPECT_NE(warning.find("settings.json"), std::string::npos) << warning;
+  EXPECT_NE(warning.find("not valid JSON"), std::string::npos) << warning;
+  EXPECT_EQ(warning.find("json.exception"), std::string::npos) << warning;
   EXPECT_EQ(s.window_width, StudioSettings{}.window_width);
+  // A value of the wrong type, in the studio's words.
+  std::ofstream(dir / "settings.json") << R"({"window_width": "wide"})";
+  warning.clear();
+  s = load_settings(dir, &warning);
+  EXPECT_EQ(warning, (dir / "settings.json").string() +
+                         ": a setting has a value of the wrong type; settings ignored");
   // Absurd values are clamped rather than trusted.
   std::ofstream(dir / "settings.json") << R"({"window_width": 100000000, "window_height": -5,
       "workspace": "nonsense", "view": {"groom": {"ribbon_width": 1e30}}})";
