@@ -2,6 +2,8 @@
 
 #include "core/io/atomic_file.hpp"
 #include "core/io/file_error.hpp"
+#include "core/io/json_error.hpp"
+#include "core/io/text_words.hpp"
 
 #include <tiny_gltf.h>
 #include <Eigen/SVD>
@@ -104,17 +106,7 @@ double json_number(const json& v, const std::string& what) {
 
 PoseTrackFile parse_json(const fs::path& path, const std::string& text,
                          const PoseTrackReadOptions& options) {
-  json doc;
-  try {
-    doc = json::parse(text);
-  } catch (const json::parse_error& e) {
-    const std::size_t byte = std::min<std::size_t>(e.byte, text.size());
-    const std::size_t line =
-        1 + static_cast<std::size_t>(std::count(text.begin(), text.begin() + byte, '\n'));
-    throw FileError::at_line(path, line, std::string("not valid JSON: ") + e.what());
-  } catch (const json::exception& e) {  // for example a number too large for a double
-    throw FileError(path, std::string("not valid JSON: ") + e.what());
-  }
+  const json doc = parse_json_text(path, text);
   PoseTrackFile out;
   RepairLog quats("had non-unit quaternions, normalised");
   RepairLog mats("had non-orthonormal matrices, replaced by the nearest rotation");
@@ -228,13 +220,16 @@ std::vector<std::string> split_fields(const std::string& line) {
   return fields;
 }
 
-std::optional<double> parse_double(const std::string& s) {
+std::optional<double> parse_double(const std::string& s, std::errc* error = nullptr) {
   double v = 0;
   const char* b = s.data();
   const char* e = s.data() + s.size();
   if (b != e && *b == '+') ++b;
   const auto r = std::from_chars(b, e, v);
-  if (r.ec != std::errc() || r.ptr != e || b == e) return std::nullopt;
+  if (r.ec != std::errc() || r.ptr != e || b == e) {
+    if (error) *error = r.ptr == e && b != e ? r.ec : std::errc::invalid_argument;
+    return std::nullopt;
+  }
   return v;
 }
 
@@ -271,7 +266,7 @@ void read_csv_comment(const std::string& t, std::size_t line_no, CsvTrack* csv) 
   if (!v || !std::isfinite(*v) || *v <= 0)
     throw FileError::at_line(
         csv->path, line_no,
-        "frames_per_second is not a positive number: '" + trim(body.substr(sep + 1)) + "'");
+        "frames_per_second is not a positive number: " + quote_token(trim(body.substr(sep + 1))));
   csv->fps = *v;
 }
 
@@ -340,9 +335,10 @@ void read_csv_frame(const std::vector<std::string>& fields, std::size_t line_no,
   const std::size_t frame = track.frame_count();
   const auto value = [&](const std::string& name) {
     const std::string& s = fields[static_cast<std::size_t>(csv->col.at(name))];
-    const auto v = parse_double(s);
+    std::errc error{};
+    const auto v = parse_double(s, &error);
     if (!v)
-      throw FileError::at_line(path, line_no, "column " + name + ": '" + s + "' is not a number");
+      throw FileError::at_line(path, line_no, "column " + name + ": " + number_problem(s, error));
     if (std::isnan(*v)) throw FileError::at_line(path, line_no, "column " + name + " is NaN");
     if (!std::isfinite(*v))
       throw FileError::at_line(path, line_no, "column " + name + " is not finite");
@@ -437,14 +433,12 @@ PoseTrackFile parse_csv(const fs::path& path, const std::string& text,
   std::size_t line_no = 0;
   std::size_t pos = 0;
   while (pos <= text.size()) {
-    std::size_t end = text.find('\n', pos);
-    if (end == std::string::npos) end = text.size();
-    std::string line = text.substr(pos, end - pos);
-    pos = end + 1;
+    const TextLine l = text_line(text, pos);
+    const std::string line = text.substr(pos, l.end - pos);
+    pos = l.next;
     ++line_no;
-    if (!line.empty() && line.back() == '\r') line.pop_back();
     read_csv_line(trim(line), line_no, &csv);
-    if (end == text.size()) break;
+    if (l.end == text.size()) break;
   }
   if (!csv.have_header) throw FileError(path, "no header line (frame,qw,qx,qy,qz,tx,ty,tz)");
   if (csv.out.track.frame_count() == 0) throw FileError(path, "the track has no frames");
@@ -565,7 +559,7 @@ Channel load_channel(const tinygltf::Model& model, const tinygltf::Animation& an
   c.components = components;
   c.interpolation = s.interpolation.empty() ? "LINEAR" : s.interpolation;
   if (c.interpolation != "LINEAR" && c.interpolation != "STEP" && c.interpolation != "CUBICSPLINE")
-    throw std::invalid_argument(what + ": unknown interpolation '" + c.interpolation + "'");
+    throw std::invalid_argument(what + ": unknown interpolation " + quote_token(c.interpolation));
   c.times = accessor_floats(model, s.input, 1, what + " input");
   c.values = accessor_floats(model, s.output, components, what + " output");
   const std::size_t per_key = c.interpolation == "CUBICSPLINE" ? 3 : 1;

@@ -2,8 +2,10 @@
 
 #include "core/io/colmap_model.hpp"
 #include "core/io/file_error.hpp"
+#include "core/io/json_error.hpp"
 #include "core/io/mesh_file.hpp"
 #include "core/io/neus_cameras.hpp"
+#include "core/io/text_words.hpp"
 
 #include <nlohmann/json.hpp>
 #include <opencv2/imgcodecs.hpp>
@@ -11,6 +13,7 @@
 #include <algorithm>
 #include <cctype>
 #include <fstream>
+#include <iterator>
 #include <map>
 #include <set>
 
@@ -84,13 +87,11 @@ std::map<std::string, fs::path> files_by_stem(const fs::path& dir, bool images_o
 }
 
 void read_capture_json(const fs::path& file, CaptureFolder& folder) {
-  std::ifstream in(file);
-  nlohmann::json j;
-  try {
-    j = nlohmann::json::parse(in);
-  } catch (const nlohmann::json::exception& e) {
-    throw FileError(file, std::string("not valid JSON: ") + e.what());
-  }
+  std::ifstream in(file, std::ios::binary);
+  if (!in) throw FileError(file, "cannot be opened");
+  const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  if (in.bad()) throw FileError(file, "cannot be read");
+  const nlohmann::json j = parse_json_text(file, text);
   if (!j.is_object()) throw FileError(file, "expected a JSON object");
   if (j.contains("units")) {
     const auto& u = j["units"];
@@ -101,14 +102,16 @@ void read_capture_json(const fs::path& file, CaptureFolder& folder) {
     else if (u == "mm")
       folder.scale = 0.001;
     else
-      throw FileError(file, "units must be \"m\", \"cm\" or \"mm\", not " + u.dump());
+      throw FileError(file, "units must be \"m\", \"cm\" or \"mm\", not " +
+                                quote_token(u.is_string() ? u.get<std::string>() : u.dump()));
   }
   if (j.contains("up")) {
     const auto& u = j["up"];
     if (u == "y" || u == "z")
       folder.up = u.get<std::string>()[0];
     else
-      throw FileError(file, "up must be \"y\" or \"z\", not " + u.dump());
+      throw FileError(file, "up must be \"y\" or \"z\", not " +
+                                quote_token(u.is_string() ? u.get<std::string>() : u.dump()));
   }
 }
 
@@ -137,6 +140,11 @@ CaptureFolder scan_capture_folder(const fs::path& dir) {
   if (const fs::path model = colmap_model_dir(dir); !model.empty()) {
     folder.camera_source = model;
     folder.rig = read_colmap_model(model, images_dir).rig;
+    if (folder.rig.cameras.empty()) {
+      const bool binary = fs::is_regular_file(model / "cameras.bin", ec) &&
+                          fs::is_regular_file(model / "images.bin", ec);
+      throw FileError(model / (binary ? "images.bin" : "images.txt"), "no images in the model");
+    }
   } else {
     fs::path npz;
     for (const char* name : {"cameras.npz", "cameras_sphere.npz"})

@@ -31,6 +31,14 @@ bool parse_double(std::string_view s, double* v) {
   return r.ec == std::errc() && r.ptr == s.data() + s.size();
 }
 
+// A value read from a file as the shortest text that reads back to it: a whole number without
+// a fraction ("-2147483648", not "-2147483648.000000").
+std::string value_text(double v) {
+  char buf[32];
+  const auto r = std::to_chars(buf, buf + sizeof(buf), v);
+  return std::string(buf, r.ptr);
+}
+
 bool parse_i64(std::string_view s, long long* v) {
   if (!s.empty() && s[0] == '+') s.remove_prefix(1);
   const auto r = std::from_chars(s.data(), s.data() + s.size(), *v);
@@ -105,10 +113,14 @@ MeshData read_ply(const fs::path& path, const std::vector<std::uint8_t>& bytes) 
           if (count < 3) in.fail("face " + std::to_string(f) + " has fewer than 3 vertices");
           ids.resize(count);
           for (std::size_t k = 0; k < count; ++k) {
+            const PlyBody::Mark at = in.mark();  // the index's own place, for messages
             const double id = in.value(p.type);
-            if (id < 0 || id >= static_cast<double>(vertex_count) || id != std::floor(id))
-              in.fail("face " + std::to_string(f) + " refers to vertex " + std::to_string(id) +
-                      " of " + std::to_string(vertex_count));
+            if (id != std::floor(id))
+              in.fail(at, "face " + std::to_string(f) + " has a vertex index " + value_text(id) +
+                              " that is not a whole number");
+            if (id < 0 || id >= static_cast<double>(vertex_count))
+              in.fail(at, "face " + std::to_string(f) + " refers to vertex " + value_text(id) +
+                              " of " + std::to_string(vertex_count));
             ids[k] = static_cast<std::uint32_t>(id);
           }
           add_polygon(soup, ids, f);
@@ -127,13 +139,12 @@ MeshData read_ply(const fs::path& path, const std::vector<std::uint8_t>& bytes) 
 MeshData read_obj(const fs::path& path, const std::vector<std::uint8_t>& bytes) {
   MeshSoup soup;
   std::vector<std::uint32_t> ids;
+  const std::string_view all(reinterpret_cast<const char*>(bytes.data()), bytes.size());
   std::size_t pos = 0, line = 0, face = 0;
-  while (pos < bytes.size()) {
-    std::size_t eol = std::find(bytes.begin() + static_cast<std::ptrdiff_t>(pos), bytes.end(),
-                                std::uint8_t('\n')) -
-                      bytes.begin();
-    const std::string_view text(reinterpret_cast<const char*>(bytes.data()) + pos, eol - pos);
-    pos = eol + 1;
+  while (pos < all.size()) {
+    const TextLine l = text_line(all, pos);
+    const std::string_view text = all.substr(pos, l.end - pos);
+    pos = l.next;
     ++line;
     const auto w = split_words(text);
     if (w.empty() || w[0][0] == '#') continue;
@@ -143,8 +154,7 @@ MeshData read_obj(const fs::path& path, const std::vector<std::uint8_t>& bytes) 
       for (int d = 0; d < 3; ++d) {
         double x = 0;
         if (!parse_double(w[1 + d], &x) || !std::isfinite(x) || std::abs(x) > 3.0e38)
-          throw FileError::at_line(path, line,
-                                   "bad vertex coordinate '" + std::string(w[1 + d]) + "'");
+          throw FileError::at_line(path, line, "bad vertex coordinate " + quote_token(w[1 + d]));
         soup.xyz.push_back(static_cast<float>(x));
       }
       soup.labels.push_back(-1);
@@ -156,7 +166,7 @@ MeshData read_obj(const fs::path& path, const std::vector<std::uint8_t>& bytes) 
         const std::string_view ref = w[k].substr(0, w[k].find('/'));
         long long id = 0;
         if (!parse_i64(ref, &id) || id == 0)
-          throw FileError::at_line(path, line, "bad face vertex '" + std::string(w[k]) + "'");
+          throw FileError::at_line(path, line, "bad face vertex " + quote_token(w[k]));
         const long long index = id > 0 ? id - 1 : nv + id;
         if (index < 0 || index >= nv)
           throw FileError::at_line(path, line,

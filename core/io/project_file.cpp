@@ -2,7 +2,10 @@
 
 #include "core/io/atomic_file.hpp"
 #include "core/io/file_error.hpp"
+#include "core/io/json_error.hpp"
+#include "core/io/text_words.hpp"
 #include "core/memory/huge_pages.hpp"
+#include "core/scene/mesh.hpp"
 
 #include <algorithm>
 #include <array>
@@ -751,9 +754,9 @@ json ProjectReader::read_manifest() {
   json manifest;
   try {
     manifest = json::parse(text);
-  } catch (const json::parse_error& e) {
-    fail_at(manifest_offset_ + (e.byte > 0 ? e.byte - 1 : 0),
-            std::string("manifest is not valid JSON: ") + e.what());
+  } catch (const json::exception& e) {
+    const auto at = json_parse_offset(e, text.size());
+    fail_at(manifest_offset_ + at.value_or(0), "manifest: " + json_parse_problem(e, text.size()));
   }
   if (!manifest.is_object()) fail_at(manifest_offset_, "manifest is not a JSON object");
   const json& format = member(manifest, "format", "manifest");
@@ -844,6 +847,7 @@ Payload ProjectReader::read_mesh(const json& p, const std::string& at, const std
   m.reserve(nv, nf * 3 / 2 + 3, nf);
   for (std::size_t v = 0; v < nv; ++v)
     m.add_vertex(TriMesh::Point(vertices[3 * v], vertices[3 * v + 1], vertices[3 * v + 2]));
+  const QuietOpenMesh quiet;  // a rejected face is reported below
   for (std::size_t f = 0; f < nf; ++f) {
     const auto fh = m.add_face(OpenMesh::VertexHandle(static_cast<int>(faces[3 * f])),
                                OpenMesh::VertexHandle(static_cast<int>(faces[3 * f + 1])),
@@ -914,7 +918,7 @@ Payload ProjectReader::read_camera_rig(const json& p, const std::string& at,
         c.model = kModels[k];
         known = true;
       }
-    if (!known) fail("manifest: " + w + ": unknown camera model '" + model + "'");
+    if (!known) fail("manifest: " + w + ": unknown camera model " + quote_token(model));
     c.width = static_cast<int>(as_int(member(j, "width", w), 0, kMaxCameraSide, w + ".width"));
     c.height = static_cast<int>(as_int(member(j, "height", w), 0, kMaxCameraSide, w + ".height"));
     c.fx = as_double(member(j, "fx", w), w + ".fx");
@@ -947,7 +951,7 @@ Payload ProjectReader::read_image_layer(const json& p, const std::string& at,
       d->semantic = s;
       known = true;
     }
-  if (!known) fail("manifest: " + at + ": unknown image semantic '" + semantic + "'");
+  if (!known) fail("manifest: " + at + ": unknown image semantic " + quote_token(semantic));
   d->camera_index = static_cast<int>(as_int(member(p, "camera_index", at), -1,
                                             std::numeric_limits<int>::max(), at + ".camera_index"));
   d->width = static_cast<int>(as_int(member(p, "width", at), 0, kMaxImageSide, at + ".width"));
@@ -1036,7 +1040,7 @@ json ProjectReader::load(std::vector<Node>& nodes, NodeId& next_id) {
     max_id = std::max(max_id, n.id);
     const std::string kind = as_string(member(j, "kind", where), where + ".kind");
     if (!parse_node_kind(kind, &n.kind))
-      fail("manifest: " + where + " has unknown kind '" + kind + "'");
+      fail("manifest: " + where + " has unknown kind " + quote_token(kind));
     n.name = as_string(member(j, "name", where), where + ".name");
     const std::string node_where = describe(n.id, n.name, n.kind);
     n.parent = as_u64(member(j, "parent", where), where + ".parent");

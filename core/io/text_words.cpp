@@ -1,5 +1,7 @@
 #include "core/io/text_words.hpp"
 
+#include <algorithm>
+
 namespace ss {
 
 std::vector<std::string_view> split_words(std::string_view line) {
@@ -14,6 +16,36 @@ std::vector<std::string_view> split_words(std::string_view line) {
     i = j;
   }
   return out;
+}
+
+TextLine text_line(std::string_view text, std::size_t pos) {
+  const std::size_t end = std::min(text.find_first_of("\r\n", pos), text.size());
+  if (end == text.size()) return {end, end};
+  const bool crlf = text[end] == '\r' && end + 1 < text.size() && text[end + 1] == '\n';
+  return {end, end + (crlf ? 2 : 1)};
+}
+
+std::string quote_token(std::string_view token, std::size_t max_chars) {
+  static constexpr char kHex[] = "0123456789abcdef";
+  const bool cut = token.size() > max_chars;
+  std::string out = "'";
+  for (const char c : cut ? token.substr(0, max_chars) : token) {
+    const auto u = static_cast<unsigned char>(c);
+    if (u >= 0x20 && u < 0x7f) {
+      out += c;
+    } else {
+      out += "\\x";
+      out += kHex[u >> 4];
+      out += kHex[u & 0xf];
+    }
+  }
+  if (cut) return out + "...' (" + std::to_string(token.size()) + " bytes)";
+  return out + "'";
+}
+
+std::string number_problem(std::string_view token, std::errc ec) {
+  return quote_token(token) +
+         (ec == std::errc::result_out_of_range ? " is out of range" : " is not a number");
 }
 
 }  // namespace ss

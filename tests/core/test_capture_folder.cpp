@@ -118,6 +118,25 @@ TEST(CaptureFolder, UnitsAndUpAxisFromCaptureJson) {
   EXPECT_THROW(scan_capture_folder(d), FileError);
 }
 
+TEST(CaptureFolder, BadCaptureJsonNamedInTheStudiosWords) {
+  const fs::path d = make_capture("bad_json");
+  const auto message = [&] {
+    try {
+      scan_capture_folder(d);
+    } catch (const FileError& e) {
+      return std::string(e.what());
+    }
+    return std::string("no error");
+  };
+  const std::string file = (d / "capture.json").string();
+  write_text(d / "capture.json", "{\"units\": \"cm\",\n \"scale\": 1e999}");
+  EXPECT_EQ(message(), file + ": a number is out of range ('1e999')");
+  write_text(d / "capture.json", "{\"units\": \"cm\",\n \"up\": z}");
+  EXPECT_EQ(message(), file + ":2: not valid JSON at byte 23");
+  write_text(d / "capture.json", "{\"units\": \"cm\",\n");
+  EXPECT_EQ(message(), file + ":2: not valid JSON: the text ends before the JSON does (16 bytes)");
+}
+
 TEST(CaptureFolder, ClearErrorsForUnusableFolders) {
   auto message = [](const fs::path& d) {
     try {
@@ -137,6 +156,12 @@ TEST(CaptureFolder, ClearErrorsForUnusableFolders) {
   fs::remove_all(orphan / "images");
   write_image(orphan / "images" / "other.png");
   EXPECT_NE(message(orphan).find("none of the 3 cameras"), std::string::npos);
+
+  // A model without images (for example an images.txt the reader found empty) says so.
+  const fs::path empty = make_capture("empty_model");
+  write_colmap_text(CameraRigData{}, empty / "sparse" / "0");
+  EXPECT_EQ(message(empty),
+            (empty / "sparse" / "0" / "images.txt").string() + ": no images in the model");
 
   const fs::path broken = make_capture("broken_model");
   write_text(broken / "sparse" / "0" / "cameras.txt", "1 FISHEYE 8 6 1 2 3\n");

@@ -87,6 +87,27 @@ TEST(MeshFile, AsciiPlyAndPolygons) {
   EXPECT_EQ(o.mesh.n_faces(), 2u);  // the quad as two triangles; the repeated-vertex face dropped
 }
 
+TEST(MeshFile, ObjAndAsciiPlyWithLoneCarriageReturns) {
+  // Line ends of classic Mac OS: lone CRs.
+  const fs::path dir = test::output_dir("mesh_file");
+  write_file_atomic(dir / "cr.obj",
+                    std::string("# square\rv 0 0 0\rv 1 0 0\rv 1 1 0\rv 0 1 0\rf 1 2 3 4\r"));
+  const MeshData o = read_mesh_file(dir / "cr.obj");
+  EXPECT_EQ(o.mesh.n_vertices(), 4u);
+  EXPECT_EQ(o.mesh.n_faces(), 2u);
+  write_file_atomic(dir / "cr.ply",
+                    std::string("ply\rformat ascii 1.0\relement vertex 3\rproperty float x\r"
+                                "property float y\rproperty float z\relement face 1\r"
+                                "property list uchar int vertex_indices\rend_header\r"
+                                "0 0 0\r1 0 0\r0 1 0\r3 0 1 2\r"));
+  const MeshData p = read_mesh_file(dir / "cr.ply");
+  EXPECT_EQ(p.mesh.n_vertices(), 3u);
+  EXPECT_EQ(p.mesh.n_faces(), 1u);
+  write_file_atomic(dir / "cr_bad.obj", std::string("v 0 0 0\rv 1 0 0\rv 1 x 0\r"));
+  EXPECT_NE(error_of(dir / "cr_bad.obj").find("cr_bad.obj:3:"), std::string::npos)
+      << error_of(dir / "cr_bad.obj");
+}
+
 TEST(MeshFile, FacesWoundAgainstTheirNeighboursAreTurned) {
   // A tetrahedron, outward, with its first face written the other way round.
   const auto path = test::output_dir("mesh_file") / "flipped.obj";
@@ -130,6 +151,21 @@ TEST(MeshFile, BadInputNamesTheFileAndPlace) {
   EXPECT_NE(
       error_of(text("range.ply", header + "0 0 0\n1 0 0\n0 1 0\n3 0 1 5\n")).find("range.ply:"),
       std::string::npos);
+  // Indices are written as integers, whatever the property type.
+  EXPECT_NE(error_of(text("neg.ply", header + "0 0 0\n1 0 0\n0 1 0\n3 0 1 -2147483648\n"))
+                .find(":13: face 0 refers to vertex -2147483648 of 3"),
+            std::string::npos)
+      << error_of(dir / "neg.ply");
+  EXPECT_NE(error_of(text("frac.ply",
+                          "ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\n"
+                          "property float y\nproperty float z\nelement face 1\n"
+                          "property list uchar float vertex_indices\nend_header\n"
+                          "0 0 0\n1 0 0\n0 1 0\n3 0 1 1.5\n"))
+                .find("face 0 has a vertex index 1.5 that is not a whole number"),
+            std::string::npos)
+      << error_of(dir / "frac.ply");
+  EXPECT_EQ(error_of(text("ctl.obj", "v 0 0 0\nv 1 \x01\x02 0\n")),
+            (dir / "ctl.obj").string() + ":2: bad vertex coordinate '\\x01\\x02'");
   EXPECT_NE(
       error_of(text("nan.ply", header + "0 0 0\nnan 0 0\n0 1 0\n3 0 1 2\n")).find("non-finite"),
       std::string::npos);
@@ -147,12 +183,14 @@ TEST(MeshFile, BadInputNamesTheFileAndPlace) {
                           "end_header\n0 0 0 300\n"))
                 .find("label"),
             std::string::npos);
-  // Three triangles on one edge.
+  // Three triangles on one edge: the studio's message only, none of OpenMesh's on stderr.
+  testing::internal::CaptureStderr();
   EXPECT_NE(error_of(text("fan.obj",
                           "v 0 0 0\nv 1 0 0\nv 0 1 0\nv 0 -1 0\nv 0 0 1\n"
                           "f 1 2 3\nf 2 1 4\nf 1 2 5\n"))
                 .find("non-manifold"),
             std::string::npos);
+  EXPECT_EQ(testing::internal::GetCapturedStderr(), "");
   EXPECT_NE(error_of(text("obj.obj", "v 0 0 0\nf 1 2 3\n")).find("obj.obj:2"), std::string::npos);
   EXPECT_NE(error_of(dir / "missing.ply").find("missing.ply"), std::string::npos);
   EXPECT_NE(error_of(dir / "mesh.abc").find("extension"), std::string::npos);

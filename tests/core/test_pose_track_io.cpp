@@ -138,6 +138,17 @@ TEST(PoseTrackIo, CsvWithMatricesTimesAndUnknownColumns) {
   EXPECT_EQ(read_pose_track(q, o).track.frames_per_second, 60.0);
 }
 
+TEST(PoseTrackIo, CsvWithLoneCarriageReturns) {
+  const PoseTrackFile f = read_pose_track(write("cr.csv",
+                                                "# fps: 10\rqw,qx,qy,qz,tx,ty,tz\r1,0,0,0,0,0,0\r"
+                                                "1,0,0,0,0,0.5,0\r1,0,0,0,0,1,0"));
+  EXPECT_EQ(f.track.frames_per_second, 10.0);
+  ASSERT_EQ(f.track.frame_count(), 3u);
+  EXPECT_FLOAT_EQ(f.track.translations[2].y(), 1.0f);
+  const std::string e = read_error(write("cr_bad.csv", "qw,qx,qy,qz\r1,0,0,0\r1,0,x,0\r"));
+  EXPECT_TRUE(contains(e, "cr_bad.csv:3:")) << e;
+}
+
 TEST(PoseTrackIo, BadCsvNamesTheFileAndLine) {
   const std::string header = "# frames_per_second: 30\nframe,qw,qx,qy,qz,tx,ty,tz\n";
   const auto err = [&](const std::string& name, const std::string& body) {
@@ -149,6 +160,8 @@ TEST(PoseTrackIo, BadCsvNamesTheFileAndLine) {
   EXPECT_TRUE(contains(e, "inf.csv:3: column ty is not finite")) << e;
   e = err("text.csv", "0,1,0,0,0,0,zero,0\n");
   EXPECT_TRUE(contains(e, "text.csv:3: column ty: 'zero' is not a number")) << e;
+  e = err("tiny.csv", "0,1,0,0,0,0,1e-400,0\n");
+  EXPECT_TRUE(contains(e, "tiny.csv:3: column ty: '1e-400' is out of range")) << e;
   e = err("short.csv", "0,1,0,0,0,0,0\n");
   EXPECT_TRUE(contains(e, "short.csv:3: 7 fields, the header has 8")) << e;
   e = err("zero.csv", "0,0,0,0,0,0,0,0\n");
@@ -181,8 +194,8 @@ TEST(PoseTrackIo, BadJsonNamesTheFileAndLineOrFrame) {
   e = read_error(write(
       "inf.json",
       R"({"fps": 30, "frames": [{"rotation": [1, 0, 0, 0], "translation": [0, 1e999, 0]}]})"));
-  EXPECT_TRUE(contains(e, "inf.json: not valid JSON")) << e;
-  EXPECT_TRUE(contains(e, "overflow")) << e;
+  EXPECT_TRUE(contains(e, "inf.json: a number is out of range ('1e999')")) << e;
+  EXPECT_FALSE(contains(e, "json.exception")) << e;
   e = read_error(write("norot.json", R"({"fps": 30, "frames": [{"translation": [0, 0, 0]}]})"));
   EXPECT_TRUE(contains(e, "frame 0: no \"rotation\"")) << e;
   e = read_error(write("noframes.json", R"({"fps": 30})"));
