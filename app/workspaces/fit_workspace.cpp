@@ -7,6 +7,7 @@
 
 #include "app/workspaces/capture_workspace.hpp"
 #include "core/fit/fit_scores.hpp"
+#include "core/scene/world_space.hpp"
 #include "panels/panels.hpp"
 
 namespace ss {
@@ -108,35 +109,22 @@ void run_fit_job(FitRun& run, const fit::FitJobOptions& job, JobProgress& progre
 
 namespace {
 
-// A copy of node `id`'s payload in world coordinates (its parents' transforms applied).
+// A copy of node `id`'s payload in world coordinates (its parents' transforms applied), or the
+// payload itself when they are none; null for a node of another kind.
 std::shared_ptr<const MeshData> world_mesh(const Scene& scene, NodeId id) {
   const Node* n = scene.find(id);
   if (!n || n->kind != NodeKind::Mesh) return nullptr;
   const Eigen::Matrix4f m = scene.world_matrix(id);
-  const auto local = n->as<MeshData>();
-  if (m.isIdentity()) return local;
-  auto world = std::make_shared<MeshData>(*local);
-  for (const auto v : world->mesh.vertices()) {
-    const auto& p = world->mesh.point(v);
-    const Eigen::Vector4f q = m * Eigen::Vector4f(p[0], p[1], p[2], 1);
-    world->mesh.set_point(v, {q.x(), q.y(), q.z()});
-  }
-  world->update_normals();
-  return world;
+  if (m.isIdentity()) return n->as<MeshData>();
+  return std::make_shared<MeshData>(mesh_in_world(*n->as<MeshData>(), m));
 }
 
 std::shared_ptr<const StrandSetData> world_strands(const Scene& scene, NodeId id) {
   const Node* n = scene.find(id);
   if (!n || n->kind != NodeKind::StrandSet) return nullptr;
   const Eigen::Matrix4f m = scene.world_matrix(id);
-  const auto local = n->as<StrandSetData>();
-  if (m.isIdentity()) return local;
-  auto world = std::make_shared<StrandSetData>(*local);
-  for (Eigen::Index i = 0; i < world->positions.rows(); ++i)
-    world->positions.row(i) =
-        (m.topLeftCorner<3, 3>() * world->positions.row(i).transpose() + m.topRightCorner<3, 1>())
-            .transpose();
-  return world;
+  if (m.isIdentity()) return n->as<StrandSetData>();
+  return std::make_shared<StrandSetData>(strands_in_world(*n->as<StrandSetData>(), m));
 }
 
 // The set drawn in one colour: every point's stored colour set to `color`.

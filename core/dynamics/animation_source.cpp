@@ -1,5 +1,7 @@
 #include "core/dynamics/animation_source.hpp"
 
+#include "core/scene/world_space.hpp"
+
 #include <algorithm>
 #include <stdexcept>
 
@@ -12,30 +14,6 @@ std::size_t strands_of(const Scene& scene, NodeId id) {
   if (!n || n->kind != NodeKind::StrandSet) return 0;
   const auto s = n->as<StrandSetData>();
   return s ? s->strand_count() : 0;
-}
-
-StrandSetData to_world(const StrandSetData& local, const Eigen::Matrix4f& m) {
-  StrandSetData out = local;
-  if (m.isIdentity()) return out;
-  const Eigen::Matrix3f a = m.topLeftCorner<3, 3>();
-  const Eigen::Vector3f t = m.topRightCorner<3, 1>();
-  for (Eigen::Index i = 0; i < out.positions.rows(); ++i)
-    out.positions.row(i) = (a * local.positions.row(i).transpose() + t).transpose();
-  for (Eigen::Index i = 0; i < out.root_normals.rows(); ++i)
-    out.root_normals.row(i) = (a * local.root_normals.row(i).transpose()).normalized().transpose();
-  return out;
-}
-
-MeshData mesh_to_world(const MeshData& local, const Eigen::Matrix4f& m) {
-  MeshData placed = local;
-  if (m.isIdentity()) return placed;
-  for (const auto vh : placed.mesh.vertices()) {
-    const auto& q = placed.mesh.point(vh);
-    const Eigen::Vector3f p =
-        m.topLeftCorner<3, 3>() * Eigen::Vector3f(q[0], q[1], q[2]) + m.topRightCorner<3, 1>();
-    placed.mesh.set_point(vh, OpenMesh::Vec3f(p.x(), p.y(), p.z()));
-  }
-  return placed;
 }
 
 }  // namespace
@@ -58,7 +36,7 @@ AnimationSource animation_source(const Scene& scene, NodeId preferred,
   s.hair_node = pick_animated_strands(scene, preferred);
   if (!s.hair_node) throw std::runtime_error("the scene has no strand set with strands to animate");
   const Node& hair = *scene.find(s.hair_node);
-  s.hair = to_world(*hair.as<StrandSetData>(), scene.world_matrix(s.hair_node));
+  s.hair = strands_in_world(*hair.as<StrandSetData>(), scene.world_matrix(s.hair_node));
 
   std::vector<NodeId> meshes = scene.nodes_of_kind(NodeKind::Mesh);
   std::stable_partition(meshes.begin(), meshes.end(), [&](NodeId id) {
@@ -75,7 +53,7 @@ AnimationSource animation_source(const Scene& scene, NodeId preferred,
     if (s.collider) continue;
     try {
       s.collider = std::make_shared<BodyCollider>(
-          collider_from_mesh(mesh_to_world(*m, scene.world_matrix(id)), lo, hi, collider_options));
+          collider_from_mesh(mesh_in_world(*m, scene.world_matrix(id)), lo, hi, collider_options));
       s.collider_note = "mesh '" + n->name + "'";
       s.collider_node = id;
     } catch (const std::invalid_argument& e) {
