@@ -19,12 +19,6 @@ namespace ss {
 
 namespace {
 
-bool visible_in_scene(const Scene& scene, const Node& node) {
-  for (const Node* n = &node; n; n = n->parent ? scene.find(n->parent) : nullptr)
-    if (!n->visible) return false;
-  return true;
-}
-
 // Appends typed data to the single buffer, 4-byte aligned as accessors require, and returns the
 // accessor describing it.
 class BufferWriter {
@@ -355,15 +349,18 @@ GltfExportSummary write_gltf(const fs::path& path, const Scene& scene,
   tinygltf::Model model;
   model.asset.version = "2.0";
   model.asset.generator = "Strand Studio";
+  model.asset.extras =
+      tinygltf::Value(tinygltf::Value::Object{{"preset", tinygltf::Value(options.preset.name)},
+                                              {"units", tinygltf::Value(std::string("metres"))},
+                                              {"up", tinygltf::Value(std::string("y"))}});
   model.scenes.emplace_back();
   model.defaultScene = 0;
   BufferWriter buffers(model);
   GltfExportSummary summary;
   if (animation) check_animation(*animation);
   std::vector<int> rigid;  // glTF nodes of the animation's rigid scene nodes
-  for (NodeId id : scene.order()) {
+  for (NodeId id : exported_nodes(scene, options)) {
     const Node& node = *scene.find(id);
-    if (options.only_visible && !visible_in_scene(scene, node)) continue;
     if (animation && id == animation->replaces && !animation->strand_frames.empty()) continue;
     const Eigen::Matrix4d world = scene.world_matrix(id).cast<double>();
     const std::size_t nodes_before = model.nodes.size();
