@@ -10,8 +10,8 @@
 #include "core/capture/capture_folder.hpp"
 #include "core/capture/capture_scene.hpp"
 #include "core/geom/surface_query.hpp"
-#include "core/io/gltf_export.hpp"
 #include "core/io/project_file.hpp"
+#include "core/io/scene_export.hpp"
 #include "core/io/scene_import.hpp"
 #include "core/synthetic/demo_scene.hpp"
 #include "panels/panels.hpp"
@@ -24,25 +24,6 @@ std::shared_ptr<Scene> snapshot_of(const Scene& scene) {
   copy->set_observer(nullptr);
   return copy;
 }
-
-namespace {
-
-// A capture folder as a scene (cameras, photos, masks and maps), with what was wrong with it.
-Scene read_capture_scene(const std::filesystem::path& folder, std::vector<std::string>& problems,
-                         JobProgress* progress) {
-  set_job_status(progress, "reading cameras");
-  const CaptureFolder capture = scan_capture_folder(folder);
-  problems = capture.problems;
-  Scene scene;
-  set_job_status(progress, "reading masks and maps");
-  add_capture_to_scene(scene, capture, problems, [progress](double f) {
-    set_job_fraction(progress, f);
-    return !job_cancelled(progress);
-  });
-  return scene;
-}
-
-}  // namespace
 
 Studio::Studio(RenderEngine& engine, StudioOptions options)
     : engine_(engine), options_(std::move(options)), jobs_(std::max(1u, options_.worker_threads)) {
@@ -320,13 +301,15 @@ void Studio::save_project(const std::filesystem::path& path) {
                });
 }
 
-void Studio::export_gltf(const std::filesystem::path& path) {
+void Studio::export_scene(const std::filesystem::path& path, const ExportPreset& preset) {
   auto snapshot = snapshot_of(scene_);
   file_dialog_.directory = path.parent_path();
   jobs_.submit("Export " + path.filename().string(),
-               [this, snapshot, path](JobProgress& progress) -> JobCompletion {
+               [this, snapshot, path, preset](JobProgress& progress) -> JobCompletion {
                  progress.set_status("writing");
-                 const GltfExportSummary s = write_gltf(path, *snapshot);
+                 SceneExportOptions options;
+                 options.preset = preset;
+                 const ExportSummary s = ss::export_scene(path, *snapshot, options);
                  return [this, s, path] {
                    post(Message::Info, "Exported " + path.string() + ": " +
                                            std::to_string(s.meshes) + " meshes, " +

@@ -105,7 +105,7 @@ class Studio final : public StudioCommands, public WorkspaceHost {
   void request_import(std::vector<std::filesystem::path> paths) override;
   void import_file(const std::filesystem::path& path, const ImportOptions& options,
                    NodeId bind_mesh = 0) override;
-  void export_gltf(const std::filesystem::path& path) override;
+  void export_scene(const std::filesystem::path& path, const ExportPreset& preset) override;
   const std::filesystem::path& project_path() const override { return project_path_; }
   void request_quit() override;
   void frame_selection() override;

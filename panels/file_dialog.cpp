@@ -40,7 +40,15 @@ void open_file_dialog(FileDialogState& state, std::string title, bool saving, st
 void open_import_file_dialog(FileDialogState& state,
                              std::function<void(const std::filesystem::path&)> on_accept) {
   open_file_dialog(state, "Import a mesh or strands", false, "", std::move(on_accept));
-  for (const FileFormat& f : file_formats()) state.extensions.push_back(f.extension);
+  for (const FileFormat& f : file_formats())
+    if (f.reads_mesh || f.reads_strands) state.extensions.push_back(f.extension);
+}
+
+void open_export_file_dialog(FileDialogState& state, std::string title,
+                             std::function<void(const std::filesystem::path&)> on_accept) {
+  open_file_dialog(state, std::move(title), true, ".glb", std::move(on_accept));
+  for (const FileFormat& f : file_formats())
+    if (f.writes_scene) state.extensions.push_back(f.extension);
 }
 
 void open_folder_dialog(FileDialogState& state, std::string title,
@@ -141,8 +149,8 @@ void draw_file_dialog(FileDialogState& st) {
     } else if (!st.saving && !std::filesystem::is_regular_file(path, ec)) {
       st.error = path.string() + ": no such file";
     } else {
-      if (st.saving && !st.extension.empty() && path.extension() != st.extension)
-        path += st.extension;
+      // A name without one of the dialog's extensions gets the default one.
+      if (st.saving && !st.extension.empty() && !shows_file(st, path)) path += st.extension;
       st.open = false;
       ImGui::CloseCurrentPopup();
       if (st.on_accept) st.on_accept(path);

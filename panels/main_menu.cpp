@@ -55,6 +55,21 @@ void view_menu(StudioContext& ctx) {
   }
 }
 
+// File > Export: one entry per preset (the destination's units and up axis), each a file dialog
+// for .glb, .gltf or .usda.
+void export_menu(StudioContext& ctx) {
+  if (!ImGui::BeginMenu("Export")) return;
+  for (const ExportPreset& preset : export_presets()) {
+    const std::string label = preset.description + "...";
+    if (ImGui::MenuItem(label.c_str()))
+      open_export_file_dialog(ctx.file_dialog, "Export for " + preset.description,
+                              [&cmd = ctx.commands, preset](const std::filesystem::path& p) {
+                                cmd.export_scene(p, preset);
+                              });
+  }
+  ImGui::EndMenu();
+}
+
 }  // namespace
 
 float draw_main_menu(StudioContext& ctx) {
@@ -89,10 +104,7 @@ float draw_main_menu(StudioContext& ctx) {
           ctx.file_dialog, "Save project", true, ".ssproj",
           [&cmd = ctx.commands](const std::filesystem::path& p) { cmd.save_project(p); });
     for (WorkspaceModule* module : ctx.workspaces) module->draw_file_menu();
-    if (ImGui::MenuItem("Export glTF..."))
-      open_file_dialog(
-          ctx.file_dialog, "Export glTF (.glb)", true, ".glb",
-          [&cmd = ctx.commands](const std::filesystem::path& p) { cmd.export_gltf(p); });
+    export_menu(ctx);
     if (ImGui::BeginMenu("Demo scene")) {
       for (const char* preset : {"straight", "wavy", "curly"})
         if (ImGui::MenuItem(preset)) ctx.commands.load_demo(preset);

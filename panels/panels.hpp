@@ -68,6 +68,11 @@ void open_file_dialog(FileDialogState& state, std::string title, bool saving, st
 void open_import_file_dialog(FileDialogState& state,
                              std::function<void(const std::filesystem::path&)> on_accept);
 
+// Opens the file dialog for saving a whole scene (.glb by default, or any format export_scene
+// writes: file_formats() rows with writes_scene).
+void open_export_file_dialog(FileDialogState& state, std::string title,
+                             std::function<void(const std::filesystem::path&)> on_accept);
+
 // Opens the file dialog for choosing a folder: it accepts the folder it shows.
 void open_folder_dialog(FileDialogState& state, std::string title,
                         std::function<void(const std::filesystem::path&)> on_accept);

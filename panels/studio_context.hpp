@@ -3,6 +3,7 @@
 // file dialog, help) see: the scene, the undo stack, jobs, the engine, the studio's commands and
 // the workspace modules. Each workspace's own panel gets a narrower context of its own
 // (panels/*_panel.hpp).
+#include "core/io/export_options.hpp"
 #include "core/io/scene_import.hpp"
 #include "core/jobs/job_runner.hpp"
 #include "core/scene/scene.hpp"
@@ -123,8 +124,9 @@ class StudioCommands : public MessageSink {
   // the error.
   virtual void import_file(const std::filesystem::path& path, const ImportOptions& options,
                            NodeId bind_mesh = 0) = 0;
-  // Writes the visible meshes, strands, guides and cameras as glTF (.glb or .gltf), as a job.
-  virtual void export_gltf(const std::filesystem::path& path) = 0;
+  // Writes the visible meshes, strands, guides and cameras to `path` (.glb, .gltf or .usda) for
+  // the tool of `preset` (export_scene), as a job.
+  virtual void export_scene(const std::filesystem::path& path, const ExportPreset& preset) = 0;
   virtual const std::filesystem::path& project_path() const = 0;
   virtual void request_quit() = 0;
   virtual void frame_selection() = 0;

@@ -7,6 +7,7 @@
 
 #include "app/cli/compare_command.hpp"
 #include "app/cli/convert_command.hpp"
+#include "app/cli/export_command.hpp"
 #include "app/cli/fit_command.hpp"
 #include "app/cli/groom_command.hpp"
 #include "app/cli/head_command.hpp"
@@ -401,6 +402,7 @@ const std::vector<Subcommand>& subcommands() {
       compare_subcommand(),
       fit_subcommand(),
       head_subcommand(),
+      export_subcommand(),
       make_subcommand<MetricsCommand>(
           "metrics", "precision, recall and F-score of strands against a ground truth",
           "strand-studio metrics --pred A --gt B [--scale S] [--json FILE]", kMetricsOptions, 0,

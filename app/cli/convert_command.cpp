@@ -1,6 +1,7 @@
 #include "app/cli/convert_command.hpp"
 
 #include "core/io/file_formats.hpp"
+#include "core/io/scene_export.hpp"
 #include "core/io/strand_file.hpp"
 
 #include <charconv>
@@ -14,7 +15,12 @@ namespace {
 struct ConvertCommand {
   std::string in, out;
   StrandImportOptions options;
+  ExportPreset preset = export_presets().front();
 };
+
+bool writes_strands_or_scene(const FileFormat& f) {
+  return f.writes_strands || f.writes_scene;
+}
 
 ConvertCommand parse_convert(const Args& args) {
   ConvertCommand c;
@@ -24,9 +30,9 @@ ConvertCommand parse_convert(const Args& args) {
   if (!is_strand_file(c.in))
     throw UsageError(c.in + ": unknown strand file extension (" +
                      extension_list([](const FileFormat& f) { return f.reads_strands; }) + ")");
-  if (!is_strand_write_file(c.out))
+  if (!is_strand_write_file(c.out) && !is_scene_export_file(c.out))
     throw UsageError(c.out + ": cannot write strands as this extension (" +
-                     extension_list([](const FileFormat& f) { return f.writes_strands; }) + ")");
+                     extension_list(writes_strands_or_scene) + ")");
   if (auto s = args.get("scale")) {
     float v = 0;
     const auto r = std::from_chars(s->data(), s->data() + s->size(), v);
@@ -38,6 +44,12 @@ ConvertCommand parse_convert(const Args& args) {
     if (*u != "y" && *u != "z") throw UsageError("--up: expected y or z, got '" + *u + "'");
     c.options.up = (*u)[0];
   }
+  if (auto p = args.get("preset")) {
+    const ExportPreset* preset = find_export_preset(*p);
+    if (!preset)
+      throw UsageError("--preset: unknown preset '" + *p + "' (" + export_preset_names() + ")");
+    c.preset = *preset;
+  }
   return c;
 }
 
@@ -45,9 +57,11 @@ int convert(const ConvertCommand& c) {
   std::string note;
   const StrandSetData strands = read_strands(c.in, c.options, &note);
   if (!note.empty()) std::cout << c.in << ": " << note << "\n";
-  write_strands(c.out, strands);
+  const ExportSummary s =
+      export_strands(c.out, strands, std::filesystem::path(c.in).stem().string(), c.preset);
+  for (const std::string& n : s.notes) std::cout << "note: " << n << "\n";
   std::cout << "wrote " << c.out << " (" << strands.strand_count() << " strands, "
-            << strands.point_count() << " points)\n";
+            << strands.point_count() << " points; " << c.preset.description << ")\n";
   return 0;
 }
 
@@ -57,7 +71,11 @@ const Subcommand& convert_subcommand() {
   static const Subcommand command = make_subcommand<ConvertCommand>(
       "convert", kConvertSummary, kConvertUsage,
       {{"scale", "S", "multiply the input by S to get metres (default: guessed from its size)"},
-       {"up", "y|z", "the input's up axis (default: z for .hair, else guessed from the strands)"}},
+       {"up", "y|z", "the input's up axis (default: z for .hair, else guessed from the strands)"},
+       {"preset", "NAME",
+        "units and up axis to write: " + export_preset_names() +
+            " (glTF stays metres, y up by definition and records the preset)",
+        "studio"}},
       2, parse_convert, convert);
   return command;
 }

@@ -1,5 +1,8 @@
 #include "app/cli/groom_command.hpp"
 
+#include "core/io/file_formats.hpp"
+#include "core/io/scene_export.hpp"
+
 #include "core/groom/fibre_job.hpp"
 #include "core/groom/scalp_sampling.hpp"
 #include "core/io/mesh_file.hpp"
@@ -50,6 +53,7 @@ struct GroomCommand {
   groom::FibreJobOptions job;
   std::optional<std::string> project, demo, mesh, label, guides;
   std::string out;
+  ExportPreset preset = export_presets().front();
 };
 
 void parse_groom_source(const Args& args, GroomCommand& c) {
@@ -102,8 +106,17 @@ GroomCommand parse_groom(const Args& args) {
   const auto o = args.get("out");
   if (!o) throw UsageError("--out FILE is required");
   c.out = *o;
-  if (!is_strand_write_file(c.out))
-    throw UsageError(c.out + ": unknown strand file extension (.hair, .data, .bin, .ply, .obj)");
+  if (!is_strand_write_file(c.out) && !is_scene_export_file(c.out))
+    throw UsageError(
+        c.out + ": cannot write fibres as this extension (" +
+        extension_list([](const FileFormat& f) { return f.writes_strands || f.writes_scene; }) +
+        ")");
+  if (auto p = args.get("preset")) {
+    const ExportPreset* preset = find_export_preset(*p);
+    if (!preset)
+      throw UsageError("--preset: unknown preset '" + *p + "' (" + export_preset_names() + ")");
+    c.preset = *preset;
+  }
   parse_fibre_shape(args, c.job.description);
   c.job.contain = !args.has("no-contain");
   return c;
@@ -138,13 +151,32 @@ void print_growth(const groom::FibreJobResult& r, RegionLabel scalp_label) {
   std::cout << line;
 }
 
+// Strand formats get the fibres; scene formats the whole groom: head, guides and fibres.
+void write_groom(const GroomCommand& c, const groom::FibreSource& src,
+                 const StrandSetData& fibres) {
+  if (!is_scene_export_file(c.out)) {
+    export_strands(c.out, fibres, "Hair", c.preset);
+    return;
+  }
+  Scene scene;
+  const NodeId head = scene.add("Head", src.mesh);
+  auto guides = std::make_shared<GuideSetData>(*src.guides);
+  guides->mesh = head;
+  scene.add("Guides", std::shared_ptr<const GuideSetData>(std::move(guides)));
+  scene.add("Hair", std::make_shared<const StrandSetData>(fibres));
+  SceneExportOptions options;
+  options.preset = c.preset;
+  const ExportSummary s = export_scene(c.out, scene, options);
+  for (const std::string& note : s.notes) std::cout << "note: " << note << "\n";
+}
+
 int groom_fibres(const GroomCommand& c) {
   const groom::FibreSource src = groom_source(c);
   std::cout << src.name << ": " << src.mesh->mesh.n_vertices() << "-vertex mesh, "
             << src.guides->curves.strand_count() << " guides\n";
   const groom::FibreJobResult r = groom::run_fibre_job(src, c.job);
   print_growth(r, c.job.description.scalp_label);
-  write_strands(c.out, r.fibres);
+  write_groom(c, src, r.fibres);
   std::cout << "wrote " << c.out << " (" << r.fibres.strand_count() << " fibres, "
             << r.fibres.point_count() << " points)\n";
   return 0;
@@ -165,7 +197,10 @@ const Subcommand& groom_subcommand() {
            "with --mesh: the label of the scalp (a name such as scalp, or 0-255)"},
           {"guides", "G", "with --mesh: guide curves (.hair .data .bin .ply .obj), root first"},
           {"count", "K", "number of fibres", default_text(kDefaults.fibre_count)},
-          {"out", "FILE", "output strands (.hair .data .bin .ply .obj)"},
+          {"out", "FILE",
+           "output fibres (.hair .data .bin .ply .obj), or the groom with its head and guides "
+           "(.glb .gltf .usda)"},
+          {"preset", "NAME", "units and up axis to write: " + export_preset_names(), "studio"},
           {"points", "N", "points per fibre", default_text(kDefaults.fibres.points)},
           {"seed", "S", "seed of roots, frizz and length variation",
            default_text(static_cast<double>(kDefaults.root_seed))},

@@ -215,4 +215,18 @@ CaptureNodes add_capture_to_scene(Scene& scene, const CaptureFolder& folder,
   return nodes;
 }
 
+Scene read_capture_scene(const std::filesystem::path& folder, std::vector<std::string>& problems,
+                         JobProgress* progress) {
+  set_job_status(progress, "reading cameras");
+  const CaptureFolder capture = scan_capture_folder(folder);
+  problems = capture.problems;
+  Scene scene;
+  set_job_status(progress, "reading masks and maps");
+  add_capture_to_scene(scene, capture, problems, [progress](double f) {
+    set_job_fraction(progress, f);
+    return !job_cancelled(progress);
+  });
+  return scene;
+}
+
 }  // namespace ss

@@ -3,6 +3,7 @@
 // camera's planes (hair mask, body mask, orientation, variance), plus the ground-truth strands
 // and the head mesh when the folder has them.
 #include "core/capture/capture_folder.hpp"
+#include "core/jobs/job_progress.hpp"
 #include "core/scene/scene.hpp"
 
 #include <functional>
@@ -49,5 +50,11 @@ struct CaptureNodes {
 CaptureNodes add_capture_to_scene(Scene& scene, const CaptureFolder& folder,
                                   std::vector<std::string>& problems,
                                   const std::function<bool(double)>& progress = {});
+
+// A capture folder as a scene (cameras, photos, masks, maps, ground truth and head when present):
+// scan_capture_folder then add_capture_to_scene. What was wrong with the folder's files goes to
+// `problems`; `progress` (may be null) gets status, fraction and cancel (std::runtime_error).
+Scene read_capture_scene(const std::filesystem::path& folder, std::vector<std::string>& problems,
+                         JobProgress* progress = nullptr);
 
 }  // namespace ss

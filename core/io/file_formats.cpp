@@ -6,19 +6,23 @@
 namespace ss {
 
 const std::vector<FileFormat>& file_formats() {
-  // Columns: extension, name, reads mesh, writes mesh, reads strands, writes strands.
+  // Columns: extension, name, reads mesh, writes mesh, reads strands, writes strands, writes a
+  // whole scene (export_scene).
   static const std::vector<FileFormat> table = {
       {".ply", "PLY: meshes (label property) or strands (points, strand/edge elements)", true, true,
-       true, true},
-      {".obj", "Wavefront OBJ: faces (mesh) or l polylines (strands)", true, true, true, true},
-      {".stl", "STL mesh, ASCII or binary", true, false, false, false},
-      {".gltf", "glTF 2.0: TRIANGLES (mesh) or LINES / LINE_STRIP (strands)", true, false, true,
+       true, true, false},
+      {".obj", "Wavefront OBJ: faces (mesh) or l polylines (strands)", true, true, true, true,
        false},
+      {".stl", "STL mesh, ASCII or binary", true, false, false, false, false},
+      {".gltf", "glTF 2.0: TRIANGLES (mesh) or LINES / LINE_STRIP (strands)", true, false, true,
+       false, true},
       {".glb", "binary glTF 2.0: TRIANGLES (mesh) or LINES / LINE_STRIP (strands)", true, false,
-       true, false},
-      {".hair", "Cem Yuksel .hair strands", false, false, true, true},
-      {".data", "USC-HairSalon .data strands", false, false, true, true},
-      {".bin", "CT2Hair .bin strands", false, false, true, true},
+       true, false, true},
+      {".usda", "USD text layer: meshes, basis curves, cameras, animation (written only)", false,
+       false, false, false, true},
+      {".hair", "Cem Yuksel .hair strands", false, false, true, true, false},
+      {".data", "USC-HairSalon .data strands", false, false, true, true, false},
+      {".bin", "CT2Hair .bin strands", false, false, true, true, false},
   };
   return table;
 }

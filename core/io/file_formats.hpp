@@ -13,6 +13,7 @@ struct FileFormat {
   const char* name;                    // what the file is, for help text and the dialog
   bool reads_mesh, writes_mesh;        // read_mesh_file / write_mesh_file
   bool reads_strands, writes_strands;  // read_strands / write_strands
+  bool writes_scene;                   // export_scene: a whole scene in one file
 };
 
 // Every format, in the order help text lists them.

@@ -159,11 +159,16 @@ StrandSetData read_strands(const std::filesystem::path& path, const StrandImport
 }
 
 void write_strands(const std::filesystem::path& path, const StrandSetData& strands) {
+  write_strands(path, strands, kStrandStudioHairInfo);
+}
+
+void write_strands(const std::filesystem::path& path, const StrandSetData& strands,
+                   const std::string& hair_info) {
   const std::string ext = extension_of(path);
   if (ext == ".hair") {
     HairFile h;
     try {
-      h = hair_from_strands(strands, kStrandStudioHairInfo);
+      h = hair_from_strands(strands, hair_info);
     } catch (const std::invalid_argument& e) {
       throw FileError(path, e.what());
     }

@@ -44,9 +44,12 @@ StrandSetData read_strands(const std::filesystem::path& path, const StrandImport
 
 // Writes strands (metres, y up, no conversion) in the format of the extension, atomically: .hair
 // with segment, point and optional thickness/colour arrays and kStrandStudioHairInfo in its info
-// field; .data; .bin (extra floats 0); .ply dialect (c), binary; .obj polylines. Throws
-// FileError naming the file for unknown extensions, data the format cannot hold, or I/O errors.
+// field (or `hair_info`, for strands moved into another tool's axes); .data; .bin (extra floats
+// 0); .ply dialect (c), binary; .obj polylines. Throws FileError naming the file for unknown
+// extensions, data the format cannot hold, or I/O errors.
 void write_strands(const std::filesystem::path& path, const StrandSetData& strands);
+void write_strands(const std::filesystem::path& path, const StrandSetData& strands,
+                   const std::string& hair_info);
 
 // True when the extension of `path` names a strand format read_strands knows (.gltf and .glb
 // too, though such a file may hold only a mesh: read_strands then says so).
