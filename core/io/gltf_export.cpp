@@ -10,6 +10,7 @@
 #include <cmath>
 #include <cstdio>
 #include <cstring>
+#include <map>
 #include <sstream>
 #include <stdexcept>
 
@@ -134,15 +135,58 @@ int add_lines_mesh(tinygltf::Model& model, BufferWriter& buffers, const std::str
   return static_cast<int>(model.meshes.size() - 1);
 }
 
+// Lines need two points: an empty set, or strands of one point, are left out, and said.
+void note_unwritable_strands(const std::string& name, const StrandSetData& strands,
+                             GltfExportSummary& summary) {
+  std::size_t single = 0;
+  for (std::size_t s = 0; s < strands.strand_count(); ++s) single += strands.strand_size(s) < 2;
+  if (strands.strand_count() == 0)
+    summary.notes.push_back("strand set '" + name + "' is empty: left out");
+  else if (single > 0)
+    summary.notes.push_back("strand set '" + name + "': " + std::to_string(single) +
+                            " strands of one point have no segment: left out");
+}
+
 void add_lines(tinygltf::Model& model, BufferWriter& buffers, const std::string& name,
                const StrandSetData& strands, const Eigen::Matrix4d& world,
                GltfExportSummary& summary) {
   const std::vector<std::uint32_t> index = segment_indices(strands);
+  note_unwritable_strands(name, strands, summary);
   if (index.empty()) return;
   const int mesh = add_lines_mesh(model, buffers, name, strands, buffers.indices(index));
   model.nodes[add_node(model, name, world)].mesh = mesh;
   ++summary.strand_sets;
   summary.segments += index.size() / 2;
+}
+
+// The triangle indices of each region (label -1: the whole mesh, for a mesh without labels), so a
+// labelled mesh becomes one primitive per region, as Blender shows material slots.
+std::map<int, std::vector<std::uint32_t>> region_triangles(
+    const MeshData& data, const std::vector<std::uint32_t>& index) {
+  std::map<int, std::vector<std::uint32_t>> out;
+  const std::vector<std::uint8_t> labels = data.face_labels();
+  if (labels.size() * 3 != index.size()) {
+    out[-1] = index;
+    return out;
+  }
+  for (std::size_t f = 0; f < labels.size(); ++f)
+    out[labels[f]].insert(out[labels[f]].end(), index.begin() + 3 * f, index.begin() + 3 * f + 3);
+  return out;
+}
+
+// The material named after a region, in its display colour; one per region in the file.
+int region_material(tinygltf::Model& model, RegionLabel label) {
+  const std::string name = region_label_name(label);
+  for (std::size_t i = 0; i < model.materials.size(); ++i)
+    if (model.materials[i].name == name) return static_cast<int>(i);
+  tinygltf::Material material;
+  material.name = name;
+  const auto c = region_label_color(label);
+  material.pbrMetallicRoughness.baseColorFactor = {c[0], c[1], c[2], 1.0};
+  material.pbrMetallicRoughness.metallicFactor = 0.0;
+  material.pbrMetallicRoughness.roughnessFactor = 0.8;
+  model.materials.push_back(material);
+  return static_cast<int>(model.materials.size() - 1);
 }
 
 void add_mesh(tinygltf::Model& model, BufferWriter& buffers, const std::string& name,
@@ -167,14 +211,18 @@ void add_mesh(tinygltf::Model& model, BufferWriter& buffers, const std::string& 
   for (auto f : m.faces())
     for (auto v : m.fv_range(f)) index.push_back(static_cast<std::uint32_t>(v.idx()));
   if (index.empty()) return;
-  tinygltf::Primitive p;
-  p.mode = TINYGLTF_MODE_TRIANGLES;
-  p.attributes["POSITION"] = buffers.vec3(xyz, true);
-  p.attributes["NORMAL"] = buffers.vec3(normals, false);
-  p.indices = buffers.indices(index);
   tinygltf::Mesh mesh;
   mesh.name = name;
-  mesh.primitives.push_back(p);
+  const int position = buffers.vec3(xyz, true), normal = buffers.vec3(normals, false);
+  for (const auto& [label, faces] : region_triangles(data, index)) {
+    tinygltf::Primitive p;
+    p.mode = TINYGLTF_MODE_TRIANGLES;
+    p.attributes["POSITION"] = position;
+    p.attributes["NORMAL"] = normal;
+    p.indices = buffers.indices(faces);
+    if (label >= 0) p.material = region_material(model, static_cast<RegionLabel>(label));
+    mesh.primitives.push_back(p);
+  }
   model.meshes.push_back(mesh);
   model.nodes[add_node(model, name, world)].mesh = static_cast<int>(model.meshes.size() - 1);
   ++summary.meshes;

@@ -10,6 +10,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstring>
+#include <map>
 #include <string>
 #include <vector>
 
@@ -326,6 +327,7 @@ class GeometryCollector {
     if (mesh >= static_cast<int>(model_.meshes.size()))
       throw FileError(path_, "mesh " + std::to_string(mesh) + " does not exist");
     const auto& primitives = model_.meshes[static_cast<std::size_t>(mesh)].primitives;
+    first_vertex_.clear();
     for (std::size_t p = 0; p < primitives.size(); ++p) {
       const std::string what = "mesh " + std::to_string(mesh) + " primitive " + std::to_string(p);
       const tinygltf::Primitive& prim = primitives[p];
@@ -365,17 +367,44 @@ class GeometryCollector {
     return index;
   }
 
+  // Primitives of one mesh that share a POSITION accessor (one primitive per material) share
+  // their vertices, as they do in the file.
   void add_triangles(const tinygltf::Primitive& prim, const Eigen::Matrix4f& world,
                      const std::string& what) {
-    const std::vector<Eigen::Vector3f> p = positions(prim, world, what);
-    const std::vector<std::uint32_t> index = checked_indices(prim, p.size(), what);
     MeshSoup& soup = out_.triangles;
-    const auto first = static_cast<std::uint32_t>(soup.vertex_count());
-    for (const Eigen::Vector3f& q : p) soup.xyz.insert(soup.xyz.end(), {q.x(), q.y(), q.z()});
+    const int accessor = prim.attributes.count("POSITION") ? prim.attributes.at("POSITION") : -1;
+    auto [at, fresh] = first_vertex_.try_emplace(accessor, 0);
+    std::size_t vertices = 0;
+    if (fresh) {
+      const std::vector<Eigen::Vector3f> p = positions(prim, world, what);
+      at->second = static_cast<std::uint32_t>(soup.vertex_count());
+      for (const Eigen::Vector3f& q : p) soup.xyz.insert(soup.xyz.end(), {q.x(), q.y(), q.z()});
+      vertices = p.size();
+    } else {
+      vertices = reader_.count(accessor, what + " POSITION");
+    }
+    const std::uint32_t first = at->second;
+    const std::vector<std::uint32_t> index = checked_indices(prim, vertices, what);
+    label_vertices(prim, first, vertices, index);
     std::vector<std::uint32_t> ids(3);
     for (std::size_t t = 0; t + 2 < index.size(); t += 3) {
       for (int c = 0; c < 3; ++c) ids[static_cast<std::size_t>(c)] = first + index[t + c];
       add_polygon(soup, ids, triangle_number_++);
+    }
+  }
+
+  // A primitive whose material is named after a region (as write_gltf names them) labels the
+  // vertices it uses; the mesh keeps labels only when every vertex got one.
+  void label_vertices(const tinygltf::Primitive& prim, std::uint32_t first, std::size_t vertices,
+                      const std::vector<std::uint32_t>& index) {
+    MeshSoup& soup = out_.triangles;
+    soup.labels.resize(soup.vertex_count(), -1);
+    if (prim.material < 0 || prim.material >= static_cast<int>(model_.materials.size())) return;
+    const std::string& name = model_.materials[static_cast<std::size_t>(prim.material)].name;
+    for (int l = 0; l <= static_cast<int>(RegionLabel::Face); ++l) {
+      if (name != region_label_name(static_cast<RegionLabel>(l))) continue;
+      for (std::uint32_t i : index)
+        if (i < vertices) soup.labels[first + i] = l;
     }
   }
 
@@ -435,6 +464,7 @@ class GeometryCollector {
   AccessorReader reader_;
   GltfGeometry out_;
   std::size_t triangle_number_ = 0;
+  std::map<int, std::uint32_t> first_vertex_;  // POSITION accessor -> its first soup vertex
   std::vector<std::vector<Eigen::Vector3f>> polylines_;
   std::vector<std::uint32_t> points_;
   std::vector<Eigen::Vector3f> colors_;

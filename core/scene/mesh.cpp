@@ -60,4 +60,34 @@ QuietOpenMesh::~QuietOpenMesh() {
   }
 }
 
+std::vector<std::uint8_t> MeshData::face_labels() const {
+  std::vector<std::uint8_t> out;
+  if (!has_labels()) return out;
+  out.reserve(mesh.n_faces());
+  for (auto f : mesh.faces()) {
+    std::uint8_t l[3] = {0, 0, 0};
+    int i = 0;
+    for (auto v : mesh.fv_range(f))
+      if (i < 3) l[i++] = labels[static_cast<std::size_t>(v.idx())];
+    out.push_back((l[1] == l[2] && l[1] != l[0]) ? l[1] : l[0]);
+  }
+  return out;
+}
+
+std::array<float, 3> region_label_color(RegionLabel label) {
+  switch (label) {
+    case RegionLabel::Scalp:
+      return {0.85f, 0.55f, 0.35f};
+    case RegionLabel::Hair:
+      return {0.40f, 0.26f, 0.16f};
+    case RegionLabel::Body:
+      return {0.55f, 0.62f, 0.72f};
+    case RegionLabel::Face:
+      return {0.86f, 0.72f, 0.62f};
+    case RegionLabel::Unlabelled:
+      break;
+  }
+  return {0.7f, 0.7f, 0.7f};
+}
+
 }  // namespace ss

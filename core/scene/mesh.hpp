@@ -35,7 +35,14 @@ struct MeshData {
   void update_normals();
   // Number of vertices carrying the given label.
   std::size_t count_label(RegionLabel label) const;
+  // One label per face (empty without labels): the label two or three of its vertices carry,
+  // else its first vertex's. The exporters' rule for region subsets and primitives.
+  std::vector<std::uint8_t> face_labels() const;
 };
+
+// The display colour of a region (linear RGB in [0, 1]), as resources/shaders/mesh.frag draws
+// it with label colours on; exported as the region's material colour.
+std::array<float, 3> region_label_color(RegionLabel label);
 
 // While one is alive, OpenMesh's own diagnostics (omerr, omlog) are off. Code that builds a mesh
 // and reports a rejected face itself holds one, so that OpenMesh's "PolyMeshT::add_face: complex
