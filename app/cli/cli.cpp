@@ -10,6 +10,7 @@
 #include "app/cli/fit_command.hpp"
 #include "app/cli/groom_command.hpp"
 #include "app/cli/head_command.hpp"
+#include "app/cli/image_regression.hpp"
 #include "app/cli/orient_command.hpp"
 #include "app/cli/scan_command.hpp"
 #include "app/cli/simulate_command.hpp"
@@ -82,7 +83,13 @@ const std::vector<OptionSpec> kSnapshotOptions = {
     {"orbit", "AZ,EL,DIST", "orbit view: azimuth and elevation in degrees, distance in metres"},
     {"size", "WxH", "image size in pixels", "1280x720"},
     {"no-ui", "", "render the viewport alone, without the studio's panels"},
-    {"out", "FILE.png", "output image"}};
+    {"out", "FILE.png", "output image (optional with --compare)"},
+    {"compare", "GOLDEN.png",
+     "compare the picture with GOLDEN: exit 1 when it differs beyond --tolerance, 2 on errors "
+     "(docs/screenshot-regression.md)"},
+    tolerance_option(),
+    diff_option("with --compare: write the diff image there (default on failure: OUT.diff.png "
+                "next to --out)")};
 
 const std::vector<OptionSpec> kDemoOptions = {
     {"out", "DIR", "output folder", "./strand-studio-demo"},
@@ -160,7 +167,8 @@ int metrics(const MetricsCommand& c) {
 
 struct SnapshotCommand {
   SnapshotRequest request;
-  std::filesystem::path out;
+  std::filesystem::path out;               // empty with --compare and no --out
+  std::optional<RegressionOptions> check;  // --compare
 };
 
 CaptureLayerToggles parse_layers(const std::string& list) {
@@ -276,25 +284,83 @@ void parse_snapshot_jobs(const Args& args, SnapshotRequest& request) {
   }
 }
 
+bool same_file(const std::filesystem::path& a, const std::filesystem::path& b) {
+  std::error_code ea, eb;
+  const auto ca = std::filesystem::weakly_canonical(a, ea);
+  const auto cb = std::filesystem::weakly_canonical(b, eb);
+  return !ea && !eb && ca == cb;
+}
+
+// --compare, --tolerance and --diff. Without --diff a failing check leaves its diff next to
+// --out, where a CI job already collects the picture.
+std::optional<RegressionOptions> parse_snapshot_check(const Args& args,
+                                                      const std::filesystem::path& out) {
+  const auto golden = args.get("compare");
+  if (!golden) {
+    if (args.has("tolerance") || args.has("diff"))
+      throw UsageError("--tolerance and --diff need --compare GOLDEN.png");
+    return std::nullopt;
+  }
+  RegressionOptions o;
+  o.golden = *golden;
+  if (auto t = args.get("tolerance")) o.tolerance = parse_tolerance(*t);
+  if (auto d = args.get("diff")) {
+    o.diff = *d;
+  } else if (!out.empty()) {
+    o.diff = std::filesystem::path(out).replace_extension(".diff.png");
+    o.diff_on_failure_only = true;
+  }
+  // Writing --out over the golden would silently accept whatever was rendered.
+  for (const std::filesystem::path& p : {out, o.diff})
+    if (!p.empty() && same_file(p, o.golden))
+      throw UsageError(p.string() + " is the golden given to --compare");
+  return o;
+}
+
 SnapshotCommand parse_snapshot(const Args& args) {
   SnapshotCommand c;
   parse_snapshot_scene(args, c.request);
   parse_snapshot_view(args, c.request);
   parse_snapshot_jobs(args, c.request);
-  const auto out = args.get("out");
-  if (!out) throw UsageError("--out FILE.png is required");
-  c.out = *out;
+  c.out = args.get("out").value_or("");
+  c.check = parse_snapshot_check(args, c.out);
+  if (c.out.empty() && !c.check)
+    throw UsageError("--out FILE.png is required (or --compare GOLDEN.png)");
   return c;
 }
 
-int snapshot(const SnapshotCommand& c) {
-  check_output_path(c.out);
+// Renders the snapshot and writes --out when given.
+Image8 render_to_out(const SnapshotCommand& c) {
+  if (!c.out.empty()) check_output_path(c.out);
   SnapshotTimings t;
-  const Image8 image = render_snapshot(c.request, &t);
-  write_png(c.out, image);
-  std::cout << "wrote " << c.out.string() << " (" << c.request.width << "x" << c.request.height
-            << ", " << static_cast<int>(t.total_ms) << " ms)\n";
-  return 0;
+  Image8 image = render_snapshot(c.request, &t);
+  const std::string size_and_time = std::to_string(c.request.width) + "x" +
+                                    std::to_string(c.request.height) + ", " +
+                                    std::to_string(static_cast<int>(t.total_ms)) + " ms";
+  if (c.out.empty()) {
+    std::cout << "rendered " << size_and_time << "\n";
+  } else {
+    write_png(c.out, image);
+    std::cout << "wrote " << c.out.string() << " (" << size_and_time << ")\n";
+  }
+  return image;
+}
+
+// The golden is read and its size checked before rendering, so a wrong path fails at once.
+int snapshot_and_check(const SnapshotCommand& c) {
+  const RegressionOptions& o = *c.check;
+  if (!o.diff.empty()) check_output_path(o.diff);
+  const Image8 golden = read_png8(o.golden);
+  require_golden_size(golden, o.golden, c.request.width, c.request.height);
+  return report_regression(render_to_out(c), golden, o);
+}
+
+int snapshot(const SnapshotCommand& c) {
+  if (!c.check) {
+    render_to_out(c);
+    return 0;
+  }
+  return failures_as_check_failed([&] { return snapshot_and_check(c); });
 }
 
 struct DemoCommand {
@@ -384,7 +450,8 @@ const std::vector<Subcommand>& subcommands() {
           "snapshot", "render what the studio shows to a PNG, headless (OSMesa)",
           "strand-studio snapshot (--project P | --demo STYLE | --capture DIR | --scan DIR) "
           "[--import FILE]... "
-          "--workspace NAME (--camera N | --orbit AZ,EL,DIST) --size WxH [--no-ui] --out FILE.png",
+          "--workspace NAME (--camera N | --orbit AZ,EL,DIST) --size WxH [--no-ui] --out FILE.png "
+          "[--compare GOLDEN.png [--tolerance PIXEL[,AREA%]] [--diff OUT.png]]",
           kSnapshotOptions, 0, parse_snapshot, snapshot),
       make_subcommand<DemoCommand>(
           "demo", "write snapshots of every workspace of the demo and a timing report, headless",

@@ -1,5 +1,6 @@
 #include "app/cli/compare_command.hpp"
 
+#include "app/cli/image_regression.hpp"
 #include "core/io/atomic_file.hpp"
 #include "core/io/file_error.hpp"
 #include "core/io/image_file.hpp"
@@ -62,7 +63,21 @@ struct CompareCommand {
   std::string a, b;
   std::optional<std::string> mask, json;
   ImageChannels channels = ImageChannels::PerChannel;
+  std::optional<RegressionOptions> check;  // --tolerance: B checked against A as its golden
+  std::optional<std::string> diff;
 };
+
+// --tolerance turns the exit status into the check's; --diff alone only writes the picture.
+void parse_compare_check(const Args& args, CompareCommand& c) {
+  c.diff = args.get("diff");
+  if (auto t = args.get("tolerance")) {
+    c.check = RegressionOptions{c.a, parse_tolerance(*t), c.diff.value_or(""), false};
+  }
+  if ((c.check || c.diff) && (c.mask || c.channels == ImageChannels::Luminance))
+    throw UsageError(
+        "--tolerance and --diff check every pixel on R, G, B and alpha; they do not "
+        "combine with --mask or --luminance");
+}
 
 CompareCommand parse_compare(const Args& args) {
   CompareCommand c;
@@ -77,6 +92,7 @@ CompareCommand parse_compare(const Args& args) {
     throw UsageError("--mask: " + *c.mask + " is not an image file name");
   c.json = args.get("json");
   if (args.has("luminance")) c.channels = ImageChannels::Luminance;
+  parse_compare_check(args, c);
   return c;
 }
 
@@ -96,7 +112,15 @@ nlohmann::json compare_json(const CompareCommand& c, const Image8& ia, const Ima
   return j;
 }
 
-int compare(const CompareCommand& c) {
+// --tolerance or --diff without it: the verdict line and the diff image.
+int check_b_against_a(const CompareCommand& c, const Image8& ia, const Image8& ib) {
+  if (c.check) return report_regression(ib, ia, *c.check);
+  RegressionOptions picture_only{c.a, kDefaultRegressionTolerance, *c.diff, false};
+  report_regression(ib, ia, picture_only);
+  return 0;
+}
+
+int compare_quality(const CompareCommand& c) {
   const Image8 ia = read_image(c.a);
   const Image8 ib = read_image(c.b);
   Image8 mask;
@@ -115,7 +139,12 @@ int compare(const CompareCommand& c) {
   std::cout << line << "(" << ia.width << "x" << ia.height << ", " << q.pixels
             << " pixels compared on " << what << ")\n";
   if (c.json) write_file_atomic(*c.json, compare_json(c, ia, q, what).dump(2) + "\n");
-  return 0;
+  return c.check || c.diff ? check_b_against_a(c, ia, ib) : 0;
+}
+
+int compare(const CompareCommand& c) {
+  if (!c.check) return compare_quality(c);
+  return failures_as_check_failed([&] { return compare_quality(c); });
 }
 
 }  // namespace
@@ -125,7 +154,10 @@ const Subcommand& compare_subcommand() {
       "compare", kCompareSummary, kCompareUsage,
       {{"mask", "M", "compare only where the mask (same size, any image format) is above 127"},
        {"luminance", "", "compare luminance (0.2989 R + 0.5870 G + 0.1140 B) instead of R, G, B"},
-       {"json", "FILE", "also write the figures as JSON"}},
+       {"json", "FILE", "also write the figures as JSON"},
+       tolerance_option(),
+       diff_option("write the diff image: pixels of B beyond the --tolerance PIXEL in red over "
+                   "a dim copy of A")},
       2, parse_compare, compare);
   return command;
 }

@@ -20,6 +20,9 @@ int run_subcommand(const Subcommand& command, const std::vector<std::string>& wo
   } catch (const UsageError& e) {
     std::cerr << "strand-studio " << command.name << ": " << e.what() << " (see --help)\n";
     return 2;
+  } catch (const CommandFailure& e) {
+    std::cerr << "strand-studio " << command.name << ": " << e.what() << "\n";
+    return e.exit_code();
   } catch (const std::exception& e) {
     std::cerr << "strand-studio " << command.name << ": " << e.what() << "\n";
     return 1;

@@ -11,6 +11,18 @@
 
 namespace ss::cli {
 
+// A failure with its own exit code. A regression check keeps 1 for "the pictures differ" and
+// reports every failure (an unreadable golden, sizes that differ, a render that failed) as 2.
+class CommandFailure : public std::runtime_error {
+ public:
+  CommandFailure(int exit_code, const std::string& message)
+      : std::runtime_error(message), exit_code_(exit_code) {}
+  int exit_code() const { return exit_code_; }
+
+ private:
+  int exit_code_;
+};
+
 struct Subcommand {
   std::string name, summary, usage;
   std::vector<OptionSpec> options;  // --help is appended by make_subcommand
@@ -43,7 +55,8 @@ std::string subcommand_help(const Subcommand& command);
 
 // Runs `command` on its words (without the program and subcommand names). --help prints
 // subcommand_help and returns 0; a usage error prints "strand-studio NAME: MESSAGE (see --help)"
-// and returns 2; any other error prints "strand-studio NAME: MESSAGE" and returns 1.
+// and returns 2; any other error prints "strand-studio NAME: MESSAGE" and returns 1, or the
+// exit code of a CommandFailure.
 int run_subcommand(const Subcommand& command, const std::vector<std::string>& words);
 
 }  // namespace ss::cli

@@ -43,10 +43,22 @@ bool update_requested() {
   return v && *v && std::string(v) != "0";
 }
 
+std::string size_text(const Image8& image) {
+  return std::to_string(image.width) + "x" + std::to_string(image.height);
+}
+
+// Three decimals, so that thresholds such as 0.01 % of a small picture still read apart.
 std::string percent(double fraction) {
   char text[32];
-  std::snprintf(text, sizeof(text), "%.3f%%", 100.0 * fraction);
+  std::snprintf(text, sizeof(text), "%.3f %%", 100.0 * fraction);
   return text;
+}
+
+std::string verdict_text(const ImageDiff& d, const ImageTolerance& t, bool passed) {
+  return std::string(passed ? "matches: " : "differs: ") + percent(d.differing_fraction) +
+         " of pixels beyond " + std::to_string(t.pixel) + "/255 (" +
+         std::to_string(d.differing_pixels) + " pixels; allowed " + percent(t.area) +
+         "), max difference " + std::to_string(d.max_channel_difference);
 }
 
 }  // namespace
@@ -90,6 +102,19 @@ ImageDiff compare_images(const Image8& actual, const Image8& expected, int chann
   return result;
 }
 
+ImageCheck check_images(const Image8& actual, const Image8& expected,
+                        const ImageTolerance& tolerance) {
+  ImageCheck check;
+  check.diff = compare_images(actual, expected, tolerance.pixel);
+  if (!check.diff.same_size) {
+    check.summary = "differs: size " + size_text(actual) + ", expected " + size_text(expected);
+    return check;
+  }
+  check.passed = check.diff.differing_fraction <= tolerance.area;
+  check.summary = verdict_text(check.diff, tolerance, check.passed);
+  return check;
+}
+
 std::string check_against_golden(const Image8& actual, const fs::path& golden,
                                  const fs::path& out_dir, const std::string& name,
                                  int channel_tolerance, double max_fraction) {
@@ -110,19 +135,10 @@ std::string check_against_golden(const Image8& actual, const fs::path& golden,
     }
   }
 
-  std::optional<ImageDiff> diff;
+  std::optional<ImageCheck> check;
   if (expected) {
-    diff = compare_images(actual, *expected, channel_tolerance);
-    if (!diff->same_size) {
-      problem = "size " + std::to_string(actual.width) + "x" + std::to_string(actual.height) +
-                " differs from the golden's " + std::to_string(expected->width) + "x" +
-                std::to_string(expected->height);
-    } else if (diff->differing_fraction > max_fraction) {
-      problem =
-          std::to_string(diff->differing_pixels) + " pixels (" + percent(diff->differing_fraction) +
-          ") differ by more than " + std::to_string(channel_tolerance) + " (max difference " +
-          std::to_string(diff->max_channel_difference) + "), allowed " + percent(max_fraction);
-    }
+    check = check_images(actual, *expected, {channel_tolerance, max_fraction});
+    if (!check->passed) problem = check->summary;
   }
 
   if (problem.empty()) {
@@ -144,8 +160,8 @@ std::string check_against_golden(const Image8& actual, const fs::path& golden,
     if (expected) {
       write_png(expected_path, *expected);
       written += ", " + expected_path.string();
-      if (diff->diff.width > 0 && diff->diff.height > 0) {
-        write_png(diff_path, diff->diff);
+      if (check->diff.diff.width > 0 && check->diff.diff.height > 0) {
+        write_png(diff_path, check->diff.diff);
         written += ", " + diff_path.string();
       }
     }

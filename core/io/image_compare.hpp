@@ -23,6 +23,28 @@ struct ImageDiff {
 // one of the images count as differing.
 ImageDiff compare_images(const Image8& actual, const Image8& expected, int channel_tolerance = 8);
 
+// How far a picture may drift from its golden: a pixel differs when one of its channels differs
+// by more than `pixel` (0-255), and the pictures agree while at most `area` (a fraction, 0-1) of
+// the pixels differ.
+struct ImageTolerance {
+  int pixel = 8;
+  double area = 0.003;
+};
+
+struct ImageCheck {
+  ImageDiff diff;
+  bool passed = false;  // same size and within the tolerance
+  // One line with the thresholds and the measured values, e.g. "differs: 0.840 % of pixels
+  // beyond 24/255 (550 pixels; allowed 0.100 %), max difference 255"; "matches: ..." when it
+  // passed, "differs: size 31x32, expected 32x32" when the sizes differ.
+  std::string summary;
+};
+
+// compare_images under `tolerance`, with the verdict: the one check behind the golden tests,
+// `strand-studio snapshot --compare` and `strand-studio compare --tolerance`.
+ImageCheck check_images(const Image8& actual, const Image8& expected,
+                        const ImageTolerance& tolerance);
+
 // Compares `actual` with the golden PNG. When more than `max_fraction` of the pixels differ, the
 // sizes differ, or the golden is missing or unreadable, writes <out_dir>/<name>.actual.png,
 // .expected.png (when the golden could be read) and .diff.png (when both exist) and returns a
