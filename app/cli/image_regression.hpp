@@ -15,10 +15,12 @@ namespace ss::cli {
 inline constexpr int kImagesDiffer = 1;
 inline constexpr int kCheckFailed = 2;
 
-// llvmpipe renders the same snapshot bit for bit on one machine; 24/255 absorbs the anti-aliasing
-// and rounding drift between Mesa versions and CPUs, and 0.01 % is small enough that one strand
-// moved by 2 px fails even at 1280x720 (it changes about twice its length in pixels).
-inline constexpr ImageTolerance kDefaultRegressionTolerance{24, 0.0001};
+// llvmpipe renders the same snapshot bit for bit run after run (and for any LP_NUM_THREADS), so
+// the defaults need not absorb noise; they are set to catch small changes: 8/255 is the golden
+// tests' channel threshold, well under the 26-35 levels a brown strand stands out by from the
+// default background, and 0.01 % is small enough that one 1-px strand moved by 2 px fails once it
+// is 50 px long at 1280x720 (a move changes about twice the strand's length in pixels).
+inline constexpr ImageTolerance kDefaultRegressionTolerance{8, 0.0001};
 
 // The --tolerance and --diff options, declared once for both subcommands' tables.
 OptionSpec tolerance_option();
