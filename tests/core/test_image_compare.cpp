@@ -114,6 +114,27 @@ TEST(ImageCompare, DifferentSizesCompareOverTheUnion) {
   EXPECT_EQ(compare_images(Image8{}, big).differing_pixels, 80u);
 }
 
+TEST(ImageCompare, CheckPassesUpToTheAreaAndSaysWhatItMeasured) {
+  const Image8 expected = gradient(10, 10, 3);
+  Image8 actual = expected;
+  add_to(actual, 1, 1, 0, 30);
+  add_to(actual, 2, 2, 2, 9);
+  // Two of 100 pixels beyond 8: exactly at a 2 % area, which still passes.
+  ImageCheck c = check_images(actual, expected, {8, 0.02});
+  EXPECT_TRUE(c.passed);
+  EXPECT_EQ(
+      c.summary,
+      "matches: 2.000 % of pixels beyond 8/255 (2 pixels; allowed 2.000 %), max difference 30");
+  c = check_images(actual, expected, {8, 0.01});
+  EXPECT_FALSE(c.passed);
+  EXPECT_EQ(c.summary.rfind("differs: 2.000 % of pixels beyond 8/255", 0), 0u) << c.summary;
+  EXPECT_EQ(c.diff.diff.pixels, compare_images(actual, expected, 8).diff.pixels);
+  EXPECT_TRUE(check_images(actual, expected, {9, 0.01}).passed);
+  c = check_images(gradient(9, 10, 3), expected, {255, 1.0});
+  EXPECT_FALSE(c.passed);
+  EXPECT_EQ(c.summary, "differs: size 9x10, expected 10x10");
+}
+
 TEST(ImageCompare, GoldenMismatchWritesActualExpectedAndDiff) {
   NoGoldenUpdate guard;
   const fs::path dir = test::fresh_output_dir("image_compare", "mismatch");
