@@ -44,3 +44,34 @@ foreach(name test_poisson_client test_scan_pipeline)
       SS_POISSON_HELPER="$<TARGET_FILE:strand-studio-poisson>")
   endif()
 endforeach()
+
+# ---- Reader checks (tests/readers, docs/readers.md): exported files opened by the Khronos glTF
+# validator and by Blender. They skip (exit 77) when the tool is missing; `run.sh test` installs
+# both (packaging/test-packages.txt, npm into ${CMAKE_BINARY_DIR}/tools). ----
+add_executable(readers_gltf_writer readers/gltf_writer.cpp)
+target_include_directories(readers_gltf_writer PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(readers_gltf_writer PRIVATE ss_core)
+
+set(SS_READERS_ENVIRONMENT
+    "SS_STUDIO=$<TARGET_FILE:strand-studio>"
+    "SS_GLTF_WRITER=$<TARGET_FILE:readers_gltf_writer>"
+    "SS_TEST_OUTPUT_DIR=${SS_TEST_OUTPUT_DIR}"
+    "SS_TOOLS_DIR=${CMAKE_BINARY_DIR}/tools")
+# glTF files the C++ suite writes through write_gltf and leaves in SS_TEST_OUTPUT_DIR: the
+# validator also reads these, after the tests that write them when both run.
+file(STRINGS readers/suite_gltf_files.txt SS_SUITE_GLTF_LINES REGEX "^[^#]")
+set(SS_SUITE_GLTF_WRITERS "")
+foreach(line ${SS_SUITE_GLTF_LINES})
+  string(REGEX REPLACE "^[^ ]+ +" "" writer "${line}")
+  list(APPEND SS_SUITE_GLTF_WRITERS "${writer}")
+endforeach()
+list(REMOVE_DUPLICATES SS_SUITE_GLTF_WRITERS)
+
+add_test(NAME gltf_validator
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/readers/gltf_validator.sh)
+add_test(NAME blender_import
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/readers/blender_import.sh)
+set_tests_properties(gltf_validator blender_import PROPERTIES
+                     SKIP_RETURN_CODE 77 TIMEOUT 600 LABELS readers
+                     ENVIRONMENT "${SS_READERS_ENVIRONMENT}")
+set_tests_properties(gltf_validator PROPERTIES DEPENDS "${SS_SUITE_GLTF_WRITERS}")
