@@ -109,7 +109,9 @@ write_exports() {  # DIR [READER]: READER blender leaves out the demo's million 
   fi
 
   # glTF through the studio's writer (File ▸ Export, Animate ▸ Export) without the command line.
-  if run_writer "$SS_GLTF_WRITER" "$dir/writer"; then
+  local small=()
+  [ "$reader" = blender ] && small=(--small)
+  if run_writer "$SS_GLTF_WRITER" "$dir/writer" "${small[@]}"; then
     local f
     [ "$reader" = blender ] || add_file writer/demo_straight.glb studio sidecar
     [ "$reader" = blender ] || add_file writer/demo_straight.gltf studio sidecar

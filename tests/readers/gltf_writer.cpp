@@ -1,11 +1,12 @@
 // Writes glTF files through the studio's own writer (write_gltf, the code behind File ▸ Export and
 // the Animate workspace's export) for the reader checks in tests/readers, and a JSON sidecar with
 // what the studio put in each file, in studio world coordinates (metres, y up):
-//   readers_gltf_writer OUT_DIR
+//   readers_gltf_writer OUT_DIR [--small]
 // Files: demo_straight.glb / .gltf (the demo scene: head, hair, guides, cameras),
 // demo_straight_guides.glb (without the hair) and demo_straight_guides_blender.glb (the same with
 // the Blender preset: glTF stays metres / y up, the asset's extras record the preset),
 // tetra_hair.glb (a small mesh and two strands) and tetra_animated.glb (a baked animation).
+// --small leaves out demo_straight.glb / .gltf (10000 fibres, a million points).
 #include "core/io/gltf_export.hpp"
 #include "core/synthetic/demo_scene.hpp"
 #include "support/tetra_scene.hpp"
@@ -16,6 +17,7 @@
 #include <filesystem>
 #include <fstream>
 #include <iostream>
+#include <string>
 
 namespace fs = std::filesystem;
 using nlohmann::json;
@@ -54,7 +56,7 @@ json describe(const Scene& scene, const GltfExportOptions& options) {
   return sets;
 }
 
-int run(const fs::path& dir) {
+int run(const fs::path& dir, bool small) {
   fs::create_directories(dir);
   json sidecar = json::object();
   auto write = [&](const std::string& name, const Scene& scene, const GltfExportOptions& options,
@@ -69,8 +71,10 @@ int run(const fs::path& dir) {
 
   Scene demo;
   synthetic::build_demo_scene(demo, synthetic::HairPreset::Straight, 1);
-  write("demo_straight.glb", demo, {}, nullptr);
-  write("demo_straight.gltf", demo, {}, nullptr);
+  if (!small) {
+    write("demo_straight.glb", demo, {}, nullptr);
+    write("demo_straight.gltf", demo, {}, nullptr);
+  }
   // The demo without its 10000 fibres (a million points), for readers that are slow on them.
   GltfExportOptions guides;
   guides.nodes = {"Head", "Guides", "Cameras"};
@@ -106,12 +110,13 @@ int run(const fs::path& dir) {
 }  // namespace ss
 
 int main(int argc, char** argv) {
-  if (argc != 2) {
-    std::cerr << "usage: readers_gltf_writer OUT_DIR\n";
+  const bool small = argc == 3 && std::string(argv[2]) == "--small";
+  if (argc != 2 && !small) {
+    std::cerr << "usage: readers_gltf_writer OUT_DIR [--small]\n";
     return 2;
   }
   try {
-    return ss::run(argv[1]);
+    return ss::run(argv[1], small);
   } catch (const std::exception& e) {
     std::cerr << "readers_gltf_writer: " << e.what() << "\n";
     return 1;
