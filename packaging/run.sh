@@ -11,15 +11,18 @@ mode="${1:-demo}"
 [ $# -gt 0 ] && shift
 build_dir="${SS_BUILD_DIR:-build}"
 
+# Installs what the list file ($1) names and is missing. A line is a package, optionally followed
+# by a command that also counts as the package being present.
 install_missing_packages() {
-  local missing=()
-  while read -r pkg; do
+  local missing=() pkg cmd
+  while read -r pkg cmd; do
     [ -z "$pkg" ] && continue
     case "$pkg" in \#*) continue ;; esac
+    [ -n "$cmd" ] && command -v "$cmd" >/dev/null 2>&1 && continue
     if ! dpkg-query -W -f='${Status}' "$pkg" 2>/dev/null | grep -q "install ok installed"; then
       missing+=("$pkg")
     fi
-  done < packaging/debian-packages.txt
+  done < "$1"
   [ ${#missing[@]} -eq 0 ] && return 0
   echo "strand-studio setup: installing ${missing[*]}"
   local sudo=()
@@ -28,12 +31,38 @@ install_missing_packages() {
       sudo=(sudo)
     else
       echo "strand-studio setup: these Debian packages are missing and I am not root: ${missing[*]}" >&2
-      exit 1
+      return 1
     fi
   fi
   export DEBIAN_FRONTEND=noninteractive
-  "${sudo[@]}" apt-get update -q
-  "${sudo[@]}" apt-get install -y -q --no-install-recommends "${missing[@]}"
+  "${sudo[@]}" apt-get update -q &&
+    "${sudo[@]}" apt-get install -y -q --no-install-recommends "${missing[@]}"
+}
+
+# Test-only tools for the reader checks (tests/readers, docs/readers.md): Blender, numpy and node
+# from Debian, the Khronos glTF validator from npm into the build's tools folder. Nothing here
+# fails the set-up: without a tool its test is skipped and says why.
+gltf_validator_version=2.0.0-dev.3.10
+install_test_tools() {
+  install_missing_packages packaging/test-packages.txt ||
+    echo "strand-studio setup: could not install packaging/test-packages.txt; the reader tests will skip" >&2
+  local tools="$build_dir/tools"
+  if [ -f "$tools/node_modules/gltf-validator/package.json" ] &&
+     grep -q "\"version\": \"$gltf_validator_version\"" "$tools/node_modules/gltf-validator/package.json"; then
+    return 0
+  fi
+  if ! command -v npm >/dev/null 2>&1; then
+    echo "strand-studio setup: no npm; gltf_validator will skip" >&2
+    return 0
+  fi
+  mkdir -p "$tools"
+  if ! npm install --prefix "$tools" --no-audit --no-fund --no-save --loglevel=error \
+         --fetch-retries=1 --fetch-timeout=60000 \
+         "gltf-validator@$gltf_validator_version" >/dev/null 2>"$tools/npm-install.log"; then
+    echo "strand-studio setup: npm could not install gltf-validator@$gltf_validator_version" \
+         "($tools/npm-install.log); gltf_validator will skip" >&2
+  fi
+  return 0
 }
 
 build() {
@@ -41,7 +70,8 @@ build() {
   cmake --build "$build_dir" -j "$(nproc)"
 }
 
-install_missing_packages
+install_missing_packages packaging/debian-packages.txt || exit 1
+[ "$mode" = test ] && install_test_tools
 build
 case "$mode" in
   demo)
