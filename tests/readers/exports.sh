@@ -96,14 +96,20 @@ write_exports() {  # DIR [READER]: READER blender leaves out the demo's million 
       add_file groom.glb studio -
   fi
   if "$SS_STUDIO" export --help >/dev/null 2>&1; then
+    # Blender gets the demo without its million hair points (its importer takes minutes on them).
+    local nodes=()
+    [ "$reader" = blender ] && nodes=(--nodes Head,Guides,Cameras)
     for ext in glb gltf; do
-      run_writer "$SS_STUDIO" export --demo wavy --out "$dir/export_wavy.$ext" &&
+      run_writer "$SS_STUDIO" export --demo wavy "${nodes[@]}" --out "$dir/export_wavy.$ext" &&
         add_file "export_wavy.$ext" studio -
     done
-    run_writer "$SS_STUDIO" export --demo wavy --nodes Hair --out "$dir/export_wavy_hair.glb" &&
-      add_file export_wavy_hair.glb studio -
+    if [ "$reader" != blender ]; then
+      run_writer "$SS_STUDIO" export --demo wavy --nodes Hair --out "$dir/export_wavy_hair.glb" &&
+        add_file export_wavy_hair.glb studio -
+    fi
     for preset in blender unreal maya houdini; do
-      run_writer "$SS_STUDIO" export --demo wavy --preset "$preset" --out "$dir/export_wavy_$preset.glb" &&
+      run_writer "$SS_STUDIO" export --demo wavy "${nodes[@]}" --preset "$preset" \
+        --out "$dir/export_wavy_$preset.glb" &&
         add_file "export_wavy_$preset.glb" studio -  # glTF stays metres / y up under every preset
     done
   fi
