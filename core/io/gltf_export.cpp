@@ -62,6 +62,19 @@ class BufferWriter {
     return static_cast<int>(model_.accessors.size() - 1);
   }
 
+  // One float per vertex, as an application-specific vertex attribute ("_REGION").
+  int vertex_scalars(const std::vector<float>& values) {
+    const int view =
+        add_view(values.data(), values.size() * sizeof(float), TINYGLTF_TARGET_ARRAY_BUFFER);
+    tinygltf::Accessor a;
+    a.bufferView = view;
+    a.componentType = TINYGLTF_COMPONENT_TYPE_FLOAT;
+    a.type = TINYGLTF_TYPE_SCALAR;
+    a.count = values.size();
+    model_.accessors.push_back(a);
+    return static_cast<int>(model_.accessors.size() - 1);
+  }
+
   int indices(const std::vector<std::uint32_t>& index) {
     const int view = add_view(index.data(), index.size() * sizeof(std::uint32_t),
                               TINYGLTF_TARGET_ELEMENT_ARRAY_BUFFER);
@@ -214,11 +227,17 @@ void add_mesh(tinygltf::Model& model, BufferWriter& buffers, const std::string& 
   tinygltf::Mesh mesh;
   mesh.name = name;
   const int position = buffers.vec3(xyz, true), normal = buffers.vec3(normals, false);
+  // The labels per vertex as well, so that a vertex between regions reads back as it was.
+  const int region =
+      data.has_labels()
+          ? buffers.vertex_scalars(std::vector<float>(data.labels.begin(), data.labels.end()))
+          : -1;
   for (const auto& [label, faces] : region_triangles(data, index)) {
     tinygltf::Primitive p;
     p.mode = TINYGLTF_MODE_TRIANGLES;
     p.attributes["POSITION"] = position;
     p.attributes["NORMAL"] = normal;
+    if (region >= 0) p.attributes["_REGION"] = region;
     p.indices = buffers.indices(faces);
     if (label >= 0) p.material = region_material(model, static_cast<RegionLabel>(label));
     mesh.primitives.push_back(p);

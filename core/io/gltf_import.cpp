@@ -385,7 +385,7 @@ class GeometryCollector {
     }
     const std::uint32_t first = at->second;
     const std::vector<std::uint32_t> index = checked_indices(prim, vertices, what);
-    label_vertices(prim, first, vertices, index);
+    label_vertices(prim, first, vertices, index, what);
     std::vector<std::uint32_t> ids(3);
     for (std::size_t t = 0; t + 2 < index.size(); t += 3) {
       for (int c = 0; c < 3; ++c) ids[static_cast<std::size_t>(c)] = first + index[t + c];
@@ -393,19 +393,33 @@ class GeometryCollector {
     }
   }
 
-  // A primitive whose material is named after a region (as write_gltf names them) labels the
-  // vertices it uses; the mesh keeps labels only when every vertex got one.
+  // Region labels of the vertices a primitive uses: its "_REGION" attribute (per vertex, as
+  // write_gltf writes it), else its material's name when that names a region (first primitive
+  // wins at shared vertices). The mesh keeps labels only when every vertex got one.
   void label_vertices(const tinygltf::Primitive& prim, std::uint32_t first, std::size_t vertices,
-                      const std::vector<std::uint32_t>& index) {
+                      const std::vector<std::uint32_t>& index, const std::string& what) {
     MeshSoup& soup = out_.triangles;
     soup.labels.resize(soup.vertex_count(), -1);
+    if (const auto it = prim.attributes.find("_REGION"); it != prim.attributes.end()) {
+      const std::vector<float> l = reader_.floats(it->second, 1, what + " _REGION");
+      if (l.size() != vertices) fail_labels(what, "_REGION has a value per vertex missing");
+      for (std::size_t v = 0; v < vertices; ++v) {
+        if (!(l[v] >= 0.f && l[v] <= 255.f)) fail_labels(what, "_REGION value outside 0..255");
+        soup.labels[first + v] = std::lround(l[v]);
+      }
+      return;
+    }
     if (prim.material < 0 || prim.material >= static_cast<int>(model_.materials.size())) return;
     const std::string& name = model_.materials[static_cast<std::size_t>(prim.material)].name;
     for (int l = 0; l <= static_cast<int>(RegionLabel::Face); ++l) {
       if (name != region_label_name(static_cast<RegionLabel>(l))) continue;
       for (std::uint32_t i : index)
-        if (i < vertices) soup.labels[first + i] = l;
+        if (i < vertices && soup.labels[first + i] < 0) soup.labels[first + i] = l;
     }
+  }
+
+  [[noreturn]] void fail_labels(const std::string& what, const std::string& problem) const {
+    throw FileError(path_, what + ": " + problem);
   }
 
   void add_lines(const tinygltf::Primitive& prim, const Eigen::Matrix4f& world, bool strip,

@@ -2,6 +2,7 @@
 // preset's axes (PLY, .hair info), the node filter and the errors that name the file.
 #include "core/io/file_error.hpp"
 #include "core/io/hair_file.hpp"
+#include "core/io/mesh_file.hpp"
 #include "core/io/scene_export.hpp"
 #include "core/io/strand_file.hpp"
 #include "core/io/strand_ply.hpp"
@@ -12,6 +13,7 @@
 #include <tiny_gltf.h>
 
 #include <filesystem>
+#include <set>
 
 namespace fs = std::filesystem;
 
@@ -131,6 +133,52 @@ TEST(SceneExport, ErrorsNameTheFile) {
   EXPECT_TRUE(is_scene_export_file("a.GLB"));
   EXPECT_TRUE(is_scene_export_file("a.usda"));
   EXPECT_FALSE(is_scene_export_file("a.hair"));
+}
+
+TEST(SceneExport, LabelledMeshesBecomeOnePrimitivePerRegionAndComeBackLabelled) {
+  Scene scene = test::tetra_and_hair_scene();
+  const NodeId tetra = scene.order().front();
+  auto labelled = std::make_shared<MeshData>(*scene.find(tetra)->as<MeshData>());
+  // Vertex 3 alone is face; faces 1, 2, 3 touch it once each (two scalp vertices: scalp).
+  labelled->labels = {1, 1, 1, 4};
+  scene.set_payload(tetra, std::shared_ptr<const MeshData>(labelled));
+  EXPECT_EQ(labelled->face_labels(), (std::vector<std::uint8_t>{1, 1, 1, 1}));
+  labelled->labels = {1, 4, 1, 4};  // faces with two face vertices are face
+  EXPECT_EQ(labelled->face_labels(), (std::vector<std::uint8_t>{1, 4, 1, 4}));
+  const fs::path path = test::output_dir("scene_export") / "labelled.glb";
+  SceneExportOptions options;
+  options.nodes = {"Tetra"};
+  export_scene(path, scene, options);
+  const tinygltf::Model model = read_glb(path);
+  ASSERT_EQ(model.meshes.size(), 1u);
+  ASSERT_EQ(model.meshes[0].primitives.size(), 2u);
+  std::set<std::string> materials;
+  for (const auto& m : model.materials) materials.insert(m.name);
+  EXPECT_EQ(materials, (std::set<std::string>{"scalp", "face"}));
+  const MeshData back = read_mesh_file(path);
+  EXPECT_EQ(back.mesh.n_vertices(), 4u);  // the primitives share their vertices
+  EXPECT_EQ(back.mesh.n_faces(), 4u);
+  EXPECT_EQ(back.labels, labelled->labels);
+}
+
+TEST(SceneExport, NamesKeepQuotesAndNonAsciiAndEmptySetsAreSaid) {
+  Scene scene;
+  const std::string name = "Fringe \"left\" – Ænne";
+  scene.add(name, std::make_shared<const StrandSetData>(one_strand()));
+  scene.add("Empty", std::make_shared<const StrandSetData>());
+  StrandSetData dots = StrandSetData::from_polylines({{{0, 1, 0}}, {{0, 1, 0.1f}, {0, 0.9f, 0}}});
+  scene.add("Dots", std::make_shared<const StrandSetData>(dots));
+  const fs::path path = test::output_dir("scene_export") / "names.gltf";
+  const ExportSummary s = export_scene(path, scene, {});
+  EXPECT_EQ(s.strand_sets, 2u);
+  ASSERT_EQ(s.notes.size(), 2u);
+  EXPECT_EQ(s.notes[0], "strand set 'Empty' is empty: left out");
+  EXPECT_EQ(s.notes[1], "strand set 'Dots': 1 strands of one point have no segment: left out");
+  tinygltf::Model model;
+  tinygltf::TinyGLTF loader;
+  std::string err, warn;
+  ASSERT_TRUE(loader.LoadASCIIFromFile(&model, &err, &warn, path.string())) << err;
+  EXPECT_EQ(model.nodes[0].name, name);
 }
 
 }  // namespace
