@@ -180,82 +180,103 @@ std::size_t remove_stale_temporaries(const fs::path& dir, const std::string& tar
   return removed;
 }
 
-void write_file_atomic(const fs::path& requested, const std::function<void(std::ostream&)>& write) {
-  fs::path path = requested;
-  std::error_code ec;
-  if (fs::is_symlink(path, ec)) {
-    fs::path resolved = fs::canonical(path, ec);
-    if (!ec) path = resolved;
-  }
-  if (path.filename().empty()) throw FileError(requested, "not a file path");
-  const fs::path dir = path.has_parent_path() ? path.parent_path() : fs::path(".");
-  const std::string name = path.filename().string();
+struct AtomicFile::State {
+  fs::path requested, path, dir, temp;
+  int fd = -1;
+  bool committed = false;
+  std::unique_ptr<FdStreamBuf> buffer;
+  std::unique_ptr<std::ostream> stream;
 
-  remove_stale_temporaries(dir, name);
+  // Closes and removes the temporary, then reports `message` for the requested path.
+  [[noreturn]] void fail(const std::string& message) {
+    discard();
+    throw FileError(requested, message);
+  }
+  void discard() {
+    if (fd >= 0) ::close(fd);
+    fd = -1;
+    if (!committed && !temp.empty()) ::unlink(temp.c_str());
+  }
+};
+
+AtomicFile::AtomicFile(const fs::path& requested) : state_(std::make_unique<State>()) {
+  State& s = *state_;
+  s.requested = requested;
+  s.path = requested;
+  std::error_code ec;
+  if (fs::is_symlink(s.path, ec)) {
+    fs::path resolved = fs::canonical(s.path, ec);
+    if (!ec) s.path = resolved;
+  }
+  if (s.path.filename().empty()) throw FileError(requested, "not a file path");
+  s.dir = s.path.has_parent_path() ? s.path.parent_path() : fs::path(".");
+  const std::string name = s.path.filename().string();
+
+  remove_stale_temporaries(s.dir, name);
 
   const std::string prefix = temporary_prefix(name) + std::to_string(::getpid()) + "-";
   fs::path temp;
-  int fd = -1;
-  for (int attempt = 0; attempt < 100 && fd < 0; ++attempt) {
-    temp = dir / (prefix + random_suffix());
-    fd = ::open(temp.c_str(), O_WRONLY | O_CREAT | O_EXCL | O_CLOEXEC, 0666);
-    if (fd < 0 && errno != EEXIST)
-      throw FileError(requested, "cannot create a temporary file in " + dir.string() + ": " +
+  for (int attempt = 0; attempt < 100 && s.fd < 0; ++attempt) {
+    temp = s.dir / (prefix + random_suffix());
+    s.fd = ::open(temp.c_str(), O_WRONLY | O_CREAT | O_EXCL | O_CLOEXEC, 0666);
+    if (s.fd < 0 && errno != EEXIST)
+      throw FileError(requested, "cannot create a temporary file in " + s.dir.string() + ": " +
                                      errno_text(errno));
   }
-  if (fd < 0)
-    throw FileError(requested, "cannot create a unique temporary file in " + dir.string());
+  if (s.fd < 0)
+    throw FileError(requested, "cannot create a unique temporary file in " + s.dir.string());
+  s.temp = temp;
 
   struct stat target_stat;
-  if (::stat(path.c_str(), &target_stat) == 0 && S_ISREG(target_stat.st_mode))
-    (void)::fchmod(fd, target_stat.st_mode & 07777);
+  if (::stat(s.path.c_str(), &target_stat) == 0 && S_ISREG(target_stat.st_mode))
+    (void)::fchmod(s.fd, target_stat.st_mode & 07777);
+  s.buffer = std::make_unique<FdStreamBuf>(s.fd);
+  s.stream = std::make_unique<std::ostream>(s.buffer.get());
+}
 
-  auto fail = [&](const std::string& message) {
-    if (fd >= 0) ::close(fd);
-    fd = -1;
-    ::unlink(temp.c_str());
-    throw FileError(requested, message);
-  };
+AtomicFile::~AtomicFile() {
+  state_->discard();
+}
 
-  try {
-    FdStreamBuf buffer(fd);
-    std::ostream stream(&buffer);
-    write(stream);
-    stream.flush();
-    if (!stream) {
-      const int error = buffer.error();
-      fail("writing " + temp.filename().string() + " failed" +
+std::ostream& AtomicFile::stream() {
+  return *state_->stream;
+}
+
+const fs::path& AtomicFile::path() const {
+  return state_->requested;
+}
+
+void AtomicFile::commit() {
+  State& s = *state_;
+  if (s.committed || s.fd < 0) return;
+  s.stream->flush();
+  if (!*s.stream) {
+    const int error = s.buffer->error();
+    s.fail("writing " + s.temp.filename().string() + " failed" +
            (error ? ": " + errno_text(error) : std::string()));
-    }
-  } catch (const FileError&) {
-    if (fd >= 0) {
-      ::close(fd);
-      ::unlink(temp.c_str());
-    }
-    throw;
-  } catch (const std::exception& e) {
-    if (fd >= 0) {
-      ::close(fd);
-      ::unlink(temp.c_str());
-    }
-    throw FileError(requested, e.what());
-  } catch (...) {
-    if (fd >= 0) {
-      ::close(fd);
-      ::unlink(temp.c_str());
-    }
-    throw;
   }
-
-  if (::fsync(fd) != 0) fail("fsync failed: " + errno_text(errno));
-  const int close_rc = ::close(fd);
-  fd = -1;
-  if (close_rc != 0) fail("close failed: " + errno_text(errno));
-  if (::rename(temp.c_str(), path.c_str()) != 0) {
+  if (::fsync(s.fd) != 0) s.fail("fsync failed: " + errno_text(errno));
+  const int close_rc = ::close(s.fd);
+  s.fd = -1;
+  if (close_rc != 0) s.fail("close failed: " + errno_text(errno));
+  if (::rename(s.temp.c_str(), s.path.c_str()) != 0) {
     const int error = errno;
-    fail("cannot replace the file: " + errno_text(error));
+    s.fail("cannot replace the file: " + errno_text(error));
   }
-  fsync_directory(requested, dir);
+  s.committed = true;
+  fsync_directory(s.requested, s.dir);
+}
+
+void write_file_atomic(const fs::path& requested, const std::function<void(std::ostream&)>& write) {
+  AtomicFile file(requested);
+  try {
+    write(file.stream());
+  } catch (const FileError&) {
+    throw;  // the temporary goes with `file`
+  } catch (const std::exception& e) {
+    throw FileError(requested, e.what());
+  }
+  file.commit();
 }
 
 void write_file_atomic(const fs::path& path, std::span<const std::uint8_t> bytes) {

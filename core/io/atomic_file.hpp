@@ -8,6 +8,7 @@
 #include <cstdint>
 #include <filesystem>
 #include <functional>
+#include <memory>
 #include <ostream>
 #include <span>
 #include <string>
@@ -23,6 +24,29 @@ void write_file_atomic(const std::filesystem::path& path,
                        const std::function<void(std::ostream&)>& write);
 void write_file_atomic(const std::filesystem::path& path, std::span<const std::uint8_t> bytes);
 void write_file_atomic(const std::filesystem::path& path, const std::string& text);
+
+// The same write held open across calls, for a file made piece by piece (an animation written
+// frame by frame): the constructor creates the temporary (FileError when it cannot), stream()
+// writes into it, commit() fsyncs, closes and renames it over the path (FileError on failure,
+// the temporary is then removed). Destroyed without commit(), it removes the temporary, so
+// nothing appears at the path.
+class AtomicFile {
+ public:
+  explicit AtomicFile(const std::filesystem::path& path);
+  ~AtomicFile();
+  AtomicFile(const AtomicFile&) = delete;
+  AtomicFile& operator=(const AtomicFile&) = delete;
+
+  std::ostream& stream();
+  // Throws FileError naming the path when an earlier write failed or the file cannot be put in
+  // place. Only the first call does anything.
+  void commit();
+  const std::filesystem::path& path() const;
+
+ private:
+  struct State;
+  std::unique_ptr<State> state_;
+};
 
 // The whole content of a regular file; FileError if it is missing, not a regular file or
 // cannot be read.
