@@ -355,10 +355,16 @@ void check_animation(const BakedAnimation& a) {
     throw std::invalid_argument("USD animation: rotations and translations differ in length");
   if (!a.strand_frames.empty() && a.strand_frames.size() != frames)
     throw std::invalid_argument("USD animation: strand frames and poses differ in length");
-  for (std::size_t f = 0; f < a.strand_frames.size(); ++f)
-    if (!a.strand_frames[f])
+  for (std::size_t f = 0; f < frames; ++f)
+    if (!a.rotations[f].coeffs().allFinite() || !a.translations[f].allFinite())
+      throw std::invalid_argument("USD animation: frame " + std::to_string(f) +
+                                  " has a non-finite pose");
+  for (std::size_t f = 0; f < a.strand_frames.size(); ++f) {
+    const auto& s = a.strand_frames[f];
+    if (!s || s->offsets != a.strand_frames[0]->offsets || !s->validate().empty())
       throw std::invalid_argument("USD animation: strand frame " + std::to_string(f) +
-                                  " is missing");
+                                  " is missing, has another layout or non-finite points");
+  }
 }
 
 AnimationFileLayout layout_of(const BakedAnimation& a) {

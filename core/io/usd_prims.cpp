@@ -55,23 +55,27 @@ void for_each_point(const std::vector<std::uint32_t>& offsets, const CurveSelect
   }
 }
 
+// Points the offsets describe: a layout's positions may be left empty.
+Eigen::Index layout_points(const StrandSetData& s) {
+  return s.offsets.empty() ? 0 : static_cast<Eigen::Index>(s.offsets.back());
+}
+
 // Radius of a point, metres: the set's thickness, or the default taper.
 float radius(const StrandSetData& s, std::uint32_t row, std::uint32_t k, std::uint32_t n) {
-  if (s.thickness.size() == static_cast<Eigen::Index>(s.point_count()) && s.thickness.size() > 0)
-    return s.thickness[row];
+  if (s.thickness.size() == layout_points(s) && s.thickness.size() > 0) return s.thickness[row];
   const float t = static_cast<float>(k) / static_cast<float>(n - 1);
   return kDefaultRootRadius * (1.f - (1.f - kDefaultTipFraction) * t);
 }
 
 void write_widths(Writer& w, const CurvesPrim& c, const FileSpace& space) {
-  const float scale = static_cast<float>(2 * space.scale);
+  const double scale = 2 * space.scale;
   std::size_t i = 0;
   w.start();
   w.text("float[] widths = [");
   for_each_point(c.layout->offsets, c.curves,
                  [&](std::uint32_t row, std::uint32_t k, std::uint32_t n) {
                    w.separator(i++, kScalarsPerLine);
-                   w.number(scale * radius(*c.layout, row, k, n));
+                   w.number(static_cast<float>(scale * radius(*c.layout, row, k, n)));
                  });
   w.text("]");
   end_with_interpolation(w, "vertex");
@@ -81,7 +85,7 @@ void write_curve_colours(Writer& w, const CurvesPrim& c) {
   const StrandSetData& s = *c.layout;
   w.start();
   w.text("color3f[] primvars:displayColor = ");
-  if (s.colors.rows() == static_cast<Eigen::Index>(s.point_count()) && s.colors.rows() > 0) {
+  if (s.colors.rows() == layout_points(s) && s.colors.rows() > 0) {
     std::size_t i = 0;
     w.text("[");
     for_each_point(s.offsets, c.curves, [&](std::uint32_t row, std::uint32_t, std::uint32_t) {
