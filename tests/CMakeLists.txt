@@ -44,3 +44,5 @@ foreach(name test_poisson_client test_scan_pipeline)
       SS_POISSON_HELPER="$<TARGET_FILE:strand-studio-poisson>")
   endif()
 endforeach()
+
+include(${CMAKE_CURRENT_SOURCE_DIR}/readers/usd_readers.cmake)
