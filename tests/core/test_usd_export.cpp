@@ -409,8 +409,7 @@ TEST(UsdExport, StrandsGuidesMeshesAndCamerasRoundTrip) {
 
 TEST(UsdExport, PresetsWriteTheirAxesAndUnits) {
   const Scene scene = make_scene();
-  // Root of the second strand: (0.1, 0, 0) in the set, 1 m up in the studio.
-  const Eigen::Vector3d studio(0.1, 1, 0);
+  // Root of the second strand: (0.1, 0, 0) in the set, 1 m up in the studio: (0.1, 1, 0).
   struct Case {
     std::string preset;
     Eigen::Vector3d expected;
@@ -427,8 +426,6 @@ TEST(UsdExport, PresetsWriteTheirAxesAndUnits) {
     const auto points = tuples(*l.find("/Scene/Hair")->attribute("points")->value);
     const Eigen::Vector3d root = apply(world_matrix(l, "/Scene/Hair"), points[3]);
     EXPECT_TRUE(root.isApprox(c.expected, 1e-6)) << c.preset << ": " << root.transpose();
-    // studio (x, y, z) -> (x, -z, y) for z up.
-    (void)studio;
     // Widths are in file units.
     const auto w = numbers(*l.find("/Scene/Hair")->attribute("widths")->value);
     EXPECT_NEAR(w[0], 80e-6 / c.metres_per_unit, 1e-9 / c.metres_per_unit);
