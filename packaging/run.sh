@@ -42,25 +42,30 @@ install_missing_packages() {
 # Test-only tools for the reader checks (tests/readers, docs/readers.md): Blender, numpy and node
 # from Debian, the Khronos glTF validator from npm into the build's tools folder. Nothing here
 # fails the set-up: without a tool its test is skipped and says why.
-gltf_validator_version=2.0.0-dev.3.10
+# Pinned versions of the npm readers: the Khronos glTF validator and TinyUSDZ (an independent USD
+# parser, wasm).
+npm_readers=(gltf-validator@2.0.0-dev.3.10 tinyusdz@0.9.0-rc10)
+npm_reader_installed() {  # NAME@VERSION
+  local name="${1%@*}" version="${1##*@}"
+  grep -q "\"version\": \"$version\"" "$build_dir/tools/node_modules/$name/package.json" 2>/dev/null
+}
 install_test_tools() {
   install_missing_packages packaging/test-packages.txt ||
     echo "strand-studio setup: could not install packaging/test-packages.txt; the reader tests will skip" >&2
-  local tools="$build_dir/tools"
-  if [ -f "$tools/node_modules/gltf-validator/package.json" ] &&
-     grep -q "\"version\": \"$gltf_validator_version\"" "$tools/node_modules/gltf-validator/package.json"; then
-    return 0
-  fi
+  local tools="$build_dir/tools" missing=() r
+  for r in "${npm_readers[@]}"; do npm_reader_installed "$r" || missing+=("$r"); done
+  [ ${#missing[@]} -eq 0 ] && return 0
   if ! command -v npm >/dev/null 2>&1; then
-    echo "strand-studio setup: no npm; gltf_validator will skip" >&2
+    echo "strand-studio setup: no npm; gltf_validator and usd_tinyusdz_reader will skip" >&2
     return 0
   fi
   mkdir -p "$tools"
+  # All of them in one install: npm prunes packages it was not asked for.
   if ! npm install --prefix "$tools" --no-audit --no-fund --no-save --loglevel=error \
          --fetch-retries=1 --fetch-timeout=60000 \
-         "gltf-validator@$gltf_validator_version" >/dev/null 2>"$tools/npm-install.log"; then
-    echo "strand-studio setup: npm could not install gltf-validator@$gltf_validator_version" \
-         "($tools/npm-install.log); gltf_validator will skip" >&2
+         "${npm_readers[@]}" >/dev/null 2>"$tools/npm-install.log"; then
+    echo "strand-studio setup: npm could not install ${missing[*]}" \
+         "($tools/npm-install.log); their reader tests will skip" >&2
   fi
   return 0
 }

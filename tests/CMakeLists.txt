@@ -75,3 +75,5 @@ set_tests_properties(gltf_validator blender_import PROPERTIES
                      SKIP_RETURN_CODE 77 TIMEOUT 600 LABELS readers
                      ENVIRONMENT "${SS_READERS_ENVIRONMENT}")
 set_tests_properties(gltf_validator PROPERTIES DEPENDS "${SS_SUITE_GLTF_WRITERS}")
+
+include(${CMAKE_CURRENT_SOURCE_DIR}/readers/usd_readers.cmake)

@@ -4,6 +4,7 @@
 #include "core/io/file_formats.hpp"
 #include "core/io/gltf_export.hpp"
 #include "core/io/strand_file.hpp"
+#include "core/io/usd_export.hpp"
 
 #include <stdexcept>
 
@@ -19,6 +20,7 @@ ExportSummary export_scene(const std::filesystem::path& path, const Scene& scene
   const std::string ext = lower_extension(path);
   try {
     if (ext == ".gltf" || ext == ".glb") return write_gltf(path, scene, options, animation);
+    if (ext == ".usda") return write_usda(path, scene, options, animation);
   } catch (const std::invalid_argument& e) {
     throw FileError(path, e.what());
   }

@@ -69,7 +69,8 @@ std::vector<std::uint8_t> MeshData::face_labels() const {
     int i = 0;
     for (auto v : mesh.fv_range(f))
       if (i < 3) l[i++] = labels[static_cast<std::size_t>(v.idx())];
-    out.push_back((l[1] == l[2] && l[1] != l[0]) ? l[1] : l[0]);
+    const bool first_shared = l[0] == l[1] || l[0] == l[2];
+    out.push_back(first_shared ? l[0] : l[1] == l[2] ? l[1] : 0);
   }
   return out;
 }

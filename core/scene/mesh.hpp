@@ -36,7 +36,8 @@ struct MeshData {
   // Number of vertices carrying the given label.
   std::size_t count_label(RegionLabel label) const;
   // One label per face (empty without labels): the label two or three of its vertices carry,
-  // else its first vertex's. The exporters' rule for region subsets and primitives.
+  // else Unlabelled, so the faces fall into a partition of regions. The exporters' rule for
+  // region subsets (USD) and primitives (glTF).
   std::vector<std::uint8_t> face_labels() const;
 };
 

@@ -11,6 +11,7 @@
 #include <tiny_gltf.h>
 
 #include <filesystem>
+#include <fstream>
 #include <set>
 
 namespace fs = std::filesystem;
@@ -51,6 +52,20 @@ TEST(ExportCommand, NodesPicksWhatIsWritten) {
   const auto r = run_export({"--demo", "straight", "--out", out.string(), "--nodes", "Guides"});
   ASSERT_EQ(r.code, 0) << r.err;
   EXPECT_EQ(node_names(out), std::set<std::string>{"Guides"});
+}
+
+TEST(ExportCommand, UsdLayerForUnreal) {
+  const fs::path out = test::output_dir("export_command") / "guides.usda";
+  const auto r = run_export({"--demo", "straight", "--out", out.string(), "--nodes", "Head,Guides",
+                             "--preset", "unreal"});
+  ASSERT_EQ(r.code, 0) << r.err;
+  std::ifstream in(out);
+  const std::string text((std::istreambuf_iterator<char>(in)), {});
+  EXPECT_EQ(text.rfind("#usda 1.0\n", 0), 0u);
+  EXPECT_NE(text.find("metersPerUnit = 0.01"), std::string::npos);
+  EXPECT_NE(text.find("upAxis = \"Z\""), std::string::npos);
+  EXPECT_NE(text.find("def BasisCurves \"Guides\""), std::string::npos);
+  EXPECT_NE(text.find("def GeomSubset \"scalp\""), std::string::npos);
 }
 
 TEST(ExportCommand, BadUsageAndBadNamesSayWhat) {
