@@ -86,8 +86,8 @@ class AnimateCommands : public MessageSink {
   // Bakes the animated strand set under the workspace's track, as a job with progress.
   virtual void bake_animation() = 0;
   // Writes the baked frames to the folder `path` as frame_0000.hair ... (format "hair") or .ply
-  // ("ply"), or to the glTF file `path` with the head motion animated and the guides ("gltf") or
-  // every strand ("gltf-all") as one node per frame, as a job.
+  // ("ply"), or to the scene file `path` (.glb, .gltf or .usda: export_scene) with the head motion
+  // animated and the guides ("scene") or every strand ("scene-all") per frame, as a job.
   virtual void export_animation(const std::filesystem::path& path, const std::string& format) = 0;
   // Trains the learned inertial model on simulator sequences of the animated hairstyle (motion
   // presets of varied amplitude and frequency), as a job; loads or saves its weights.

@@ -227,16 +227,16 @@ void export_section(AnimatePanelContext& ctx) {
     ImGui::SameLine();
   }
   ImGui::NewLine();
-  for (const char* format : {"gltf", "gltf-all"}) {
-    const bool all = std::string(format) == "gltf-all";
-    if (ImGui::Button(all ? "Export glTF, all strands..." : "Export glTF, guides...")) {
+  for (const char* format : {"scene", "scene-all"}) {
+    const bool all = std::string(format) == "scene-all";
+    if (ImGui::Button(all ? "Export animation, all strands..." : "Export animation, guides...")) {
       const std::string f = format;
-      open_file_dialog(
-          ctx.file_dialog, "Export the animation as glTF", true, ".glb",
+      open_export_file_dialog(
+          ctx.file_dialog, "Export the animation (.glb, .gltf or .usda)",
           [&commands, f](const std::filesystem::path& p) { commands.export_animation(p, f); });
     }
   }
-  ImGui::TextDisabled("glTF: head motion animated, strands as one node per frame.");
+  ImGui::TextDisabled("Head motion animated; strands a flipbook (glTF) or time samples (USD).");
   if (!ready) ImGui::EndDisabled();
 }
 

@@ -9,7 +9,7 @@
 #include "core/dynamics/simulate_job.hpp"
 #include "core/dynamics/train_dynamics_job.hpp"
 #include "core/io/atomic_file.hpp"
-#include "core/io/gltf_export.hpp"
+#include "core/io/scene_export.hpp"
 #include "core/io/strand_file.hpp"
 
 namespace ss {
@@ -430,26 +430,26 @@ void AnimateWorkspace::export_animation(const std::filesystem::path& path,
     return;
   }
   if (state_.exporting) return;
-  if (format != "hair" && format != "ply" && format != "gltf" && format != "gltf-all") {
-    post(Message::Error, "Export: unknown format '" + format + "' (hair, ply, gltf or gltf-all)");
+  if (format != "hair" && format != "ply" && format != "scene" && format != "scene-all") {
+    post(Message::Error, "Export: unknown format '" + format + "' (hair, ply, scene or scene-all)");
     return;
   }
   state_.exporting = true;
-  if (format == "gltf" || format == "gltf-all")
-    export_gltf_animation(path, cache, format == "gltf-all");
+  if (format == "scene" || format == "scene-all")
+    export_scene_animation(path, cache, format == "scene-all");
   else
     export_frame_files(path, cache, format);
 }
 
-void AnimateWorkspace::export_gltf_animation(const std::filesystem::path& path,
-                                             std::shared_ptr<const AnimationCache> cache,
-                                             bool all) {
+void AnimateWorkspace::export_scene_animation(const std::filesystem::path& path,
+                                              std::shared_ptr<const AnimationCache> cache,
+                                              bool all) {
   auto snapshot = std::make_shared<Scene>(host_.scene());
   snapshot->set_observer(nullptr);
   export_job_ = host_.jobs().submit(
       "Export animation",
       [this, cache, path, snapshot, all](JobProgress& progress) -> JobCompletion {
-        GltfAnimation a;
+        BakedAnimation a;
         a.frames_per_second = cache->frames_per_second;
         a.rigid_nodes = cache->head_meshes;
         a.replaces = cache->hair_node;
@@ -487,10 +487,10 @@ void AnimateWorkspace::export_gltf_animation(const std::filesystem::path& path,
           progress.set_fraction(0.5 * static_cast<double>(f + 1) / static_cast<double>(n));
         }
         progress.set_status("writing");
-        GltfExportOptions options;
+        SceneExportOptions options;
         options.guides = false;
         options.cameras = false;
-        const GltfExportSummary summary = write_gltf(path, *snapshot, options, &a);
+        const ExportSummary summary = export_scene(path, *snapshot, options, &a);
         return [this, path, summary] {
           state_.exporting = false;
           post(Message::Info, "Exported " + std::to_string(summary.animated_frames) +

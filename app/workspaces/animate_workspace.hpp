@@ -53,8 +53,8 @@ class AnimateWorkspace final : public WorkspaceModule, public AnimateCommands {
   // Advances playback to `now` (seconds) and keeps the scene as drawn in step.
   void update_animation(double now, bool active);
   void update_animation_display();
-  void export_gltf_animation(const std::filesystem::path& path,
-                             std::shared_ptr<const AnimationCache> cache, bool all);
+  void export_scene_animation(const std::filesystem::path& path,
+                              std::shared_ptr<const AnimationCache> cache, bool all);
   void export_frame_files(const std::filesystem::path& path,
                           std::shared_ptr<const AnimationCache> cache, const std::string& format);
   void make_shortcuts();

@@ -204,12 +204,21 @@ TEST_F(AnimateWorkspaceTest, ExportWritesEveryBakedFrame) {
   }
   EXPECT_FALSE(fs::exists(out / "frame_0016.hair"));
   const fs::path glb = test::output_dir("animate_workspace") / "baked.glb";
-  studio_->module<AnimateWorkspace>().export_animation(glb, "gltf");
+  studio_->module<AnimateWorkspace>().export_animation(glb, "scene");
   settle();
   EXPECT_TRUE(fs::exists(glb));
   EXPECT_GT(fs::file_size(glb), 100000u);
   EXPECT_NE(studio_->messages().back().text.find("16 animated frames"), std::string::npos)
       << studio_->messages().back().text;
+  const fs::path usda = test::output_dir("animate_workspace") / "baked.usda";
+  studio_->module<AnimateWorkspace>().export_animation(usda, "scene");
+  settle();
+  EXPECT_NE(studio_->messages().back().text.find("16 animated frames"), std::string::npos)
+      << studio_->messages().back().text;
+  std::ifstream layer(usda);
+  const std::string text((std::istreambuf_iterator<char>(layer)), {});
+  EXPECT_NE(text.find("timeCodesPerSecond"), std::string::npos);
+  EXPECT_NE(text.find("points.timeSamples"), std::string::npos);
   studio_->module<AnimateWorkspace>().export_animation(out, "fbx");
   EXPECT_EQ(studio_->messages().back().level, Message::Error);
 }
