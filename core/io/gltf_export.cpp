@@ -2,6 +2,7 @@
 
 #include "core/io/atomic_file.hpp"
 #include "core/io/file_error.hpp"
+#include "core/io/gltf_builder.hpp"
 
 #include <tiny_gltf.h>
 
@@ -19,226 +20,16 @@ namespace ss {
 
 namespace {
 
-// Appends typed data to the single buffer, 4-byte aligned as accessors require, and returns the
-// accessor describing it.
-class BufferWriter {
- public:
-  explicit BufferWriter(tinygltf::Model& model) : model_(model) { model_.buffers.emplace_back(); }
+using gltf_build::add_channel;
+using gltf_build::BufferWriter;
+using gltf_build::reparent;
 
-  int vec3(const std::vector<float>& xyz, bool with_bounds) {
-    const int view = add_view(xyz.data(), xyz.size() * sizeof(float), TINYGLTF_TARGET_ARRAY_BUFFER);
-    tinygltf::Accessor a;
-    a.bufferView = view;
-    a.componentType = TINYGLTF_COMPONENT_TYPE_FLOAT;
-    a.type = TINYGLTF_TYPE_VEC3;
-    a.count = xyz.size() / 3;
-    if (with_bounds) {
-      a.minValues.assign(3, std::numeric_limits<double>::infinity());
-      a.maxValues.assign(3, -std::numeric_limits<double>::infinity());
-      for (std::size_t i = 0; i < xyz.size(); ++i) {
-        a.minValues[i % 3] = std::min(a.minValues[i % 3], static_cast<double>(xyz[i]));
-        a.maxValues[i % 3] = std::max(a.maxValues[i % 3], static_cast<double>(xyz[i]));
-      }
-    }
-    model_.accessors.push_back(a);
-    return static_cast<int>(model_.accessors.size() - 1);
-  }
-
-  // Float data of `type` (TINYGLTF_TYPE_SCALAR, VEC3, VEC4) outside any vertex buffer target, as
-  // animation samplers need; min and max are written for scalar inputs.
-  int floats(const std::vector<float>& values, int type, int components, bool with_bounds) {
-    const int view = add_view(values.data(), values.size() * sizeof(float), 0);
-    tinygltf::Accessor a;
-    a.bufferView = view;
-    a.componentType = TINYGLTF_COMPONENT_TYPE_FLOAT;
-    a.type = type;
-    a.count = values.size() / static_cast<std::size_t>(components);
-    if (with_bounds && !values.empty()) {
-      a.minValues = {*std::min_element(values.begin(), values.end())};
-      a.maxValues = {*std::max_element(values.begin(), values.end())};
-    }
-    model_.accessors.push_back(a);
-    return static_cast<int>(model_.accessors.size() - 1);
-  }
-
-  int indices(const std::vector<std::uint32_t>& index) {
-    const int view = add_view(index.data(), index.size() * sizeof(std::uint32_t),
-                              TINYGLTF_TARGET_ELEMENT_ARRAY_BUFFER);
-    tinygltf::Accessor a;
-    a.bufferView = view;
-    a.componentType = TINYGLTF_COMPONENT_TYPE_UNSIGNED_INT;
-    a.type = TINYGLTF_TYPE_SCALAR;
-    a.count = index.size();
-    model_.accessors.push_back(a);
-    return static_cast<int>(model_.accessors.size() - 1);
-  }
-
- private:
-  int add_view(const void* data, std::size_t bytes, int target) {
-    auto& buffer = model_.buffers[0].data;
-    while (buffer.size() % 4) buffer.push_back(0);
-    tinygltf::BufferView v;
-    v.buffer = 0;
-    v.byteOffset = buffer.size();
-    v.byteLength = bytes;
-    if (target) v.target = target;
-    buffer.resize(buffer.size() + bytes);
-    std::memcpy(buffer.data() + v.byteOffset, data, bytes);
-    model_.bufferViews.push_back(v);
-    return static_cast<int>(model_.bufferViews.size() - 1);
-  }
-
-  tinygltf::Model& model_;
-};
-
-std::vector<double> column_major(const Eigen::Matrix4d& m) {
-  return std::vector<double>(m.data(), m.data() + 16);
-}
-
-int add_node(tinygltf::Model& model, const std::string& name, const Eigen::Matrix4d& world) {
-  tinygltf::Node n;
-  n.name = name;
-  if (!world.isIdentity()) n.matrix = column_major(world);
-  model.nodes.push_back(n);
-  model.scenes[0].nodes.push_back(static_cast<int>(model.nodes.size() - 1));
-  return static_cast<int>(model.nodes.size() - 1);
-}
-
-std::vector<std::uint32_t> segment_indices(const StrandSetData& strands) {
-  std::vector<std::uint32_t> index;
-  index.reserve(strands.segment_count() * 2);
-  for (std::size_t s = 0; s < strands.strand_count(); ++s)
-    for (std::uint32_t i = strands.offsets[s]; i + 1 < strands.offsets[s + 1]; ++i)
-      index.insert(index.end(), {i, i + 1});
-  return index;
-}
-
-// One LINES mesh of the strands; `indices` is the accessor of their segment indices (shared by
-// the frames of an animation). Returns the mesh index.
-int add_lines_mesh(tinygltf::Model& model, BufferWriter& buffers, const std::string& name,
-                   const StrandSetData& strands, int indices) {
-  std::vector<float> xyz(strands.positions.data(),
-                         strands.positions.data() + strands.positions.size());
-  tinygltf::Primitive p;
-  p.mode = TINYGLTF_MODE_LINE;
-  p.attributes["POSITION"] = buffers.vec3(xyz, true);
-  if (strands.colors.rows() == strands.positions.rows() && strands.colors.rows() > 0) {
-    std::vector<float> rgb(strands.colors.data(), strands.colors.data() + strands.colors.size());
-    p.attributes["COLOR_0"] = buffers.vec3(rgb, false);
-  }
-  p.indices = indices;
-  tinygltf::Mesh mesh;
-  mesh.name = name;
-  mesh.primitives.push_back(p);
-  model.meshes.push_back(mesh);
-  return static_cast<int>(model.meshes.size() - 1);
-}
-
-void add_lines(tinygltf::Model& model, BufferWriter& buffers, const std::string& name,
-               const StrandSetData& strands, const Eigen::Matrix4d& world,
-               GltfExportSummary& summary) {
-  const std::vector<std::uint32_t> index = segment_indices(strands);
-  if (index.empty()) return;
-  const int mesh = add_lines_mesh(model, buffers, name, strands, buffers.indices(index));
-  model.nodes[add_node(model, name, world)].mesh = mesh;
-  ++summary.strand_sets;
-  summary.segments += index.size() / 2;
-}
-
-void add_mesh(tinygltf::Model& model, BufferWriter& buffers, const std::string& name,
-              const MeshData& data, const Eigen::Matrix4d& world, GltfExportSummary& summary) {
-  const TriMesh& m = data.mesh;
-  std::vector<float> xyz, normals;
-  xyz.reserve(m.n_vertices() * 3);
-  normals.reserve(m.n_vertices() * 3);
-  for (auto v : m.vertices()) {
-    const auto p = m.point(v);
-    xyz.insert(xyz.end(), {p[0], p[1], p[2]});
-    auto n = m.has_vertex_normals() ? m.normal(v) : TriMesh::Normal(0, 1, 0);
-    const float len = n.norm();
-    if (!(len > 0.f) || !std::isfinite(len))
-      n = TriMesh::Normal(0, 1, 0);
-    else
-      n /= len;
-    normals.insert(normals.end(), {n[0], n[1], n[2]});
-  }
-  std::vector<std::uint32_t> index;
-  index.reserve(m.n_faces() * 3);
-  for (auto f : m.faces())
-    for (auto v : m.fv_range(f)) index.push_back(static_cast<std::uint32_t>(v.idx()));
-  if (index.empty()) return;
-  tinygltf::Primitive p;
-  p.mode = TINYGLTF_MODE_TRIANGLES;
-  p.attributes["POSITION"] = buffers.vec3(xyz, true);
-  p.attributes["NORMAL"] = buffers.vec3(normals, false);
-  p.indices = buffers.indices(index);
-  tinygltf::Mesh mesh;
-  mesh.name = name;
-  mesh.primitives.push_back(p);
-  model.meshes.push_back(mesh);
-  model.nodes[add_node(model, name, world)].mesh = static_cast<int>(model.meshes.size() - 1);
-  ++summary.meshes;
-  summary.triangles += index.size() / 3;
-}
-
-void add_cameras(tinygltf::Model& model, const CameraRigData& rig, const Eigen::Matrix4d& world,
-                 GltfExportSummary& summary) {
-  bool offset_noted = false;
-  for (const Camera& c : rig.cameras) {
-    if (c.width <= 0 || c.height <= 0 || !(c.fy > 0)) continue;
-    tinygltf::Camera cam;
-    cam.name = c.name;
-    cam.type = "perspective";
-    cam.perspective.yfov = 2.0 * std::atan(0.5 * c.height / c.fy);
-    cam.perspective.aspectRatio = static_cast<double>(c.width) / c.height;
-    cam.perspective.znear = 0.01;
-    cam.perspective.zfar = 100.0;
-    model.cameras.push_back(cam);
-    // COLMAP looks down +z with y down; glTF down -z with y up: turn 180° about x.
-    Eigen::Matrix4d pose = Eigen::Matrix4d::Identity();
-    pose.topLeftCorner<3, 3>() = c.rotation.normalized().toRotationMatrix().transpose() *
-                                 Eigen::Vector3d(1, -1, -1).asDiagonal();
-    pose.topRightCorner<3, 1>() = c.center();
-    const int node = add_node(model, c.name, world * pose);
-    model.nodes[node].camera = static_cast<int>(model.cameras.size() - 1);
-    ++summary.cameras;
-    const bool centred =
-        std::abs(c.cx - 0.5 * c.width) < 0.5 && std::abs(c.cy - 0.5 * c.height) < 0.5;
-    const bool square = std::abs(c.fx - c.fy) <= 1e-6 * c.fy;
-    if ((!centred || !square || !c.distortion.empty()) && !offset_noted) {
-      summary.notes.push_back(
-          "glTF cameras hold no principal point offset, aspect of pixels or lens distortion; "
-          "cameras keep their field of view and pose only");
-      offset_noted = true;
-    }
-  }
-}
-
-// Moves a root node of the scene under `parent`.
-void reparent(tinygltf::Model& model, int node, int parent) {
-  auto& roots = model.scenes[0].nodes;
-  roots.erase(std::remove(roots.begin(), roots.end(), node), roots.end());
-  model.nodes[parent].children.push_back(node);
-}
-
-int add_sampler(tinygltf::Model& model, tinygltf::Animation& animation, BufferWriter& buffers,
-                int times, const std::vector<float>& values, int type, int components,
+// A sampler whose output accessor holds `values`.
+int add_sampler(tinygltf::Animation& animation, BufferWriter& buffers, int times,
+                const std::vector<float>& values, int type, int components,
                 const char* interpolation) {
-  tinygltf::AnimationSampler sampler;
-  sampler.input = times;
-  sampler.output = buffers.floats(values, type, components, false);
-  sampler.interpolation = interpolation;
-  animation.samplers.push_back(sampler);
-  (void)model;
-  return static_cast<int>(animation.samplers.size() - 1);
-}
-
-void add_channel(tinygltf::Animation& animation, int sampler, int node, const char* path) {
-  tinygltf::AnimationChannel channel;
-  channel.sampler = sampler;
-  channel.target_node = node;
-  channel.target_path = path;
-  animation.channels.push_back(channel);
+  const int output = buffers.floats(values, type, components, false);
+  return gltf_build::add_sampler(animation, times, output, interpolation);
 }
 
 void check_animation(const GltfAnimation& a) {
@@ -289,15 +80,15 @@ void add_animation(tinygltf::Model& model, BufferWriter& buffers, const GltfAnim
       t.insert(t.end(), {a.translations[f].x(), a.translations[f].y(), a.translations[f].z()});
     }
     add_channel(animation,
-                add_sampler(model, animation, buffers, times, q, TINYGLTF_TYPE_VEC4, 4, "LINEAR"),
+                add_sampler(animation, buffers, times, q, TINYGLTF_TYPE_VEC4, 4, "LINEAR"),
                 head_node, "rotation");
     add_channel(animation,
-                add_sampler(model, animation, buffers, times, t, TINYGLTF_TYPE_VEC3, 3, "LINEAR"),
+                add_sampler(animation, buffers, times, t, TINYGLTF_TYPE_VEC3, 3, "LINEAR"),
                 head_node, "translation");
   }
 
   if (!a.strand_frames.empty()) {
-    const std::vector<std::uint32_t> index = segment_indices(*a.strand_frames[0]);
+    const std::vector<std::uint32_t> index = gltf_build::segment_indices(*a.strand_frames[0]);
     if (!index.empty()) {
       const int indices = buffers.indices(index);
       tinygltf::Node group;
@@ -310,7 +101,7 @@ void add_animation(tinygltf::Model& model, BufferWriter& buffers, const GltfAnim
         std::snprintf(name, sizeof(name), "%s frame %04zu", a.strands_name.c_str(), f);
         tinygltf::Node node;
         node.name = name;
-        node.mesh = add_lines_mesh(model, buffers, name, *a.strand_frames[f], indices);
+        node.mesh = gltf_build::add_lines_mesh(model, buffers, name, *a.strand_frames[f], indices);
         // Visible in frame f only; at rest (no animation playing) frame 0 shows.
         if (f > 0) node.scale = {0, 0, 0};
         model.nodes.push_back(node);
@@ -325,10 +116,9 @@ void add_animation(tinygltf::Model& model, BufferWriter& buffers, const GltfAnim
         key(f, 1.f);
         if (f + 1 < frames) key(f + 1, 0.f);
         const int input = buffers.floats(key_times, TINYGLTF_TYPE_SCALAR, 1, true);
-        add_channel(
-            animation,
-            add_sampler(model, animation, buffers, input, scales, TINYGLTF_TYPE_VEC3, 3, "STEP"), n,
-            "scale");
+        add_channel(animation,
+                    add_sampler(animation, buffers, input, scales, TINYGLTF_TYPE_VEC3, 3, "STEP"),
+                    n, "scale");
       }
       ++summary.strand_sets;
       summary.segments += index.size() / 2;
@@ -346,37 +136,16 @@ GltfExportSummary write_gltf(const fs::path& path, const Scene& scene,
   for (char& c : ext) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
   if (ext != ".glb" && ext != ".gltf")
     throw FileError(path, "glTF export needs a .glb or .gltf file name");
-  tinygltf::Model model;
-  model.asset.version = "2.0";
-  model.asset.generator = "Strand Studio";
-  model.asset.extras =
-      tinygltf::Value(tinygltf::Value::Object{{"preset", tinygltf::Value(options.preset.name)},
-                                              {"units", tinygltf::Value(std::string("metres"))},
-                                              {"up", tinygltf::Value(std::string("y"))}});
-  model.scenes.emplace_back();
-  model.defaultScene = 0;
+  tinygltf::Model model = gltf_build::new_model(options);
   BufferWriter buffers(model);
   GltfExportSummary summary;
   if (animation) check_animation(*animation);
-  std::vector<int> rigid;  // glTF nodes of the animation's rigid scene nodes
-  for (NodeId id : exported_nodes(scene, options)) {
-    const Node& node = *scene.find(id);
-    if (animation && id == animation->replaces && !animation->strand_frames.empty()) continue;
-    const Eigen::Matrix4d world = scene.world_matrix(id).cast<double>();
-    const std::size_t nodes_before = model.nodes.size();
-    if (auto mesh = node.as<MeshData>(); mesh && options.meshes) {
-      add_mesh(model, buffers, node.name, *mesh, world, summary);
-      if (animation && model.nodes.size() > nodes_before &&
-          std::find(animation->rigid_nodes.begin(), animation->rigid_nodes.end(), id) !=
-              animation->rigid_nodes.end())
-        rigid.push_back(static_cast<int>(nodes_before));
-    } else if (auto strands = node.as<StrandSetData>(); strands && options.strands)
-      add_lines(model, buffers, node.name, *strands, world, summary);
-    else if (auto guides = node.as<GuideSetData>(); guides && options.guides)
-      add_lines(model, buffers, node.name, guides->curves, world, summary);
-    else if (auto rig = node.as<CameraRigData>(); rig && options.cameras)
-      add_cameras(model, *rig, world, summary);
-  }
+  // glTF nodes of the animation's rigid scene nodes; the node the strand frames replace is left
+  // out.
+  const NodeId skip = animation && !animation->strand_frames.empty() ? animation->replaces : 0;
+  const std::vector<int> rigid = gltf_build::add_scene_nodes(
+      model, buffers, scene, options, skip,
+      animation ? animation->rigid_nodes : std::vector<NodeId>{}, summary);
   if (animation) add_animation(model, buffers, *animation, rigid, summary);
   if (model.nodes.empty())
     throw FileError(path, "nothing to export: no visible mesh, strands or camera");
