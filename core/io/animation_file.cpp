@@ -1,0 +1,35 @@
+#include "core/io/animation_file.hpp"
+
+#include "core/io/file_error.hpp"
+#include "core/io/glb_animation_stream.hpp"
+
+#include <cctype>
+
+namespace ss {
+
+namespace {
+
+std::string lower_extension(const std::filesystem::path& path) {
+  std::string ext = path.extension().string();
+  for (char& c : ext) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+  return ext;
+}
+
+}  // namespace
+
+std::unique_ptr<AnimationFileWriter> open_animation_file(const std::filesystem::path& path,
+                                                         const Scene& scene,
+                                                         const SceneExportOptions& options,
+                                                         const AnimationFileLayout& layout) {
+  const std::string ext = lower_extension(path);
+  if (ext == ".glb") return open_glb_animation(path, scene, options, layout);
+  // if (ext == ".usda") return open_usda_animation(path, scene, options, layout);
+  throw FileError(path, "a whole animation is written to a .glb or .usda file, not '" + ext + "'");
+}
+
+bool is_animation_file(const std::filesystem::path& path) {
+  const std::string ext = lower_extension(path);
+  return ext == ".glb" || ext == ".usda";
+}
+
+}  // namespace ss

@@ -1,0 +1,380 @@
+#include "core/io/glb_animation_stream.hpp"
+
+#include "core/io/file_error.hpp"
+#include "core/io/gltf_builder.hpp"
+
+#include <nlohmann/json.hpp>
+
+#include <cerrno>
+#include <cmath>
+#include <cstdio>
+#include <cstring>
+#include <limits>
+#include <random>
+#include <sstream>
+#include <stdexcept>
+#include <system_error>
+
+#include <fcntl.h>
+#include <unistd.h>
+
+namespace ss {
+
+namespace fs = std::filesystem;
+
+namespace {
+
+// The longest text a double takes in the JSON: every number the frames fill in is written as
+// this until then, so the JSON of the opened writer is as long as the final one can be.
+constexpr double kWidestNumber = -1.2345678901234567e-300;
+constexpr std::uint32_t kJsonChunk = 0x4E4F534A, kBinChunk = 0x004E4942;
+
+std::uint64_t align4(std::uint64_t n) {
+  return (n + 3) & ~std::uint64_t(3);
+}
+
+std::string errno_text(int error) {
+  return std::generic_category().message(error);
+}
+
+std::string gigabytes(std::uint64_t bytes) {
+  char text[32];
+  std::snprintf(text, sizeof(text), "%.2f GB", static_cast<double>(bytes) / 1e9);
+  return text;
+}
+
+// A temporary file next to the destination (named as write_file_atomic names its temporaries, so
+// a crashed writer's leftovers are cleaned up by the next write), removed unless committed.
+class TempFile {
+ public:
+  explicit TempFile(const fs::path& path) : path_(path) {
+    const fs::path dir = path.has_parent_path() ? path.parent_path() : fs::path(".");
+    std::random_device device;
+    for (int attempt = 0; attempt < 100 && fd_ < 0; ++attempt) {
+      char suffix[16];
+      std::snprintf(suffix, sizeof(suffix), "%08x", static_cast<unsigned>(device()));
+      std::string name = ".";  // appended piecewise: GCC 12 warns falsely on "." + string
+      name += path.filename().string();
+      name += ".tmp-" + std::to_string(::getpid()) + "-" + suffix;
+      temp_ = dir / name;
+      fd_ = ::open(temp_.c_str(), O_WRONLY | O_CREAT | O_EXCL | O_CLOEXEC, 0666);
+      if (fd_ < 0 && errno != EEXIST)
+        throw FileError(
+            path, "cannot create a temporary file in " + dir.string() + ": " + errno_text(errno));
+    }
+    if (fd_ < 0) throw FileError(path, "cannot create a unique temporary file in " + dir.string());
+  }
+  TempFile(const TempFile&) = delete;
+  TempFile& operator=(const TempFile&) = delete;
+  ~TempFile() {
+    if (fd_ >= 0) ::close(fd_);
+    if (!committed_) ::unlink(temp_.c_str());
+  }
+
+  // Appends `bytes`; FileError naming the destination and `what` on failure.
+  void write(const void* data, std::size_t bytes, const std::string& what) {
+    const char* p = static_cast<const char*>(data);
+    while (bytes > 0) {
+      const ssize_t n = ::write(fd_, p, bytes);
+      if (n < 0 && errno == EINTR) continue;
+      if (n <= 0) fail("writing " + what + " failed: " + errno_text(n < 0 ? errno : ENOSPC));
+      p += n;
+      bytes -= static_cast<std::size_t>(n);
+    }
+  }
+  // Overwrites bytes at `offset` (the JSON chunk reserved at the start).
+  void write_at(std::uint64_t offset, const std::string& text) {
+    std::size_t done = 0;
+    while (done < text.size()) {
+      const ssize_t n =
+          ::pwrite(fd_, text.data() + done, text.size() - done, static_cast<off_t>(offset + done));
+      if (n < 0 && errno == EINTR) continue;
+      if (n <= 0) fail("writing the glTF JSON failed: " + errno_text(n < 0 ? errno : ENOSPC));
+      done += static_cast<std::size_t>(n);
+    }
+  }
+  // Syncs, closes and renames the temporary over the destination.
+  void commit() {
+    if (::fsync(fd_) != 0) fail("fsync failed: " + errno_text(errno));
+    const int rc = ::close(fd_);
+    fd_ = -1;
+    if (rc != 0) fail("close failed: " + errno_text(errno));
+    if (::rename(temp_.c_str(), path_.c_str()) != 0)
+      fail("cannot move the file into place: " + errno_text(errno));
+    committed_ = true;
+    const fs::path dir = path_.has_parent_path() ? path_.parent_path() : fs::path(".");
+    if (const int dfd = ::open(dir.c_str(), O_RDONLY | O_DIRECTORY | O_CLOEXEC); dfd >= 0) {
+      (void)::fsync(dfd);
+      ::close(dfd);
+    }
+  }
+
+ private:
+  [[noreturn]] void fail(const std::string& message) const { throw FileError(path_, message); }
+
+  fs::path path_, temp_;
+  int fd_ = -1;
+  bool committed_ = false;
+};
+
+void check_layout(const fs::path& path, const AnimationFileLayout& layout) {
+  if (layout.frames == 0) throw std::invalid_argument(path.string() + ": no frames to write");
+  if (!std::isfinite(layout.frames_per_second) || layout.frames_per_second <= 0)
+    throw std::invalid_argument(path.string() + ": the frame rate must be positive");
+  if (!layout.strands || layout.strands->offsets.size() < 2 ||
+      layout.strands->offsets.back() == 0 || layout.strands->segment_count() == 0)
+    throw std::invalid_argument(path.string() + ": the strand layout has no segments");
+}
+
+class GlbAnimationStream final : public AnimationFileWriter {
+ public:
+  GlbAnimationStream(const fs::path& path, const Scene& scene, const SceneExportOptions& options,
+                     const AnimationFileLayout& layout)
+      : path_(path), layout_(layout), model_(gltf_build::new_model(options)) {
+    check_layout(path, layout);
+    points_ = layout.strands->offsets.back();
+    gltf_build::BufferWriter buffers(model_);
+    const std::vector<int> rigid = gltf_build::add_scene_nodes(
+        model_, buffers, scene, options, layout.replaces, layout.rigid_nodes, summary_);
+    build_animation(buffers, rigid);
+    static_bin_ = std::move(model_.buffers[0].data);
+    model_.buffers.clear();
+    json_bytes_ = align4(json_text().size() + 1024);
+    check_size();
+    temp_ = std::make_unique<TempFile>(path);
+    write_start();
+  }
+
+  void write_frame(const anim::RigidPose& pose, const StrandSetData& strands) override {
+    if (frame_ >= layout_.frames)
+      throw std::invalid_argument(path_.string() + ": more than the " +
+                                  std::to_string(layout_.frames) + " frames announced");
+    check_frame(pose, strands);
+    fill_bounds(strands);
+    const Eigen::Quaternionf q = pose.rotation.normalized();
+    rotations_.insert(rotations_.end(), {q.x(), q.y(), q.z(), q.w()});
+    translations_.insert(translations_.end(),
+                         {pose.translation.x(), pose.translation.y(), pose.translation.z()});
+    if (frame_ == 0 && head_node_ >= 0) {
+      model_.nodes[head_node_].rotation = {q.x(), q.y(), q.z(), q.w()};
+      model_.nodes[head_node_].translation = {pose.translation.x(), pose.translation.y(),
+                                              pose.translation.z()};
+    }
+    char what[48];
+    std::snprintf(what, sizeof(what), "frame %zu", frame_);
+    temp_->write(strands.positions.data(), frame_bytes(), what);
+    ++frame_;
+  }
+
+  ExportSummary finish() override {
+    if (frame_ != layout_.frames)
+      throw FileError(path_, std::to_string(frame_) + " of the " + std::to_string(layout_.frames) +
+                                 " frames were written");
+    temp_->write(rotations_.data(), rotations_.size() * sizeof(float), "the head rotations");
+    temp_->write(translations_.data(), translations_.size() * sizeof(float),
+                 "the head translations");
+    const std::string json = json_text();
+    if (json.size() > json_bytes_)
+      throw FileError(path_, "the glTF JSON (" + std::to_string(json.size()) +
+                                 " bytes) outgrew the " + std::to_string(json_bytes_) +
+                                 " bytes reserved for it");
+    temp_->write_at(20, json);
+    temp_->commit();
+    summary_.animated_frames = layout_.frames;
+    return summary_;
+  }
+
+ private:
+  std::size_t frame_bytes() const { return points_ * 3 * sizeof(float); }
+
+  // Everything but the frames' points and poses goes into the in-memory static data now; the
+  // accessors of the frames and of the poses point past it, where the frames will stream.
+  void build_animation(gltf_build::BufferWriter& buffers, const std::vector<int>& rigid) {
+    const std::size_t frames = layout_.frames;
+    std::vector<float> time(frames);
+    for (std::size_t f = 0; f < frames; ++f)
+      time[f] = static_cast<float>(static_cast<double>(f) / layout_.frames_per_second);
+    const int times = buffers.floats(time, TINYGLTF_TYPE_SCALAR, 1, true);
+    const StrandSetData& s = *layout_.strands;
+    const int indices = buffers.indices(gltf_build::segment_indices(s));
+    int colours = -1;
+    if (s.colors.rows() == static_cast<Eigen::Index>(points_)) {
+      std::vector<float> rgb(s.colors.data(), s.colors.data() + s.colors.size());
+      colours = buffers.vec3(rgb, false);
+    }
+    std::vector<std::pair<int, int>> scale_keys(frames);  // input, output accessors per frame
+    for (std::size_t f = 0; f < frames; ++f) scale_keys[f] = add_scale_keys(buffers, time, f);
+
+    frames_at_ = align4(buffers.size());
+    const std::uint64_t poses_at = frames_at_ + frames * frame_bytes();
+    for (std::size_t f = 0; f < frames; ++f) {
+      positions_.push_back(buffers.floats_at(frames_at_ + f * frame_bytes(), frame_bytes(), points_,
+                                             TINYGLTF_TYPE_VEC3, TINYGLTF_TARGET_ARRAY_BUFFER));
+      model_.accessors[positions_.back()].minValues.assign(3, kWidestNumber);
+      model_.accessors[positions_.back()].maxValues.assign(3, kWidestNumber);
+    }
+    const int rotations = buffers.floats_at(poses_at, frames * 16, frames, TINYGLTF_TYPE_VEC4, 0);
+    const int translations =
+        buffers.floats_at(poses_at + frames * 16, frames * 12, frames, TINYGLTF_TYPE_VEC3, 0);
+    bin_bytes_ = poses_at + frames * 28;
+
+    tinygltf::Animation animation;
+    animation.name = "Baked";
+    if (!rigid.empty()) add_head(animation, rigid, times, rotations, translations);
+    add_flipbook(animation, indices, colours, scale_keys);
+    model_.animations.push_back(animation);
+  }
+
+  // Frame f's STEP keys: scale 0 before it (from frame 0), 1 during it, 0 after it.
+  static std::pair<int, int> add_scale_keys(gltf_build::BufferWriter& buffers,
+                                            const std::vector<float>& time, std::size_t f) {
+    std::vector<float> key_times, scales;
+    auto key = [&](std::size_t frame, float s) {
+      key_times.push_back(time[frame]);
+      scales.insert(scales.end(), {s, s, s});
+    };
+    if (f > 0) key(0, 0.f);
+    key(f, 1.f);
+    if (f + 1 < time.size()) key(f + 1, 0.f);
+    const int input = buffers.floats(key_times, TINYGLTF_TYPE_SCALAR, 1, true);
+    return {input, buffers.floats(scales, TINYGLTF_TYPE_VEC3, 3, false)};
+  }
+
+  void add_head(tinygltf::Animation& animation, const std::vector<int>& rigid, int times,
+                int rotations, int translations) {
+    tinygltf::Node head;
+    head.name = "Head motion";
+    head.rotation.assign(4, kWidestNumber);  // frame 0's pose, known at the first frame
+    head.translation.assign(3, kWidestNumber);
+    model_.nodes.push_back(head);
+    head_node_ = static_cast<int>(model_.nodes.size() - 1);
+    model_.scenes[0].nodes.push_back(head_node_);
+    for (int n : rigid) gltf_build::reparent(model_, n, head_node_);
+    gltf_build::add_channel(animation,
+                            gltf_build::add_sampler(animation, times, rotations, "LINEAR"),
+                            head_node_, "rotation");
+    gltf_build::add_channel(animation,
+                            gltf_build::add_sampler(animation, times, translations, "LINEAR"),
+                            head_node_, "translation");
+  }
+
+  void add_flipbook(tinygltf::Animation& animation, int indices, int colours,
+                    const std::vector<std::pair<int, int>>& scale_keys) {
+    tinygltf::Node group;
+    group.name = layout_.strands_name + " frames";
+    model_.nodes.push_back(group);
+    const int group_node = static_cast<int>(model_.nodes.size() - 1);
+    model_.scenes[0].nodes.push_back(group_node);
+    for (std::size_t f = 0; f < layout_.frames; ++f) {
+      char name[96];
+      std::snprintf(name, sizeof(name), "%s frame %04zu", layout_.strands_name.c_str(), f);
+      tinygltf::Primitive p;
+      p.mode = TINYGLTF_MODE_LINE;
+      p.attributes["POSITION"] = positions_[f];
+      if (colours >= 0) p.attributes["COLOR_0"] = colours;
+      p.indices = indices;
+      tinygltf::Mesh mesh;
+      mesh.name = name;
+      mesh.primitives.push_back(p);
+      model_.meshes.push_back(mesh);
+      tinygltf::Node node;
+      node.name = name;
+      node.mesh = static_cast<int>(model_.meshes.size() - 1);
+      // Visible in frame f only; at rest (no animation playing) frame 0 shows.
+      if (f > 0) node.scale = {0, 0, 0};
+      model_.nodes.push_back(node);
+      const int n = static_cast<int>(model_.nodes.size() - 1);
+      model_.nodes[group_node].children.push_back(n);
+      const int sampler =
+          gltf_build::add_sampler(animation, scale_keys[f].first, scale_keys[f].second, "STEP");
+      gltf_build::add_channel(animation, sampler, n, "scale");
+    }
+    ++summary_.strand_sets;
+    summary_.segments += layout_.strands->segment_count();
+  }
+
+  void check_size() const {
+    const std::uint64_t total =
+        glb_animation_bytes(json_bytes_, static_bin_.size(), layout_.frames, points_);
+    if (total > kGlbMaxBytes)
+      throw FileError(path_, std::to_string(layout_.frames) + " frames of " +
+                                 std::to_string(points_) + " points take " + gigabytes(total) +
+                                 " (" + std::to_string(total) +
+                                 " bytes) and GLB holds at most 4 GiB (4294967295 bytes); write "
+                                 ".usda or a folder of frame files instead, or fewer frames");
+  }
+
+  // The JSON with the one buffer (the BIN chunk), compact.
+  std::string json_text() const {
+    std::ostringstream out;
+    tinygltf::TinyGLTF writer;
+    if (!writer.WriteGltfSceneToStream(&model_, out, false, false))
+      throw FileError(path_, "tinygltf could not serialise the scene");
+    nlohmann::json j = nlohmann::json::parse(out.str());
+    j["buffers"] = nlohmann::json::array({{{"byteLength", bin_bytes_}}});
+    return j.dump();
+  }
+
+  // The GLB header, the JSON chunk as spaces, the BIN chunk's header and its static data.
+  void write_start() {
+    const std::uint64_t total =
+        glb_animation_bytes(json_bytes_, static_bin_.size(), layout_.frames, points_);
+    const std::uint32_t header[5] = {0x46546C67u, 2u, static_cast<std::uint32_t>(total),
+                                     static_cast<std::uint32_t>(json_bytes_), kJsonChunk};
+    temp_->write(header, sizeof(header), "the GLB header");
+    const std::string spaces(json_bytes_, ' ');
+    temp_->write(spaces.data(), spaces.size(), "the glTF JSON");
+    const std::uint32_t bin[2] = {static_cast<std::uint32_t>(align4(bin_bytes_)), kBinChunk};
+    temp_->write(bin, sizeof(bin), "the BIN chunk");
+    static_bin_.resize(frames_at_, 0);
+    temp_->write(static_bin_.data(), static_bin_.size(), "the scene's meshes");
+    static_bin_ = {};
+  }
+
+  void check_frame(const anim::RigidPose& pose, const StrandSetData& strands) const {
+    const std::string frame = path_.string() + ": frame " + std::to_string(frame_);
+    if (strands.offsets != layout_.strands->offsets ||
+        strands.positions.rows() != static_cast<Eigen::Index>(points_))
+      throw std::invalid_argument(frame + " has another strand layout than the first");
+    if (!strands.positions.allFinite())
+      throw std::invalid_argument(frame + " has non-finite points");
+    if (!pose.rotation.coeffs().allFinite() || !pose.translation.allFinite())
+      throw std::invalid_argument(frame + " has a non-finite pose");
+  }
+
+  void fill_bounds(const StrandSetData& strands) {
+    tinygltf::Accessor& a = model_.accessors[positions_[frame_]];
+    const Eigen::RowVector3f lo = strands.positions.colwise().minCoeff();
+    const Eigen::RowVector3f hi = strands.positions.colwise().maxCoeff();
+    a.minValues = {lo.x(), lo.y(), lo.z()};
+    a.maxValues = {hi.x(), hi.y(), hi.z()};
+  }
+
+  fs::path path_;
+  AnimationFileLayout layout_;
+  tinygltf::Model model_;
+  ExportSummary summary_;
+  std::size_t points_ = 0, frame_ = 0;
+  std::vector<unsigned char> static_bin_;
+  std::uint64_t frames_at_ = 0, bin_bytes_ = 0, json_bytes_ = 0;  // byte offsets and sizes
+  std::vector<int> positions_;                                    // POSITION accessor of each frame
+  int head_node_ = -1;
+  std::vector<float> rotations_, translations_;  // x y z w and x y z per frame written
+  std::unique_ptr<TempFile> temp_;
+};
+
+}  // namespace
+
+std::uint64_t glb_animation_bytes(std::uint64_t json_bytes, std::uint64_t static_bytes,
+                                  std::uint64_t frames, std::uint64_t points) {
+  const std::uint64_t bin = align4(static_bytes) + frames * (points * 12 + 28);
+  return 12 + 8 + align4(json_bytes) + 8 + align4(bin);
+}
+
+std::unique_ptr<AnimationFileWriter> open_glb_animation(const fs::path& path, const Scene& scene,
+                                                        const SceneExportOptions& options,
+                                                        const AnimationFileLayout& layout) {
+  return std::make_unique<GlbAnimationStream>(path, scene, options, layout);
+}
+
+}  // namespace ss
