@@ -3,14 +3,18 @@
 #include "core/anim/motion_presets.hpp"
 #include "core/anim/pose_track_io.hpp"
 #include "core/dynamics/simulate_job.hpp"
+#include "core/io/animation_file.hpp"
 #include "core/io/atomic_file.hpp"
+#include "core/io/export_options.hpp"
 #include "core/io/file_error.hpp"
+#include "core/io/frame_write_queue.hpp"
 #include "core/io/project_file.hpp"
 #include "core/io/strand_file.hpp"
 
 #include <tbb/global_control.h>
 #include <nlohmann/json.hpp>
 
+#include <cctype>
 #include <chrono>
 #include <cstdio>
 #include <filesystem>
@@ -44,7 +48,9 @@ struct SimulateCommand {
   TrackChoice track;
   dynamics::SimulateJobOptions job;
   fs::path out;
+  bool one_file = false;  // --out FILE.glb / FILE.usda: the whole sequence in one file
   std::string ext = ".hair";
+  std::optional<ExportPreset> preset;
   std::optional<int> threads;
 };
 
@@ -91,18 +97,40 @@ void parse_animation(const Args& args, SimulateCommand& c) {
     throw UsageError("--model goes with --driver learned");
 }
 
+// An --out that names a file simulate cannot write (a strand or scene file) rather than a folder.
+bool looks_like_a_file(const fs::path& out) {
+  std::string ext = out.extension().string();
+  for (char& ch : ext) ch = static_cast<char>(std::tolower(static_cast<unsigned char>(ch)));
+  for (const char* e : {".gltf", ".usd", ".usdc", ".usdz", ".abc", ".fbx", ".json", ".ssproj"})
+    if (ext == e) return true;
+  return is_strand_write_file(out);
+}
+
 void parse_output(const Args& args, SimulateCommand& c) {
   const auto f = args.get("frames");
   if (!f) throw UsageError("--frames N is required");
   c.job.frames = static_cast<std::size_t>(parse_count_in(*f, "frames", 1, 100000));
   const auto o = args.get("out");
-  if (!o) throw UsageError("--out DIR is required");
+  if (!o) throw UsageError("--out DIR|FILE.glb|FILE.usda is required");
   c.out = *o;
+  c.one_file = is_animation_file(c.out);
+  if (!c.one_file && looks_like_a_file(c.out))
+    throw UsageError("--out: '" + c.out.string() +
+                     "' is no output of simulate: give a folder (one strand file per frame, see "
+                     "--format) or a .glb or .usda file for the whole animation");
   c.report = args.get("report");
   if (auto v = args.get("format")) {
+    if (c.one_file) throw UsageError("--format goes with a folder --out, not a .glb or .usda");
     c.ext = "." + *v;
     if (!is_strand_write_file("x" + c.ext))
       throw UsageError("--format: unknown strand format '" + *v + "' (hair, ply, data, bin, obj)");
+  }
+  if (auto v = args.get("preset")) {
+    if (!c.one_file) throw UsageError("--preset goes with a .glb or .usda --out");
+    const ExportPreset* p = find_export_preset(*v);
+    if (!p)
+      throw UsageError("--preset: unknown preset '" + *v + "' (" + export_preset_names() + ")");
+    c.preset = *p;
   }
   if (auto v = args.get("threads"))
     c.threads = static_cast<int>(parse_count_in(*v, "threads", 1, 1024));
@@ -147,23 +175,97 @@ PoseTrackData make_track(const SimulateCommand& c, const NamedSource& src,
   return std::move(file->track);
 }
 
-// Writes frame_0000.EXT ... as the frames come, timing the writes.
-struct FrameWriter {
+// Writes frame_0000.EXT ... (on the queue's thread).
+struct FolderWriter {
   fs::path out;
   std::string ext;
-  double write_ms = 0;
-  void operator()(std::size_t f, const dynamics::HairAnimation& animation) {
+  void operator()(std::size_t f, const anim::RigidPose&, const StrandSetData& strands) const {
     char name[64];
     std::snprintf(name, sizeof(name), "frame_%04zu", f);
-    const auto w0 = Clock::now();
-    write_strands(out / (std::string(name) + ext), animation.strands());
-    write_ms += ms_since(w0);
+    write_strands(out / (std::string(name) + ext), strands);
   }
 };
+
+// The one-file animation of `src`: its scene's meshes move with the head, the strand frames
+// stand for the animated strand set. Guides and cameras stay out, as the Animate workspace's
+// glTF export leaves them out: they would stand still while the head moves.
+std::unique_ptr<AnimationFileWriter> open_one_file(const SimulateCommand& c, const NamedSource& src,
+                                                   double frames_per_second) {
+  SceneExportOptions options;
+  options.guides = false;
+  options.cameras = false;
+  if (c.preset) options.preset = *c.preset;
+  AnimationFileLayout layout;
+  layout.frames = c.job.frames;
+  layout.frames_per_second = frames_per_second;
+  layout.rigid_nodes = src.source.head_meshes;
+  layout.replaces = src.source.hair_node;
+  if (const Node* hair = src.scene->find(src.source.hair_node)) layout.strands_name = hair->name;
+  layout.strands = std::make_shared<const StrandSetData>(src.source.hair);
+  return open_animation_file(c.out, *src.scene, options, layout);
+}
+
+// Where the frames go and how long writing took.
+struct Output {
+  std::unique_ptr<AnimationFileWriter> file;  // one-file output, else a folder
+  std::unique_ptr<FrameWriteQueue> queue;     // after `file`: its thread writes into it
+  ExportSummary summary;
+  double finish_ms = 0;  // completing the one file after the last frame
+};
+
+Output open_output(const SimulateCommand& c, const NamedSource& src, double frames_per_second) {
+  Output o;
+  if (c.one_file) {
+    o.file = open_one_file(c, src, frames_per_second);
+    AnimationFileWriter* file = o.file.get();
+    o.queue = std::make_unique<FrameWriteQueue>(
+        [file](std::size_t, const anim::RigidPose& pose, const StrandSetData& strands) {
+          file->write_frame(pose, strands);
+        });
+    return o;
+  }
+  std::error_code ec;
+  fs::create_directories(c.out, ec);
+  if (!fs::is_directory(c.out)) throw FileError(c.out, "cannot create the output folder");
+  o.queue = std::make_unique<FrameWriteQueue>(FolderWriter{c.out, c.ext});
+  return o;
+}
+
+// Waits for the writer and completes the one file.
+void finish_output(Output& o) {
+  o.queue->finish();
+  if (o.file) {
+    const auto t0 = Clock::now();
+    o.summary = o.file->finish();
+    o.finish_ms = ms_since(t0);
+  }
+}
 
 std::size_t thread_count() {
   return static_cast<std::size_t>(
       tbb::global_control::active_value(tbb::global_control::max_allowed_parallelism));
+}
+
+void print_output(const SimulateCommand& c, const dynamics::SimulateJobResult& r, const Output& o) {
+  const double frames = static_cast<double>(r.frames);
+  char line[256];
+  std::snprintf(line, sizeof(line),
+                "writing: %.2f ms per frame on the writer thread; the simulation waited %.2f ms "
+                "per frame for it\n",
+                (o.queue->write_ms() + o.finish_ms) / frames, o.queue->wait_ms() / frames);
+  std::cout << line;
+  if (!c.one_file) {
+    std::cout << "wrote " << r.frames << " frames to " << c.out.string() << " (frame_0000" << c.ext
+              << " ...)\n";
+    return;
+  }
+  std::error_code ec;
+  const auto bytes = fs::file_size(c.out, ec);
+  std::snprintf(line, sizeof(line), " (%.1f MB)", ec ? 0.0 : static_cast<double>(bytes) / 1e6);
+  std::cout << "wrote " << o.summary.animated_frames << " frames to " << c.out.string() << line
+            << ": " << o.summary.meshes << " mesh(es) moving with the head, " << o.summary.segments
+            << " strand segments per frame\n";
+  for (const std::string& note : o.summary.notes) std::cout << "note: " << note << "\n";
 }
 
 void print_summary(const SimulateCommand& c, const dynamics::SimulateJobResult& r) {
@@ -186,12 +288,12 @@ void print_summary(const SimulateCommand& c, const dynamics::SimulateJobResult& 
   std::cout << line;
   if (r.teleported_frames)
     std::cout << "note: " << r.teleported_frames << " frames jumped and teleported the hair\n";
-  std::cout << "wrote " << r.frames << " frames to " << c.out.string() << " (frame_0000" << c.ext
-            << " ...)\n";
 }
 
 nlohmann::json simulate_report(const SimulateCommand& c, const NamedSource& src,
-                               const dynamics::SimulateJobResult& r, double write_ms) {
+                               const dynamics::SimulateJobResult& r, const Output& o,
+                               double bake_ms) {
+  const double frames = static_cast<double>(r.frames);
   const dynamics::StageTimes& m = r.mean_times;
   const dynamics::FrameMeasures& checks = r.measures;
   const nlohmann::json stages = {{"root_transform", m.root_transform_ms},
@@ -219,7 +321,10 @@ nlohmann::json simulate_report(const SimulateCommand& c, const NamedSource& src,
           {"max_root_error_m", checks.max_root_error_m},
           {"teleported_frames", r.teleported_frames},
           {"setup_ms", r.setup_ms},
-          {"write_ms_per_frame", write_ms / static_cast<double>(r.frames)},
+          {"output", c.out.string()},
+          {"write_ms_per_frame", (o.queue->write_ms() + o.finish_ms) / frames},
+          {"writer_wait_ms_per_frame", o.queue->wait_ms() / frames},
+          {"bake_ms", bake_ms},
           {"warnings", r.warnings}};
 }
 
@@ -244,17 +349,20 @@ int simulate(const SimulateCommand& command) {
   std::vector<std::string> warnings;
   const PoseTrackData track = make_track(c, src, file, warnings);
   for (const auto& w : warnings) std::cout << "warning: " << w << "\n";
-  std::error_code ec;
-  fs::create_directories(c.out, ec);
-  if (!fs::is_directory(c.out)) throw FileError(c.out, "cannot create the output folder");
-  FrameWriter writer{c.out, c.ext};
+  const auto t0 = Clock::now();
+  Output output = open_output(c, src, track.frames_per_second);
   dynamics::SimulateJobResult r = dynamics::run_simulate_job(
-      src.source, track, c.job, nullptr, [&](std::size_t f, const auto& a) { writer(f, a); });
+      src.source, track, c.job, nullptr, [&](std::size_t f, const dynamics::HairAnimation& a) {
+        output.queue->push(f, a.pose(), a.strands());
+      });
+  finish_output(output);
+  const double bake_ms = ms_since(t0);
   for (const auto& w : r.warnings) std::cout << "warning: " << w << "\n";
   r.warnings.insert(r.warnings.begin(), warnings.begin(), warnings.end());
   print_summary(c, r);
+  print_output(c, r, output);
   if (c.report) {
-    write_file_atomic(*c.report, simulate_report(c, src, r, writer.write_ms).dump(2) + "\n");
+    write_file_atomic(*c.report, simulate_report(c, src, r, output, bake_ms).dump(2) + "\n");
     std::cout << "wrote " << *c.report << "\n";
   }
   return 0;
@@ -266,7 +374,9 @@ NamedSource demo_animation_source(const std::string& style, std::uint64_t seed) 
   synthetic::HairPreset preset;
   if (!synthetic::parse_hair_preset(style, &preset))
     throw UsageError("--demo: unknown style '" + style + "' (straight, wavy, curly)");
-  return {"demo " + style, dynamics::demo_animation_source(preset, seed)};
+  auto scene = std::make_shared<Scene>();
+  dynamics::AnimationSource source = dynamics::demo_animation_source(preset, seed, scene.get());
+  return {"demo " + style, std::move(source), std::move(scene)};
 }
 
 void check_animation_source_args(const std::optional<std::string>& project,
@@ -279,7 +389,8 @@ void check_animation_source_args(const std::optional<std::string>& project,
 }
 
 NamedSource project_animation_source(const fs::path& path) {
-  Scene scene;
+  auto owned = std::make_shared<Scene>();
+  Scene& scene = *owned;
   load_project(path, scene);
   NamedSource s;
   try {
@@ -289,6 +400,7 @@ NamedSource project_animation_source(const fs::path& path) {
   }
   for (const std::string& note : s.source.notes) std::cout << "note: " << note << "\n";
   s.name = path.string() + " (strand set '" + scene.find(s.source.hair_node)->name + "')";
+  s.scene = std::move(owned);
   return s;
 }
 
@@ -303,7 +415,9 @@ const Subcommand& simulate_subcommand() {
            "head motion: nod, shake, turn, walk, a track file (.json .csv .gltf .glb) or "
            "'project'"},
           {"frames", "N", "frames to bake (frame 0 is the groom at rest)"},
-          {"out", "DIR", "output folder for frame_0000.hair ..."},
+          {"out", "DIR|FILE",
+           "output folder for frame_0000.hair ..., or one .glb or .usda file for the whole "
+           "animation"},
           {"report", "FILE.json", "write timings and checks as JSON"},
           {"fps", "F", "frame rate of a preset (default 30), or resampling rate of a glTF track"},
           {"amplitude", "A", "preset amplitude: radians (nod, shake, turn) or metres (walk)"},
@@ -321,7 +435,10 @@ const Subcommand& simulate_subcommand() {
            "dynamics)"},
           {"model", "FILE",
            "learned inertial model written by train-dynamics (with --driver learned)"},
-          {"format", "EXT", "frame file format: hair (default), ply, data, bin or obj"},
+          {"format", "EXT", "frame file format in a folder: hair (default), ply, data, bin or obj"},
+          {"preset", "NAME",
+           "units and axes of the tool opening a .glb or .usda: studio (default), blender, "
+           "unreal, maya or houdini (glTF stays metres, y up, and records the preset)"},
           {"seed", "S", "demo seed", "1"},
           {"threads", "T", "worker threads (default: all cores)"},
       },

@@ -8,6 +8,7 @@
 
 #include <cstdint>
 #include <filesystem>
+#include <memory>
 #include <optional>
 #include <string>
 #include <vector>
@@ -18,6 +19,9 @@ namespace ss::cli {
 struct NamedSource {
   std::string name;  // "demo wavy", "hair.ssproj (strand set 'Hair')"
   dynamics::AnimationSource source;
+  // The scene the source came from (the demo's head, hair, guides and cameras, or the project's),
+  // for writing the head mesh with the animation.
+  std::shared_ptr<const Scene> scene;
 };
 // The demo hairstyle `style` (straight, wavy, curly; UsageError otherwise) with the analytic bust
 // as collider.
@@ -36,11 +40,12 @@ NamedSource project_animation_source(const std::filesystem::path& path);
 const Subcommand& simulate_subcommand();
 const std::vector<OptionSpec>& simulate_options();
 inline constexpr const char* kSimulateUsage =
-    "strand-studio simulate (--project P | --demo STYLE) --track PRESET|FILE --frames N --out DIR "
-    "[--report FILE.json] [--driver simulate|learned|rigid] [--model FILE]";
+    "strand-studio simulate (--project P | --demo STYLE) --track PRESET|FILE --frames N "
+    "--out DIR|FILE.glb|FILE.usda [--format EXT] [--preset NAME] [--report FILE.json] [--driver "
+    "simulate|learned|rigid] [--model FILE]";
 inline constexpr const char* kSimulateSummary =
     "bake hair dynamics under a head motion (nod, shake, turn, walk, or a JSON/CSV/glTF track) "
-    "to one strand file per frame";
+    "to one strand file per frame or one animation file (.glb, .usda)";
 
 // Runs simulate on its words (without the program and subcommand names). The hairstyle is the
 // demo's (10,000 strands; the analytic bust is the collider) or the first strand set of a
@@ -50,12 +55,16 @@ inline constexpr const char* kSimulateSummary =
 // project's first pose track); a track shorter than --frames holds its last pose. The guides are
 // simulated (--driver simulate, the default), moved by a learned inertial model (--driver
 // learned --model FILE, a file of train-dynamics) or carried rigidly (--driver rigid). Writes
-// DIR/frame_0000.hair ... and, with --report, a JSON report: ms_per_frame (mean wall time of a
-// frame, the settled first frame excluded), ms_per_frame_by_stage (root_transform, guide_sim,
-// collisions, follow), max_segment_length_error (relative), max_penetration_m (deepest point
-// inside the collider over all frames, roots excluded) and more. Returns 0 on success, 1 when
-// reading, simulating or writing fails (a one-line error naming the file on stderr) and 2 on
-// usage errors.
+// DIR/frame_0000.hair ... (--format), or with --out FILE.glb / FILE.usda the whole sequence to
+// one file: the scene's meshes with the head motion and the hair's frames (--preset records or
+// applies a tool's units and axes). Frames are written on a writer thread while the next ones
+// are simulated (at most a few frames wait in memory). With --report, a JSON report: ms_per_frame
+// (mean wall time of a frame, the settled first frame excluded), ms_per_frame_by_stage
+// (root_transform, guide_sim, collisions, follow), write_ms_per_frame (the writer thread's time per
+// frame), writer_wait_ms_per_frame (the simulation held up by a slower writer),
+// max_segment_length_error (relative), max_penetration_m (deepest point inside the collider over
+// all frames, roots excluded) and more. Returns 0 on success, 1 when reading, simulating or writing
+// fails (a one-line error naming the file on stderr) and 2 on usage errors.
 int run_simulate(const std::vector<std::string>& args);
 
 }  // namespace ss::cli

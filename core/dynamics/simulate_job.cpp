@@ -42,11 +42,17 @@ std::vector<std::string> track_warnings(const PoseTrackData& track, std::size_t 
 
 }  // namespace
 
-AnimationSource demo_animation_source(synthetic::HairPreset preset, std::uint64_t seed) {
-  Scene scene;
+AnimationSource demo_animation_source(synthetic::HairPreset preset, std::uint64_t seed,
+                                      Scene* scene_out) {
+  Scene local;
+  Scene& scene = scene_out ? *scene_out : local;
   const synthetic::DemoNodes nodes = synthetic::build_demo_scene(scene, preset, seed);
   AnimationSource s;
   s.hair = *scene.find(nodes.hair)->as<StrandSetData>();
+  if (scene_out) {
+    s.hair_node = nodes.hair;
+    s.head_meshes = {nodes.head};
+  }
   synthetic::HeadParams head;
   head.seed = seed;
   Eigen::Vector3f lo, hi;

@@ -16,8 +16,11 @@
 namespace ss::dynamics {
 
 // The demo hairstyle of `preset` and `seed` (10,000 strands, metres, y up, head at the origin)
-// with the analytic demo bust as collider over the box the strands can reach.
-AnimationSource demo_animation_source(synthetic::HairPreset preset, std::uint64_t seed = 1);
+// with the analytic demo bust as collider over the box the strands can reach. With `scene`, the
+// demo scene (synthetic::build_demo_scene) is built into it, for writers that need the head mesh
+// too, and the source names its nodes: hair_node the hair, head_meshes the head.
+AnimationSource demo_animation_source(synthetic::HairPreset preset, std::uint64_t seed = 1,
+                                      Scene* scene = nullptr);
 
 struct SimulateJobOptions {
   // As HairAnimationOptions documents them (1,000 simulated guides, the simulator as driver,

@@ -63,7 +63,9 @@ void FrameWriteQueue::push(std::size_t frame, const anim::RigidPose& pose,
 void FrameWriteQueue::finish() {
   {
     std::unique_lock lock(mutex_);
+    const auto t0 = Clock::now();
     changed_.wait(lock, [&] { return free_.size() == slots_.size() || error_; });
+    wait_ms_ += ms_between(t0, Clock::now());
     stopping_ = true;
   }
   changed_.notify_all();
