@@ -215,7 +215,9 @@ struct Output {
 
 Output open_output(const SimulateCommand& c, const NamedSource& src, double frames_per_second) {
   Output o;
+  std::error_code ec;
   if (c.one_file) {
+    if (c.out.has_parent_path()) fs::create_directories(c.out.parent_path(), ec);
     o.file = open_one_file(c, src, frames_per_second);
     AnimationFileWriter* file = o.file.get();
     o.queue = std::make_unique<FrameWriteQueue>(
@@ -224,7 +226,6 @@ Output open_output(const SimulateCommand& c, const NamedSource& src, double fram
         });
     return o;
   }
-  std::error_code ec;
   fs::create_directories(c.out, ec);
   if (!fs::is_directory(c.out)) throw FileError(c.out, "cannot create the output folder");
   o.queue = std::make_unique<FrameWriteQueue>(FolderWriter{c.out, c.ext});
