@@ -12,6 +12,9 @@
 #include "core/io/strand_file.hpp"
 
 #include <tbb/global_control.h>
+#ifdef __GLIBC__
+#include <malloc.h>
+#endif
 #include <nlohmann/json.hpp>
 
 #include <cctype>
@@ -242,6 +245,17 @@ void finish_output(Output& o) {
   }
 }
 
+// Keeps freed frame-sized buffers in the heap. glibc hands each frame's buffers (a 24 MB .hair
+// is built and copied twice) back to the kernel when freed and faults the next frame's in page
+// by page; on a virtual machine those faults cost more than the copies (a 10,000 x 100 .hair
+// frame took 265 ms to write, 60 ms with the buffers kept).
+void keep_frame_buffers() {
+#ifdef __GLIBC__
+  mallopt(M_MMAP_THRESHOLD, 256 << 20);
+  mallopt(M_TRIM_THRESHOLD, 1 << 30);
+#endif
+}
+
 std::size_t thread_count() {
   return static_cast<std::size_t>(
       tbb::global_control::active_value(tbb::global_control::max_allowed_parallelism));
@@ -350,6 +364,7 @@ int simulate(const SimulateCommand& command) {
   std::vector<std::string> warnings;
   const PoseTrackData track = make_track(c, src, file, warnings);
   for (const auto& w : warnings) std::cout << "warning: " << w << "\n";
+  keep_frame_buffers();
   const auto t0 = Clock::now();
   Output output = open_output(c, src, track.frames_per_second);
   dynamics::SimulateJobResult r = dynamics::run_simulate_job(
