@@ -261,13 +261,19 @@ std::size_t thread_count() {
       tbb::global_control::active_value(tbb::global_control::max_allowed_parallelism));
 }
 
+// Time the simulation thread spent on the writer's behalf: copying frames into the queue,
+// waiting for a free slot, for the last frames, and completing the one file.
+double held_ms(const Output& o) {
+  return o.queue->wait_ms() + o.finish_ms;
+}
+
 void print_output(const SimulateCommand& c, const dynamics::SimulateJobResult& r, const Output& o) {
   const double frames = static_cast<double>(r.frames);
   char line[256];
   std::snprintf(line, sizeof(line),
-                "writing: %.2f ms per frame on the writer thread; the simulation waited %.2f ms "
-                "per frame for it\n",
-                (o.queue->write_ms() + o.finish_ms) / frames, o.queue->wait_ms() / frames);
+                "writing: %.2f ms per frame on the writer thread; the simulation thread spent "
+                "%.2f ms per frame handing frames over and waiting for it\n",
+                (o.queue->write_ms() + o.finish_ms) / frames, held_ms(o) / frames);
   std::cout << line;
   if (!c.one_file) {
     std::cout << "wrote " << r.frames << " frames to " << c.out.string() << " (frame_0000" << c.ext
@@ -338,7 +344,7 @@ nlohmann::json simulate_report(const SimulateCommand& c, const NamedSource& src,
           {"setup_ms", r.setup_ms},
           {"output", c.out.string()},
           {"write_ms_per_frame", (o.queue->write_ms() + o.finish_ms) / frames},
-          {"writer_wait_ms_per_frame", o.queue->wait_ms() / frames},
+          {"writer_wait_ms_per_frame", held_ms(o) / frames},
           {"bake_ms", bake_ms},
           {"warnings", r.warnings}};
 }

@@ -61,10 +61,11 @@ inline constexpr const char* kSimulateSummary =
 // are simulated (at most a few frames wait in memory). With --report, a JSON report: ms_per_frame
 // (mean wall time of a frame, the settled first frame excluded), ms_per_frame_by_stage
 // (root_transform, guide_sim, collisions, follow), write_ms_per_frame (the writer thread's time per
-// frame), writer_wait_ms_per_frame (the simulation held up by a slower writer),
-// max_segment_length_error (relative), max_penetration_m (deepest point inside the collider over
-// all frames, roots excluded) and more. Returns 0 on success, 1 when reading, simulating or writing
-// fails (a one-line error naming the file on stderr) and 2 on usage errors.
+// frame), writer_wait_ms_per_frame (the simulation thread's time on the writer's behalf: copying
+// frames to it, waiting for a free slot and for the last frames), bake_ms (simulation and writing,
+// wall), max_segment_length_error (relative), max_penetration_m (deepest point inside the collider
+// over all frames, roots excluded) and more. Returns 0 on success, 1 when reading, simulating or
+// writing fails (a one-line error naming the file on stderr) and 2 on usage errors.
 int run_simulate(const std::vector<std::string>& args);
 
 }  // namespace ss::cli

@@ -38,12 +38,12 @@ void FrameWriteQueue::rethrow_error() {
 void FrameWriteQueue::push(std::size_t frame, const anim::RigidPose& pose,
                            const StrandSetData& strands) {
   std::size_t slot;
+  const auto t0 = Clock::now();
   {
     std::unique_lock lock(mutex_);
     if (stopping_) throw std::logic_error("FrameWriteQueue::push after finish");
-    const auto t0 = Clock::now();
     changed_.wait(lock, [&] { return !free_.empty() || error_; });
-    wait_ms_ += ms_between(t0, Clock::now());
+    if (error_) wait_ms_ += ms_between(t0, Clock::now());
     rethrow_error();
     slot = free_.back();
     free_.pop_back();
@@ -56,6 +56,7 @@ void FrameWriteQueue::push(std::size_t frame, const anim::RigidPose& pose,
   {
     std::lock_guard lock(mutex_);
     queued_.push_back(slot);
+    wait_ms_ += ms_between(t0, Clock::now());
   }
   changed_.notify_all();
 }

@@ -37,9 +37,9 @@ class FrameWriteQueue {
   // Waits until every pushed frame is written and stops the thread; rethrows the writer's error.
   void finish();
 
-  // Milliseconds the writer spent in `write`, and push() and finish() spent waiting for it (the
-  // simulation held up by the writer, and the frames still queued after the last). Read after
-  // finish().
+  // Milliseconds the writer spent in `write`, and push() and finish() spent on the writer's
+  // behalf: copying frames, waiting for a free slot and, in finish(), for the frames still queued
+  // (the simulation held up by the writer). Read after finish().
   double write_ms() const { return write_ms_; }
   double wait_ms() const { return wait_ms_; }
   std::size_t frames_written() const { return written_; }
