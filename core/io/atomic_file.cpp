@@ -242,6 +242,28 @@ std::ostream& AtomicFile::stream() {
   return *state_->stream;
 }
 
+void AtomicFile::write(const void* data, std::size_t bytes, const std::string& what) {
+  State& s = *state_;
+  s.stream->write(static_cast<const char*>(data), static_cast<std::streamsize>(bytes));
+  if (!*s.stream) {
+    const int error = s.buffer->error();
+    s.fail("writing " + what + " failed" + (error ? ": " + errno_text(error) : std::string()));
+  }
+}
+
+void AtomicFile::write_at(std::uint64_t offset, const void* data, std::size_t bytes,
+                          const std::string& what) {
+  State& s = *state_;
+  s.stream->flush();  // what is buffered lands first; pwrite leaves the append position alone
+  const char* p = static_cast<const char*>(data);
+  for (std::size_t done = 0; done < bytes;) {
+    const ssize_t n = ::pwrite(s.fd, p + done, bytes - done, static_cast<off_t>(offset + done));
+    if (n < 0 && errno == EINTR) continue;
+    if (n <= 0) s.fail("writing " + what + " failed: " + errno_text(n < 0 ? errno : ENOSPC));
+    done += static_cast<std::size_t>(n);
+  }
+}
+
 const fs::path& AtomicFile::path() const {
   return state_->requested;
 }

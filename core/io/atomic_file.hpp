@@ -38,6 +38,11 @@ class AtomicFile {
   AtomicFile& operator=(const AtomicFile&) = delete;
 
   std::ostream& stream();
+  // Appends `bytes`; FileError naming the path and `what` ("the BIN chunk") when it fails.
+  void write(const void* data, std::size_t bytes, const std::string& what);
+  // Overwrites bytes already written at `offset` (a header reserved at the start and known only
+  // at the end); FileError naming the path and `what` when it fails.
+  void write_at(std::uint64_t offset, const void* data, std::size_t bytes, const std::string& what);
   // Throws FileError naming the path when an earlier write failed or the file cannot be put in
   // place. Only the first call does anything.
   void commit();
