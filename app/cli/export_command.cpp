@@ -1,5 +1,7 @@
 #include "app/cli/export_command.hpp"
 
+#include "app/cli/simulate_command.hpp"
+
 #include "core/capture/capture_scene.hpp"
 #include "core/io/file_formats.hpp"
 #include "core/io/project_file.hpp"
@@ -20,6 +22,8 @@ struct ExportCommand {
   std::optional<std::string> demo;
   fs::path out;
   SceneExportOptions options;
+  // With a track: the hair baked under it and written animated, as `simulate --out FILE` does.
+  std::optional<std::string> track, frames;
 };
 
 std::vector<std::string> split_names(const std::string& list) {
@@ -60,6 +64,15 @@ ExportCommand parse_export(const Args& args) {
     c.options.preset = *preset;
   }
   c.options.only_visible = !args.has("hidden");
+  c.track = args.get("track");
+  c.frames = args.get("frames");
+  if (c.track.has_value() != c.frames.has_value())
+    throw UsageError("--track and --frames go together");
+  if (c.track && c.capture) throw UsageError("--track needs --demo or --project");
+  if (c.track && (args.has("nodes") || args.has("hidden")))
+    throw UsageError(
+        "--track writes the animated hair and the head; --nodes and --hidden do not "
+        "apply");
   return c;
 }
 
@@ -79,7 +92,18 @@ Scene export_source(const ExportCommand& c) {
   return scene;
 }
 
+// The baked animation goes through simulate's own pipeline (one code path for the bake and its
+// file); the preset and output are passed on.
+int export_animated(const ExportCommand& c) {
+  std::vector<std::string> words = {"--track", *c.track,       "--frames", *c.frames,
+                                    "--out",   c.out.string(), "--preset", c.options.preset.name};
+  if (c.demo) words.insert(words.begin(), {"--demo", *c.demo});
+  if (c.project) words.insert(words.begin(), {"--project", c.project->string()});
+  return run_subcommand(simulate_subcommand(), words);
+}
+
 int execute_export(const ExportCommand& c) {
+  if (c.track) return export_animated(c);
   const Scene scene = export_source(c);
   const ExportSummary s = export_scene(c.out, scene, c.options);
   for (const std::string& note : s.notes) std::cout << "note: " << note << "\n";
@@ -108,6 +132,10 @@ const Subcommand& export_subcommand() {
           {"nodes", "NAME,...", "only these nodes (and what is under them)", "every node"},
           {"preset", "NAME", preset_help(), "studio"},
           {"hidden", "", "also write hidden nodes"},
+          {"track", "T",
+           "bake the hair under this head motion (nod, shake, turn, walk or a track file) and "
+           "write it animated with the head (.glb or .usda), as simulate --out FILE does"},
+          {"frames", "N", "with --track: frames to bake"},
       },
       0, parse_export, execute_export);
   return command;

@@ -10,7 +10,7 @@ namespace ss::cli {
 const Subcommand& export_subcommand();
 inline constexpr const char* kExportUsage =
     "strand-studio export (--project P | --demo STYLE | --capture DIR) --out FILE.glb|.gltf|.usda "
-    "[--nodes NAME,...] [--preset NAME] [--hidden]";
+    "[--nodes NAME,...] [--preset NAME] [--hidden] [--track T --frames N]";
 inline constexpr const char* kExportSummary =
     "write a scene to glTF/GLB or USD for Blender, Unreal, Maya or Houdini";
 

@@ -68,6 +68,26 @@ TEST(ExportCommand, UsdLayerForUnreal) {
   EXPECT_NE(text.find("def GeomSubset \"scalp\""), std::string::npos);
 }
 
+TEST(ExportCommand, TrackBakesTheHairAndWritesItAnimated) {
+  const fs::path out = test::output_dir("export_command") / "nod.glb";
+  const auto r = run_export({"--demo", "straight", "--track", "nod", "--frames", "2", "--out",
+                             out.string(), "--preset", "maya"});
+  ASSERT_EQ(r.code, 0) << r.err;
+  tinygltf::Model model;
+  tinygltf::TinyGLTF loader;
+  std::string err, warn;
+  ASSERT_TRUE(loader.LoadBinaryFromFile(&model, &err, &warn, out.string())) << err;
+  ASSERT_EQ(model.animations.size(), 1u);
+  EXPECT_EQ(model.asset.extras.Get("preset").Get<std::string>(), "maya");
+  const auto names = node_names(out);
+  EXPECT_TRUE(names.count("Head motion"));
+  EXPECT_EQ(run_export({"--demo", "straight", "--track", "nod", "--out", out.string()}).code, 2);
+  EXPECT_EQ(run_export({"--demo", "straight", "--track", "nod", "--frames", "2", "--nodes", "Hair",
+                        "--out", out.string()})
+                .code,
+            2);
+}
+
 TEST(ExportCommand, BadUsageAndBadNamesSayWhat) {
   const fs::path dir = test::output_dir("export_command");
   auto r = run_export({"--demo", "straight", "--out", (dir / "x.fbx").string()});
