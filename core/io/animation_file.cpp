@@ -17,6 +17,17 @@ std::unique_ptr<AnimationFileWriter> open_animation_file(const std::filesystem::
   throw FileError(path, "a whole animation is written to a .glb or .usda file, not '" + ext + "'");
 }
 
+AnimationFileLayout animation_layout(const BakedAnimation& a) {
+  AnimationFileLayout layout;
+  layout.frames = a.rotations.size();
+  layout.frames_per_second = a.frames_per_second;
+  layout.rigid_nodes = a.rigid_nodes;
+  layout.replaces = a.replaces;
+  layout.strands_name = a.strands_name;
+  if (!a.strand_frames.empty()) layout.strands = a.strand_frames.front();
+  return layout;
+}
+
 bool is_animation_file(const std::filesystem::path& path) {
   const std::string ext = lower_extension(path);
   return ext == ".glb" || ext == ".usda";

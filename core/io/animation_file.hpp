@@ -5,6 +5,7 @@
 // points and of the head's transform).
 #include "core/anim/rigid_pose.hpp"
 #include "core/io/export_options.hpp"
+#include "core/scene/baked_animation.hpp"
 #include "core/scene/scene.hpp"
 
 #include <filesystem>
@@ -44,6 +45,10 @@ std::unique_ptr<AnimationFileWriter> open_animation_file(const std::filesystem::
                                                          const Scene& scene,
                                                          const SceneExportOptions& options,
                                                          const AnimationFileLayout& layout);
+
+// The layout of a baked animation held in memory (its first strand frame gives the offsets and
+// colours), for writing it through an AnimationFileWriter.
+AnimationFileLayout animation_layout(const BakedAnimation& animation);
 
 // True when open_animation_file can write the extension of `path`.
 bool is_animation_file(const std::filesystem::path& path);

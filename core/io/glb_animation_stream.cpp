@@ -120,7 +120,8 @@ class GlbAnimationStream final : public AnimationFileWriter {
       colours = buffers.vec3(rgb, false);
     }
     std::vector<std::pair<int, int>> scale_keys(frames);  // input, output accessors per frame
-    for (std::size_t f = 0; f < frames; ++f) scale_keys[f] = add_scale_keys(buffers, time, f);
+    for (std::size_t f = 0; f < frames; ++f)
+      scale_keys[f] = gltf_build::flipbook_scale_keys(buffers, time, f);
 
     frames_at_ = align4(buffers.size());
     const std::uint64_t poses_at = frames_at_ + frames * frame_bytes();
@@ -140,21 +141,6 @@ class GlbAnimationStream final : public AnimationFileWriter {
     if (!rigid.empty()) add_head(animation, rigid, times, rotations, translations);
     add_flipbook(animation, indices, colours, scale_keys);
     model_.animations.push_back(animation);
-  }
-
-  // Frame f's STEP keys: scale 0 before it (from frame 0), 1 during it, 0 after it.
-  static std::pair<int, int> add_scale_keys(gltf_build::BufferWriter& buffers,
-                                            const std::vector<float>& time, std::size_t f) {
-    std::vector<float> key_times, scales;
-    auto key = [&](std::size_t frame, float s) {
-      key_times.push_back(time[frame]);
-      scales.insert(scales.end(), {s, s, s});
-    };
-    if (f > 0) key(0, 0.f);
-    key(f, 1.f);
-    if (f + 1 < time.size()) key(f + 1, 0.f);
-    const int input = buffers.floats(key_times, TINYGLTF_TYPE_SCALAR, 1, true);
-    return {input, buffers.floats(scales, TINYGLTF_TYPE_VEC3, 3, false)};
   }
 
   void add_head(tinygltf::Animation& animation, const std::vector<int>& rigid, int times,

@@ -335,4 +335,18 @@ std::vector<int> add_scene_nodes(tinygltf::Model& model, BufferWriter& buffers, 
   return moved;
 }
 
+std::pair<int, int> flipbook_scale_keys(BufferWriter& buffers, const std::vector<float>& time,
+                                        std::size_t f) {
+  std::vector<float> key_times, scales;
+  auto key = [&](std::size_t frame, float s) {
+    key_times.push_back(time[frame]);
+    scales.insert(scales.end(), {s, s, s});
+  };
+  if (f > 0) key(0, 0.f);
+  key(f, 1.f);
+  if (f + 1 < time.size()) key(f + 1, 0.f);
+  const int input = buffers.floats(key_times, TINYGLTF_TYPE_SCALAR, 1, true);
+  return {input, buffers.floats(scales, TINYGLTF_TYPE_VEC3, 3, false)};
+}
+
 }  // namespace ss::gltf_build

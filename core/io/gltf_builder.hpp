@@ -9,6 +9,7 @@
 
 #include <cstdint>
 #include <string>
+#include <utility>
 #include <vector>
 
 namespace ss::gltf_build {
@@ -61,6 +62,11 @@ void reparent(tinygltf::Model& model, int node, int parent);
 
 // Adds a channel animating `path` ("rotation", "translation", "scale") of `node`.
 void add_channel(tinygltf::Animation& animation, int sampler, int node, const char* path);
+
+// The STEP keys that show flipbook frame f of `time.size()` frames: scale 0 before it (from
+// frame 0), 1 during it, 0 after it. Returns the accessors of the key times and of the scales.
+std::pair<int, int> flipbook_scale_keys(BufferWriter& buffers, const std::vector<float>& time,
+                                        std::size_t f);
 
 // Adds a sampler from the accessors `input` (times) and `output`; returns its index.
 int add_sampler(tinygltf::Animation& animation, int input, int output, const char* interpolation);

@@ -108,18 +108,9 @@ void add_animation(tinygltf::Model& model, BufferWriter& buffers, const GltfAnim
         model.nodes.push_back(node);
         const int n = static_cast<int>(model.nodes.size() - 1);
         model.nodes[group_node].children.push_back(n);
-        std::vector<float> key_times, scales;
-        auto key = [&](std::size_t frame, float s) {
-          key_times.push_back(time[frame]);
-          scales.insert(scales.end(), {s, s, s});
-        };
-        if (f > 0) key(0, 0.f);
-        key(f, 1.f);
-        if (f + 1 < frames) key(f + 1, 0.f);
-        const int input = buffers.floats(key_times, TINYGLTF_TYPE_SCALAR, 1, true);
-        add_channel(animation,
-                    add_sampler(animation, buffers, input, scales, TINYGLTF_TYPE_VEC3, 3, "STEP"),
-                    n, "scale");
+        const auto [input, output] = gltf_build::flipbook_scale_keys(buffers, time, f);
+        add_channel(animation, gltf_build::add_sampler(animation, input, output, "STEP"), n,
+                    "scale");
       }
       ++summary.strand_sets;
       summary.segments += index.size() / 2;

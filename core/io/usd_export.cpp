@@ -367,17 +367,6 @@ void check_animation(const BakedAnimation& a) {
   }
 }
 
-AnimationFileLayout layout_of(const BakedAnimation& a) {
-  AnimationFileLayout layout;
-  layout.frames = a.rotations.size();
-  layout.frames_per_second = a.frames_per_second;
-  layout.rigid_nodes = a.rigid_nodes;
-  layout.replaces = a.replaces;
-  layout.strands_name = a.strands_name;
-  if (!a.strand_frames.empty()) layout.strands = a.strand_frames.front();
-  return layout;
-}
-
 LayerPlan checked_plan(const fs::path& path, const Scene& scene, const SceneExportOptions& options,
                        const AnimationFileLayout* layout) {
   check_extension(path);
@@ -437,7 +426,7 @@ ExportSummary write_usda(const fs::path& path, const Scene& scene,
   }
   // An animation goes through the streaming writer, so both give the same layer.
   check_animation(*animation);
-  const AnimationFileLayout layout = layout_of(*animation);
+  const AnimationFileLayout layout = animation_layout(*animation);
   UsdaAnimationFile file(path, layout, checked_plan(path, scene, options, &layout));
   for (std::size_t f = 0; f < layout.frames; ++f) {
     anim::RigidPose pose;

@@ -590,13 +590,9 @@ TEST(UsdExport, InconsistentAnimationIsRejected) {
   EXPECT_EQ(listing(path.parent_path()).size(), 0u);
 }
 
+// The layout as a streaming caller has it: offsets and colours, no positions.
 AnimationFileLayout layout_of(const BakedAnimation& a) {
-  AnimationFileLayout layout;
-  layout.frames = a.rotations.size();
-  layout.frames_per_second = a.frames_per_second;
-  layout.rigid_nodes = a.rigid_nodes;
-  layout.replaces = a.replaces;
-  layout.strands_name = a.strands_name;
+  AnimationFileLayout layout = animation_layout(a);
   auto strands = std::make_shared<StrandSetData>(*a.strand_frames[0]);
   strands->positions.resize(0, 3);  // the layout's positions are not used
   layout.strands = strands;
