@@ -5,6 +5,7 @@
 #include "app/cli/groom_command.hpp"
 #include "core/io/strand_file.hpp"
 #include "support/captured_run.hpp"
+#include "support/gltf_read.hpp"
 #include "support/test_paths.hpp"
 
 #include <gtest/gtest.h>
@@ -26,10 +27,7 @@ test::Outcome run_export(const std::vector<std::string>& words) {
 }
 
 std::set<std::string> node_names(const fs::path& glb) {
-  tinygltf::Model model;
-  tinygltf::TinyGLTF loader;
-  std::string err, warn;
-  EXPECT_TRUE(loader.LoadBinaryFromFile(&model, &err, &warn, glb.string())) << err;
+  const tinygltf::Model model = test::load_glb(glb);
   std::set<std::string> names;
   for (const auto& n : model.nodes) names.insert(n.name);
   return names;
@@ -73,10 +71,7 @@ TEST(ExportCommand, TrackBakesTheHairAndWritesItAnimated) {
   const auto r = run_export({"--demo", "straight", "--track", "nod", "--frames", "2", "--out",
                              out.string(), "--preset", "maya"});
   ASSERT_EQ(r.code, 0) << r.err;
-  tinygltf::Model model;
-  tinygltf::TinyGLTF loader;
-  std::string err, warn;
-  ASSERT_TRUE(loader.LoadBinaryFromFile(&model, &err, &warn, out.string())) << err;
+  const tinygltf::Model model = test::load_glb(out);
   ASSERT_EQ(model.animations.size(), 1u);
   EXPECT_EQ(model.asset.extras.Get("preset").Get<std::string>(), "maya");
   const auto names = node_names(out);

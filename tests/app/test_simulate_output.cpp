@@ -9,6 +9,7 @@
 #include "core/io/atomic_file.hpp"
 #include "core/io/strand_file.hpp"
 #include "support/captured_run.hpp"
+#include "support/gltf_read.hpp"
 #include "support/test_paths.hpp"
 
 #include <gtest/gtest.h>
@@ -57,14 +58,6 @@ nlohmann::json read_json(const fs::path& p) {
   return nlohmann::json::parse(in);
 }
 
-tinygltf::Model load_glb(const fs::path& path) {
-  tinygltf::Model model;
-  tinygltf::TinyGLTF loader;
-  std::string err, warn;
-  EXPECT_TRUE(loader.LoadBinaryFromFile(&model, &err, &warn, path.string())) << err;
-  return model;
-}
-
 TEST(SimulateOutput, TheWriterThreadWritesTheBytesOfTheFrameCallbackAndOneGlbHoldsThemAll) {
   const fs::path dir = test::fresh_output_dir("simulate_output", "same_bytes");
   bake_synchronously(dir / "sync");
@@ -86,7 +79,7 @@ TEST(SimulateOutput, TheWriterThreadWritesTheBytesOfTheFrameCallbackAndOneGlbHol
   r = simulate(args);
   ASSERT_EQ(r.code, 0) << r.err << r.out;
   EXPECT_NE(r.out.find("anim.glb"), std::string::npos) << r.out;
-  const tinygltf::Model m = load_glb(dir / "anim.glb");
+  const tinygltf::Model m = test::load_glb(dir / "anim.glb");
   // Head, Head motion, Hair frames and a node per frame.
   ASSERT_EQ(m.nodes.size(), 3 + kFrames);
   EXPECT_EQ(m.nodes[0].name, "Head");

@@ -6,6 +6,7 @@
 #include "app/studio.hpp"
 #include "core/io/export_options.hpp"
 #include "support/fake_engine.hpp"
+#include "support/gltf_read.hpp"
 #include "support/test_paths.hpp"
 
 namespace ss {
@@ -40,10 +41,7 @@ TEST(StudioExport, WritesTheVisibleSceneForThePreset) {
   studio.export_scene(path, *find_export_preset("unreal"));
   finish_jobs(studio);
   ASSERT_TRUE(said(studio, Message::Info, "Exported " + path.string())) << path;
-  tinygltf::Model model;
-  tinygltf::TinyGLTF loader;
-  std::string err, warn;
-  ASSERT_TRUE(loader.LoadBinaryFromFile(&model, &err, &warn, path.string())) << err;
+  const tinygltf::Model model = test::load_glb(path);
   EXPECT_EQ(model.asset.extras.Get("preset").Get<std::string>(), "unreal");
   for (const auto& node : model.nodes) EXPECT_NE(node.name, "Hair");
 }

@@ -5,6 +5,7 @@
 #include "core/io/file_error.hpp"
 #include "core/io/glb_animation_stream.hpp"
 #include "core/io/gltf_export.hpp"
+#include "support/gltf_read.hpp"
 #include "support/test_paths.hpp"
 #include "support/tetra_scene.hpp"
 
@@ -46,14 +47,6 @@ struct Fixture {
   }
 };
 
-tinygltf::Model load_glb(const fs::path& path) {
-  tinygltf::Model model;
-  tinygltf::TinyGLTF loader;
-  std::string err, warn;
-  EXPECT_TRUE(loader.LoadBinaryFromFile(&model, &err, &warn, path.string())) << err;
-  return model;
-}
-
 // The bytes an accessor covers.
 const unsigned char* accessor_bytes(const tinygltf::Model& m, int accessor) {
   const tinygltf::Accessor& a = m.accessors[accessor];
@@ -73,7 +66,7 @@ fs::path write_stream(const Fixture& fx, const fs::path& path) {
 TEST(GlbAnimationStream, EveryFrameReadsBack) {
   const Fixture fx;
   const fs::path dir = test::fresh_output_dir("glb_animation_stream", "every_frame");
-  const tinygltf::Model m = load_glb(write_stream(fx, dir / "anim.glb"));
+  const tinygltf::Model m = test::load_glb(write_stream(fx, dir / "anim.glb"));
   // Tetra, Head motion, Hair frames and one node per frame.
   ASSERT_EQ(m.nodes.size(), 3 + fx.frames);
   EXPECT_EQ(m.nodes[1].name, "Head motion");
@@ -122,8 +115,8 @@ TEST(GlbAnimationStream, LaidOutAsWriteGltfLaysOutTheSameAnimation) {
     a.strand_frames.push_back(fx.strands(f));
   }
   write_gltf(dir / "whole.glb", fx.scene, {}, &a);
-  const tinygltf::Model whole = load_glb(dir / "whole.glb");
-  const tinygltf::Model streamed = load_glb(write_stream(fx, dir / "streamed.glb"));
+  const tinygltf::Model whole = test::load_glb(dir / "whole.glb");
+  const tinygltf::Model streamed = test::load_glb(write_stream(fx, dir / "streamed.glb"));
   ASSERT_EQ(streamed.nodes.size(), whole.nodes.size());
   for (std::size_t n = 0; n < whole.nodes.size(); ++n) {
     EXPECT_EQ(streamed.nodes[n].name, whole.nodes[n].name);

@@ -6,6 +6,7 @@
 #include "core/io/scene_export.hpp"
 #include "core/io/strand_file.hpp"
 #include "core/io/strand_ply.hpp"
+#include "support/gltf_read.hpp"
 #include "support/test_paths.hpp"
 #include "support/tetra_scene.hpp"
 
@@ -73,14 +74,6 @@ TEST(SceneExport, HairInfoNamesTheAxesItHolds) {
             "Strand Studio strands for Unreal Engine: centimetres, z up");
 }
 
-tinygltf::Model read_glb(const fs::path& path) {
-  tinygltf::Model model;
-  tinygltf::TinyGLTF loader;
-  std::string err, warn;
-  EXPECT_TRUE(loader.LoadBinaryFromFile(&model, &err, &warn, path.string())) << err;
-  return model;
-}
-
 TEST(SceneExport, NodeFilterKeepsTheNamedNodesAndWhatIsUnderThem) {
   Scene scene = test::tetra_and_hair_scene();
   const NodeId group = scene.add("Groom", std::monostate{});
@@ -94,7 +87,7 @@ TEST(SceneExport, NodeFilterKeepsTheNamedNodesAndWhatIsUnderThem) {
   const ExportSummary s = export_scene(path, scene, options);
   EXPECT_EQ(s.strand_sets, 1u);
   EXPECT_EQ(s.meshes, 0u);
-  const tinygltf::Model model = read_glb(path);
+  const tinygltf::Model model = test::load_glb(path);
   ASSERT_EQ(model.nodes.size(), 1u);
   EXPECT_EQ(model.nodes[0].name, "Extra");
 }
@@ -106,7 +99,7 @@ TEST(SceneExport, GltfRecordsThePresetAndKeepsItsOwnAxes) {
   SceneExportOptions options;
   options.preset = *find_export_preset("unreal");
   export_scene(path, scene, options);
-  const tinygltf::Model model = read_glb(path);
+  const tinygltf::Model model = test::load_glb(path);
   EXPECT_EQ(model.asset.extras.Get("preset").Get<std::string>(), "unreal");
   EXPECT_EQ(model.asset.extras.Get("up").Get<std::string>(), "y");
   const tinygltf::Accessor& a =
@@ -149,7 +142,7 @@ TEST(SceneExport, LabelledMeshesBecomeOnePrimitivePerRegionAndComeBackLabelled) 
   SceneExportOptions options;
   options.nodes = {"Tetra"};
   export_scene(path, scene, options);
-  const tinygltf::Model model = read_glb(path);
+  const tinygltf::Model model = test::load_glb(path);
   ASSERT_EQ(model.meshes.size(), 1u);
   ASSERT_EQ(model.meshes[0].primitives.size(), 2u);
   std::set<std::string> materials;
