@@ -4,7 +4,10 @@
 // two per megapixel, and the agreement of their outputs on that image.
 #include <benchmark/benchmark.h>
 
+#include "core/io/orientation_map_file.hpp"
+#include "core/io/png_image.hpp"
 #include "core/orientation/band_pass.hpp"
+#include "core/orientation/orientation_job.hpp"
 #include "core/orientation/orientation_direct.hpp"
 #include "core/orientation/orientation_map.hpp"
 
@@ -13,6 +16,8 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <filesystem>
+#include <functional>
 #include <map>
 #include <numbers>
 #include <random>
@@ -147,6 +152,121 @@ BENCHMARK(BM_OrientationDirect)
     ->Unit(benchmark::kMillisecond)
     ->UseRealTime()
     ->Iterations(1);
+
+namespace fs = std::filesystem;
+
+fs::path bench_dir() {
+  const fs::path dir = fs::temp_directory_path() / "bench_orientation";
+  fs::create_directories(dir);
+  return dir;
+}
+
+double seconds_of(const std::function<void()>& f) {
+  const auto t0 = std::chrono::steady_clock::now();
+  f();
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+}
+
+Image8 photo_bytes(const RgbImage& im) {
+  Image8 out{im.width, im.height, 3, std::vector<std::uint8_t>(im.pixels.size())};
+  for (std::size_t i = 0; i < im.pixels.size(); ++i)
+    out.pixels[i] = static_cast<std::uint8_t>(std::lround(im.pixels[i]));
+  return out;
+}
+
+// Each stage of one photo on its own, one after the other, wall ms: what `orient` did per photo
+// before its stages overlapped.
+void BM_OrientStages(benchmark::State& state) {
+  const int n = static_cast<int>(state.range(0));
+  const fs::path dir = bench_dir(), in = dir / "photo.png";
+  write_png(in, photo_bytes(photo(n)));
+  std::map<std::string, double> ms;
+  for (auto _ : state) {
+    RgbImage im;
+    OrientationMap map;
+    Image8 preview;
+    ms["read"] += seconds_of([&] { im = read_rgb_image(in); });
+    ms["map"] += seconds_of([&] { map = compute_orientation_map(im); });
+    ms["write_bins"] += seconds_of([&] { write_orientation_png(dir / "o.png", map); });
+    ms["write_variance"] += seconds_of([&] { write_variance_tiff(dir / "v.tiff", map); });
+    ms["preview_image"] += seconds_of([&] { preview = orientation_preview(map); });
+    ms["write_preview"] += seconds_of([&] { write_orientation_preview(dir / "p.png", map); });
+  }
+  for (const auto& [name, s] : ms)
+    state.counters[name + "_ms"] = 1e3 * s / static_cast<double>(state.iterations());
+  state.counters["preview_MB"] = static_cast<double>(fs::file_size(dir / "p.png")) / 1e6;
+  state.counters["bins_MB"] = static_cast<double>(fs::file_size(dir / "o.png")) / 1e6;
+}
+BENCHMARK(BM_OrientStages)->Arg(1024)->Arg(2048)->Unit(benchmark::kMillisecond)->UseRealTime()->Iterations(3);
+
+// The orient pipeline as the command runs it (read ahead, written behind, every output, maps
+// freed once written) on `count` photos of n^2 written as PNG files: wall seconds per batch and
+// per photo, and process CPU seconds per photo. The command adds its start-up (about 0.1 s of
+// dynamic linking) to these.
+void BM_OrientationJob(benchmark::State& state) {
+  const int n = static_cast<int>(state.range(0)), count = static_cast<int>(state.range(1));
+  const fs::path dir = bench_dir() / ("job" + std::to_string(n));
+  fs::create_directories(dir / "out");
+  std::vector<OrientationPhoto> photos(static_cast<std::size_t>(count));
+  const Image8 bytes = photo_bytes(photo(n));
+  for (int k = 0; k < count; ++k) {
+    const std::string stem = "view_" + std::to_string(k);
+    OrientationPhoto& p = photos[static_cast<std::size_t>(k)];
+    p.image = dir / (stem + ".png");
+    write_png(p.image, bytes);
+    p.outputs = {dir / "out" / (stem + ".png"), dir / "out" / (stem + ".tiff"),
+                 dir / "out" / (stem + "_preview.png")};
+  }
+  OrientationJobOptions options;
+  options.keep_maps = false;
+  double wall = 0.0, cpu = 0.0;
+  for (auto _ : state) {
+    const double c0 = process_cpu_s();
+    wall += seconds_of([&] {
+      for (const auto& r : run_orientation_job(photos, options))
+        if (!r.error.empty()) state.SkipWithError(r.error.c_str());
+    });
+    cpu += process_cpu_s() - c0;
+  }
+  const double runs = static_cast<double>(state.iterations());
+  state.counters["s_per_batch"] = wall / runs;
+  state.counters["s_per_photo"] = wall / runs / count;
+  state.counters["cpu_s_per_photo"] = cpu / runs / count;
+}
+BENCHMARK(BM_OrientationJob)
+    ->Args({2048, 1})
+    ->Args({1024, 32})
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime()
+    ->Iterations(3);
+
+// PNG encodings of the two PNG outputs (bins, preview) of a 2048^2 map: wall ms and MB.
+void BM_PngEncoding(benchmark::State& state) {
+  using F = PngEncoding::Filter;
+  static const std::vector<PngEncoding> kEncodings = {
+      {6, F::Adaptive, false}, {1, F::Adaptive, false}, {1, F::None, false}, {1, F::Sub, false},
+      {1, F::Up, false},       {1, F::Paeth, false},    {1, F::Sub, true},   {1, F::Up, true},
+      {3, F::Sub, false},      {1, F::None, true}};
+  const PngEncoding e = kEncodings[static_cast<std::size_t>(state.range(0))];
+  static const OrientationMap map = compute_orientation_map(photo(2048));
+  static const Image8 preview = orientation_preview(map);
+  const Image8 bins{map.width, map.height, 1, map.bins};
+  const fs::path dir = bench_dir();
+  double bins_s = 0, preview_s = 0;
+  for (auto _ : state) {
+    bins_s += seconds_of([&] { write_png(dir / "e_o.png", bins, e); });
+    preview_s += seconds_of([&] { write_png(dir / "e_p.png", preview, e); });
+  }
+  const double k = 1e3 / static_cast<double>(state.iterations());
+  state.counters["level"] = e.level;
+  state.counters["filter"] = static_cast<double>(e.filter);
+  state.counters["rle"] = e.rle;
+  state.counters["bins_ms"] = bins_s * k;
+  state.counters["preview_ms"] = preview_s * k;
+  state.counters["bins_MB"] = static_cast<double>(fs::file_size(dir / "e_o.png")) / 1e6;
+  state.counters["preview_MB"] = static_cast<double>(fs::file_size(dir / "e_p.png")) / 1e6;
+}
+BENCHMARK(BM_PngEncoding)->DenseRange(0, 9)->Unit(benchmark::kMillisecond)->UseRealTime()->Iterations(3);
 
 }  // namespace
 }  // namespace ss

@@ -11,6 +11,7 @@
 #include <cstdio>
 #include <iostream>
 #include <map>
+#include <mutex>
 #include <optional>
 #include <system_error>
 
@@ -95,6 +96,7 @@ struct OrientCommand {
   fs::path out;
   OrientationJobOptions job;
   bool force = false;
+  bool preview = true;
 };
 
 // The photos of a folder, sorted; other files are rejected with a line each.
@@ -131,6 +133,7 @@ OrientCommand parse_orient(const Args& args) {
     if (c.job.threads < 0) throw UsageError("--threads: expected 0 (all cores) or more");
   }
   c.force = args.has("force");
+  c.preview = !args.has("no-preview");
   std::error_code ec;
   if (auto m = args.get("masks")) {
     if (!fs::is_directory(*m, ec)) throw UsageError("--masks: " + *m + " is not a folder");
@@ -143,8 +146,9 @@ OrientCommand parse_orient(const Args& args) {
   return c;
 }
 
-bool make_output_folders(const fs::path& out) {
+bool make_output_folders(const fs::path& out, bool preview) {
   for (const char* sub : {"orientation", "variance", "preview"}) {
+    if (!preview && std::string(sub) == "preview") continue;
     std::error_code ec;
     fs::create_directories(out / sub, ec);
     if (ec || !fs::is_directory(out / sub)) {
@@ -156,13 +160,17 @@ bool make_output_folders(const fs::path& out) {
   return true;
 }
 
-struct Outputs {
-  fs::path orientation, variance, preview;
-};
+// The outputs of the photo `stem`; no preview path with --no-preview.
+OrientationOutputs outputs_of(const OrientCommand& c, const std::string& stem) {
+  return {c.out / "orientation" / (stem + ".png"), c.out / "variance" / (stem + ".tiff"),
+          c.preview ? c.out / "preview" / (stem + ".png") : fs::path()};
+}
 
-Outputs outputs_of(const fs::path& out, const std::string& stem) {
-  return {out / "orientation" / (stem + ".png"), out / "variance" / (stem + ".tiff"),
-          out / "preview" / (stem + ".png")};
+std::vector<fs::path> paths_of(const OrientationOutputs& o) {
+  std::vector<fs::path> paths;
+  for (const fs::path* p : {&o.orientation_png, &o.variance_tiff, &o.preview_png})
+    if (!p->empty()) paths.push_back(*p);
+  return paths;
 }
 
 struct Tally {
@@ -170,9 +178,9 @@ struct Tally {
 };
 
 // The photos to compute, with their outputs: inputs whose name another input has already taken
-// fail, inputs whose three outputs exist are skipped unless --force.
-std::vector<std::pair<OrientationPhoto, Outputs>> plan(const OrientCommand& c, Tally& tally) {
-  std::vector<std::pair<OrientationPhoto, Outputs>> todo;
+// fail, inputs whose outputs (three, two with --no-preview) exist are skipped unless --force.
+std::vector<OrientationPhoto> plan(const OrientCommand& c, Tally& tally) {
+  std::vector<OrientationPhoto> todo;
   std::map<std::string, fs::path> seen;
   for (const Input& in : c.inputs) {
     if (auto [it, fresh] = seen.emplace(in.stem, in.image); !fresh) {
@@ -181,65 +189,66 @@ std::vector<std::pair<OrientationPhoto, Outputs>> plan(const OrientCommand& c, T
       ++tally.failed;
       continue;
     }
-    const Outputs o = outputs_of(c.out, in.stem);
-    if (!c.force && all_exist({o.orientation, o.variance, o.preview})) {
+    OrientationPhoto photo;
+    photo.image = in.image;
+    photo.outputs = outputs_of(c, in.stem);
+    if (!c.force && all_exist(paths_of(photo.outputs))) {
       ++tally.skipped;
       continue;
     }
-    OrientationPhoto photo;
-    photo.image = in.image;
     if (c.masks)
       if (auto mask = find_mask(*c.masks, in.stem)) photo.mask_file = *mask;
-    todo.emplace_back(std::move(photo), o);
+    todo.push_back(std::move(photo));
   }
   return todo;
 }
 
-void write_outputs(const OrientationPhoto& photo, const Outputs& o,
-                   const OrientationPhotoResult& r) {
-  write_variance_tiff(o.variance, r.map);
-  write_orientation_preview(o.preview, r.map);
-  write_orientation_png(o.orientation, r.map);
+void report_written(const OrientationPhoto& photo, const OrientationPhotoResult& r) {
   char timing[32];
   std::snprintf(timing, sizeof(timing), "%.2f s", r.seconds);
-  std::cout << photo.image.string() << ": wrote " << o.orientation.string() << ", "
-            << o.variance.string() << ", " << o.preview.string() << " (" << r.map.width << "x"
-            << r.map.height << (r.masked ? ", masked" : "") << ", " << timing << ")\n"
+  std::cout << photo.image.string() << ": wrote ";
+  const std::vector<fs::path> paths = paths_of(photo.outputs);
+  for (std::size_t i = 0; i < paths.size(); ++i) std::cout << (i ? ", " : "") << paths[i].string();
+  std::cout << " (" << r.map.width << "x" << r.map.height << (r.masked ? ", masked" : "") << ", "
+            << timing << ")\n"
             << std::flush;
 }
 
 int orient(const OrientCommand& c) {
-  if (!make_output_folders(c.out)) return 1;
+  if (!make_output_folders(c.out, c.preview)) return 1;
   Tally tally;
   for (const auto& line : c.rejected) {
     std::cerr << kPrefix << line << "\n";
     ++tally.failed;
   }
-  const auto todo = plan(c, tally);
-  std::vector<OrientationPhoto> photos;
-  for (const auto& [photo, outputs] : todo) photos.push_back(photo);
-  ProgressBar bar(todo.size());
+  const std::vector<OrientationPhoto> photos = plan(c, tally);
+  ProgressBar bar(photos.size());
+  // Progress comes from the computing thread, finished photos from the writing one.
+  std::mutex console;
   OrientationJobEvents events;
   events.on_progress = [&](std::size_t k, double f) {
+    std::lock_guard lock(console);
     bar.show(k, photos[k].image.filename().string(), f);
   };
   events.on_photo = [&](std::size_t k, const OrientationPhotoResult& r) {
+    std::lock_guard lock(console);
     bar.clear();
-    try {
-      if (!r.error.empty()) throw std::runtime_error(r.error);
-      // Said only of photos that could be read: a bad photo gets its one error line.
-      if (c.masks && !r.masked)
-        std::cerr << kPrefix << photos[k].image.string() << ": no mask "
-                  << photos[k].image.stem().string() << ".png in " << c.masks->string()
-                  << ", computed every pixel\n";
-      write_outputs(photos[k], todo[k].second, r);
-      ++tally.written;
-    } catch (const std::exception& e) {
-      std::cerr << kPrefix << e.what() << "\n";
+    // Said only of photos that could be read: a bad photo gets its one error line.
+    if (c.masks && !r.masked && !r.map.bins.empty())
+      std::cerr << kPrefix << photos[k].image.string() << ": no mask "
+                << photos[k].image.stem().string() << ".png in " << c.masks->string()
+                << ", computed every pixel\n";
+    if (!r.error.empty()) {
+      std::cerr << kPrefix << r.error << "\n";
       ++tally.failed;
+      return;
     }
+    report_written(photos[k], r);
+    ++tally.written;
   };
-  run_orientation_job(photos, c.job, nullptr, events);
+  OrientationJobOptions job = c.job;
+  job.keep_maps = false;  // written, then freed: a long batch holds only the photos in flight
+  run_orientation_job(photos, job, nullptr, events);
   bar.clear();
   std::cout << "orient: " << tally.written << " written, " << tally.skipped
             << " skipped (outputs exist), " << tally.failed << " failed\n";
@@ -258,7 +267,8 @@ const Subcommand& orient_subcommand() {
           {"out", "DIR",
            "writes DIR/orientation/NAME.png, DIR/variance/NAME.tiff, DIR/preview/NAME.png"},
           {"threads", "N", "worker threads", "0 = all cores"},
-          {"force", "", "recompute inputs whose three outputs already exist"},
+          {"force", "", "recompute inputs whose outputs already exist"},
+          {"no-preview", "", "do not write DIR/preview/NAME.png (nor need it to skip an input)"},
       },
       0, parse_orient, orient);
   return command;

@@ -4,6 +4,7 @@
 #include "core/io/file_error.hpp"
 
 #include <png.h>
+#include <zlib.h>
 
 #include <csetjmp>
 #include <cstdio>
@@ -104,10 +105,31 @@ bool read_body_phase(PngContext* c, png_bytep* rows) {
   return true;
 }
 
+int filter_mask(PngEncoding::Filter f) {
+  switch (f) {
+    case PngEncoding::Filter::None:
+      return PNG_FILTER_NONE;
+    case PngEncoding::Filter::Sub:
+      return PNG_FILTER_SUB;
+    case PngEncoding::Filter::Up:
+      return PNG_FILTER_UP;
+    case PngEncoding::Filter::Paeth:
+      return PNG_FILTER_PAETH;
+    case PngEncoding::Filter::Adaptive:
+      break;
+  }
+  return PNG_ALL_FILTERS;
+}
+
 bool write_phase(PngContext* c, png_uint_32 width, png_uint_32 height, int depth, int color,
-                 png_bytep* rows) {
+                 const PngEncoding& encoding, png_bytep* rows) {
   if (setjmp(png_jmpbuf(c->png))) return false;
   png_set_write_fn(c->png, c, on_write, on_flush);
+  png_set_compression_level(c->png, encoding.level);
+  if (encoding.rle) png_set_compression_strategy(c->png, Z_RLE);
+  // Adaptive leaves libpng's own choice (all five filters for 8- and 16-bit rows).
+  if (encoding.filter != PngEncoding::Filter::Adaptive)
+    png_set_filter(c->png, PNG_FILTER_TYPE_BASE, filter_mask(encoding.filter));
   png_set_IHDR(c->png, c->info, width, height, depth, color, PNG_INTERLACE_NONE,
                PNG_COMPRESSION_TYPE_DEFAULT, PNG_FILTER_TYPE_DEFAULT);
   png_write_info(c->png, c->info);
@@ -165,7 +187,11 @@ Image read_png(const fs::path& path, bool sixteen) {
 }
 
 template <class Image>
-void write_png_impl(const fs::path& path, const Image& image, int depth) {
+void write_png_impl(const fs::path& path, const Image& image, int depth,
+                    const PngEncoding& encoding) {
+  if (encoding.level < 0 || encoding.level > 9)
+    throw FileError(path, "PNG compression level " + std::to_string(encoding.level) +
+                              " is not in 0..9");
   if (image.width <= 0 || image.height <= 0 || image.width > kMaxPngSide ||
       image.height > kMaxPngSide)
     throw FileError(path, "cannot write a " + std::to_string(image.width) + "x" +
@@ -202,7 +228,7 @@ void write_png_impl(const fs::path& path, const Image& image, int depth) {
       reinterpret_cast<png_bytep>(const_cast<void*>(static_cast<const void*>(image.pixels.data())));
   for (int y = 0; y < image.height; ++y) rows[y] = base + static_cast<std::size_t>(y) * rowbytes;
   if (!write_phase(&c, static_cast<png_uint_32>(image.width),
-                   static_cast<png_uint_32>(image.height), depth, kColor[image.channels - 1],
+                   static_cast<png_uint_32>(image.height), depth, kColor[image.channels - 1], encoding,
                    rows.data()))
     throw FileError(path, std::string("encoding failed: ") + c.message);
   write_file_atomic(path, encoded);
@@ -233,11 +259,11 @@ int png_bit_depth(const fs::path& path) {
   return header[24];
 }
 
-void write_png(const fs::path& path, const Image8& image) {
-  write_png_impl(path, image, 8);
+void write_png(const fs::path& path, const Image8& image, const PngEncoding& encoding) {
+  write_png_impl(path, image, 8, encoding);
 }
-void write_png(const fs::path& path, const Image16& image) {
-  write_png_impl(path, image, 16);
+void write_png(const fs::path& path, const Image16& image, const PngEncoding& encoding) {
+  write_png_impl(path, image, 16, encoding);
 }
 
 }  // namespace ss

@@ -37,9 +37,22 @@ Image16 read_png16(const std::filesystem::path& path);
 // maps) check this first. Throws FileError (file@offset) for missing, short or non-PNG files.
 int png_bit_depth(const std::filesystem::path& path);
 
+// How write_png encodes; the file is a standard PNG whatever the choice. The defaults are
+// libpng's (zlib level 6, the filter chosen per row among all five), which compress well but
+// slowly; level 1 with one fixed filter is several times faster for files a few percent larger.
+struct PngEncoding {
+  enum class Filter { Adaptive, None, Sub, Up, Paeth };
+  int level = 6;  // zlib compression level, 0 (stored) .. 9
+  Filter filter = Filter::Adaptive;
+  bool rle = false;  // zlib's Z_RLE strategy (matches at distance 1 only): faster, larger
+};
+
 // Writes an 8- or 16-bit PNG, atomically. FileError when the image is empty, larger than
-// kMaxPngSide, has 0 or more than 4 channels, or its pixel count disagrees with its size.
-void write_png(const std::filesystem::path& path, const Image8& image);
-void write_png(const std::filesystem::path& path, const Image16& image);
+// kMaxPngSide, has 0 or more than 4 channels, or its pixel count disagrees with its size, or the
+// encoding's level is outside 0..9.
+void write_png(const std::filesystem::path& path, const Image8& image,
+               const PngEncoding& encoding = {});
+void write_png(const std::filesystem::path& path, const Image16& image,
+               const PngEncoding& encoding = {});
 
 }  // namespace ss
