@@ -7,8 +7,8 @@
 #include "core/io/orientation_map_file.hpp"
 #include "core/io/png_image.hpp"
 #include "core/orientation/band_pass.hpp"
-#include "core/orientation/orientation_job.hpp"
 #include "core/orientation/orientation_direct.hpp"
+#include "core/orientation/orientation_job.hpp"
 #include "core/orientation/orientation_map.hpp"
 
 #include <sys/resource.h>
@@ -197,7 +197,12 @@ void BM_OrientStages(benchmark::State& state) {
   state.counters["preview_MB"] = static_cast<double>(fs::file_size(dir / "p.png")) / 1e6;
   state.counters["bins_MB"] = static_cast<double>(fs::file_size(dir / "o.png")) / 1e6;
 }
-BENCHMARK(BM_OrientStages)->Arg(1024)->Arg(2048)->Unit(benchmark::kMillisecond)->UseRealTime()->Iterations(3);
+BENCHMARK(BM_OrientStages)
+    ->Arg(1024)
+    ->Arg(2048)
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime()
+    ->Iterations(3);
 
 // The orient pipeline as the command runs it (read ahead, written behind, every output, maps
 // freed once written) on `count` photos of n^2 written as PNG files: wall seconds per batch and
@@ -266,7 +271,11 @@ void BM_PngEncoding(benchmark::State& state) {
   state.counters["bins_MB"] = static_cast<double>(fs::file_size(dir / "e_o.png")) / 1e6;
   state.counters["preview_MB"] = static_cast<double>(fs::file_size(dir / "e_p.png")) / 1e6;
 }
-BENCHMARK(BM_PngEncoding)->DenseRange(0, 9)->Unit(benchmark::kMillisecond)->UseRealTime()->Iterations(3);
+BENCHMARK(BM_PngEncoding)
+    ->DenseRange(0, 9)
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime()
+    ->Iterations(3);
 
 }  // namespace
 }  // namespace ss

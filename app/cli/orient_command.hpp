@@ -26,8 +26,9 @@ inline constexpr const char* kOrientSummary =
 // bad input (not an image, unreadable, truncated, mask of another size, two inputs with the same
 // name, an output that cannot be written) an error line naming the file on stderr, and the batch
 // goes on; a photo whose outputs cannot all be written keeps none of them. Inputs whose outputs
-// (three, or two with --no-preview) exist are skipped unless --force. Returns 0 when every input succeeded or was skipped,
-// 1 when any failed (or the output folder cannot be made) and 2 on usage errors.
+// (three, or two with --no-preview) exist are skipped unless --force. Returns 0 when every input
+// succeeded or was skipped, 1 when any failed (or the output folder cannot be made) and 2 on usage
+// errors.
 int run_orient(const std::vector<std::string>& args);
 
 }  // namespace ss::cli

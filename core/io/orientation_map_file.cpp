@@ -75,22 +75,21 @@ std::vector<std::uint8_t> float_tiff_header(std::uint32_t width, std::uint32_t h
     }
   };
   constexpr std::uint16_t kShort = 3, kLong = 4;
-  entry(256, kLong, 1, width);                                    // ImageWidth
-  entry(257, kLong, 1, height);                                   // ImageLength
-  entry(258, kShort, 1, 32);                                      // BitsPerSample
-  entry(259, kShort, 1, 1);                                       // Compression: none
-  entry(262, kShort, 1, 1);                                       // Photometric: black is zero
-  entry(273, kLong, strips, strips > 1 ? offsets_at : data_at);   // StripOffsets
-  entry(277, kShort, 1, 1);                                       // SamplesPerPixel
-  entry(278, kLong, 1, rows);                                     // RowsPerStrip
+  entry(256, kLong, 1, width);                                   // ImageWidth
+  entry(257, kLong, 1, height);                                  // ImageLength
+  entry(258, kShort, 1, 32);                                     // BitsPerSample
+  entry(259, kShort, 1, 1);                                      // Compression: none
+  entry(262, kShort, 1, 1);                                      // Photometric: black is zero
+  entry(273, kLong, strips, strips > 1 ? offsets_at : data_at);  // StripOffsets
+  entry(277, kShort, 1, 1);                                      // SamplesPerPixel
+  entry(278, kLong, 1, rows);                                    // RowsPerStrip
   entry(279, kLong, strips, strips > 1 ? counts_at : rows * row_bytes);  // StripByteCounts
-  entry(284, kShort, 1, 1);                                       // PlanarConfiguration: chunky
-  entry(339, kShort, 1, 3);                                       // SampleFormat: IEEE float
-  put(std::uint32_t{0});                                          // no further IFD
+  entry(284, kShort, 1, 1);  // PlanarConfiguration: chunky
+  entry(339, kShort, 1, 3);  // SampleFormat: IEEE float
+  put(std::uint32_t{0});     // no further IFD
   if (strips > 1) {
     for (std::uint32_t s = 0; s < strips; ++s) put(data_at + s * rows * row_bytes);
-    for (std::uint32_t s = 0; s < strips; ++s)
-      put(std::min(rows, height - s * rows) * row_bytes);
+    for (std::uint32_t s = 0; s < strips; ++s) put(std::min(rows, height - s * rows) * row_bytes);
   }
   return h;
 }
@@ -166,8 +165,8 @@ Image8 orientation_preview(const OrientationMap& map) {
   for (std::size_t i = 0; i < n; ++i) {
     const float var = map.variance[i];
     const bool has = var < kMaskedVariance;
-    log_conf[i] = has ? -2.0f * std::log(std::max(var, 1e-30f))
-                      : std::numeric_limits<float>::quiet_NaN();
+    log_conf[i] =
+        has ? -2.0f * std::log(std::max(var, 1e-30f)) : std::numeric_limits<float>::quiet_NaN();
     valid += has;
   }
   float lo = 0.0f, hi = 0.0f;

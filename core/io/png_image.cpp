@@ -190,8 +190,8 @@ template <class Image>
 void write_png_impl(const fs::path& path, const Image& image, int depth,
                     const PngEncoding& encoding) {
   if (encoding.level < 0 || encoding.level > 9)
-    throw FileError(path, "PNG compression level " + std::to_string(encoding.level) +
-                              " is not in 0..9");
+    throw FileError(path,
+                    "PNG compression level " + std::to_string(encoding.level) + " is not in 0..9");
   if (image.width <= 0 || image.height <= 0 || image.width > kMaxPngSide ||
       image.height > kMaxPngSide)
     throw FileError(path, "cannot write a " + std::to_string(image.width) + "x" +
@@ -228,8 +228,8 @@ void write_png_impl(const fs::path& path, const Image& image, int depth,
       reinterpret_cast<png_bytep>(const_cast<void*>(static_cast<const void*>(image.pixels.data())));
   for (int y = 0; y < image.height; ++y) rows[y] = base + static_cast<std::size_t>(y) * rowbytes;
   if (!write_phase(&c, static_cast<png_uint_32>(image.width),
-                   static_cast<png_uint_32>(image.height), depth, kColor[image.channels - 1], encoding,
-                   rows.data()))
+                   static_cast<png_uint_32>(image.height), depth, kColor[image.channels - 1],
+                   encoding, rows.data()))
     throw FileError(path, std::string("encoding failed: ") + c.message);
   write_file_atomic(path, encoded);
 }

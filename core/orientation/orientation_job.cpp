@@ -151,7 +151,10 @@ class OrientationPipeline {
   OrientationPipeline(const std::vector<OrientationPhoto>& photos,
                       const OrientationJobOptions& options, JobProgress* progress,
                       const OrientationJobEvents& events)
-      : photos_(photos), options_(options), progress_(progress), events_(events),
+      : photos_(photos),
+        options_(options),
+        progress_(progress),
+        events_(events),
         results_(photos.size()) {}
 
   std::vector<OrientationPhotoResult> run() {
@@ -272,8 +275,8 @@ void write_orientation_outputs(const OrientationOutputs& outputs, const Orientat
   std::vector<std::pair<const std::filesystem::path*, std::future<void>>> writes;
   for (const auto& [path, write] : all)
     if (!path->empty())
-      writes.emplace_back(path, std::async(std::launch::async, write, std::cref(*path),
-                                           std::cref(map)));
+      writes.emplace_back(path,
+                          std::async(std::launch::async, write, std::cref(*path), std::cref(map)));
   std::exception_ptr first;
   std::vector<const std::filesystem::path*> written;
   for (auto& [path, done] : writes) {
