@@ -177,18 +177,23 @@ Image8 orientation_preview(const OrientationMap& map) {
     lo = kth_smallest(log_conf, rank(0.02));
     hi = kth_smallest(log_conf, rank(0.98));
   }
+  // HSV with S = 1 for each bin: the hue sector of the half-turn angle.
+  float hue[kOrientationBins][3];
+  for (int b = 0; b < kOrientationBins; ++b) {
+    const float h = static_cast<float>(b) / kOrientationBins * 6.0f;
+    const int sector = static_cast<int>(h) % 6;
+    const float f = h - std::floor(h);
+    const float rgb[6][3] = {{1, f, 0},     {1 - f, 1, 0}, {0, 1, f},
+                             {0, 1 - f, 1}, {f, 0, 1},     {1, 0, 1 - f}};
+    std::copy(rgb[sector], rgb[sector] + 3, hue[b]);
+  }
   Image8 out{map.width, map.height, 3, std::vector<std::uint8_t>(3 * n, 0)};
   for (std::size_t i = 0; i < n; ++i) {
     const float lc = log_conf[i];
     if (std::isnan(lc)) continue;
     const float v = hi > lo ? std::clamp((lc - lo) / (hi - lo), 0.0f, 1.0f) : 1.0f;
-    // HSV with S = 1: hue sector of the half-turn angle.
-    const float h = static_cast<float>(map.bins[i]) / kOrientationBins * 6.0f;
-    const int sector = static_cast<int>(h) % 6;
-    const float f = h - std::floor(h);
-    const float rgb[6][3] = {{1, f, 0},     {1 - f, 1, 0}, {0, 1, f},
-                             {0, 1 - f, 1}, {f, 0, 1},     {1, 0, 1 - f}};
-    for (int c = 0; c < 3; ++c) out.pixels[3 * i + c] = round_byte(255.0f * v * rgb[sector][c]);
+    const float* rgb = hue[map.bins[i]];
+    for (int c = 0; c < 3; ++c) out.pixels[3 * i + c] = round_byte(255.0f * v * rgb[c]);
   }
   return out;
 }
