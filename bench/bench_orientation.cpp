@@ -251,7 +251,8 @@ void BM_PngEncoding(benchmark::State& state) {
   static const std::vector<PngEncoding> kEncodings = {
       {6, F::Adaptive, false}, {1, F::Adaptive, false}, {1, F::None, false}, {1, F::Sub, false},
       {1, F::Up, false},       {1, F::Paeth, false},    {1, F::Sub, true},   {1, F::Up, true},
-      {3, F::Sub, false},      {1, F::None, true}};
+      {3, F::Sub, false},      {1, F::None, true},      {1, F::Up, true, 1}, {1, F::None, true, 1},
+      {1, F::Up, true, 2},     {1, F::None, true, 2}};
   const PngEncoding e = kEncodings[static_cast<std::size_t>(state.range(0))];
   static const OrientationMap map = compute_orientation_map(photo(2048));
   static const Image8 preview = orientation_preview(map);
@@ -266,6 +267,7 @@ void BM_PngEncoding(benchmark::State& state) {
   state.counters["level"] = e.level;
   state.counters["filter"] = static_cast<double>(e.filter);
   state.counters["rle"] = e.rle;
+  state.counters["threads"] = e.threads;
   state.counters["bins_ms"] = bins_s * k;
   state.counters["preview_ms"] = preview_s * k;
   state.counters["bins_MB"] = static_cast<double>(fs::file_size(dir / "e_o.png")) / 1e6;

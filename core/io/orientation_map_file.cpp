@@ -11,6 +11,7 @@
 #include <limits>
 #include <stdexcept>
 #include <string>
+#include <thread>
 
 namespace ss {
 
@@ -38,9 +39,12 @@ std::string pixel_text(std::size_t i, int width) {
 }
 
 // Level 1 with zlib's run-length strategy: 4-5x faster than libpng's defaults, and on orientation
-// maps no larger (bench_orientation, BM_PngEncoding). Bins change little from one row to the next.
-constexpr PngEncoding kBinsEncoding{1, PngEncoding::Filter::Up, true};
-constexpr PngEncoding kPreviewEncoding{1, PngEncoding::Filter::None, true};
+// maps no larger (bench_orientation, BM_PngEncoding); bins change little from one row to the
+// next. Bands of rows are deflated on every core: the last photo of a batch is written while
+// nothing else runs.
+PngEncoding fast_encoding(PngEncoding::Filter filter) {
+  return {1, filter, true, static_cast<int>(std::max(1u, std::thread::hardware_concurrency()))};
+}
 
 // A baseline TIFF header (one IFD, tags in ascending order as TIFF 6.0 requires) for an
 // uncompressed single-channel 32-bit float image in the host's byte order, strips of `rows`
@@ -129,7 +133,8 @@ float kth_smallest(const std::vector<float>& values, std::size_t k) {
 
 void write_orientation_png(const fs::path& path, const OrientationMap& map) {
   check_map(path, map, true, false);
-  write_png(path, Image8{map.width, map.height, 1, map.bins}, kBinsEncoding);
+  write_png(path, Image8{map.width, map.height, 1, map.bins},
+            fast_encoding(PngEncoding::Filter::Up));
 }
 
 void write_variance_tiff(const fs::path& path, const OrientationMap& map) {
@@ -200,7 +205,7 @@ Image8 orientation_preview(const OrientationMap& map) {
 
 void write_orientation_preview(const fs::path& path, const OrientationMap& map) {
   check_map(path, map, true, true);
-  write_png(path, orientation_preview(map), kPreviewEncoding);
+  write_png(path, orientation_preview(map), fast_encoding(PngEncoding::Filter::None));
 }
 
 OrientationMap read_orientation_png(const fs::path& path) {

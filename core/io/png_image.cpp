@@ -6,11 +6,16 @@
 #include <png.h>
 #include <zlib.h>
 
+#include <algorithm>
+#include <atomic>
 #include <csetjmp>
 #include <cstdio>
+#include <cstdlib>
 #include <cstring>
 #include <fstream>
 #include <string>
+#include <thread>
+#include <type_traits>
 
 namespace ss {
 
@@ -186,9 +191,164 @@ Image read_png(const fs::path& path, bool sixteen) {
   return image;
 }
 
+// ---- Sliced encoding (PngEncoding::threads): bands of rows filtered and deflated independently
+// and concurrently, each band ending on a byte boundary (Z_SYNC_FLUSH) so that their
+// concatenation is one zlib stream; each band is an IDAT chunk of its own, the zlib header opens
+// the first and the combined Adler-32 closes the last. Any PNG decoder reads the result as it
+// reads libpng's.
+
+constexpr std::size_t kSliceBytes = 1 << 20;  // raw bytes per band: a fixed size, so the file
+                                              // does not depend on the machine's core count
+
+void put_be32(std::vector<std::uint8_t>& out, std::uint32_t v) {
+  for (int shift = 24; shift >= 0; shift -= 8) out.push_back(static_cast<std::uint8_t>(v >> shift));
+}
+
+// A chunk: length, type, data, CRC of type and data.
+std::vector<std::uint8_t> png_chunk(const char* type, const std::vector<std::uint8_t>& data) {
+  std::vector<std::uint8_t> out;
+  out.reserve(data.size() + 12);
+  put_be32(out, static_cast<std::uint32_t>(data.size()));
+  out.insert(out.end(), type, type + 4);
+  out.insert(out.end(), data.begin(), data.end());
+  uLong crc = crc32(0L, reinterpret_cast<const Bytef*>(type), 4);
+  // A null buffer would restart the CRC (zlib's convention), so an empty chunk skips the call.
+  if (!data.empty()) crc = crc32(crc, data.data(), static_cast<uInt>(data.size()));
+  put_be32(out, static_cast<std::uint32_t>(crc));
+  return out;
+}
+
+// Row y filtered (filter type byte first) into `out`; bpp = bytes per pixel.
+void filter_row(const std::uint8_t* row, const std::uint8_t* prev, std::size_t n, int bpp,
+                PngEncoding::Filter filter, std::uint8_t* out) {
+  using F = PngEncoding::Filter;
+  const auto b = static_cast<std::size_t>(bpp);
+  switch (filter) {
+    case F::Sub:
+      out[0] = 1;
+      for (std::size_t i = 0; i < n; ++i)
+        out[1 + i] = static_cast<std::uint8_t>(row[i] - (i >= b ? row[i - b] : 0));
+      return;
+    case F::Up:
+      out[0] = 2;
+      for (std::size_t i = 0; i < n; ++i)
+        out[1 + i] = static_cast<std::uint8_t>(row[i] - (prev ? prev[i] : 0));
+      return;
+    case F::Paeth:
+      out[0] = 4;
+      for (std::size_t i = 0; i < n; ++i) {
+        const int a = i >= b ? row[i - b] : 0, u = prev ? prev[i] : 0,
+                  c = i >= b && prev ? prev[i - b] : 0;
+        const int p = a + u - c, pa = std::abs(p - a), pb = std::abs(p - u), pc = std::abs(p - c);
+        const int pred = pa <= pb && pa <= pc ? a : pb <= pc ? u : c;
+        out[1 + i] = static_cast<std::uint8_t>(row[i] - pred);
+      }
+      return;
+    case F::None:
+    case F::Adaptive:
+      out[0] = 0;
+      std::memcpy(out + 1, row, n);
+      return;
+  }
+}
+
+struct Slice {
+  std::vector<std::uint8_t> idat;  // the whole IDAT chunk
+  uLong adler = 1;                 // Adler-32 of the band's filtered bytes
+  uLong length = 0;                // how many filtered bytes
+  bool ok = false;
+};
+
+// Band [y0, y1) of `image` deflated; the first band gets the zlib header, the last ends the
+// stream (its Adler-32 is appended by the caller).
+void encode_slice(const Image8& image, int y0, int y1, const PngEncoding& e, Slice& slice) {
+  const std::size_t n = static_cast<std::size_t>(image.width) * image.channels;
+  std::vector<std::uint8_t> raw(static_cast<std::size_t>(y1 - y0) * (n + 1));
+  for (int y = y0; y < y1; ++y) {
+    const std::uint8_t* row = image.pixels.data() + static_cast<std::size_t>(y) * n;
+    filter_row(row, y > 0 ? row - n : nullptr, n, image.channels, e.filter,
+               raw.data() + static_cast<std::size_t>(y - y0) * (n + 1));
+  }
+  z_stream z{};
+  if (deflateInit2(&z, e.level, Z_DEFLATED, -15, 8, e.rle ? Z_RLE : Z_DEFAULT_STRATEGY) != Z_OK)
+    return;
+  std::vector<std::uint8_t> data(8 + 2 + deflateBound(&z, raw.size()) + 16 + 4);
+  std::size_t at = 8;  // room for the chunk's length and type
+  if (y0 == 0) {
+    data[at++] = 0x78;  // deflate, 32 KiB window
+    data[at++] = 0x01;  // fastest-level flag; (0x78 * 256 + 0x01) % 31 == 0
+  }
+  z.next_in = raw.data();
+  z.avail_in = static_cast<uInt>(raw.size());
+  z.next_out = data.data() + at;
+  z.avail_out = static_cast<uInt>(data.size() - at - 4);
+  const int rc = deflate(&z, y1 == image.height ? Z_FINISH : Z_SYNC_FLUSH);
+  const bool done = y1 == image.height ? rc == Z_STREAM_END : rc == Z_OK && z.avail_in == 0;
+  at = data.size() - 4 - z.avail_out;
+  deflateEnd(&z);
+  if (!done) return;
+  slice.adler = adler32(1L, raw.data(), static_cast<uInt>(raw.size()));
+  slice.length = static_cast<uLong>(raw.size());
+  data.resize(at);
+  slice.idat = std::move(data);
+  slice.ok = true;
+}
+
+// Fills in an IDAT's length, type and CRC.
+void finish_idat(Slice& slice) {
+  std::vector<std::uint8_t>& d = slice.idat;
+  const std::uint32_t length = static_cast<std::uint32_t>(d.size() - 8);
+  for (int k = 0; k < 4; ++k) d[k] = static_cast<std::uint8_t>(length >> (24 - 8 * k));
+  std::memcpy(d.data() + 4, "IDAT", 4);
+  const uLong crc = crc32(0L, d.data() + 4, static_cast<uInt>(d.size() - 4));
+  put_be32(d, static_cast<std::uint32_t>(crc));
+}
+
+void write_png_sliced(const fs::path& path, const Image8& image, const PngEncoding& e) {
+  const std::size_t row_bytes = static_cast<std::size_t>(image.width) * image.channels + 1;
+  const int rows = static_cast<int>(std::max<std::size_t>(1, kSliceBytes / row_bytes));
+  const int count = (image.height + rows - 1) / rows;
+  std::vector<Slice> slices(static_cast<std::size_t>(count));
+  std::atomic<int> next{0};
+  const auto work = [&] {
+    for (int k; (k = next.fetch_add(1)) < count;)
+      encode_slice(image, k * rows, std::min(image.height, (k + 1) * rows), e,
+                   slices[static_cast<std::size_t>(k)]);
+  };
+  const int threads = std::min(count, e.threads);
+  std::vector<std::thread> helpers;
+  for (int t = 1; t < threads; ++t) helpers.emplace_back(work);
+  work();
+  for (std::thread& t : helpers) t.join();
+  uLong adler = 1;
+  for (const Slice& s : slices) {
+    if (!s.ok) throw FileError(path, "encoding failed: zlib could not deflate the image");
+    adler = adler32_combine(adler, s.adler, static_cast<z_off_t>(s.length));
+  }
+  put_be32(slices.back().idat, static_cast<std::uint32_t>(adler));
+  for (Slice& s : slices) finish_idat(s);
+
+  std::vector<std::uint8_t> ihdr;
+  put_be32(ihdr, static_cast<std::uint32_t>(image.width));
+  put_be32(ihdr, static_cast<std::uint32_t>(image.height));
+  static constexpr std::uint8_t kColor[] = {0, 4, 2, 6};  // grey, grey+alpha, RGB, RGBA
+  ihdr.insert(ihdr.end(), {8, kColor[image.channels - 1], 0, 0, 0});
+  const std::vector<std::uint8_t> head = png_chunk("IHDR", ihdr), end = png_chunk("IEND", {});
+  static constexpr std::uint8_t kSignature[8] = {0x89, 'P', 'N', 'G', '\r', '\n', 0x1a, '\n'};
+  write_file_atomic(path, [&](std::ostream& out) {
+    const auto put = [&out](const std::uint8_t* p, std::size_t n) {
+      out.write(reinterpret_cast<const char*>(p), static_cast<std::streamsize>(n));
+    };
+    put(kSignature, sizeof kSignature);
+    put(head.data(), head.size());
+    for (const Slice& s : slices) put(s.idat.data(), s.idat.size());
+    put(end.data(), end.size());
+  });
+}
+
 template <class Image>
 void write_png_impl(const fs::path& path, const Image& image, int depth,
-                    const PngEncoding& encoding) {
+                    const PngEncoding& encoding, bool sliced = false) {
   if (encoding.level < 0 || encoding.level > 9)
     throw FileError(path,
                     "PNG compression level " + std::to_string(encoding.level) + " is not in 0..9");
@@ -205,6 +365,8 @@ void write_png_impl(const fs::path& path, const Image& image, int depth,
                               std::to_string(image.width) + "x" + std::to_string(image.height) +
                               "x" + std::to_string(image.channels) + " needs " +
                               std::to_string(image.expected_size()));
+  if constexpr (std::is_same_v<Image, Image8>)
+    if (sliced) return write_png_sliced(path, image, encoding);
   static constexpr int kColor[] = {PNG_COLOR_TYPE_GRAY, PNG_COLOR_TYPE_GRAY_ALPHA,
                                    PNG_COLOR_TYPE_RGB, PNG_COLOR_TYPE_RGB_ALPHA};
   std::vector<std::uint8_t> encoded;
@@ -260,6 +422,10 @@ int png_bit_depth(const fs::path& path) {
 }
 
 void write_png(const fs::path& path, const Image8& image, const PngEncoding& encoding) {
+  if (encoding.threads > 0 && encoding.filter != PngEncoding::Filter::Adaptive) {
+    write_png_impl(path, image, 8, encoding, true);
+    return;
+  }
   write_png_impl(path, image, 8, encoding);
 }
 void write_png(const fs::path& path, const Image16& image, const PngEncoding& encoding) {

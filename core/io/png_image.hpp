@@ -45,6 +45,10 @@ struct PngEncoding {
   int level = 6;  // zlib compression level, 0 (stored) .. 9
   Filter filter = Filter::Adaptive;
   bool rle = false;  // zlib's Z_RLE strategy (matches at distance 1 only): faster, larger
+  // 0: one deflate stream through libpng. N >= 1 (8-bit images with a fixed filter): bands of
+  // 1 MiB of rows deflated independently on up to N threads and stored as one IDAT chunk each;
+  // the bytes do not depend on N, and the file is about 0.1 % larger.
+  int threads = 0;
 };
 
 // Writes an 8- or 16-bit PNG, atomically. FileError when the image is empty, larger than
