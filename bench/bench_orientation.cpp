@@ -1,7 +1,10 @@
 // Orientation maps: the fast method at 512^2, 1024^2 and 2048^2 (photo in, grey and band-pass
 // included) in milliseconds per megapixel, with the process's peak RSS after the 2048^2 runs;
 // then the direct method (every kernel at every pixel, double) at 256^2 with the ratio of the
-// two per megapixel, and the agreement of their outputs on that image.
+// two per megapixel, and the agreement of their outputs on that image. Then what `orient` does
+// around the kernel: each stage of one photo alone (BM_OrientStages), the overlapped job with
+// every output written (BM_OrientationJob) and the PNG encodings tried for the outputs
+// (BM_PngEncoding). Files go to $TMPDIR/bench_orientation.
 #include <benchmark/benchmark.h>
 
 #include "core/io/orientation_map_file.hpp"
@@ -274,7 +277,7 @@ void BM_PngEncoding(benchmark::State& state) {
   state.counters["preview_MB"] = static_cast<double>(fs::file_size(dir / "e_p.png")) / 1e6;
 }
 BENCHMARK(BM_PngEncoding)
-    ->DenseRange(0, 9)
+    ->DenseRange(0, 13)
     ->Unit(benchmark::kMillisecond)
     ->UseRealTime()
     ->Iterations(3);
