@@ -238,6 +238,26 @@ Samples samples_of(const fs::path& path, const cv::Mat& m) {
   return {m, m.depth() == CV_8U ? 1.0 : 1.0 / 257.0};
 }
 
+// 8-bit samples to RGB floats row by row (the same values as Samples::at, without its per-sample
+// type test: most photos are 8-bit, and a 2048^2 one is 12 M samples).
+void copy_rgb8(const cv::Mat& m, float* out) {
+  const int ch = m.channels();
+  for (int y = 0; y < m.rows; ++y) {
+    const std::uint8_t* row = m.ptr<std::uint8_t>(y);
+    float* o =
+        out + std::size_t{3} * static_cast<std::size_t>(y) * static_cast<std::size_t>(m.cols);
+    if (ch <= 2) {  // grey, grey + alpha
+      for (int x = 0; x < m.cols; ++x, o += 3) o[0] = o[1] = o[2] = row[x * ch];
+    } else {  // OpenCV orders colour channels B, G, R (, A)
+      for (int x = 0; x < m.cols; ++x, o += 3) {
+        o[0] = row[x * ch + 2];
+        o[1] = row[x * ch + 1];
+        o[2] = row[x * ch];
+      }
+    }
+  }
+}
+
 }  // namespace
 
 bool is_image_file_name(const fs::path& path) {
@@ -257,6 +277,10 @@ RgbImage read_rgb_image(const fs::path& path) {
   advise_huge_pages(out.pixels.data(), 3 * out.pixel_count() * sizeof(float));
   out.pixels.resize(3 * out.pixel_count());
   const int ch = m.channels();
+  if (m.depth() == CV_8U) {
+    copy_rgb8(m, out.pixels.data());
+    return out;
+  }
   std::size_t i = 0;
   for (int y = 0; y < m.rows; ++y)
     for (int x = 0; x < m.cols; ++x, i += 3) {
