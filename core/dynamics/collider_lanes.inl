@@ -72,3 +72,24 @@ inline VF box_distance_lanes(VF x, VF y, VF z, const Eigen::Vector3f& lo,
   const VF dz = z - vmin(vmax(z, splat(lo.z())), splat(hi.z()));
   return vsqrt(dx * dx + dy * dy + dz * dz);
 }
+
+// The point N on the sphere of radius L around the parent P that satisfies the margin in the
+// field's linear model at Q: unit normal (ux, uy, uz), and Q lies `push` (metres) below the
+// margin's plane, so n.(N - P) must reach h = n.(Q - P) + push. N keeps Q's direction along the
+// surface and the segment length exactly; a parent too deep to reach the plane (h > L) gets the
+// segment straight out along n, as does a segment with no tangential part.
+inline void project_onto_margin(VF Px, VF Py, VF Pz, VF Qx, VF Qy, VF Qz, VF L, VF ux, VF uy,
+                                VF uz, VF push, VF* Nx, VF* Ny, VF* Nz) {
+  const VF ex = Qx - Px, ey = Qy - Py, ez = Qz - Pz;
+  const VF en = ex * ux + ey * uy + ez * uz;
+  const VF h = vmin(en + push, L);
+  const VF tx = ex - en * ux, ty = ey - en * uy, tz = ez - en * uz;
+  const VF t2 = tx * tx + ty * ty + tz * tz;
+  const MF slide = t2 > 1e-20f;
+  const VF s = vsqrt(vmax(L * L - h * h, splat(0.0f))) / vsqrt(vmax(t2, splat(1e-20f)));
+  const VF hn = select(slide, h, L);
+  const VF st = select(slide, s, splat(0.0f));
+  *Nx = Px + hn * ux + st * tx;
+  *Ny = Py + hn * uy + st * ty;
+  *Nz = Pz + hn * uz + st * tz;
+}

@@ -226,50 +226,60 @@ struct StrandBlend {
   return first;
 }
 
+// The point on the sphere of radius L around the parent q0 that satisfies the margin in the
+// field's linear model at q (unit normal u; q lies `push` metres below the margin's plane), as
+// project_onto_margin (collider_lanes.inl) computes it for lanes.
+[[gnu::always_inline]] inline void project_point_onto_margin(const float* q0, float L, float ux,
+                                                             float uy, float uz, float push,
+                                                             float* q) {
+  const float ex = q[0] - q0[0], ey = q[1] - q0[1], ez = q[2] - q0[2];
+  const float en = ex * ux + ey * uy + ez * uz;
+  const float h = std::min(en + push, L);
+  const float tx = ex - en * ux, ty = ey - en * uy, tz = ez - en * uz;
+  const float t2 = tx * tx + ty * ty + tz * tz;
+  if (!(t2 > 1e-20f)) {
+    q[0] = q0[0] + L * ux;
+    q[1] = q0[1] + L * uy;
+    q[2] = q0[2] + L * uz;
+    return;
+  }
+  const float st = std::sqrt(std::max(L * L - h * h, 0.0f)) / std::sqrt(t2);
+  q[0] = q0[0] + h * ux + st * tx;
+  q[1] = q0[1] + h * uy + st * ty;
+  q[2] = q0[2] + h * uz + st * tz;
+}
+
 // The row's points from `first` to `valid`, point by point from the last one placed (q0, its
-// x, y, z; updated): a point inside the margin is pushed out along the field's gradient and
-// brought back to its segment's length; the later rounds catch what the length took back inside
-// on a steep approach. Written to dst in world coordinates.
+// x, y, z; updated): a point inside the margin is moved on its segment's sphere around the
+// point before it onto the margin's plane (exact length, out of the body in the field's linear
+// model); a second round catches what the curvature of the field left inside. Written to dst in
+// world coordinates.
 [[gnu::always_inline]] inline void place_near_body(const FollowContext& m, VF sx, VF sy, VF sz,
                                                    int first, int valid, float* dst, float* q0) {
   const BodyCollider& body = *m.body;
   const geom::ScalarGrid& grid = body.distance;
   const float margin = m.margin;
-  float qx0 = q0[0], qy0 = q0[1], qz0 = q0[2];
   for (int k = first; k < valid; ++k) {
     const float hx = sx[k], hy = sy[k], hz = sz[k];
-    float qx = qx0 + hx, qy = qy0 + hy, qz = qz0 + hz;
-    for (int round = 0; round < 3; ++round) {
+    float q[3] = {q0[0] + hx, q0[1] + hy, q0[2] + hz};
+    for (int round = 0; round < 2; ++round) {
       float d, gx, gy, gz;
-      if (!may_touch(body, qx, qy, qz, margin) ||
-          !sample_distance(grid, qx, qy, qz, &d, &gx, &gy, &gz) || d >= margin)
+      if (!may_touch(body, q[0], q[1], q[2], margin) ||
+          !sample_distance(grid, q[0], q[1], q[2], &d, &gx, &gy, &gz) || d >= margin)
         break;
       const float gn = std::sqrt(gx * gx + gy * gy + gz * gz);
       if (!(gn > 1e-12f)) break;
-      const float push = (margin - d) / gn;
-      qx += push * gx;
-      qy += push * gy;
-      qz += push * gz;
       const float L = std::sqrt(hx * hx + hy * hy + hz * hz);
-      const float ex2 = qx - qx0, ey2 = qy - qy0, ez2 = qz - qz0;
-      const float l2 = std::sqrt(ex2 * ex2 + ey2 * ey2 + ez2 * ez2);
-      if (l2 > 1e-12f) {
-        qx = qx0 + ex2 * (L / l2);
-        qy = qy0 + ey2 * (L / l2);
-        qz = qz0 + ez2 * (L / l2);
-      }
+      project_point_onto_margin(q0, L, gx / gn, gy / gn, gz / gn, (margin - d) / gn, q);
     }
-    qx0 = qx;
-    qy0 = qy;
-    qz0 = qz;
-    const Vec3 p = anim::transform_point(m.R, m.t, Vec3(qx, qy, qz));
+    q0[0] = q[0];
+    q0[1] = q[1];
+    q0[2] = q[2];
+    const Vec3 p = anim::transform_point(m.R, m.t, Vec3(q[0], q[1], q[2]));
     dst[3 * k] = p.x();
     dst[3 * k + 1] = p.y();
     dst[3 * k + 2] = p.z();
   }
-  q0[0] = qx0;
-  q0[1] = qy0;
-  q0[2] = qz0;
 }
 
 // Strand s (n > 0 points, not a guide itself) from its root, blended from its guides' segment

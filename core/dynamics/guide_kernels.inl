@@ -101,12 +101,18 @@ void predict_and_constrain(Block& b, const Substep& s, const Constants& c) {
   }
 }
 
-// 3. collisions with the body and the length sweep after them. The body is still in head
-// coordinates, so a point whose distance to the body was d moves at least d towards it before it
-// can touch it: each point keeps a lower bound of its clearance, lowered by how far it moved, and
-// is only looked up in the field when the bound runs out (most hanging hair is far from the
-// body). The trilinear field's slope is at most sqrt(3) times that of the distance it samples,
-// so a sampled distance d gives a bound of (d - margin) / sqrt(3).
+// 3. collisions with the body, root to tip, each point final once its row is done. The body is
+// still in head coordinates, so a point whose distance to the body was d moves at least d towards
+// it before it can touch it: each point keeps a lower bound of its clearance, lowered by how far
+// it moved, and is only looked up in the field when the bound runs out (most hanging hair is far
+// from the body). The trilinear field's slope is at most sqrt(3) times that of the distance it
+// samples, so a sampled distance d gives a bound of (d - margin) / sqrt(3).
+//
+// Per row: a point whose parent moved is first put back at its rest length from the parent (the
+// follow-the-leader correction, kept for the velocity); then, if it lies inside the margin, it is
+// moved on the sphere of its segment around the parent onto the margin's tangent plane
+// (project_onto_margin). Pushing out along the gradient and restoring the length afterwards would
+// pull a point that approaches steeply back inside; the projection keeps both constraints at once.
 void collide(Block& b, const BodyCollider& body, const Constants& c) {
   const geom::ScalarGrid& grid = body.distance;
   constexpr float kInvSlope = 0.57735027f;
@@ -137,67 +143,68 @@ void collide(Block& b, const BodyCollider& body, const Constants& c) {
     store(nx + o, zero);
     store(ny + o, zero);
     store(nz + o, zero);
-    // Every lane's bound at once; a row where all lanes are clear and no parent moved needs
-    // nothing more.
     const VF X = load(x + o), Y = load(y + o), Z = load(z + o);
     const VF mx = X - load(ox + o), my = Y - load(oy + o), mz = Z - load(oz + o);
     VF bound = load(clear + o) - vsqrt(mx * mx + my * my + mz * mz);
     const MF free = load(fixed + o) == 0.0f;
+    // Every lane's bound at once; a row where all lanes are clear and no parent moved needs
+    // nothing more.
     if (!any(moved) && !any((bound <= 0.0f) & free)) {
       store(clear + o, bound);
       continue;
     }
+    const VF Px = load(x + p), Py = load(y + p), Pz = load(z + p);
+    const VF L = load(len + o);
     VF Qx = X, Qy = Y, Qz = Z;
-    MF pushed = MF{} + 0;
-    const MF need = ~(bound > 0.0f) & free;
-    if (any(need)) {
-      // Clear of the body where may_touch says so, and outside the grid's box: by the distance
-      // to the box. Elsewhere from the sampled distance, pushed out to the margin if closer.
-      const MF near = may_touch_lanes(body, X, Y, Z, c.margin, kFloatLanes) & need;
-      VF d = splat(0.0f), gx = zero, gy = zero, gz = zero;
-      const MF in =
-          any(near) ? sample_distance_lanes(grid, X, Y, Z, near, &d, &gx, &gy, &gz) : near;
-      bound = select(
-          need, select(in, (d - c.margin) * kInvSlope, box_distance_lanes(X, Y, Z, lo, hi)), bound);
-      const VF gn = vsqrt(gx * gx + gy * gy + gz * gz);
-      pushed = in & (d < c.margin) & (gn > 1e-12f);
-      if (any(pushed)) {
-        const VF g = select(pushed, gn, splat(1.0f));
-        const VF push = (c.margin - d) / g;
-        Qx = select(pushed, Qx + push * gx, Qx);
-        Qy = select(pushed, Qy + push * gy, Qy);
-        Qz = select(pushed, Qz + push * gz, Qz);
-        store(nx + o, select(pushed, gx / g, zero));
-        store(ny + o, select(pushed, gy / g, zero));
-        store(nz + o, select(pushed, gz / g, zero));
-        bound = select(pushed, zero, bound);
-      }
-    }
-    // Back to the rest length from the parent where this point was pushed or its parent moved.
-    const MF sweep = (pushed | moved) & free;
-    moved = MF{} + 0;
+    // Back to the rest length from the parent where the parent moved.
+    const MF sweep = moved & free;
     if (any(sweep)) {
-      const VF Px = load(x + p), Py = load(y + p), Pz = load(z + p);
-      const VF Ex = Qx - Px, Ey = Qy - Py, Ez = Qz - Pz;
+      const VF Ex = X - Px, Ey = Y - Py, Ez = Z - Pz;
       const VF L2 = Ex * Ex + Ey * Ey + Ez * Ez;
-      const VF L = load(len + o);
       const MF long_enough = L2 > 1e-24f;
       const VF scale = L / vsqrt(vmax(L2, splat(1e-24f)));
       const MF keep_q = ~long_enough & (L > 0.0f);
-      const VF Nx = select(long_enough, Px + Ex * scale, select(keep_q, Qx, Px));
-      const VF Ny = select(long_enough, Py + Ey * scale, select(keep_q, Qy, Py));
-      const VF Nz = select(long_enough, Pz + Ez * scale, select(keep_q, Qz, Pz));
-      const VF cx = Nx - X, cy = Ny - Y, cz = Nz - Z;     // all this sweep moved it
-      const VF fx = Nx - Qx, fy = Ny - Qy, fz = Nz - Qz;  // the length part
-      store(dx + o, select(sweep, load(dx + o) + fx, load(dx + o)));
-      store(dy + o, select(sweep, load(dy + o) + fy, load(dy + o)));
-      store(dz + o, select(sweep, load(dz + o) + fz, load(dz + o)));
-      store(x + o, select(sweep, Nx, X));
-      store(y + o, select(sweep, Ny, Y));
-      store(z + o, select(sweep, Nz, Z));
-      bound = select(sweep, bound - vsqrt(fx * fx + fy * fy + fz * fz), bound);
-      moved = sweep & ((cx != 0.0f) | (cy != 0.0f) | (cz != 0.0f));
+      Qx = select(sweep, select(long_enough, Px + Ex * scale, select(keep_q, X, Px)), X);
+      Qy = select(sweep, select(long_enough, Py + Ey * scale, select(keep_q, Y, Py)), Y);
+      Qz = select(sweep, select(long_enough, Pz + Ez * scale, select(keep_q, Z, Pz)), Z);
+      const VF fx = Qx - X, fy = Qy - Y, fz = Qz - Z;  // the length part
+      store(dx + o, load(dx + o) + fx);
+      store(dy + o, load(dy + o) + fy);
+      store(dz + o, load(dz + o) + fz);
+      bound -= vsqrt(fx * fx + fy * fy + fz * fz);
     }
+    const MF need = ~(bound > 0.0f) & free;
+    if (any(need)) {
+      // Clear of the body where may_touch says so, and outside the grid's box: by the distance
+      // to the box. Elsewhere from the sampled distance, projected out to the margin if closer.
+      const MF near = may_touch_lanes(body, Qx, Qy, Qz, c.margin, kFloatLanes) & need;
+      VF d = splat(0.0f), gx = zero, gy = zero, gz = zero;
+      const MF in =
+          any(near) ? sample_distance_lanes(grid, Qx, Qy, Qz, near, &d, &gx, &gy, &gz) : near;
+      bound = select(need,
+                     select(in, (d - c.margin) * kInvSlope, box_distance_lanes(Qx, Qy, Qz, lo, hi)),
+                     bound);
+      const VF gn = vsqrt(gx * gx + gy * gy + gz * gz);
+      const MF pushed = in & (d < c.margin) & (gn > 1e-12f) & (L > 0.0f);
+      if (any(pushed)) {
+        const VF ig = 1.0f / select(pushed, gn, splat(1.0f));
+        const VF ux = gx * ig, uy = gy * ig, uz = gz * ig;
+        VF Nx, Ny, Nz;
+        project_onto_margin(Px, Py, Pz, Qx, Qy, Qz, L, ux, uy, uz, (c.margin - d) * ig, &Nx, &Ny,
+                            &Nz);
+        Qx = select(pushed, Nx, Qx);
+        Qy = select(pushed, Ny, Qy);
+        Qz = select(pushed, Nz, Qz);
+        store(nx + o, select(pushed, ux, zero));
+        store(ny + o, select(pushed, uy, zero));
+        store(nz + o, select(pushed, uz, zero));
+        bound = select(pushed, zero, bound);
+      }
+    }
+    store(x + o, Qx);
+    store(y + o, Qy);
+    store(z + o, Qz);
+    moved = free & ((Qx != X) | (Qy != Y) | (Qz != Z));
     store(clear + o, select(free, bound, load(clear + o)));
   }
 }
