@@ -2,52 +2,85 @@
 // follower's and the guide simulator's kernels; included after core/simd/lanes.inl, once per
 // instruction set. No include guard.
 
+// What the lane lookups read of a collider, copied once per pass into a local: the kernels
+// store floats to memory between lookups, and the collider's own fields could alias them, so
+// read in place they would be reloaded and recomputed for every row.
+struct FieldLanes {
+  float ox = 0, oy = 0, oz = 0;  // grid origin
+  float inv = 0, half_inv = 0;   // 1 / spacing, 0.5 / spacing
+  float mx = 0, my = 0, mz = 0;  // last node index per axis, as floats
+  int nx = 0, ny = 0, nz = 0;
+  const float* values = nullptr;
+  const float* bounds = nullptr;  // null: no block table
+  int bnx = 0, bny = 0, bnz = 0;
+  MF lane{};  // 0, 1, 2, ... per lane
+};
+
+inline FieldLanes field_lanes(const BodyCollider& c) {
+  const geom::ScalarGrid& g = c.distance;
+  FieldLanes f;
+  f.ox = g.origin.x();
+  f.oy = g.origin.y();
+  f.oz = g.origin.z();
+  f.inv = 1.0f / g.spacing;
+  f.half_inv = 0.5f / g.spacing;
+  f.mx = static_cast<float>(g.nx - 1);
+  f.my = static_cast<float>(g.ny - 1);
+  f.mz = static_cast<float>(g.nz - 1);
+  f.nx = g.nx;
+  f.ny = g.ny;
+  f.nz = g.nz;
+  f.values = g.values.get();
+  f.bounds = c.bounds.empty() ? nullptr : c.bounds.data();
+  f.bnx = c.bounds_nx;
+  f.bny = c.bounds_ny;
+  f.bnz = c.bounds_nz;
+  for (int l = 0; l < kFloatLanes; ++l) f.lane[l] = l;
+  return f;
+}
+
 // Per lane of the first `valid`: whether its point may lie within `margin` of the body (the
 // decision of may_touch, with the same rounding).
-inline MF may_touch_lanes(const BodyCollider& c, VF x, VF y, VF z, float margin, int valid) {
-  const geom::ScalarGrid& g = c.distance;
-  const float inv = 0.5f / g.spacing;
-  const VF u = (x - g.origin.x()) * inv, v = (y - g.origin.y()) * inv, w = (z - g.origin.z()) * inv;
-  const float mx = 0.5f * static_cast<float>(g.nx - 1), my = 0.5f * static_cast<float>(g.ny - 1),
-              mz = 0.5f * static_cast<float>(g.nz - 1);
-  MF in = (u >= 0.0f) & (u <= mx) & (v >= 0.0f) & (v <= my) & (w >= 0.0f) & (w <= mz);
-  for (int l = valid; l < kFloatLanes; ++l) in[l] = 0;
-  if (!any(in) || c.bounds.empty()) return in;
+inline MF may_touch_lanes(const FieldLanes& f, VF x, VF y, VF z, float margin, int valid) {
+  const VF u = (x - f.ox) * f.half_inv, v = (y - f.oy) * f.half_inv, w = (z - f.oz) * f.half_inv;
+  const float mx = 0.5f * f.mx, my = 0.5f * f.my, mz = 0.5f * f.mz;
+  MF in = (u >= 0.0f) & (u <= mx) & (v >= 0.0f) & (v <= my) & (w >= 0.0f) & (w <= mz) &
+          (f.lane < valid);
+  if (!any(in) || !f.bounds) return in;
   // Truncation as static_cast<int> does; lanes outside the box are zeroed first and not read.
   const VF zero = splat(0.0f);
   const MF i = __builtin_convertvector(select(in, u, zero), MF);
   const MF j = __builtin_convertvector(select(in, v, zero), MF);
   const MF k = __builtin_convertvector(select(in, w, zero), MF);
-  const MF ic = select(i > c.bounds_nx - 1, MF{} + (c.bounds_nx - 1), i);
-  const MF jc = select(j > c.bounds_ny - 1, MF{} + (c.bounds_ny - 1), j);
-  const MF kc = select(k > c.bounds_nz - 1, MF{} + (c.bounds_nz - 1), k);
-  const MF at = ic + c.bounds_nx * (jc + c.bounds_ny * kc);
-  const VF b = gather(c.bounds.data(), select(in, at, MF{} + 0));
+  const MF ic = select(i > f.bnx - 1, MF{} + (f.bnx - 1), i);
+  const MF jc = select(j > f.bny - 1, MF{} + (f.bny - 1), j);
+  const MF kc = select(k > f.bnz - 1, MF{} + (f.bnz - 1), k);
+  const MF at = ic + f.bnx * (jc + f.bny * kc);
+  const VF b = gather(f.bounds, select(in, at, MF{} + 0));
   return in & (b < margin);
 }
 
 // Trilinear value and gradient (as sample_distance, with the same rounding) at the lanes of
 // `want` that lie in the grid's box, which are the lanes returned; the other lanes of *d are
 // +infinity and of the gradient 0.
-inline MF sample_distance_lanes(const geom::ScalarGrid& g, VF x, VF y, VF z, MF want, VF* d, VF* gx,
+inline MF sample_distance_lanes(const FieldLanes& f, VF x, VF y, VF z, MF want, VF* d, VF* gx,
                                 VF* gy, VF* gz) {
-  const float inv = 1.0f / g.spacing;
-  const VF u = (x - g.origin.x()) * inv, v = (y - g.origin.y()) * inv, w = (z - g.origin.z()) * inv;
-  const float mx = static_cast<float>(g.nx - 1), my = static_cast<float>(g.ny - 1),
-              mz = static_cast<float>(g.nz - 1);
-  const MF in = want & (u >= 0.0f) & (u <= mx) & (v >= 0.0f) & (v <= my) & (w >= 0.0f) & (w <= mz);
+  const float inv = f.inv;
+  const VF u = (x - f.ox) * inv, v = (y - f.oy) * inv, w = (z - f.oz) * inv;
+  const MF in =
+      want & (u >= 0.0f) & (u <= f.mx) & (v >= 0.0f) & (v <= f.my) & (w >= 0.0f) & (w <= f.mz);
   const VF zero = splat(0.0f);
   const VF uu = select(in, u, zero), vv = select(in, v, zero), ww = select(in, w, zero);
   MF i = __builtin_convertvector(uu, MF), j = __builtin_convertvector(vv, MF),
      k = __builtin_convertvector(ww, MF);
-  i = select(i > g.nx - 2, MF{} + (g.nx - 2), i);
-  j = select(j > g.ny - 2, MF{} + (g.ny - 2), j);
-  k = select(k > g.nz - 2, MF{} + (g.nz - 2), k);
+  i = select(i > f.nx - 2, MF{} + (f.nx - 2), i);
+  j = select(j > f.ny - 2, MF{} + (f.ny - 2), j);
+  k = select(k > f.nz - 2, MF{} + (f.nz - 2), k);
   const VF fx = uu - __builtin_convertvector(i, VF), fy = vv - __builtin_convertvector(j, VF),
            fz = ww - __builtin_convertvector(k, VF);
-  const int sy = g.nx, sz = g.nx * g.ny;
+  const int sy = f.nx, sz = f.nx * f.ny;
   const MF at = select(in, i + sy * j + sz * k, MF{} + 0);
-  const float* p = g.values.get();
+  const float* p = f.values;
   const VF v000 = gather(p, at), v100 = gather(p + 1, at), v010 = gather(p + sy, at),
            v110 = gather(p + sy + 1, at), v001 = gather(p + sz, at), v101 = gather(p + sz + 1, at),
            v011 = gather(p + sz + sy, at), v111 = gather(p + sz + sy + 1, at);
@@ -78,8 +111,8 @@ inline VF box_distance_lanes(VF x, VF y, VF z, const Eigen::Vector3f& lo,
 // margin's plane, so n.(N - P) must reach h = n.(Q - P) + push. N keeps Q's direction along the
 // surface and the segment length exactly; a parent too deep to reach the plane (h > L) gets the
 // segment straight out along n, as does a segment with no tangential part.
-inline void project_onto_margin(VF Px, VF Py, VF Pz, VF Qx, VF Qy, VF Qz, VF L, VF ux, VF uy,
-                                VF uz, VF push, VF* Nx, VF* Ny, VF* Nz) {
+inline void project_onto_margin(VF Px, VF Py, VF Pz, VF Qx, VF Qy, VF Qz, VF L, VF ux, VF uy, VF uz,
+                                VF push, VF* Nx, VF* Ny, VF* Nz) {
   const VF ex = Qx - Px, ey = Qy - Py, ez = Qz - Pz;
   const VF en = ex * ux + ey * uy + ez * uz;
   const VF h = vmin(en + push, L);
@@ -92,4 +125,14 @@ inline void project_onto_margin(VF Px, VF Py, VF Pz, VF Qx, VF Qy, VF Qz, VF L, 
   *Nx = Px + hn * ux + st * tx;
   *Ny = Py + hn * uy + st * ty;
   *Nz = Pz + hn * uz + st * tz;
+}
+
+// The first lane set in m, `none` when no lane is.
+inline int first_lane(MF m, int none) {
+#if SS_SIMD_BYTES == 32
+  const int bits = _mm256_movemask_ps(reinterpret_cast<__m256>(m));
+#else
+  const int bits = _mm_movemask_ps(reinterpret_cast<__m128>(m));
+#endif
+  return bits ? __builtin_ctz(static_cast<unsigned>(bits)) : none;
 }

@@ -209,21 +209,13 @@ struct StrandBlend {
 
 // The first of a row's `valid` points (head coordinates) inside the body's margin, `valid`
 // when none is: most rows are clear of the body and skip the point-by-point work.
-[[gnu::always_inline]] inline int first_inside_margin(const BodyCollider& body, VF px, VF py, VF pz,
+[[gnu::always_inline]] inline int first_inside_margin(const FieldLanes& field, VF px, VF py, VF pz,
                                                       float margin, int valid) {
-  int first = valid;
-  const MF near = may_touch_lanes(body, px, py, pz, margin, valid);
-  if (any(near)) {
-    VF d, gx, gy, gz;
-    const MF hit =
-        sample_distance_lanes(body.distance, px, py, pz, near, &d, &gx, &gy, &gz) & (d < margin);
-    for (int l = 0; l < valid; ++l)
-      if (hit[l]) {
-        first = l;
-        break;
-      }
-  }
-  return first;
+  const MF near = may_touch_lanes(field, px, py, pz, margin, valid);
+  if (!any(near)) return valid;
+  VF d, gx, gy, gz;
+  const MF hit = sample_distance_lanes(field, px, py, pz, near, &d, &gx, &gy, &gz) & (d < margin);
+  return first_lane(hit, valid);
 }
 
 // The point on the sphere of radius L around the parent q0 that satisfies the margin in the
@@ -284,9 +276,9 @@ struct StrandBlend {
 
 // Strand s (n > 0 points, not a guide itself) from its root, blended from its guides' segment
 // rotations, into o in world coordinates; `mapped` is scratch for neighbour_rotations.
-[[gnu::always_inline]] inline void follow_strand(const FollowContext& m, std::size_t s,
-                                                 std::uint32_t n, std::size_t cap, float* mapped,
-                                                 float* o) {
+[[gnu::always_inline]] inline void follow_strand(const FollowContext& m, const FieldLanes& field,
+                                                 std::size_t s, std::uint32_t n, std::size_t cap,
+                                                 float* mapped, float* o) {
   const StrandSetData& rest = *m.rest;
   const Mat3& R = m.R;
   const Vec3& t = m.t;
@@ -308,6 +300,11 @@ struct StrandBlend {
   const Mat3& F = grid ? m.frame[s] : m.world_frame[s];  // to head or straight to world
   const StrandBlend blend{w[0],    w[1],    w[2],    w[3],    F(0, 0), F(0, 1), F(0, 2),
                           F(1, 0), F(1, 1), F(1, 2), F(2, 0), F(2, 1), F(2, 2)};
+  // The head pose as locals: the row stores could alias the context's matrix, which would then
+  // be reloaded for every row.
+  const StrandBlend W{0,       0,       0,       0,       R(0, 0), R(0, 1), R(0, 2),
+                      R(1, 0), R(1, 1), R(1, 2), R(2, 0), R(2, 1), R(2, 2)};
+  const float tx = t.x(), ty = t.y(), tz = t.z();
   // The carry: the last point placed, in the world, or in head coordinates with collisions.
   const Vec3 start = grid ? Vec3(rest.root(s)) : root;
   VF cx0 = splat(start.x()), cy0 = splat(start.y()), cz0 = splat(start.z());
@@ -329,12 +326,12 @@ struct StrandBlend {
     // Head coordinates, so the body's distance field can be read. Rows clear of the body (most
     // of them) go to the world at once; otherwise the points before the first one inside the
     // margin do, and the rest of the row is resolved point by point.
-    const int first = first_inside_margin(*body, px, py, pz, margin, valid);
-    {
-      const VF wx = R(0, 0) * px + R(0, 1) * py + R(0, 2) * pz + t.x();
-      const VF wy = R(1, 0) * px + R(1, 1) * py + R(1, 2) * pz + t.y();
-      const VF wz = R(2, 0) * px + R(2, 1) * py + R(2, 2) * pz + t.z();
-      if (first > 0) store_row(dst, wx, wy, wz, first);
+    const int first = first_inside_margin(field, px, py, pz, margin, valid);
+    if (first > 0) {
+      const VF wx = W.F00 * px + W.F01 * py + W.F02 * pz + tx;
+      const VF wy = W.F10 * px + W.F11 * py + W.F12 * pz + ty;
+      const VF wz = W.F20 * px + W.F21 * py + W.F22 * pz + tz;
+      store_row(dst, wx, wy, wz, first);
     }
     if (first == valid) {
       cx0 = broadcast_last(px);
@@ -359,6 +356,7 @@ void follow_range(const FollowContext& m, std::size_t begin_strand, std::size_t 
   thread_local FloatVector scratch;
   if (scratch.size() < 16 * cap) scratch.resize(16 * cap);
   float* mapped = scratch.data();  // 4 guides x 4 components x cap, for guides of other lengths
+  const FieldLanes field = m.body ? field_lanes(*m.body) : FieldLanes{};
   for (std::size_t s = begin_strand; s < end_strand; ++s) {
     const std::uint32_t begin = rest.offsets[s];
     const std::uint32_t n = rest.strand_size(s);
@@ -367,6 +365,6 @@ void follow_range(const FollowContext& m, std::size_t begin_strand, std::size_t 
     if (m.self[s] >= 0)
       copy_guide_strand(m, s, n, o);
     else
-      follow_strand(m, s, n, cap, mapped, o);
+      follow_strand(m, field, s, n, cap, mapped, o);
   }
 }
