@@ -1,78 +1,57 @@
-// Hair dynamics per frame, with a breakdown per stage: 1000 guides simulated (2 substeps,
-// collisions with the analytic demo bust) driving the demo's 10,000 x 100 wavy strands under a
-// shake, on 2 threads. Counters are milliseconds per frame: wall time per stage (root transform,
-// guide sim, collisions, follow interpolation), their total, and the process CPU time of a frame
-// (all threads). First arg 0: only the guides collide (the interpolated strands do not); 1: the
-// strands are pushed out of the bust too. Second arg 1: between frames, 64 MB are written (as
-// baking a frame to disk and measuring it do), so every frame starts with cold caches.
+// Hair dynamics per frame as `strand-studio simulate --demo STYLE --track TRACK` runs it by
+// default: the same demo source (10,000 x 100 strands, the analytic demo bust as collider), the
+// same motion preset, the same options object (dynamics::SimulateJobOptions{}: 1000 guides, 2
+// substeps, strands colliding with the body) and the same job (run_simulate_job, which measures
+// every frame between steps, so caches are as cold as in the command), on 2 threads. The writing
+// of frames is left out, as the command's ms per frame leaves it out. Counters are milliseconds
+// per frame (wall time per stage: root transform, guide sim, collisions, follow interpolation,
+// and their total, which is the manual time), the worst penetration over all strands and frames
+// (mm) and the largest relative segment length error. BM_SimulateDefault's args: style (0 wavy,
+// 1 curly), track (0 shake, 1 nod, 2 turn, 3 walk). BM_GuideCollisionsOnly is
+// `--guide-collisions-only`, for reference (followers then sink into the head).
 #include <benchmark/benchmark.h>
 
-#include "bench/cpu_time.hpp"
 #include "core/anim/motion_presets.hpp"
-#include "core/dynamics/hair_animation.hpp"
+#include "core/dynamics/simulate_job.hpp"
 #include "core/synthetic/hairstyle.hpp"
-#include "core/synthetic/head_mesh.hpp"
 
 #include <tbb/global_control.h>
 
-#include <memory>
-#include <vector>
+#include <map>
+#include <utility>
 
 namespace ss {
 namespace {
 
-using bench::process_cpu_ms;
+constexpr std::size_t kFrames = 240;  // as the documented commands: --frames 240
 
-struct Setup {
-  StrandSetData hair;
-  std::shared_ptr<const dynamics::BodyCollider> collider;
-  PoseTrackData track;
-};
-
-const Setup& setup() {
-  static const Setup s = [] {
-    Setup r;
-    const MeshData head = synthetic::make_head_bust();
-    r.hair = synthetic::grow_hairstyle(head, synthetic::hair_params(synthetic::HairPreset::Wavy));
-    Eigen::Vector3f lo, hi;
-    dynamics::strand_reach_box(r.hair, &lo, &hi);
-    r.collider = std::make_shared<dynamics::BodyCollider>(
-        dynamics::collider_from_shape(synthetic::HeadShape(), lo, hi));
-    anim::MotionPresetParams p = anim::motion_preset_params(anim::MotionPreset::Shake);
-    p.frames = 600;
-    r.track = anim::make_motion_track(p);
-    return r;
-  }();
-  return s;
+const dynamics::AnimationSource& source(synthetic::HairPreset preset) {
+  static std::map<synthetic::HairPreset, dynamics::AnimationSource> cache;
+  auto it = cache.find(preset);
+  if (it == cache.end()) it = cache.emplace(preset, dynamics::demo_animation_source(preset)).first;
+  return it->second;
 }
 
-void BM_HairDynamicsFrame(benchmark::State& state) {
+// The track `simulate --track NAME --frames N` builds.
+PoseTrackData track(anim::MotionPreset preset, std::size_t frames) {
+  anim::MotionPresetParams p = anim::motion_preset_params(preset);
+  p.frames = frames;
+  return anim::make_motion_track(p);
+}
+
+void run(benchmark::State& state, synthetic::HairPreset style, anim::MotionPreset motion,
+         dynamics::SimulateJobOptions options) {
   tbb::global_control threads(tbb::global_control::max_allowed_parallelism, 2);
-  const Setup& s = setup();
-  dynamics::HairAnimationOptions o;
-  o.guide_count = 1000;
-  o.follow.collide = state.range(0) != 0;
-  dynamics::HairAnimation anim(s.hair, s.collider, o);
-  const double dt = 1.0 / s.track.frames_per_second;
-  anim.reset(anim::sample_pose(s.track, 0), dt);
-  std::size_t frame = 1;
-  // Warm up: the hair is swinging when the timing starts.
-  for (; frame < 30; ++frame) anim.step(anim::sample_pose(s.track, static_cast<double>(frame)), dt);
+  const dynamics::AnimationSource& src = source(style);
+  const PoseTrackData t = track(motion, kFrames);
+  options.frames = kFrames;
   dynamics::StageTimes sum;
-  double cpu = 0;
-  std::vector<float> flush(state.range(1) != 0 ? 16u << 20 : 0);
-  float salt = 0;
+  dynamics::FrameMeasures worst;
   for (auto _ : state) {
-    if (!flush.empty()) {
-      for (float& f : flush) f += salt;
-      salt += 1.0f;
-      benchmark::DoNotOptimize(flush.data());
-    }
-    const double c0 = process_cpu_ms();
-    anim.step(anim::sample_pose(s.track, static_cast<double>(frame)), dt);
-    cpu += process_cpu_ms() - c0;
-    sum += anim.last_times();
-    frame = frame + 1 < s.track.frame_count() ? frame + 1 : 1;
+    const dynamics::SimulateJobResult r = dynamics::run_simulate_job(src, t, options);
+    state.SetIterationTime(1e-3 * r.mean_times.total_ms());
+    sum += r.mean_times;
+    worst.merge(r.measures);
   }
   const double n = static_cast<double>(state.iterations());
   state.counters["root_transform_ms"] = sum.root_transform_ms / n;
@@ -80,18 +59,34 @@ void BM_HairDynamicsFrame(benchmark::State& state) {
   state.counters["collisions_ms"] = sum.collisions_ms / n;
   state.counters["follow_ms"] = sum.follow_ms / n;
   state.counters["total_ms"] = sum.total_ms() / n;
-  state.counters["cpu_ms"] = cpu / n;
-  const dynamics::FrameMeasures m = anim.measure();
-  state.counters["len_err"] = m.max_segment_length_error;
-  state.counters["pen_mm"] = 1e3 * m.max_penetration_m;
+  state.counters["len_err"] = worst.max_segment_length_error;
+  state.counters["pen_mm"] = 1e3 * worst.max_penetration_m;
 }
-BENCHMARK(BM_HairDynamicsFrame)
-    ->Args({0, 0})
-    ->Args({1, 0})
-    ->Args({1, 1})
+
+const synthetic::HairPreset kStyles[] = {synthetic::HairPreset::Wavy, synthetic::HairPreset::Curly};
+const anim::MotionPreset kTracks[] = {anim::MotionPreset::Shake, anim::MotionPreset::Nod,
+                                      anim::MotionPreset::Turn, anim::MotionPreset::Walk};
+
+void BM_SimulateDefault(benchmark::State& state) {
+  run(state, kStyles[state.range(0)], kTracks[state.range(1)], dynamics::SimulateJobOptions{});
+}
+BENCHMARK(BM_SimulateDefault)
+    ->ArgsProduct({{0, 1}, {0, 1, 2, 3}})
     ->Unit(benchmark::kMillisecond)
-    ->UseRealTime()
-    ->Iterations(120);
+    ->UseManualTime()
+    ->Iterations(1);
+
+void BM_GuideCollisionsOnly(benchmark::State& state) {
+  dynamics::SimulateJobOptions o;
+  o.animation.follow.collide = false;
+  run(state, kStyles[state.range(0)], anim::MotionPreset::Shake, o);
+}
+BENCHMARK(BM_GuideCollisionsOnly)
+    ->Arg(0)
+    ->Arg(1)
+    ->Unit(benchmark::kMillisecond)
+    ->UseManualTime()
+    ->Iterations(1);
 
 }  // namespace
 }  // namespace ss

@@ -63,7 +63,7 @@ TEST(SimulateCommand, BakesTheDemoWithAReport) {
   for (const char* stage : {"root_transform", "guide_sim", "collisions", "follow"})
     EXPECT_TRUE(j["ms_per_frame_by_stage"].contains(stage)) << stage;
   EXPECT_LT(j["max_segment_length_error"].get<double>(), 1e-3);
-  EXPECT_LT(j["max_penetration_m"].get<double>(), 3e-3);
+  EXPECT_LE(j["max_penetration_m"].get<double>(), 1e-3);
   EXPECT_EQ(j["max_root_error_m"].get<double>(), 0.0);
 }
 

@@ -1,5 +1,5 @@
 // Tests of the animated demo hairstyle: a shake keeps segment lengths (< 0.1 %), roots on the
-// scalp exactly and every point out of the bust's distance field (within a tolerance); runs are
+// scalp exactly and every point out of the bust's distance field (within 1 mm); runs are
 // identical across repetitions and thread counts; tracks shorter than the bake hold their last
 // pose; strand sets with nothing to simulate are refused.
 #include "core/dynamics/hair_animation.hpp"
@@ -74,7 +74,7 @@ TEST(HairAnimation, ShakeKeepsLengthsRootsAndStaysOutOfTheBust) {
   });
   EXPECT_LT(all.max_segment_length_error, 1e-3);
   EXPECT_EQ(all.max_root_error_m, 0.0);
-  EXPECT_LT(all.max_penetration_m, 3e-3);
+  EXPECT_LE(all.max_penetration_m, 1e-3);
   EXPECT_GT(moved, 0.02);
   EXPECT_GT(sum.follow_ms, 0.0);
   EXPECT_GT(sum.guide_sim_ms, 0.0);

@@ -24,6 +24,23 @@ TEST(SimulateJob, StrandsCollideByDefault) {
   EXPECT_TRUE(SimulateJobOptions{}.animation.follow.collide);
 }
 
+// The configuration the simulate command runs by default (every option at its default: 1000
+// guides, strands colliding) on a short shake of the curly demo, the style that sinks deepest:
+// no point of any strand more than 1 mm inside the body. The same run with only the guides
+// colliding shows the measure covers the followers: they sink centimetres deep.
+TEST(SimulateJob, DefaultsKeepEveryStrandOutOfTheHeadOnAShortShake) {
+  const AnimationSource source = demo_animation_source(synthetic::HairPreset::Curly);
+  SimulateJobOptions o;
+  o.frames = 12;
+  const SimulateJobResult r = run_simulate_job(source, shake(12), o);
+  EXPECT_LE(r.measures.max_penetration_m, 1e-3);
+  EXPECT_LT(r.measures.max_segment_length_error, 1e-3);
+  EXPECT_EQ(r.measures.max_root_error_m, 0.0);
+  SimulateJobOptions guides_only = o;
+  guides_only.animation.follow.collide = false;
+  EXPECT_GT(run_simulate_job(source, shake(12), guides_only).measures.max_penetration_m, 0.01);
+}
+
 TEST(SimulateJob, BakesEveryFrameAndHoldsTheLastPoseOfAShortTrack) {
   const AnimationSource source = demo_animation_source(synthetic::HairPreset::Straight);
   EXPECT_EQ(source.collider_note, "the analytic demo bust");
