@@ -55,6 +55,7 @@ bool make_grid(const Vec3& lo, const Vec3& hi, const Vec3& body_lo, const Vec3& 
 
 void BodyCollider::build_bounds() {
   bounds.clear();
+  padded_bounds.clear();
   bounds_nx = bounds_ny = bounds_nz = 0;
   if (empty()) return;
   const geom::ScalarGrid& g = distance;
@@ -77,6 +78,19 @@ void BodyCollider::build_bounds() {
                      (static_cast<std::size_t>(j) + static_cast<std::size_t>(bounds_ny) * k)] = lo;
         }
   });
+  const std::size_t px = static_cast<std::size_t>(bounds_nx) + 2;
+  const std::size_t py = static_cast<std::size_t>(bounds_ny) + 2;
+  padded_bounds.assign(px * py * (static_cast<std::size_t>(bounds_nz) + 2),
+                       std::numeric_limits<float>::infinity());
+  for (int k = 0; k < bounds_nz; ++k)
+    for (int j = 0; j < bounds_ny; ++j)
+      std::copy_n(
+          bounds.data() +
+              static_cast<std::size_t>(bounds_nx) *
+                  (static_cast<std::size_t>(j) + static_cast<std::size_t>(bounds_ny) * k),
+          bounds_nx,
+          padded_bounds.data() + 1 +
+              px * (static_cast<std::size_t>(j) + 1 + py * (static_cast<std::size_t>(k) + 1)));
 }
 
 float BodyCollider::signed_distance(const Eigen::Vector3f& p) const {

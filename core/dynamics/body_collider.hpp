@@ -26,6 +26,9 @@ struct BodyCollider {
   // told apart with one read of a small table. Filled by build_bounds(); empty means unknown.
   std::vector<float> bounds;
   int bounds_nx = 0, bounds_ny = 0, bounds_nz = 0;
+  // `bounds` inside a border of +infinity blocks, (bounds_nx + 2) x (bounds_ny + 2) x
+  // (bounds_nz + 2): the SIMD lookups clamp the block index into it instead of testing the box.
+  std::vector<float> padded_bounds;
 
   bool empty() const { return distance.empty(); }
   // Fills `bounds` from `distance` (the builders below call it; call it again after changing

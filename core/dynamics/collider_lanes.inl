@@ -11,9 +11,8 @@ struct FieldLanes {
   float mx = 0, my = 0, mz = 0;  // last node index per axis, as floats
   int nx = 0, ny = 0, nz = 0;
   const float* values = nullptr;
-  const float* bounds = nullptr;  // null: no block table
-  int bnx = 0, bny = 0, bnz = 0;
-  MF lane{};  // 0, 1, 2, ... per lane
+  const float* bounds = nullptr;  // padded_bounds; null: no block table
+  int bnx = 0, bny = 0, bnz = 0;  // blocks per axis, without the border
 };
 
 inline FieldLanes field_lanes(const BodyCollider& c) {
@@ -31,40 +30,43 @@ inline FieldLanes field_lanes(const BodyCollider& c) {
   f.ny = g.ny;
   f.nz = g.nz;
   f.values = g.values.get();
-  f.bounds = c.bounds.empty() ? nullptr : c.bounds.data();
+  f.bounds = c.padded_bounds.empty() ? nullptr : c.padded_bounds.data();
   f.bnx = c.bounds_nx;
   f.bny = c.bounds_ny;
   f.bnz = c.bounds_nz;
-  for (int l = 0; l < kFloatLanes; ++l) f.lane[l] = l;
   return f;
 }
 
-// Per lane of the first `valid`: whether its point may lie within `margin` of the body (the
-// decision of may_touch, with the same rounding).
-inline MF may_touch_lanes(const FieldLanes& f, VF x, VF y, VF z, float margin, int valid) {
-  const VF u = (x - f.ox) * f.half_inv, v = (y - f.oy) * f.half_inv, w = (z - f.oz) * f.half_inv;
-  const float mx = 0.5f * f.mx, my = 0.5f * f.my, mz = 0.5f * f.mz;
-  MF in = (u >= 0.0f) & (u <= mx) & (v >= 0.0f) & (v <= my) & (w >= 0.0f) & (w <= mz) &
-          (f.lane < valid);
-  if (!any(in) || !f.bounds) return in;
-  // Truncation as static_cast<int> does; lanes outside the box are zeroed first and not read.
-  const VF zero = splat(0.0f);
-  const MF i = __builtin_convertvector(select(in, u, zero), MF);
-  const MF j = __builtin_convertvector(select(in, v, zero), MF);
-  const MF k = __builtin_convertvector(select(in, w, zero), MF);
-  const MF ic = select(i > f.bnx - 1, MF{} + (f.bnx - 1), i);
-  const MF jc = select(j > f.bny - 1, MF{} + (f.bny - 1), j);
-  const MF kc = select(k > f.bnz - 1, MF{} + (f.bnz - 1), k);
-  const MF at = ic + f.bnx * (jc + f.bny * kc);
-  const VF b = gather(f.bounds, select(in, at, MF{} + 0));
-  return in & (b < margin);
+// Block index along one axis in the padded table, from the coordinate in blocks: truncation as
+// static_cast<int> does; a NaN or a value beyond int's range becomes INT_MIN, which lands in the
+// border as any value left of the box does.
+[[gnu::always_inline]] inline MF padded_block(VF u, int n) {
+  const MF i = __builtin_convertvector(u, MF);
+  return select(i < -1, MF{} - 1, select(i > n, MF{} + n, i)) + 1;
+}
+
+// Per lane: whether its point may lie within `margin` of the body. Every point may_touch
+// accepts is accepted, and a few more just outside the grid's box or left of it (those the
+// trilinear lookup then finds outside the box): the block index is clamped into the border of
+// +infinity blocks instead of testing the box, which is half the work of the lookup.
+[[gnu::always_inline]] inline MF may_touch_lanes(const FieldLanes& f, VF x, VF y, VF z,
+                                                 float margin) {
+  if (!f.bounds) {
+    const VF u = (x - f.ox) * f.inv, v = (y - f.oy) * f.inv, w = (z - f.oz) * f.inv;
+    return (u >= 0.0f) & (u <= f.mx) & (v >= 0.0f) & (v <= f.my) & (w >= 0.0f) & (w <= f.mz);
+  }
+  const MF i = padded_block((x - f.ox) * f.half_inv, f.bnx);
+  const MF j = padded_block((y - f.oy) * f.half_inv, f.bny);
+  const MF k = padded_block((z - f.oz) * f.half_inv, f.bnz);
+  const MF at = i + (f.bnx + 2) * (j + (f.bny + 2) * k);
+  return gather(f.bounds, at) < margin;
 }
 
 // Trilinear value and gradient (as sample_distance, with the same rounding) at the lanes of
 // `want` that lie in the grid's box, which are the lanes returned; the other lanes of *d are
 // +infinity and of the gradient 0.
-inline MF sample_distance_lanes(const FieldLanes& f, VF x, VF y, VF z, MF want, VF* d, VF* gx,
-                                VF* gy, VF* gz) {
+[[gnu::always_inline]] inline MF sample_distance_lanes(const FieldLanes& f, VF x, VF y, VF z,
+                                                       MF want, VF* d, VF* gx, VF* gy, VF* gz) {
   const float inv = f.inv;
   const VF u = (x - f.ox) * inv, v = (y - f.oy) * inv, w = (z - f.oz) * inv;
   const MF in =

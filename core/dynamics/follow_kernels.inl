@@ -209,13 +209,15 @@ struct StrandBlend {
 
 // The first of a row's `valid` points (head coordinates) inside the body's margin, `valid`
 // when none is: most rows are clear of the body and skip the point-by-point work.
+// The lanes past `valid` hold the last valid point again (the rest segments are zero-padded), so
+// they change nothing.
 [[gnu::always_inline]] inline int first_inside_margin(const FieldLanes& field, VF px, VF py, VF pz,
                                                       float margin, int valid) {
-  const MF near = may_touch_lanes(field, px, py, pz, margin, valid);
+  const MF near = may_touch_lanes(field, px, py, pz, margin);
   if (!any(near)) return valid;
   VF d, gx, gy, gz;
   const MF hit = sample_distance_lanes(field, px, py, pz, near, &d, &gx, &gy, &gz) & (d < margin);
-  return first_lane(hit, valid);
+  return std::min(first_lane(hit, valid), valid);
 }
 
 // The point on the sphere of radius L around the parent q0 that satisfies the margin in the

@@ -178,7 +178,7 @@ void collide(Block& b, const BodyCollider& body, const Constants& c) {
     if (any(need)) {
       // Clear of the body where may_touch says so, and outside the grid's box: by the distance
       // to the box. Elsewhere from the sampled distance, projected out to the margin if closer.
-      const MF near = may_touch_lanes(field, Qx, Qy, Qz, c.margin, kFloatLanes) & need;
+      const MF near = may_touch_lanes(field, Qx, Qy, Qz, c.margin) & need;
       VF d = splat(0.0f), gx = zero, gy = zero, gz = zero;
       const MF in =
           any(near) ? sample_distance_lanes(field, Qx, Qy, Qz, near, &d, &gx, &gy, &gz) : near;
