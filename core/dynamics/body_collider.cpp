@@ -55,7 +55,7 @@ bool make_grid(const Vec3& lo, const Vec3& hi, const Vec3& body_lo, const Vec3& 
 
 void BodyCollider::build_bounds() {
   bounds.clear();
-  padded_bounds.clear();
+  padded_bounds_q.clear();
   bounds_nx = bounds_ny = bounds_nz = 0;
   if (empty()) return;
   const geom::ScalarGrid& g = distance;
@@ -80,17 +80,23 @@ void BodyCollider::build_bounds() {
   });
   const std::size_t px = static_cast<std::size_t>(bounds_nx) + 2;
   const std::size_t py = static_cast<std::size_t>(bounds_ny) + 2;
-  padded_bounds.assign(px * py * (static_cast<std::size_t>(bounds_nz) + 2),
-                       std::numeric_limits<float>::infinity());
+  const std::size_t pz = static_cast<std::size_t>(bounds_nz) + 2;
+  padded_bounds_q.assign(px * py * pz + 3, 255);
   for (int k = 0; k < bounds_nz; ++k)
     for (int j = 0; j < bounds_ny; ++j)
-      std::copy_n(
-          bounds.data() +
-              static_cast<std::size_t>(bounds_nx) *
-                  (static_cast<std::size_t>(j) + static_cast<std::size_t>(bounds_ny) * k),
-          bounds_nx,
-          padded_bounds.data() + 1 +
-              px * (static_cast<std::size_t>(j) + 1 + py * (static_cast<std::size_t>(k) + 1)));
+      for (int i = 0; i < bounds_nx; ++i) {
+        const float steps = std::floor(
+            bounds[static_cast<std::size_t>(i) +
+                   static_cast<std::size_t>(bounds_nx) *
+                       (static_cast<std::size_t>(j) + static_cast<std::size_t>(bounds_ny) * k)] /
+            kBoundStep);
+        padded_bounds_q[static_cast<std::size_t>(i) + 1 +
+                        px * (static_cast<std::size_t>(j) + 1 +
+                              py * (static_cast<std::size_t>(k) + 1))] =
+            steps >= 255.0f ? 255
+            : steps > 0.0f  ? static_cast<std::uint8_t>(steps)
+                            : 0;
+      }
 }
 
 float BodyCollider::signed_distance(const Eigen::Vector3f& p) const {

@@ -12,6 +12,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstddef>
+#include <cstdint>
 #include <limits>
 #include <vector>
 
@@ -26,9 +27,13 @@ struct BodyCollider {
   // told apart with one read of a small table. Filled by build_bounds(); empty means unknown.
   std::vector<float> bounds;
   int bounds_nx = 0, bounds_ny = 0, bounds_nz = 0;
-  // `bounds` inside a border of +infinity blocks, (bounds_nx + 2) x (bounds_ny + 2) x
-  // (bounds_nz + 2): the SIMD lookups clamp the block index into it instead of testing the box.
-  std::vector<float> padded_bounds;
+  // `bounds` inside a border of blocks that never touch, (bounds_nx + 2) x (bounds_ny + 2) x
+  // (bounds_nz + 2), in steps of kBoundStep rounded down and capped at 255 (so still lower
+  // bounds), one byte a block and 3 bytes of padding at the end: the SIMD lookups clamp the
+  // block index into the border instead of testing the grid's box, and a quarter of the float
+  // table stays in cache.
+  static constexpr float kBoundStep = 0.00025f;  // metres
+  std::vector<std::uint8_t> padded_bounds_q;
 
   bool empty() const { return distance.empty(); }
   // Fills `bounds` from `distance` (the builders below call it; call it again after changing

@@ -11,11 +11,16 @@ struct FieldLanes {
   float mx = 0, my = 0, mz = 0;  // last node index per axis, as floats
   int nx = 0, ny = 0, nz = 0;
   const float* values = nullptr;
-  const float* bounds = nullptr;  // padded_bounds; null: no block table
-  int bnx = 0, bny = 0, bnz = 0;  // blocks per axis, without the border
+  const std::uint8_t* bounds = nullptr;  // padded_bounds_q; null: no block table
+  int bnx = 0, bny = 0, bnz = 0;         // blocks per axis, without the border
+  // Blocks of a byte below this may come within the margin: q kBoundStep is at most the block's
+  // bound, so every block with a bound below the margin is below ceil(margin / kBoundStep); one
+  // more step absorbs the rounding of the division (a block too many is only sampled).
+  int q_margin = 1;
 };
 
-inline FieldLanes field_lanes(const BodyCollider& c) {
+// `margin`: metres, the margin the kernel will test against (may_touch_lanes).
+inline FieldLanes field_lanes(const BodyCollider& c, float margin) {
   const geom::ScalarGrid& g = c.distance;
   FieldLanes f;
   f.ox = g.origin.x();
@@ -30,11 +35,25 @@ inline FieldLanes field_lanes(const BodyCollider& c) {
   f.ny = g.ny;
   f.nz = g.nz;
   f.values = g.values.get();
-  f.bounds = c.padded_bounds.empty() ? nullptr : c.padded_bounds.data();
+  f.bounds = c.padded_bounds_q.empty() ? nullptr : c.padded_bounds_q.data();
   f.bnx = c.bounds_nx;
   f.bny = c.bounds_ny;
   f.bnz = c.bounds_nz;
+  f.q_margin = static_cast<int>(std::min(std::ceil(margin / BodyCollider::kBoundStep), 1e6f)) + 1;
   return f;
+}
+
+// The bytes at p[idx] of every lane (in the low byte of its int; the three bytes above hold
+// the next ones, which is why the table has 3 bytes of padding).
+[[gnu::always_inline]] inline MF gather_bytes(const std::uint8_t* p, MF idx) {
+#if SS_SIMD_BYTES == 32
+  return reinterpret_cast<MF>(
+      _mm256_i32gather_epi32(reinterpret_cast<const int*>(p), reinterpret_cast<__m256i>(idx), 1));
+#else
+  MF r;
+  for (int l = 0; l < kFloatLanes; ++l) r[l] = p[idx[l]];
+  return r;
+#endif
 }
 
 // Block index along one axis in the padded table, from the coordinate in blocks: truncation as
@@ -45,12 +64,11 @@ inline FieldLanes field_lanes(const BodyCollider& c) {
   return select(i < -1, MF{} - 1, select(i > n, MF{} + n, i)) + 1;
 }
 
-// Per lane: whether its point may lie within `margin` of the body. Every point may_touch
-// accepts is accepted, and a few more just outside the grid's box or left of it (those the
-// trilinear lookup then finds outside the box): the block index is clamped into the border of
+// Per lane: whether its point may lie within the margin of field_lanes of the body. Every point
+// may_touch accepts is accepted, and a few more just outside the grid's box or left of it (those
+// the trilinear lookup then finds outside the box): the block index is clamped into the border of
 // +infinity blocks instead of testing the box, which is half the work of the lookup.
-[[gnu::always_inline]] inline MF may_touch_lanes(const FieldLanes& f, VF x, VF y, VF z,
-                                                 float margin) {
+[[gnu::always_inline]] inline MF may_touch_lanes(const FieldLanes& f, VF x, VF y, VF z) {
   if (!f.bounds) {
     const VF u = (x - f.ox) * f.inv, v = (y - f.oy) * f.inv, w = (z - f.oz) * f.inv;
     return (u >= 0.0f) & (u <= f.mx) & (v >= 0.0f) & (v <= f.my) & (w >= 0.0f) & (w <= f.mz);
@@ -59,7 +77,7 @@ inline FieldLanes field_lanes(const BodyCollider& c) {
   const MF j = padded_block((y - f.oy) * f.half_inv, f.bny);
   const MF k = padded_block((z - f.oz) * f.half_inv, f.bnz);
   const MF at = i + (f.bnx + 2) * (j + (f.bny + 2) * k);
-  return gather(f.bounds, at) < margin;
+  return (gather_bytes(f.bounds, at) & 0xFF) < f.q_margin;
 }
 
 // Trilinear value and gradient (as sample_distance, with the same rounding) at the lanes of

@@ -119,12 +119,17 @@ void rotate_block(GuideBlock& b, const PointMatrix& guide_positions, const Stran
 [[gnu::always_inline]] inline void copy_guide_strand(const FollowContext& m, std::size_t s,
                                                      std::uint32_t n, float* o) {
   const std::uint32_t g = static_cast<std::uint32_t>(m.self[s]);
-  const std::uint32_t gb = m.guide_rest->offsets[g];
+  const float* p =
+      m.guide_positions->data() + 3 * static_cast<std::size_t>(m.guide_rest->offsets[g]);
+  // The pose as locals (the stores to o could alias it); the same sums as transform_point.
+  const float r00 = m.R(0, 0), r01 = m.R(0, 1), r02 = m.R(0, 2), r10 = m.R(1, 0), r11 = m.R(1, 1),
+              r12 = m.R(1, 2), r20 = m.R(2, 0), r21 = m.R(2, 1), r22 = m.R(2, 2);
+  const float tx = m.t.x(), ty = m.t.y(), tz = m.t.z();
   for (std::uint32_t k = 0; k < n; ++k) {
-    const Vec3 p = anim::transform_point(m.R, m.t, m.guide_positions->row(gb + k).transpose());
-    o[3 * k] = p.x();
-    o[3 * k + 1] = p.y();
-    o[3 * k + 2] = p.z();
+    const float x = p[3 * k], y = p[3 * k + 1], z = p[3 * k + 2];
+    o[3 * k] = r00 * x + r01 * y + r02 * z + tx;
+    o[3 * k + 1] = r10 * x + r11 * y + r12 * z + ty;
+    o[3 * k + 2] = r20 * x + r21 * y + r22 * z + tz;
   }
 }
 
@@ -213,7 +218,7 @@ struct StrandBlend {
 // they change nothing.
 [[gnu::always_inline]] inline int first_inside_margin(const FieldLanes& field, VF px, VF py, VF pz,
                                                       float margin, int valid) {
-  const MF near = may_touch_lanes(field, px, py, pz, margin);
+  const MF near = may_touch_lanes(field, px, py, pz);
   if (!any(near)) return valid;
   VF d, gx, gy, gz;
   const MF hit = sample_distance_lanes(field, px, py, pz, near, &d, &gx, &gy, &gz) & (d < margin);
@@ -358,7 +363,7 @@ void follow_range(const FollowContext& m, std::size_t begin_strand, std::size_t 
   thread_local FloatVector scratch;
   if (scratch.size() < 16 * cap) scratch.resize(16 * cap);
   float* mapped = scratch.data();  // 4 guides x 4 components x cap, for guides of other lengths
-  const FieldLanes field = m.body ? field_lanes(*m.body) : FieldLanes{};
+  const FieldLanes field = m.body ? field_lanes(*m.body, m.margin) : FieldLanes{};
   for (std::size_t s = begin_strand; s < end_strand; ++s) {
     const std::uint32_t begin = rest.offsets[s];
     const std::uint32_t n = rest.strand_size(s);

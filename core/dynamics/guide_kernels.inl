@@ -133,7 +133,7 @@ void collide(Block& b, const BodyCollider& body, const Constants& c) {
   float* ny = b.f(kCY);
   float* nz = b.f(kCZ);
   const Vec3 lo = grid.origin, hi = grid.box_max();
-  const FieldLanes field = field_lanes(body);
+  const FieldLanes field = field_lanes(body, c.margin);
   const VF zero = splat(0.0f);
   MF moved = MF{} + 0;  // per lane: the previous point was moved by this sweep
   store(nx, zero);
@@ -178,7 +178,7 @@ void collide(Block& b, const BodyCollider& body, const Constants& c) {
     if (any(need)) {
       // Clear of the body where may_touch says so, and outside the grid's box: by the distance
       // to the box. Elsewhere from the sampled distance, projected out to the margin if closer.
-      const MF near = may_touch_lanes(field, Qx, Qy, Qz, c.margin) & need;
+      const MF near = may_touch_lanes(field, Qx, Qy, Qz) & need;
       VF d = splat(0.0f), gx = zero, gy = zero, gz = zero;
       const MF in =
           any(near) ? sample_distance_lanes(field, Qx, Qy, Qz, near, &d, &gx, &gy, &gz) : near;
