@@ -26,8 +26,11 @@ namespace ss::dynamics {
 
 struct FollowOptions {
   int neighbours = 4;  // k nearest guides by root position, 1..4
-  // Also push strand points out of the body (and restore their segment lengths). The guides
-  // collide always; interpolated strands lie close to them, so this is off by default for speed.
+  // Also keep strand points out of the body, in the same pass as the interpolation: a point
+  // inside the margin is moved on its segment's sphere around the point before it onto the
+  // margin's plane (exact segment lengths). Off here; SimulateJobOptions (the simulate command,
+  // the Animate bake) turns it on, since followers only follow their guides and without it sink
+  // centimetres into the head.
   bool collide = false;
   float collision_margin = 0.0005f;  // metres, when collide is set
   // Instruction set of the kernels (limited to what the CPU has): Avx2 and above run eight
