@@ -119,12 +119,17 @@ void rotate_block(GuideBlock& b, const PointMatrix& guide_positions, const Stran
 [[gnu::always_inline]] inline void copy_guide_strand(const FollowContext& m, std::size_t s,
                                                      std::uint32_t n, float* o) {
   const std::uint32_t g = static_cast<std::uint32_t>(m.self[s]);
-  const std::uint32_t gb = m.guide_rest->offsets[g];
+  const float* p =
+      m.guide_positions->data() + 3 * static_cast<std::size_t>(m.guide_rest->offsets[g]);
+  // The pose as locals (the stores to o could alias it); the same sums as transform_point.
+  const float r00 = m.R(0, 0), r01 = m.R(0, 1), r02 = m.R(0, 2), r10 = m.R(1, 0), r11 = m.R(1, 1),
+              r12 = m.R(1, 2), r20 = m.R(2, 0), r21 = m.R(2, 1), r22 = m.R(2, 2);
+  const float tx = m.t.x(), ty = m.t.y(), tz = m.t.z();
   for (std::uint32_t k = 0; k < n; ++k) {
-    const Vec3 p = anim::transform_point(m.R, m.t, m.guide_positions->row(gb + k).transpose());
-    o[3 * k] = p.x();
-    o[3 * k + 1] = p.y();
-    o[3 * k + 2] = p.z();
+    const float x = p[3 * k], y = p[3 * k + 1], z = p[3 * k + 2];
+    o[3 * k] = r00 * x + r01 * y + r02 * z + tx;
+    o[3 * k + 1] = r10 * x + r11 * y + r12 * z + ty;
+    o[3 * k + 2] = r20 * x + r21 * y + r22 * z + tz;
   }
 }
 
@@ -209,74 +214,78 @@ struct StrandBlend {
 
 // The first of a row's `valid` points (head coordinates) inside the body's margin, `valid`
 // when none is: most rows are clear of the body and skip the point-by-point work.
-[[gnu::always_inline]] inline int first_inside_margin(const BodyCollider& body, VF px, VF py, VF pz,
+// The lanes past `valid` hold the last valid point again (the rest segments are zero-padded), so
+// they change nothing.
+[[gnu::always_inline]] inline int first_inside_margin(const FieldLanes& field, VF px, VF py, VF pz,
                                                       float margin, int valid) {
-  int first = valid;
-  const MF near = may_touch_lanes(body, px, py, pz, margin, valid);
-  if (any(near)) {
-    VF d, gx, gy, gz;
-    const MF hit =
-        sample_distance_lanes(body.distance, px, py, pz, near, &d, &gx, &gy, &gz) & (d < margin);
-    for (int l = 0; l < valid; ++l)
-      if (hit[l]) {
-        first = l;
-        break;
-      }
+  const MF near = may_touch_lanes(field, px, py, pz);
+  if (!any(near)) return valid;
+  VF d, gx, gy, gz;
+  const MF hit = sample_distance_lanes(field, px, py, pz, near, &d, &gx, &gy, &gz) & (d < margin);
+  return std::min(first_lane(hit, valid), valid);
+}
+
+// The point on the sphere of radius L around the parent q0 that satisfies the margin in the
+// field's linear model at q (unit normal u; q lies `push` metres below the margin's plane), as
+// project_onto_margin (collider_lanes.inl) computes it for lanes.
+[[gnu::always_inline]] inline void project_point_onto_margin(const float* q0, float L, float ux,
+                                                             float uy, float uz, float push,
+                                                             float* q) {
+  const float ex = q[0] - q0[0], ey = q[1] - q0[1], ez = q[2] - q0[2];
+  const float en = ex * ux + ey * uy + ez * uz;
+  const float h = std::min(en + push, L);
+  const float tx = ex - en * ux, ty = ey - en * uy, tz = ez - en * uz;
+  const float t2 = tx * tx + ty * ty + tz * tz;
+  if (!(t2 > 1e-20f)) {
+    q[0] = q0[0] + L * ux;
+    q[1] = q0[1] + L * uy;
+    q[2] = q0[2] + L * uz;
+    return;
   }
-  return first;
+  const float st = std::sqrt(std::max(L * L - h * h, 0.0f)) / std::sqrt(t2);
+  q[0] = q0[0] + h * ux + st * tx;
+  q[1] = q0[1] + h * uy + st * ty;
+  q[2] = q0[2] + h * uz + st * tz;
 }
 
 // The row's points from `first` to `valid`, point by point from the last one placed (q0, its
-// x, y, z; updated): a point inside the margin is pushed out along the field's gradient and
-// brought back to its segment's length; the later rounds catch what the length took back inside
-// on a steep approach. Written to dst in world coordinates.
+// x, y, z; updated): a point inside the margin is moved on its segment's sphere around the
+// point before it onto the margin's plane (exact length, out of the body in the field's linear
+// model); a second round catches what the curvature of the field left inside. Written to dst in
+// world coordinates.
 [[gnu::always_inline]] inline void place_near_body(const FollowContext& m, VF sx, VF sy, VF sz,
                                                    int first, int valid, float* dst, float* q0) {
   const BodyCollider& body = *m.body;
   const geom::ScalarGrid& grid = body.distance;
   const float margin = m.margin;
-  float qx0 = q0[0], qy0 = q0[1], qz0 = q0[2];
   for (int k = first; k < valid; ++k) {
     const float hx = sx[k], hy = sy[k], hz = sz[k];
-    float qx = qx0 + hx, qy = qy0 + hy, qz = qz0 + hz;
-    for (int round = 0; round < 3; ++round) {
+    float q[3] = {q0[0] + hx, q0[1] + hy, q0[2] + hz};
+    for (int round = 0; round < 2; ++round) {
       float d, gx, gy, gz;
-      if (!may_touch(body, qx, qy, qz, margin) ||
-          !sample_distance(grid, qx, qy, qz, &d, &gx, &gy, &gz) || d >= margin)
+      if (!may_touch(body, q[0], q[1], q[2], margin) ||
+          !sample_distance(grid, q[0], q[1], q[2], &d, &gx, &gy, &gz) || d >= margin)
         break;
       const float gn = std::sqrt(gx * gx + gy * gy + gz * gz);
       if (!(gn > 1e-12f)) break;
-      const float push = (margin - d) / gn;
-      qx += push * gx;
-      qy += push * gy;
-      qz += push * gz;
       const float L = std::sqrt(hx * hx + hy * hy + hz * hz);
-      const float ex2 = qx - qx0, ey2 = qy - qy0, ez2 = qz - qz0;
-      const float l2 = std::sqrt(ex2 * ex2 + ey2 * ey2 + ez2 * ez2);
-      if (l2 > 1e-12f) {
-        qx = qx0 + ex2 * (L / l2);
-        qy = qy0 + ey2 * (L / l2);
-        qz = qz0 + ez2 * (L / l2);
-      }
+      project_point_onto_margin(q0, L, gx / gn, gy / gn, gz / gn, (margin - d) / gn, q);
     }
-    qx0 = qx;
-    qy0 = qy;
-    qz0 = qz;
-    const Vec3 p = anim::transform_point(m.R, m.t, Vec3(qx, qy, qz));
+    q0[0] = q[0];
+    q0[1] = q[1];
+    q0[2] = q[2];
+    const Vec3 p = anim::transform_point(m.R, m.t, Vec3(q[0], q[1], q[2]));
     dst[3 * k] = p.x();
     dst[3 * k + 1] = p.y();
     dst[3 * k + 2] = p.z();
   }
-  q0[0] = qx0;
-  q0[1] = qy0;
-  q0[2] = qz0;
 }
 
 // Strand s (n > 0 points, not a guide itself) from its root, blended from its guides' segment
 // rotations, into o in world coordinates; `mapped` is scratch for neighbour_rotations.
-[[gnu::always_inline]] inline void follow_strand(const FollowContext& m, std::size_t s,
-                                                 std::uint32_t n, std::size_t cap, float* mapped,
-                                                 float* o) {
+[[gnu::always_inline]] inline void follow_strand(const FollowContext& m, const FieldLanes& field,
+                                                 std::size_t s, std::uint32_t n, std::size_t cap,
+                                                 float* mapped, float* o) {
   const StrandSetData& rest = *m.rest;
   const Mat3& R = m.R;
   const Vec3& t = m.t;
@@ -298,6 +307,11 @@ struct StrandBlend {
   const Mat3& F = grid ? m.frame[s] : m.world_frame[s];  // to head or straight to world
   const StrandBlend blend{w[0],    w[1],    w[2],    w[3],    F(0, 0), F(0, 1), F(0, 2),
                           F(1, 0), F(1, 1), F(1, 2), F(2, 0), F(2, 1), F(2, 2)};
+  // The head pose as locals: the row stores could alias the context's matrix, which would then
+  // be reloaded for every row.
+  const StrandBlend W{0,       0,       0,       0,       R(0, 0), R(0, 1), R(0, 2),
+                      R(1, 0), R(1, 1), R(1, 2), R(2, 0), R(2, 1), R(2, 2)};
+  const float tx = t.x(), ty = t.y(), tz = t.z();
   // The carry: the last point placed, in the world, or in head coordinates with collisions.
   const Vec3 start = grid ? Vec3(rest.root(s)) : root;
   VF cx0 = splat(start.x()), cy0 = splat(start.y()), cz0 = splat(start.z());
@@ -319,12 +333,12 @@ struct StrandBlend {
     // Head coordinates, so the body's distance field can be read. Rows clear of the body (most
     // of them) go to the world at once; otherwise the points before the first one inside the
     // margin do, and the rest of the row is resolved point by point.
-    const int first = first_inside_margin(*body, px, py, pz, margin, valid);
-    {
-      const VF wx = R(0, 0) * px + R(0, 1) * py + R(0, 2) * pz + t.x();
-      const VF wy = R(1, 0) * px + R(1, 1) * py + R(1, 2) * pz + t.y();
-      const VF wz = R(2, 0) * px + R(2, 1) * py + R(2, 2) * pz + t.z();
-      if (first > 0) store_row(dst, wx, wy, wz, first);
+    const int first = first_inside_margin(field, px, py, pz, margin, valid);
+    if (first > 0) {
+      const VF wx = W.F00 * px + W.F01 * py + W.F02 * pz + tx;
+      const VF wy = W.F10 * px + W.F11 * py + W.F12 * pz + ty;
+      const VF wz = W.F20 * px + W.F21 * py + W.F22 * pz + tz;
+      store_row(dst, wx, wy, wz, first);
     }
     if (first == valid) {
       cx0 = broadcast_last(px);
@@ -349,6 +363,7 @@ void follow_range(const FollowContext& m, std::size_t begin_strand, std::size_t 
   thread_local FloatVector scratch;
   if (scratch.size() < 16 * cap) scratch.resize(16 * cap);
   float* mapped = scratch.data();  // 4 guides x 4 components x cap, for guides of other lengths
+  const FieldLanes field = m.body ? field_lanes(*m.body, m.margin) : FieldLanes{};
   for (std::size_t s = begin_strand; s < end_strand; ++s) {
     const std::uint32_t begin = rest.offsets[s];
     const std::uint32_t n = rest.strand_size(s);
@@ -357,6 +372,6 @@ void follow_range(const FollowContext& m, std::size_t begin_strand, std::size_t 
     if (m.self[s] >= 0)
       copy_guide_strand(m, s, n, o);
     else
-      follow_strand(m, s, n, cap, mapped, o);
+      follow_strand(m, field, s, n, cap, mapped, o);
   }
 }
