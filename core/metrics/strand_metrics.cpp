@@ -3,16 +3,17 @@
 #include "core/metrics/resample.hpp"
 #include "core/synthetic/random.hpp"
 
+#include <immintrin.h>
 #include <tbb/blocked_range.h>
 #include <tbb/combinable.h>
 #include <tbb/parallel_for.h>
 #include <tbb/parallel_invoke.h>
-#include <nanoflann.hpp>
 
 #include <algorithm>
 #include <bit>
 #include <cmath>
 #include <cstdio>
+#include <cstring>
 #include <limits>
 #include <memory>
 #include <numeric>
@@ -29,20 +30,13 @@ struct Cloud {
   std::vector<float> dir;
 
   std::size_t size() const { return pos.size() / 3; }
-  // nanoflann dataset interface.
-  std::size_t kdtree_get_point_count() const { return size(); }
-  float kdtree_get_pt(std::size_t i, std::size_t d) const { return pos[3 * i + d]; }
-  template <class Box>
-  bool kdtree_get_bbox(Box&) const {
-    return false;
-  }
 };
 
 struct Thresholds {
-  std::vector<double> r2;        // squared radii, exact test
-  std::vector<double> cos_min;   // cos(angle)
-  std::vector<float> search_r2;  // slightly enlarged squared radii for the float KD-tree search
+  std::vector<double> r2;       // squared radii, exact test
+  std::vector<double> cos_min;  // cos(angle)
   std::uint64_t all_mask = 0;
+  bool float_filter = true;  // radii where float squared distances neither underflow nor overflow
   double max_radius = 0.0;
 };
 
@@ -63,25 +57,24 @@ Thresholds prepare_thresholds(std::span<const MetricThreshold> thresholds) {
                                   std::to_string(th.angle_deg));
     t.r2.push_back(th.radius_m * th.radius_m);
     t.cos_min.push_back(std::cos(th.angle_deg * M_PI / 180.0));
-    // The tree works in float; the margin makes its candidates a superset of the exact test,
-    // which is then applied in double, so the fast and reference paths agree bit for bit.
-    t.search_r2.push_back(static_cast<float>(t.r2.back() * 1.001) * 1.0001f);
+    t.float_filter = t.float_filter && th.radius_m >= 1e-15 && th.radius_m <= 1e15;
     t.all_mask |= std::uint64_t{1} << k;
     t.max_radius = std::max(t.max_radius, th.radius_m);
   }
   return t;
 }
 
-// The exact pair test shared by both paths: bit k set when threshold k accepts the pair.
-inline std::uint64_t pair_mask(const Cloud& a, std::size_t i, const Cloud& b, std::size_t j,
+// The exact pair test shared by both paths: bit k set when threshold k accepts the pair of
+// points at a and b with unit directions da and db, computed in double from the floats.
+inline std::uint64_t pair_mask(const float* a, const float* da, const float* b, const float* db,
                                const Thresholds& t, std::uint64_t pending) {
-  const double dx = static_cast<double>(a.pos[3 * i]) - b.pos[3 * j];
-  const double dy = static_cast<double>(a.pos[3 * i + 1]) - b.pos[3 * j + 1];
-  const double dz = static_cast<double>(a.pos[3 * i + 2]) - b.pos[3 * j + 2];
+  const double dx = static_cast<double>(a[0]) - b[0];
+  const double dy = static_cast<double>(a[1]) - b[1];
+  const double dz = static_cast<double>(a[2]) - b[2];
   const double d2 = dx * dx + dy * dy + dz * dz;
-  const double c = std::abs(static_cast<double>(a.dir[3 * i]) * b.dir[3 * j] +
-                            static_cast<double>(a.dir[3 * i + 1]) * b.dir[3 * j + 1] +
-                            static_cast<double>(a.dir[3 * i + 2]) * b.dir[3 * j + 2]);
+  const double c =
+      std::abs(static_cast<double>(da[0]) * db[0] + static_cast<double>(da[1]) * db[1] +
+               static_cast<double>(da[2]) * db[2]);
   std::uint64_t mask = 0;
   for (std::size_t k = 0; k < t.r2.size(); ++k)
     if ((pending >> k & 1u) && d2 <= t.r2[k] && c >= t.cos_min[k]) mask |= std::uint64_t{1} << k;
@@ -209,9 +202,9 @@ std::vector<PrfScore> scores_from_counts(const std::vector<std::uint64_t>& pred_
   return scores;
 }
 
-using KdTree =
-    nanoflann::KDTreeSingleIndexAdaptor<nanoflann::L2_Simple_Adaptor<float, Cloud, float>, Cloud, 3,
-                                        std::uint32_t>;
+// Grid cells per largest radius: smaller cells fit the scanned rows closer to the ball of a
+// query, at the cost of more rows to visit.
+constexpr double kCellsPerRadius = 2.0;
 
 constexpr std::size_t kNoHint = std::numeric_limits<std::size_t>::max();
 
@@ -220,91 +213,271 @@ inline void remember(std::uint64_t hit, std::size_t j, std::vector<std::size_t>&
   for (; hit != 0; hit &= hit - 1) hints[static_cast<std::size_t>(std::countr_zero(hit))] = j;
 }
 
-// nanoflann result set that applies the exact test to each candidate, stops the search once
-// every threshold matched, and shrinks the search radius to the largest still-unmatched one.
-class MatchResultSet {
+// The target points sorted by the cell of a uniform grid, as structure of arrays, so that a
+// query scans a few contiguous runs of points: the rows of x-cells crossing the ball around it.
+// Within a cell the points keep their order. The arrays hold kLanes - 1 more entries (NaN, never
+// passing a test) so that runs can be scanned in whole vectors.
+constexpr std::uint32_t kLanes = 4;
+
+class CellGrid {
  public:
-  MatchResultSet(const Cloud& query, std::size_t qi, const Cloud& target, const Thresholds& t,
-                 std::uint64_t pending, std::vector<std::size_t>& hints)
-      : query_(query), qi_(qi), target_(target), t_(t), hints_(hints), pending_(pending) {
-    update_worst();
+  CellGrid(const Cloud& cloud, double min_cell) {
+    size_grid(cloud, min_cell);
+    const std::size_t n = cloud.size();
+    std::vector<std::uint32_t> cell_of(n);
+    tbb::parallel_for(tbb::blocked_range<std::size_t>(0, n), [&](const auto& range) {
+      for (std::size_t i = range.begin(); i != range.end(); ++i)
+        cell_of[i] = static_cast<std::uint32_t>(linear(axis_cell(0, cloud.pos[3 * i]),
+                                                       axis_cell(1, cloud.pos[3 * i + 1]),
+                                                       axis_cell(2, cloud.pos[3 * i + 2])));
+    });
+    start_.assign(static_cast<std::size_t>(n_[0]) * n_[1] * n_[2] + 1, 0);
+    for (std::uint32_t c : cell_of) ++start_[c + 1];
+    std::partial_sum(start_.begin(), start_.end(), start_.begin());
+    std::vector<std::uint32_t> fill(start_.begin(), start_.end() - 1);
+    original_.resize(n);
+    for (std::size_t i = 0; i < n; ++i)
+      original_[fill[cell_of[i]]++] = static_cast<std::uint32_t>(i);
+    for (int d = 0; d < 3; ++d) {
+      pos_[d].resize(n + kLanes - 1, std::numeric_limits<float>::quiet_NaN());
+      dir_[d].resize(n + kLanes - 1, std::numeric_limits<float>::quiet_NaN());
+    }
+    tbb::parallel_for(tbb::blocked_range<std::size_t>(0, n), [&](const auto& range) {
+      for (std::size_t j = range.begin(); j != range.end(); ++j)
+        for (int d = 0; d < 3; ++d) {
+          pos_[d][j] = cloud.pos[3 * original_[j] + d];
+          dir_[d][j] = cloud.dir[3 * original_[j] + d];
+        }
+    });
   }
-  bool full() const { return true; }
-  std::size_t size() const { return 0; }
-  float worstDist() const { return worst_; }
-  bool addPoint(float, std::uint32_t j) {
-    const std::uint64_t hit = pair_mask(query_, qi_, target_, j, t_, pending_);
-    if (hit == 0) return true;
-    remember(hit, j, hints_);
-    pending_ &= ~hit;
-    if (pending_ == 0) return false;
-    update_worst();
-    return true;
-  }
-  std::uint64_t pending() const { return pending_; }
+
+  std::size_t size() const { return original_.size(); }
+  double origin(int axis) const { return origin_[axis]; }
+  double cell() const { return cell_; }
+  double inv_cell() const { return inv_cell_; }
+  int cells(int axis) const { return n_[axis]; }
+  // Sorted points of x-cells [x0, x1] of row (y, z).
+  std::uint32_t row_begin(int x0, int y, int z) const { return start_[linear(x0, y, z)]; }
+  std::uint32_t row_end(int x1, int y, int z) const { return start_[linear(x1, y, z) + 1]; }
+  const float* pos(int axis) const { return pos_[axis].data(); }
+  const float* dir(int axis) const { return dir_[axis].data(); }
+  // Index in the cloud of sorted point j.
+  std::uint32_t original(std::size_t j) const { return original_[j]; }
 
  private:
-  void update_worst() {
-    worst_ = 0.0f;
-    for (std::size_t k = 0; k < t_.search_r2.size(); ++k)
-      if (pending_ >> k & 1u) worst_ = std::max(worst_, t_.search_r2[k]);
+  // Bounding box origin and cell size; cells grow when the box would need too many, so any
+  // input works (only more slowly).
+  void size_grid(const Cloud& cloud, double min_cell) {
+    if (cloud.size() == 0) {
+      n_ = {1, 1, 1};
+      return;
+    }
+    std::array<double, 3> hi{};
+    for (int d = 0; d < 3; ++d) {
+      origin_[d] = std::numeric_limits<double>::infinity();
+      hi[d] = -std::numeric_limits<double>::infinity();
+    }
+    for (std::size_t i = 0; i < cloud.size(); ++i)
+      for (int d = 0; d < 3; ++d) {
+        origin_[d] = std::min(origin_[d], static_cast<double>(cloud.pos[3 * i + d]));
+        hi[d] = std::max(hi[d], static_cast<double>(cloud.pos[3 * i + d]));
+      }
+    const double max_cells = std::max(double{1 << 22}, 2.0 * static_cast<double>(cloud.size()));
+    double cell = min_cell;
+    for (;;) {
+      double total = 1.0;
+      for (int d = 0; d < 3; ++d) total *= std::floor((hi[d] - origin_[d]) / cell) + 1.0;
+      if (total <= max_cells) break;
+      cell *= std::max(1.01, std::cbrt(total / max_cells));
+    }
+    cell_ = cell;
+    inv_cell_ = 1.0 / cell;
+    for (int d = 0; d < 3; ++d)
+      n_[d] = static_cast<int>(std::floor((hi[d] - origin_[d]) * inv_cell_)) + 1;
+  }
+  // The cell of a coordinate: monotonic in v, which is what the searches rely on.
+  int axis_cell(int axis, float v) const {
+    const double f = std::floor((static_cast<double>(v) - origin_[axis]) * inv_cell_);
+    return std::clamp(static_cast<int>(f), 0, n_[axis] - 1);
+  }
+  std::size_t linear(int x, int y, int z) const {
+    return (static_cast<std::size_t>(z) * n_[1] + y) * n_[0] + x;
   }
 
-  const Cloud& query_;
-  std::size_t qi_;
-  const Cloud& target_;
+  std::array<double, 3> origin_{};
+  double cell_ = 1.0, inv_cell_ = 1.0;
+  std::array<int, 3> n_{};
+  std::vector<std::uint32_t> start_;  // first sorted point of each cell, and the total at the end
+  std::vector<std::uint32_t> original_;
+  std::array<std::vector<float>, 3> pos_, dir_;
+};
+
+typedef float F4 __attribute__((vector_size(16)));
+typedef std::int32_t I4 __attribute__((vector_size(16)));
+
+inline F4 load4(const float* p) {
+  F4 v;
+  std::memcpy(&v, p, sizeof v);
+  return v;
+}
+
+// One query's search: the point, its pending thresholds, their widest test and where the
+// query lies in the grid.
+class GridSearch {
+ public:
+  GridSearch(const CellGrid& g, const float* q, const float* u, const Thresholds& t,
+             std::vector<std::size_t>& hints)
+      : g_(g), q_(q), u_(u), t_(t), hints_(hints), pending_(t.all_mask) {
+    for (int d = 0; d < 3; ++d) {
+      q4_[d] = F4{} + q[d];
+      u4_[d] = F4{} + u[d];
+      cell_pos_[d] = (static_cast<double>(q[d]) - g.origin(d)) * g.inv_cell();
+      // Rounding of the cell position and of the query box, in cells: far above the float
+      // test's error, far below a cell.
+      slack_[d] = 1e-9 + 1e-13 * (std::abs(cell_pos_[d]) + std::abs(g.origin(d)) * g.inv_cell());
+    }
+    widen();
+  }
+
+  // Runs the search; returns the thresholds left unmatched. Rows of x-cells are visited over the
+  // (y, z) box of the widest pending radius; a row is skipped when its cells lie farther than
+  // that radius from the query in (y, z), otherwise scanned over the x-cells the remaining
+  // distance allows. The radius shrinks as thresholds match.
+  std::uint64_t run() {
+    if (hinted()) return 0;
+    int y0, y1, z0, z1;
+    if (!cells(1, radius_cells_, &y0, &y1) || !cells(2, radius_cells_, &z0, &z1)) return pending_;
+    const int yc = std::clamp(static_cast<int>(cell_pos_[1]), y0, y1);
+    const int zc = std::clamp(static_cast<int>(cell_pos_[2]), z0, z1);
+    for (int kz = 0; kz <= 2 * (z1 - z0); ++kz) {
+      const int z = outward(zc, kz);
+      if (z < z0 || z > z1) continue;
+      const double gz = gap(2, z);
+      for (int ky = 0; ky <= 2 * (y1 - y0); ++ky) {
+        const int y = outward(yc, ky);
+        if (y < y0 || y > y1) continue;
+        const double gy = gap(1, y);
+        const double left = radius_cells_ * radius_cells_ - gy * gy - gz * gz;
+        int x0, x1;
+        if (left < 0.0 || !cells(0, std::sqrt(left), &x0, &x1)) continue;
+        if (scan(g_.row_begin(x0, y, z), g_.row_end(x1, y, z))) return 0;
+      }
+    }
+    return pending_;
+  }
+
+ private:
+  // The k-th cell from c going outwards: c, c - 1, c + 1, c - 2, ... The query's own row comes
+  // first, where a match is likeliest.
+  static int outward(int c, int k) { return k % 2 ? c - (k + 1) / 2 : c + k / 2; }
+  // Consecutive queries lie close together, so the points around the previous query's match for
+  // each threshold are tried first; true when that matched everything. Matching is existential,
+  // so this changes the cost only, never the result.
+  bool hinted() {
+    for (std::size_t k = 0; k < hints_.size(); ++k) {
+      if (!(pending_ >> k & 1u) || hints_[k] == kNoHint) continue;
+      const std::uint32_t h = static_cast<std::uint32_t>(hints_[k]);
+      if (scan(h >= kLanes ? h - kLanes : 0, std::min<std::uint32_t>(g_.size(), h + kLanes)))
+        return true;
+    }
+    return false;
+  }
+  // The loosest pending test, widened for the float filter: its float distance has a relative
+  // error near 1e-7 and its float cosine an absolute one near 1e-7.
+  void widen() {
+    double r2 = 0.0, c = 1.0;
+    for (std::size_t k = 0; k < t_.r2.size(); ++k)
+      if (pending_ >> k & 1u) {
+        r2 = std::max(r2, t_.r2[k]);
+        c = std::min(c, t_.cos_min[k]);
+      }
+    radius_cells_ = std::sqrt(r2) * g_.inv_cell() * (1.0 + 1e-9);
+    r2_ = F4{} + (t_.float_filter ? static_cast<float>(r2 * 1.0001)
+                                  : std::numeric_limits<float>::infinity());
+    cos_min_ = F4{} + (t_.float_filter ? static_cast<float>(c - 1e-5) : -1.0f);
+  }
+  // Cells [*lo, *hi] of `axis` within `half` cells of the query; false when none is.
+  bool cells(int axis, double half, int* lo, int* hi) const {
+    const double a = cell_pos_[axis] - half - slack_[axis];
+    const double b = cell_pos_[axis] + half + slack_[axis];
+    if (b < 0.0 || a >= g_.cells(axis)) return false;
+    *lo = a <= 0.0 ? 0 : static_cast<int>(a);  // floor, a > 0
+    *hi = b >= g_.cells(axis) ? g_.cells(axis) - 1 : static_cast<int>(b);
+    return true;
+  }
+  // Distance in cells from the query to cell c of `axis`, 0 inside it (less the slack).
+  double gap(int axis, int c) const {
+    return std::max(
+        {0.0, c - cell_pos_[axis] - slack_[axis], cell_pos_[axis] - (c + 1) - slack_[axis]});
+  }
+  // Bit k set when sorted point j + k may pass the widest pending test (float filter).
+  unsigned filter(std::uint32_t j) const {
+    const F4 ex = load4(g_.pos(0) + j) - q4_[0];
+    const F4 ey = load4(g_.pos(1) + j) - q4_[1];
+    const F4 ez = load4(g_.pos(2) + j) - q4_[2];
+    const F4 dot = u4_[0] * load4(g_.dir(0) + j) + u4_[1] * load4(g_.dir(1) + j) +
+                   u4_[2] * load4(g_.dir(2) + j);
+    const F4 c = reinterpret_cast<F4>(reinterpret_cast<I4>(dot) & 0x7fffffff);
+    const I4 pass = (ex * ex + ey * ey + ez * ez <= r2_) & (c >= cos_min_);
+    return static_cast<unsigned>(_mm_movemask_ps(reinterpret_cast<__m128>(pass)));
+  }
+  // Exact test of sorted point j; true when nothing is pending any more.
+  bool test(std::uint32_t j) {
+    const float p[3] = {g_.pos(0)[j], g_.pos(1)[j], g_.pos(2)[j]};
+    const float d[3] = {g_.dir(0)[j], g_.dir(1)[j], g_.dir(2)[j]};
+    const std::uint64_t hit = pair_mask(q_, u_, p, d, t_, pending_);
+    if (hit == 0) return false;
+    remember(hit, j, hints_);
+    pending_ &= ~hit;
+    if (pending_ == 0) return true;
+    widen();
+    return false;
+  }
+  // Filters and tests the sorted points [begin, end) in whole vectors from an aligned start:
+  // the few extra points read are real points (or NaN padding), and a match is a match
+  // wherever it comes from. True when nothing is pending any more.
+  bool scan(std::uint32_t begin, std::uint32_t end) {
+    for (std::uint32_t j = begin & ~(kLanes - 1); j < end; j += kLanes)
+      for (unsigned bits = filter(j); bits != 0; bits &= bits - 1)
+        if (test(j + static_cast<std::uint32_t>(std::countr_zero(bits)))) return true;
+    return false;
+  }
+
+  const CellGrid& g_;
+  const float* q_;
+  const float* u_;
   const Thresholds& t_;
   std::vector<std::size_t>& hints_;
   std::uint64_t pending_;
-  float worst_ = 0.0f;
+  double cell_pos_[3], slack_[3];
+  double radius_cells_ = 0.0;  // widest pending radius in cells, with margin
+  F4 q4_[3], u4_[3], r2_, cos_min_;
 };
 
-// How far around a previous match the next query looks before falling back to the tree.
-constexpr std::size_t kBehind = 2;
-constexpr std::size_t kAhead = 3;
-
-// Adds, per threshold, how many of query points [begin, end) are matched in `target`.
-// Consecutive points of a strand usually match consecutive points of the same target strands,
-// so the neighbourhood of the previous query's match for each threshold is tried before the
-// tree. Matching is existential, so the shortcut changes the cost only, never the result.
-void count_range(const Cloud& query, std::size_t begin, std::size_t end, const Cloud& target,
-                 const KdTree& tree, const Thresholds& t, std::vector<std::uint64_t>& counts) {
-  const nanoflann::SearchParams params(0, 0.0f, false);
+// Adds, per threshold, how many of the query points sorted [begin, end) in `query` (the cell
+// order of their own grid, so that consecutive queries scan the same rows of `grid`, which then
+// stay in cache) are matched in `grid`. Matching is existential, so the order does not change
+// the result.
+void count_range(const CellGrid& query, std::size_t begin, std::size_t end, const CellGrid& grid,
+                 const Thresholds& t, std::vector<std::uint64_t>& counts) {
   std::vector<std::size_t> hints(t.r2.size(), kNoHint);
   for (std::size_t i = begin; i != end; ++i) {
-    std::uint64_t pending = t.all_mask;
-    for (std::size_t k = 0; k < hints.size() && pending != 0; ++k) {
-      if (!(pending >> k & 1u) || hints[k] == kNoHint) continue;
-      const std::size_t centre = hints[k];
-      const std::size_t lo = centre >= kBehind ? centre - kBehind : 0;
-      const std::size_t hi = std::min(target.size(), centre + kAhead + 1);
-      for (std::size_t j = lo; j < hi && pending != 0; ++j) {
-        const std::uint64_t hit = pair_mask(query, i, target, j, t, pending);
-        if (hit == 0) continue;
-        remember(hit, j, hints);
-        pending &= ~hit;
-      }
-    }
-    if (pending != 0) {
-      MatchResultSet result(query, i, target, t, pending, hints);
-      tree.findNeighbors(result, &query.pos[3 * i], params);
-      pending = result.pending();
-    }
-    const std::uint64_t matched = t.all_mask & ~pending;
+    const float q[3] = {query.pos(0)[i], query.pos(1)[i], query.pos(2)[i]};
+    const float u[3] = {query.dir(0)[i], query.dir(1)[i], query.dir(2)[i]};
+    const std::uint64_t matched = t.all_mask & ~GridSearch(grid, q, u, t, hints).run();
     for (std::size_t k = 0; k < counts.size(); ++k) counts[k] += matched >> k & 1u;
   }
 }
 
-std::vector<std::uint64_t> count_matched(const Cloud& query, const Cloud& target,
-                                         const KdTree& tree, const Thresholds& t) {
+std::vector<std::uint64_t> count_matched(const CellGrid& query, const CellGrid& grid,
+                                         const Thresholds& t) {
   const std::size_t k_count = t.r2.size();
   tbb::combinable<std::vector<std::uint64_t>> local(
       [k_count] { return std::vector<std::uint64_t>(k_count, 0); });
-  if (target.size() != 0)
+  if (grid.size() != 0)
     tbb::parallel_for(tbb::blocked_range<std::size_t>(0, query.size(), 2048),
                       [&](const tbb::blocked_range<std::size_t>& range) {
-                        count_range(query, range.begin(), range.end(), target, tree, t,
-                                    local.local());
+                        count_range(query, range.begin(), range.end(), grid, t, local.local());
                       });
   std::vector<std::uint64_t> total(k_count, 0);
   local.combine_each([&](const std::vector<std::uint64_t>& c) {
@@ -372,7 +545,8 @@ std::vector<std::uint64_t> count_matched_bruteforce(const Cloud& query, const Cl
       for (std::int64_t dy = -1; dy <= 1; ++dy)
         for (std::int64_t dz = -1; dz <= 1; ++dz)
           grid.for_cell({c[0] + dx, c[1] + dy, c[2] + dz}, [&](std::uint32_t j) {
-            matched |= pair_mask(query, i, target, j, t, t.all_mask);
+            matched |= pair_mask(&query.pos[3 * i], &query.dir[3 * i], &target.pos[3 * j],
+                                 &target.dir[3 * j], t, t.all_mask);
           });
     for (std::size_t k = 0; k < counts.size(); ++k) counts[k] += matched >> k & 1u;
   }
@@ -385,13 +559,13 @@ std::vector<PrfScore> strand_prf(const StrandSetData& pred, const StrandSetData&
                                  std::span<const MetricThreshold> thresholds,
                                  const MetricOptions& options) {
   const Prepared p = prepare(pred, gt, thresholds, options);
-  const nanoflann::KDTreeSingleIndexAdaptorParams params(
-      64, nanoflann::KDTreeSingleIndexAdaptorFlags::SkipInitialBuildIndex);
-  KdTree pred_tree(3, p.pred, params);
-  KdTree gt_tree(3, p.gt, params);
-  tbb::parallel_invoke([&] { pred_tree.buildIndex(); }, [&] { gt_tree.buildIndex(); });
-  const auto pred_matched = count_matched(p.pred, p.gt, gt_tree, p.thresholds);
-  const auto gt_matched = count_matched(p.gt, p.pred, pred_tree, p.thresholds);
+  std::unique_ptr<CellGrid> pred_grid, gt_grid;
+  const double cell =
+      p.thresholds.max_radius > 0.0 ? p.thresholds.max_radius / kCellsPerRadius : 1.0;
+  tbb::parallel_invoke([&] { pred_grid = std::make_unique<CellGrid>(p.pred, cell); },
+                       [&] { gt_grid = std::make_unique<CellGrid>(p.gt, cell); });
+  const auto pred_matched = count_matched(*pred_grid, *gt_grid, p.thresholds);
+  const auto gt_matched = count_matched(*gt_grid, *pred_grid, p.thresholds);
   return scores_from_counts(pred_matched, p.pred.size(), gt_matched, p.gt.size());
 }
 
