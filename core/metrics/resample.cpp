@@ -1,5 +1,7 @@
 #include "core/metrics/resample.hpp"
 
+#include "core/memory/huge_pages.hpp"
+
 #include <tbb/blocked_range.h>
 #include <tbb/parallel_for.h>
 
@@ -35,7 +37,14 @@ StrandSetData resample_strands(const StrandSetData& in, std::uint32_t points) {
   for (std::size_t s = 0; s < in.strand_count(); ++s)
     if (in.strand_size(s) >= 2 && has_extent(in, s)) kept.push_back(s);
 
-  StrandSetData out = StrandSetData::uniform(kept.size(), points);
+  // Positions are left uninitialised (every one is written below) and advised onto huge pages:
+  // faulting in tens of megabytes 4 KiB at a time costs more than the resampling.
+  StrandSetData out;
+  out.offsets.resize(kept.size() + 1);
+  for (std::size_t s = 0; s <= kept.size(); ++s)
+    out.offsets[s] = static_cast<std::uint32_t>(s * points);
+  out.positions.resize(static_cast<Eigen::Index>(kept.size() * points), 3);
+  advise_huge_pages(out.positions.data(), sizeof(float) * 3 * kept.size() * points);
   const bool has_colors = in.colors.rows() != 0;
   const bool has_thickness = in.thickness.size() != 0;
   const bool has_normals = in.root_normals.rows() != 0;

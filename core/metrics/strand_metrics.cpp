@@ -1,5 +1,6 @@
 #include "core/metrics/strand_metrics.hpp"
 
+#include "core/memory/huge_pages.hpp"
 #include "core/metrics/resample.hpp"
 #include "core/synthetic/random.hpp"
 
@@ -24,12 +25,23 @@ namespace ss {
 
 namespace {
 
+// An uninitialised array of n values, advised onto huge pages before its first touch: the
+// buffers here are tens of megabytes, and faulting them in 4 KiB at a time costs more than the
+// work done on them on a virtual machine.
+template <class T>
+std::unique_ptr<T[]> fresh_array(std::size_t n) {
+  std::unique_ptr<T[]> a(new T[n]);
+  advise_huge_pages(a.get(), n * sizeof(T));
+  return a;
+}
+
 // Oriented points of one side, structure of arrays (x y z interleaved), unit directions.
 struct Cloud {
-  std::vector<float> pos;
-  std::vector<float> dir;
+  std::unique_ptr<float[]> pos;  // left uninitialised until filled: these are large
+  std::unique_ptr<float[]> dir;
+  std::size_t count = 0;
 
-  std::size_t size() const { return pos.size() / 3; }
+  std::size_t size() const { return count; }
 };
 
 struct Thresholds {
@@ -113,8 +125,9 @@ Cloud extract_points(const StrandSetData& set, const std::vector<std::size_t>& s
   });
   std::partial_sum(start.begin(), start.end(), start.begin());
   Cloud cloud;
-  cloud.pos.resize(3 * start.back());
-  cloud.dir.resize(3 * start.back());
+  cloud.count = start.back();
+  cloud.pos = fresh_array<float>(3 * cloud.count);
+  cloud.dir = fresh_array<float>(3 * cloud.count);
   tbb::parallel_for(tbb::blocked_range<std::size_t>(0, strands.size()), [&](const auto& range) {
     Eigen::RowVector3d p, d;
     for (std::size_t k = range.begin(); k != range.end(); ++k) {
@@ -224,34 +237,39 @@ class CellGrid {
   CellGrid(const Cloud& cloud, double min_cell) {
     size_grid(cloud, min_cell);
     const std::size_t n = cloud.size();
-    std::vector<std::uint32_t> cell_of(n);
+    size_ = n;
+    const std::unique_ptr<std::uint32_t[]> cell_of = fresh_array<std::uint32_t>(n);
     tbb::parallel_for(tbb::blocked_range<std::size_t>(0, n), [&](const auto& range) {
       for (std::size_t i = range.begin(); i != range.end(); ++i)
         cell_of[i] = static_cast<std::uint32_t>(linear(axis_cell(0, cloud.pos[3 * i]),
                                                        axis_cell(1, cloud.pos[3 * i + 1]),
                                                        axis_cell(2, cloud.pos[3 * i + 2])));
     });
-    start_.assign(static_cast<std::size_t>(n_[0]) * n_[1] * n_[2] + 1, 0);
-    for (std::uint32_t c : cell_of) ++start_[c + 1];
-    std::partial_sum(start_.begin(), start_.end(), start_.begin());
-    std::vector<std::uint32_t> fill(start_.begin(), start_.end() - 1);
-    original_.resize(n);
-    for (std::size_t i = 0; i < n; ++i)
-      original_[fill[cell_of[i]]++] = static_cast<std::uint32_t>(i);
+    const std::size_t cells = static_cast<std::size_t>(n_[0]) * n_[1] * n_[2];
+    start_ = fresh_array<std::uint32_t>(cells + 1);
+    std::fill_n(start_.get(), cells + 1, 0u);
+    // Counting sort: ends of the cells, then filled backwards, which leaves the starts.
+    for (std::size_t i = 0; i < n; ++i) ++start_[cell_of[i]];
+    std::partial_sum(start_.get(), start_.get() + cells + 1, start_.get());
+    const std::unique_ptr<std::uint32_t[]> original = fresh_array<std::uint32_t>(n);
+    for (std::size_t i = n; i-- > 0;)
+      original[--start_[cell_of[i]]] = static_cast<std::uint32_t>(i);
     for (int d = 0; d < 3; ++d) {
-      pos_[d].resize(n + kLanes - 1, std::numeric_limits<float>::quiet_NaN());
-      dir_[d].resize(n + kLanes - 1, std::numeric_limits<float>::quiet_NaN());
+      pos_[d] = fresh_array<float>(n + kLanes - 1);
+      dir_[d] = fresh_array<float>(n + kLanes - 1);
+      std::fill_n(&pos_[d][n], kLanes - 1, std::numeric_limits<float>::quiet_NaN());
+      std::fill_n(&dir_[d][n], kLanes - 1, std::numeric_limits<float>::quiet_NaN());
     }
     tbb::parallel_for(tbb::blocked_range<std::size_t>(0, n), [&](const auto& range) {
       for (std::size_t j = range.begin(); j != range.end(); ++j)
         for (int d = 0; d < 3; ++d) {
-          pos_[d][j] = cloud.pos[3 * original_[j] + d];
-          dir_[d][j] = cloud.dir[3 * original_[j] + d];
+          pos_[d][j] = cloud.pos[3 * original[j] + d];
+          dir_[d][j] = cloud.dir[3 * original[j] + d];
         }
     });
   }
 
-  std::size_t size() const { return original_.size(); }
+  std::size_t size() const { return size_; }
   double origin(int axis) const { return origin_[axis]; }
   double cell() const { return cell_; }
   double inv_cell() const { return inv_cell_; }
@@ -259,10 +277,8 @@ class CellGrid {
   // Sorted points of x-cells [x0, x1] of row (y, z).
   std::uint32_t row_begin(int x0, int y, int z) const { return start_[linear(x0, y, z)]; }
   std::uint32_t row_end(int x1, int y, int z) const { return start_[linear(x1, y, z) + 1]; }
-  const float* pos(int axis) const { return pos_[axis].data(); }
-  const float* dir(int axis) const { return dir_[axis].data(); }
-  // Index in the cloud of sorted point j.
-  std::uint32_t original(std::size_t j) const { return original_[j]; }
+  const float* pos(int axis) const { return pos_[axis].get(); }
+  const float* dir(int axis) const { return dir_[axis].get(); }
 
  private:
   // Bounding box origin and cell size; cells grow when the box would need too many, so any
@@ -307,9 +323,9 @@ class CellGrid {
   std::array<double, 3> origin_{};
   double cell_ = 1.0, inv_cell_ = 1.0;
   std::array<int, 3> n_{};
-  std::vector<std::uint32_t> start_;  // first sorted point of each cell, and the total at the end
-  std::vector<std::uint32_t> original_;
-  std::array<std::vector<float>, 3> pos_, dir_;
+  std::unique_ptr<std::uint32_t[]> start_;  // first sorted point of each cell, then the total
+  std::size_t size_ = 0;
+  std::array<std::unique_ptr<float[]>, 3> pos_, dir_;  // sorted, then kLanes - 1 NaN
 };
 
 typedef float F4 __attribute__((vector_size(16)));
