@@ -5,6 +5,8 @@
 #include <sstream>
 #include <system_error>
 
+#include <tbb/parallel_invoke.h>
+
 #include "app/cli/compare_command.hpp"
 #include "app/cli/convert_command.hpp"
 #include "app/cli/export_command.hpp"
@@ -148,8 +150,10 @@ int metrics(const MetricsCommand& c) {
   StrandImportOptions as_stored;
   as_stored.scale = 1.f;
   as_stored.up = 'y';
-  const StrandSetData pred = read_strands(c.pred, as_stored);
-  const StrandSetData gt = read_strands(c.gt, as_stored);
+  // The two files are read at once: most of the time is reading and parsing them.
+  StrandSetData pred, gt;
+  tbb::parallel_invoke([&] { pred = read_strands(c.pred, as_stored); },
+                       [&] { gt = read_strands(c.gt, as_stored); });
   const auto scores = strand_prf(pred, gt, kDefaultMetricThresholds, c.options);
   std::printf("%-10s %10s %10s %10s\n", "threshold", "precision", "recall", "F-score");
   for (std::size_t i = 0; i < scores.size(); ++i) {
