@@ -13,9 +13,10 @@ struct ScalpCapParams {
   std::size_t strands = 50000;
   std::uint32_t points_per_strand = 100;
   double head_radius_m = 0.1;     // sphere the cap lies on, centred at the origin
-  double cap_angle_deg = 60.0;    // the cap: polar angle from +y up to this (about 314 cm²)
+  double cap_angle_deg = 90.0;    // the cap: polar angle from +y up to this (628 cm²: 50k
+                                  // strands are 80 per cm², 100k about real hair's 160)
   double length_m = 0.25;         // arc length of every strand
-  double layer_m = 0.015;         // strands rest on shells up to this far above the head
+  double layer_m = 0.02;          // strands rest on shells up to this far above the head
   double bend_per_m = 12.0;       // how fast gravity turns a strand downwards, radians per metre
   double direction_noise = 0.05;  // random turn per step, radians per sqrt(step / 2.5 mm)
   std::uint64_t seed = 1;
