@@ -216,8 +216,10 @@ std::vector<PrfScore> scores_from_counts(const std::vector<std::uint64_t>& pred_
 }
 
 // Grid cells per largest radius: smaller cells fit the scanned rows closer to the ball of a
-// query, at the cost of more rows to visit.
-constexpr double kCellsPerRadius = 2.0;
+// query, at the cost of more rows to visit. On the imperfect 50k benchmark pair one cell per
+// radius took the least CPU time (2: 10% more, 0.75: 7% more), the row setup outweighing the
+// extra candidates.
+constexpr double kCellsPerRadius = 1.0;
 
 constexpr std::size_t kNoHint = std::numeric_limits<std::size_t>::max();
 
