@@ -99,56 +99,81 @@ void check_set(const StrandSetData& set, const char* name) {
                                 " strand set: " + problem);
 }
 
-// Points of the given strands, positions multiplied by `scale`. Two parallel passes: count the
-// points each strand keeps, then fill at the prefix-summed offsets, so the order is the strand
-// order whatever the thread count.
-Cloud extract_points(const StrandSetData& set, const std::vector<std::size_t>& strands,
-                     double scale) {
-  const auto segment = [&](std::uint32_t i, Eigen::RowVector3d* p, Eigen::RowVector3d* d) {
-    *p = set.positions.row(i).cast<double>() * scale;
-    *d = set.positions.row(i + 1).cast<double>() * scale - *p;
-    return d->norm();
-  };
+// The points of one side before extraction: the strands taken from a set, the scale applied to
+// their positions, and where each strand's points start in point order (strand order).
+struct PointSource {
+  const StrandSetData* set = nullptr;
+  std::vector<std::size_t> strands;
+  double scale = 1.0;
+  std::vector<std::size_t> start;  // strands.size() + 1 prefix sums of the points kept
+
+  std::size_t size() const { return start.back(); }
   // A segment is kept when its endpoints differ as floats; prepare() bounds the scale so that
   // distinct floats stay distinct, with a non-zero double difference, once scaled.
-  const auto distinct = [&](std::uint32_t i) {
-    return set.positions.row(i) != set.positions.row(i + 1);
-  };
-  std::vector<std::size_t> start(strands.size() + 1, 0);
-  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, strands.size()), [&](const auto& range) {
+  bool kept(std::uint32_t i) const { return set->positions.row(i) != set->positions.row(i + 1); }
+  // Calls f(point, vertex) for every point of strands [begin, end): its index in point order and
+  // the set's vertex it starts at.
+  template <class F>
+  void for_each(std::size_t begin, std::size_t end, F&& f) const {
+    for (std::size_t k = begin; k != end; ++k) {
+      std::size_t o = start[k];
+      for (std::uint32_t i = set->offsets[strands[k]]; i + 1 < set->offsets[strands[k] + 1]; ++i)
+        if (kept(i)) f(o++, i);
+    }
+  }
+  // The position of the point at vertex i, scaled, as a float.
+  void position(std::uint32_t i, float* p) const {
+    for (int c = 0; c < 3; ++c)
+      p[c] = static_cast<float>(static_cast<double>(set->positions(i, c)) * scale);
+  }
+  // The position and unit direction of the point at vertex i, computed in double then rounded:
+  // the values both paths compare.
+  void oriented(std::uint32_t i, float* p, float* d) const {
+    const Eigen::RowVector3d a = set->positions.row(i).cast<double>() * scale;
+    const Eigen::RowVector3d b = set->positions.row(i + 1).cast<double>() * scale - a;
+    const double length = b.norm();
+    for (int c = 0; c < 3; ++c) {
+      p[c] = static_cast<float>(a[c]);
+      d[c] = static_cast<float>(b[c] / length);
+    }
+  }
+};
+
+// Counts the points each strand keeps (in parallel), so that point order is strand order
+// whatever the thread count.
+PointSource point_source(const StrandSetData& set, std::vector<std::size_t> strands, double scale) {
+  PointSource src{&set, std::move(strands), scale, {}};
+  src.start.assign(src.strands.size() + 1, 0);
+  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, src.strands.size()), [&](const auto& range) {
     for (std::size_t k = range.begin(); k != range.end(); ++k) {
       std::size_t n = 0;
-      for (std::uint32_t i = set.offsets[strands[k]]; i + 1 < set.offsets[strands[k] + 1]; ++i)
-        n += distinct(i);
-      start[k + 1] = n;
+      const std::size_t s = src.strands[k];
+      for (std::uint32_t i = set.offsets[s]; i + 1 < set.offsets[s + 1]; ++i) n += src.kept(i);
+      src.start[k + 1] = n;
     }
   });
-  std::partial_sum(start.begin(), start.end(), start.begin());
+  std::partial_sum(src.start.begin(), src.start.end(), src.start.begin());
+  return src;
+}
+
+// The points of a source in point order, for the reference path.
+Cloud extract_points(const PointSource& src) {
   Cloud cloud;
-  cloud.count = start.back();
+  cloud.count = src.size();
   cloud.pos = fresh_array<float>(3 * cloud.count);
   cloud.dir = fresh_array<float>(3 * cloud.count);
-  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, strands.size()), [&](const auto& range) {
-    Eigen::RowVector3d p, d;
-    for (std::size_t k = range.begin(); k != range.end(); ++k) {
-      std::size_t o = 3 * start[k];
-      for (std::uint32_t i = set.offsets[strands[k]]; i + 1 < set.offsets[strands[k] + 1]; ++i) {
-        if (!distinct(i)) continue;
-        const double length = segment(i, &p, &d);
-        for (int c = 0; c < 3; ++c) {
-          cloud.pos[o + c] = static_cast<float>(p[c]);
-          cloud.dir[o + c] = static_cast<float>(d[c] / length);
-        }
-        o += 3;
-      }
-    }
+  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, src.strands.size()), [&](const auto& r) {
+    src.for_each(r.begin(), r.end(), [&](std::size_t o, std::uint32_t i) {
+      src.oriented(i, &cloud.pos[3 * o], &cloud.dir[3 * o]);
+    });
   });
   return cloud;
 }
 
 struct Prepared {
-  Cloud pred;
-  Cloud gt;
+  std::unique_ptr<StrandSetData> resampled;  // the resampled ground truth, when resampling
+  PointSource pred;
+  PointSource gt;
   Thresholds thresholds;
 };
 
@@ -170,11 +195,10 @@ Prepared prepare(const StrandSetData& pred, const StrandSetData& gt,
   Prepared out;
   out.thresholds = prepare_thresholds(thresholds);
 
-  StrandSetData resampled;
   const StrandSetData* truth = &gt;
   if (options.resample_gt) {
-    resampled = resample_strands(gt, options.gt_points);
-    truth = &resampled;
+    out.resampled = std::make_unique<StrandSetData>(resample_strands(gt, options.gt_points));
+    truth = out.resampled.get();
   }
 
   std::vector<std::size_t> pred_strands(pred.strand_count());
@@ -195,8 +219,9 @@ Prepared prepare(const StrandSetData& pred, const StrandSetData& gt,
   std::vector<std::size_t> gt_strands(truth->strand_count());
   std::iota(gt_strands.begin(), gt_strands.end(), std::size_t{0});
 
-  tbb::parallel_invoke([&] { out.pred = extract_points(pred, pred_strands, options.scale); },
-                       [&] { out.gt = extract_points(*truth, gt_strands, 1.0); });
+  tbb::parallel_invoke(
+      [&] { out.pred = point_source(pred, std::move(pred_strands), options.scale); },
+      [&] { out.gt = point_source(*truth, std::move(gt_strands), 1.0); });
   return out;
 }
 
@@ -236,38 +261,43 @@ constexpr std::uint32_t kLanes = 4;
 
 class CellGrid {
  public:
-  CellGrid(const Cloud& cloud, double min_cell) {
-    size_grid(cloud, min_cell);
-    const std::size_t n = cloud.size();
+  CellGrid(const PointSource& src, double min_cell) {
+    const std::size_t n = src.size();
     size_ = n;
+    const tbb::blocked_range<std::size_t> strands(0, src.strands.size());
+    size_grid(src, min_cell);
+    // The cell of every point, then a counting sort: the ends of the cells, filled backwards,
+    // which leaves their starts; cell_of becomes each point's place in sorted order.
     const std::unique_ptr<std::uint32_t[]> cell_of = fresh_array<std::uint32_t>(n);
-    tbb::parallel_for(tbb::blocked_range<std::size_t>(0, n), [&](const auto& range) {
-      for (std::size_t i = range.begin(); i != range.end(); ++i)
-        cell_of[i] = static_cast<std::uint32_t>(linear(axis_cell(0, cloud.pos[3 * i]),
-                                                       axis_cell(1, cloud.pos[3 * i + 1]),
-                                                       axis_cell(2, cloud.pos[3 * i + 2])));
+    tbb::parallel_for(strands, [&](const auto& r) {
+      src.for_each(r.begin(), r.end(), [&](std::size_t o, std::uint32_t i) {
+        float p[3];
+        src.position(i, p);
+        cell_of[o] = static_cast<std::uint32_t>(
+            linear(axis_cell(0, p[0]), axis_cell(1, p[1]), axis_cell(2, p[2])));
+      });
     });
     const std::size_t cells = static_cast<std::size_t>(n_[0]) * n_[1] * n_[2];
     start_ = fresh_array<std::uint32_t>(cells + 1);
     std::fill_n(start_.get(), cells + 1, 0u);
-    // Counting sort: ends of the cells, then filled backwards, which leaves the starts.
     for (std::size_t i = 0; i < n; ++i) ++start_[cell_of[i]];
     std::partial_sum(start_.get(), start_.get() + cells + 1, start_.get());
-    const std::unique_ptr<std::uint32_t[]> original = fresh_array<std::uint32_t>(n);
-    for (std::size_t i = n; i-- > 0;)
-      original[--start_[cell_of[i]]] = static_cast<std::uint32_t>(i);
+    for (std::size_t i = n; i-- > 0;) cell_of[i] = --start_[cell_of[i]];
     for (int d = 0; d < 3; ++d) {
       pos_[d] = fresh_array<float>(n + kLanes - 1);
       dir_[d] = fresh_array<float>(n + kLanes - 1);
       std::fill_n(&pos_[d][n], kLanes - 1, std::numeric_limits<float>::quiet_NaN());
       std::fill_n(&dir_[d][n], kLanes - 1, std::numeric_limits<float>::quiet_NaN());
     }
-    tbb::parallel_for(tbb::blocked_range<std::size_t>(0, n), [&](const auto& range) {
-      for (std::size_t j = range.begin(); j != range.end(); ++j)
-        for (int d = 0; d < 3; ++d) {
-          pos_[d][j] = cloud.pos[3 * original[j] + d];
-          dir_[d][j] = cloud.dir[3 * original[j] + d];
+    tbb::parallel_for(strands, [&](const auto& r) {
+      src.for_each(r.begin(), r.end(), [&](std::size_t o, std::uint32_t i) {
+        float p[3], d[3];
+        src.oriented(i, p, d);
+        for (int c = 0; c < 3; ++c) {
+          pos_[c][cell_of[o]] = p[c];
+          dir_[c][cell_of[o]] = d[c];
         }
+      });
     });
   }
 
@@ -285,22 +315,39 @@ class CellGrid {
  private:
   // Bounding box origin and cell size; cells grow when the box would need too many, so any
   // input works (only more slowly).
-  void size_grid(const Cloud& cloud, double min_cell) {
-    if (cloud.size() == 0) {
+  void size_grid(const PointSource& src, double min_cell) {
+    if (src.size() == 0) {
       n_ = {1, 1, 1};
       return;
     }
+    using Box = std::array<double, 6>;  // min x y z, max x y z
+    const double inf = std::numeric_limits<double>::infinity();
+    tbb::combinable<Box> boxes([inf] { return Box{inf, inf, inf, -inf, -inf, -inf}; });
+    tbb::parallel_for(tbb::blocked_range<std::size_t>(0, src.strands.size()), [&](const auto& r) {
+      Box& b = boxes.local();
+      src.for_each(r.begin(), r.end(), [&](std::size_t, std::uint32_t i) {
+        float p[3];
+        src.position(i, p);
+        for (int d = 0; d < 3; ++d) {
+          b[d] = std::min(b[d], static_cast<double>(p[d]));
+          b[3 + d] = std::max(b[3 + d], static_cast<double>(p[d]));
+        }
+      });
+    });
+    const Box box = boxes.combine([](const Box& a, const Box& b) {
+      Box c;
+      for (int d = 0; d < 3; ++d) {
+        c[d] = std::min(a[d], b[d]);
+        c[3 + d] = std::max(a[3 + d], b[3 + d]);
+      }
+      return c;
+    });
     std::array<double, 3> hi{};
     for (int d = 0; d < 3; ++d) {
-      origin_[d] = std::numeric_limits<double>::infinity();
-      hi[d] = -std::numeric_limits<double>::infinity();
+      origin_[d] = box[d];
+      hi[d] = box[3 + d];
     }
-    for (std::size_t i = 0; i < cloud.size(); ++i)
-      for (int d = 0; d < 3; ++d) {
-        origin_[d] = std::min(origin_[d], static_cast<double>(cloud.pos[3 * i + d]));
-        hi[d] = std::max(hi[d], static_cast<double>(cloud.pos[3 * i + d]));
-      }
-    const double max_cells = std::max(double{1 << 22}, 2.0 * static_cast<double>(cloud.size()));
+    const double max_cells = std::max(double{1 << 22}, 2.0 * static_cast<double>(src.size()));
     double cell = min_cell;
     for (;;) {
       double total = 1.0;
@@ -591,8 +638,9 @@ std::vector<PrfScore> strand_prf_bruteforce(const StrandSetData& pred, const Str
                                             std::span<const MetricThreshold> thresholds,
                                             const MetricOptions& options) {
   const Prepared p = prepare(pred, gt, thresholds, options);
-  const auto pred_matched = count_matched_bruteforce(p.pred, p.gt, p.thresholds);
-  const auto gt_matched = count_matched_bruteforce(p.gt, p.pred, p.thresholds);
+  const Cloud pred_points = extract_points(p.pred), gt_points = extract_points(p.gt);
+  const auto pred_matched = count_matched_bruteforce(pred_points, gt_points, p.thresholds);
+  const auto gt_matched = count_matched_bruteforce(gt_points, pred_points, p.thresholds);
   return scores_from_counts(pred_matched, p.pred.size(), gt_matched, p.gt.size());
 }
 
