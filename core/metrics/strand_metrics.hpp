@@ -44,8 +44,9 @@ struct MetricOptions {
 // than the ground truth, that many predicted strands are drawn without replacement (seeded,
 // deterministic for a given seed); then predicted positions are multiplied by options.scale.
 // A set without points scores 0 on its side (precision for the prediction, recall for the
-// ground truth). KD-tree per side, largest radius queried once per point, multithreaded; the
-// result equals strand_prf_bruteforce exactly.
+// ground truth). A uniform grid per side (cells of the largest radius, points sorted by cell),
+// queried in cell order with early exit per threshold, multithreaded; the result equals
+// strand_prf_bruteforce exactly.
 // Throws std::invalid_argument for an invalid or non-finite strand set, a non-finite or
 // non-positive scale, gt_points < 2 when resampling, or a threshold outside the ranges above.
 std::vector<PrfScore> strand_prf(
