@@ -5,6 +5,7 @@
 #include "core/io/png_image.hpp"
 #include "core/orientation/orientation_map.hpp"
 #include "support/captured_run.hpp"
+#include "support/stripe_photo.hpp"
 #include "support/test_paths.hpp"
 
 #include <gtest/gtest.h>
@@ -24,18 +25,6 @@ Outcome orient(const std::vector<std::string>& args) {
   return test::run_captured(cli::run_orient, args);
 }
 
-Image8 stripes(int w, int h, double theta_deg) {
-  const double t = theta_deg * std::numbers::pi / 180.0;
-  Image8 im{w, h, 3, std::vector<std::uint8_t>(3 * static_cast<std::size_t>(w) * h)};
-  for (int y = 0; y < h; ++y)
-    for (int x = 0; x < w; ++x) {
-      const double v =
-          128 + 90 * std::cos(2 * std::numbers::pi * 0.23 * (x * std::cos(t) - y * std::sin(t)));
-      for (int c = 0; c < 3; ++c) im.pixels[3 * (y * w + x) + c] = static_cast<std::uint8_t>(v);
-    }
-  return im;
-}
-
 void spit(const fs::path& p, const std::string& text) {
   std::ofstream(p, std::ios::binary) << text;
 }
@@ -49,9 +38,9 @@ TEST(OrientCommand, FolderWithMasksAndBadFiles) {
   const fs::path images = dir / "images", masks = dir / "masks", out = dir / "out";
   fs::create_directories(images);
   fs::create_directories(masks);
-  write_png(images / "a.png", stripes(48, 40, 30.0));
-  write_png(images / "b.png", stripes(40, 32, 120.0));
-  write_png(images / "e.png", stripes(20, 20, 0.0));
+  write_png(images / "a.png", test::stripe_photo(48, 40, 30.0));
+  write_png(images / "b.png", test::stripe_photo(40, 32, 120.0));
+  write_png(images / "e.png", test::stripe_photo(20, 20, 0.0));
   spit(images / "c.txt", "notes");
   spit(images / "d.jpg", "not a jpeg");
   spit(images / ".hidden.png", "ignored");
@@ -115,7 +104,7 @@ TEST(OrientCommand, FolderWithMasksAndBadFiles) {
 
 TEST(OrientCommand, SingleImageForceAndSuccess) {
   const fs::path dir = test::fresh_output_dir("orient_command", "single");
-  write_png(dir / "photo.png", stripes(32, 24, 90.0));
+  write_png(dir / "photo.png", test::stripe_photo(32, 24, 90.0));
   const fs::path out = dir / "out";
   const Outcome r = orient({"--image", (dir / "photo.png").string(), "--out", out.string()});
   EXPECT_EQ(r.code, 0) << r.err;
@@ -135,8 +124,8 @@ TEST(OrientCommand, SingleImageForceAndSuccess) {
   EXPECT_NE(missing.err.find("nope.png"), std::string::npos);
   // Two inputs with one stem would write the same outputs.
   fs::create_directories(dir / "twins");
-  write_png(dir / "twins" / "x.png", stripes(16, 16, 0.0));
-  write_png(dir / "twins" / "x.bmp", stripes(16, 16, 0.0));
+  write_png(dir / "twins" / "x.png", test::stripe_photo(16, 16, 0.0));
+  write_png(dir / "twins" / "x.bmp", test::stripe_photo(16, 16, 0.0));
   const Outcome twins = orient({"--images", (dir / "twins").string(), "--out", out.string()});
   EXPECT_EQ(twins.code, 1);
   EXPECT_NE(twins.err.find("same name"), std::string::npos) << twins.err;

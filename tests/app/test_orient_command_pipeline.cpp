@@ -2,6 +2,7 @@
 // no leftovers) for an output folder that cannot be written or a damaged photo, run as a user
 // runs it (the built executable, with a time limit so that a hang fails the test).
 #include "core/io/png_image.hpp"
+#include "support/stripe_photo.hpp"
 #include "support/test_paths.hpp"
 
 #include <gtest/gtest.h>
@@ -13,18 +14,6 @@ namespace fs = std::filesystem;
 
 namespace ss {
 namespace {
-
-Image8 photo(int w, int h, double theta_deg) {
-  const double t = theta_deg * std::numbers::pi / 180.0;
-  Image8 im{w, h, 3, std::vector<std::uint8_t>(3 * static_cast<std::size_t>(w) * h)};
-  for (int y = 0; y < h; ++y)
-    for (int x = 0; x < w; ++x) {
-      const double v =
-          128 + 90 * std::cos(2 * std::numbers::pi * 0.23 * (x * std::cos(t) - y * std::sin(t)));
-      for (int c = 0; c < 3; ++c) im.pixels[3 * (y * w + x) + c] = static_cast<std::uint8_t>(v);
-    }
-  return im;
-}
 
 // The command with a time limit (coreutils timeout: exit 124 when it had to stop it).
 test::CommandResult orient(const std::vector<std::string>& args) {
@@ -52,7 +41,7 @@ TEST(OrientCommandPipeline, NoPreviewWritesTwoOutputsAndSkipsOnThem) {
   const fs::path dir = test::fresh_output_dir("orient_command_pipeline", "no_preview");
   fs::create_directories(dir / "images");
   for (const char* stem : {"a", "b"})
-    write_png(dir / "images" / (std::string(stem) + ".png"), photo(40, 32, 30));
+    write_png(dir / "images" / (std::string(stem) + ".png"), test::stripe_photo(40, 32, 30));
   const fs::path out = dir / "out";
   const auto r =
       orient({"--images", (dir / "images").string(), "--out", out.string(), "--no-preview"});
@@ -76,7 +65,7 @@ TEST(OrientCommandPipeline, UnwritableFolderAndDamagedPhotoGetOneLineEach) {
   const fs::path images = dir / "images", out = dir / "out";
   fs::create_directories(images);
   for (const char* stem : {"a", "b", "c"})
-    write_png(images / (std::string(stem) + ".png"), photo(64, 48, 60));
+    write_png(images / (std::string(stem) + ".png"), test::stripe_photo(64, 48, 60));
   // b is damaged: cut in the middle of its image data.
   fs::resize_file(images / "b.png", fs::file_size(images / "b.png") / 2);
   const auto r = orient({"--images", images.string(), "--out", out.string()});

@@ -94,7 +94,8 @@ int run(const fs::path& dir, bool small) {
   a.replaces = hair;
   const auto rest = tetra.find(hair)->as<StrandSetData>();
   for (int f = 0; f < 4; ++f) {
-    a.rotations.push_back(Eigen::Quaternionf(Eigen::AngleAxisf(0.1f * f, Eigen::Vector3f::UnitY())));
+    a.rotations.push_back(
+        Eigen::Quaternionf(Eigen::AngleAxisf(0.1f * f, Eigen::Vector3f::UnitY())));
     a.translations.push_back(Eigen::Vector3f(0, 0.01f * f, 0));
     auto frame = std::make_shared<StrandSetData>(*rest);
     frame->positions.array() += 0.02f * f;
