@@ -1,4 +1,5 @@
 #include "app/cli/args.hpp"
+#include "core/io/text_words.hpp"
 
 #include <charconv>
 #include <cmath>
@@ -12,7 +13,8 @@ Args::Args(const std::vector<std::string>& words, const std::vector<OptionSpec>&
   for (std::size_t i = 0; i < words.size(); ++i) {
     const std::string& w = words[i];
     if (w.rfind("--", 0) != 0 || w.size() == 2) {
-      if (positional_.size() >= max_positional) throw UsageError("unexpected argument '" + w + "'");
+      if (positional_.size() >= max_positional)
+        throw UsageError("unexpected argument " + quote_token(w));
       positional_.push_back(w);
       continue;
     }
@@ -23,7 +25,7 @@ Args::Args(const std::vector<std::string>& words, const std::vector<OptionSpec>&
     const OptionSpec* spec = nullptr;
     for (const auto& s : specs)
       if (s.name == name) spec = &s;
-    if (!spec) throw UsageError("unknown option --" + name);
+    if (!spec) throw UsageError("unknown option --" + one_line(name, 40));
     if (!spec->value.empty() && !inline_value) {
       if (i + 1 >= words.size())
         throw UsageError("--" + name + " needs a value (" + spec->value + ")");
@@ -52,7 +54,7 @@ int parse_int(const std::string& text, const std::string& option) {
   int v = 0;
   const auto [p, ec] = std::from_chars(text.data(), text.data() + text.size(), v);
   if (ec != std::errc() || p != text.data() + text.size())
-    throw UsageError("--" + option + ": '" + text + "' is not a whole number");
+    throw UsageError("--" + option + ": " + quote_token(text) + " is not a whole number");
   return v;
 }
 
@@ -60,7 +62,7 @@ namespace {
 
 std::string range_text(const std::string& text, const std::string& option, double lo, double hi) {
   std::ostringstream out;
-  out << "--" << option << ": " << text << " outside [" << lo << ", " << hi << "]";
+  out << "--" << option << ": " << one_line(text, 40) << " outside [" << lo << ", " << hi << "]";
   return out.str();
 }
 
@@ -70,7 +72,7 @@ double parse_real_in(const std::string& text, const std::string& option, double 
   double v = 0;
   const auto r = std::from_chars(text.data(), text.data() + text.size(), v);
   if (r.ec != std::errc() || r.ptr != text.data() + text.size() || !std::isfinite(v))
-    throw UsageError("--" + option + ": '" + text + "' is not a number");
+    throw UsageError("--" + option + ": " + quote_token(text) + " is not a number");
   if (v < lo || v > hi) throw UsageError(range_text(text, option, lo, hi));
   return v;
 }
@@ -80,17 +82,18 @@ std::uint64_t parse_count_in(const std::string& text, const std::string& option,
   std::uint64_t v = 0;
   const auto r = std::from_chars(text.data(), text.data() + text.size(), v);
   if (r.ec != std::errc() || r.ptr != text.data() + text.size())
-    throw UsageError("--" + option + ": '" + text + "' is not a non-negative whole number");
+    throw UsageError("--" + option + ": " + quote_token(text) +
+                     " is not a non-negative whole number");
   if (v < lo || v > hi)
-    throw UsageError("--" + option + ": " + text + " outside [" + std::to_string(lo) + ", " +
-                     std::to_string(hi) + "]");
+    throw UsageError("--" + option + ": " + one_line(text, 40) + " outside [" + std::to_string(lo) +
+                     ", " + std::to_string(hi) + "]");
   return v;
 }
 
 std::pair<int, int> parse_size(const std::string& text, const std::string& option) {
   const auto x = text.find('x');
   if (x == std::string::npos)
-    throw UsageError("--" + option + ": expected WxH, got '" + text + "'");
+    throw UsageError("--" + option + ": expected WxH, got " + quote_token(text));
   return {parse_int(text.substr(0, x), option), parse_int(text.substr(x + 1), option)};
 }
 
@@ -106,7 +109,7 @@ std::vector<float> parse_floats(const std::string& text, std::size_t count,
       if (used != item.size() || !std::isfinite(v)) throw std::invalid_argument(item);
       out.push_back(v);
     } catch (const std::exception&) {
-      throw UsageError("--" + option + ": '" + item + "' is not a number");
+      throw UsageError("--" + option + ": " + quote_token(item) + " is not a number");
     }
   }
   if (out.size() != count)

@@ -184,8 +184,8 @@ CaptureFolder scan_capture_folder(const fs::path& dir) {
       view.image = it->second;
       ++with_image;
     } else {
-      folder.problems.push_back((images_dir / named.filename()).string() + ": missing, camera '" +
-                                camera.name + "' has no image");
+      folder.problems.push_back((images_dir / named.filename()).string() + ": missing, camera " +
+                                quote_token(camera.name) + " has no image");
     }
     camera.image_path = view.image.string();
     auto take = [&](std::map<std::string, fs::path>& files) {

@@ -1,4 +1,5 @@
 #include "core/capture/undistort.hpp"
+#include "core/io/text_words.hpp"
 
 #include <opencv2/calib3d.hpp>
 #include <opencv2/imgproc.hpp>
@@ -83,7 +84,7 @@ std::vector<float> undistort_plane(const Camera& camera, const std::vector<float
                                    ResampleFilter filter) {
   if (plane.size() != static_cast<std::size_t>(camera.width) * camera.height)
     throw std::invalid_argument("plane has " + std::to_string(plane.size()) +
-                                " values but camera '" + camera.name + "' is " +
+                                " values but camera " + quote_token(camera.name) + " is " +
                                 std::to_string(camera.width) + "x" + std::to_string(camera.height));
   if (!has_distortion(camera)) return plane;
   std::vector<float> out(plane.size(), 0.f);
@@ -96,9 +97,9 @@ std::vector<float> undistort_plane(const Camera& camera, const std::vector<float
 Image8 undistort_image(const Camera& camera, const Image8& image, ResampleFilter filter) {
   if (image.width != camera.width || image.height != camera.height)
     throw std::invalid_argument("image is " + std::to_string(image.width) + "x" +
-                                std::to_string(image.height) + " but camera '" + camera.name +
-                                "' is " + std::to_string(camera.width) + "x" +
-                                std::to_string(camera.height));
+                                std::to_string(image.height) + " but camera " +
+                                quote_token(camera.name) + " is " + std::to_string(camera.width) +
+                                "x" + std::to_string(camera.height));
   if (!has_distortion(camera) || image.channels <= 0 || image.channels > 4) return image;
   const cv::Size size(image.width, image.height);
   const cv::Mat source(size, CV_8UC(image.channels),

@@ -1,6 +1,7 @@
 #include "core/capture/visual_hull.hpp"
 
 #include "core/geom/grid_surface.hpp"
+#include "core/io/text_words.hpp"
 
 #include <tbb/parallel_for.h>
 
@@ -18,7 +19,8 @@ namespace {
 
 void check_camera(const Camera& c) {
   if (c.width <= 0 || c.height <= 0 || !(c.fx > 0) || !(c.fy > 0))
-    throw std::invalid_argument("camera '" + c.name + "' has no positive size or focal length");
+    throw std::invalid_argument("camera " + quote_token(c.name) +
+                                " has no positive size or focal length");
 }
 
 // A camera reduced to what projection needs, with the rotation as a matrix.
@@ -57,8 +59,8 @@ void check_views(const std::vector<SilhouetteView>& views) {
   for (const SilhouetteView& v : views) {
     check_camera(v.camera);
     if (v.mask.size() != static_cast<std::size_t>(v.camera.width) * v.camera.height)
-      throw std::invalid_argument("visual hull: the mask of camera '" + v.camera.name +
-                                  "' does not have the camera's size");
+      throw std::invalid_argument("visual hull: the mask of camera " + quote_token(v.camera.name) +
+                                  " does not have the camera's size");
   }
 }
 

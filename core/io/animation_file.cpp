@@ -3,6 +3,7 @@
 #include "core/io/file_error.hpp"
 #include "core/io/file_formats.hpp"
 #include "core/io/glb_animation_stream.hpp"
+#include "core/io/text_words.hpp"
 #include "core/io/usd_export.hpp"
 
 namespace ss {
@@ -14,7 +15,8 @@ std::unique_ptr<AnimationFileWriter> open_animation_file(const std::filesystem::
   const std::string ext = lower_extension(path);
   if (ext == ".glb") return open_glb_animation(path, scene, options, layout);
   if (ext == ".usda") return open_usda_animation(path, scene, options, layout);
-  throw FileError(path, "a whole animation is written to a .glb or .usda file, not '" + ext + "'");
+  throw FileError(path,
+                  "a whole animation is written to a .glb or .usda file, not " + quote_token(ext));
 }
 
 AnimationFileLayout animation_layout(const BakedAnimation& a) {

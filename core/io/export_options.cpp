@@ -1,4 +1,5 @@
 #include "core/io/export_options.hpp"
+#include "core/io/text_words.hpp"
 
 #include <algorithm>
 #include <stdexcept>
@@ -65,8 +66,8 @@ std::vector<NodeId> exported_nodes(const Scene& scene, const SceneExportOptions&
     if (!found) {
       std::string known;
       for (NodeId id : scene.order())
-        known += (known.empty() ? "" : ", ") + ("'" + scene.find(id)->name + "'");
-      throw std::invalid_argument("no node named '" + name + "' (the scene has " +
+        known += (known.empty() ? "" : ", ") + (quote_token(scene.find(id)->name));
+      throw std::invalid_argument("no node named " + quote_token(name) + " (the scene has " +
                                   (known.empty() ? std::string("no nodes") : known) + ")");
     }
   }

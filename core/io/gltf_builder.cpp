@@ -1,4 +1,5 @@
 #include "core/io/gltf_builder.hpp"
+#include "core/io/text_words.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -118,9 +119,9 @@ void note_unwritable_strands(const std::string& name, const StrandSetData& stran
   std::size_t single = 0;
   for (std::size_t s = 0; s < strands.strand_count(); ++s) single += strands.strand_size(s) < 2;
   if (strands.strand_count() == 0)
-    summary.notes.push_back("strand set '" + name + "' is empty: left out");
+    summary.notes.push_back("strand set " + quote_token(name) + " is empty: left out");
   else if (single > 0)
-    summary.notes.push_back("strand set '" + name + "': " + std::to_string(single) +
+    summary.notes.push_back("strand set " + quote_token(name) + ": " + std::to_string(single) +
                             " strands of one point have no segment: left out");
 }
 

@@ -1,5 +1,7 @@
 #include "core/io/gltf_import.hpp"
 
+#include "core/io/text_words.hpp"
+
 #include "core/io/atomic_file.hpp"
 #include "core/io/file_error.hpp"
 
@@ -77,7 +79,7 @@ tinygltf::Model load_model(const fs::path& path) {
       binary ? loader.LoadBinaryFromMemory(&model, &err, &warn, bytes.data(), size, base)
              : loader.LoadASCIIFromString(&model, &err, &warn,
                                           reinterpret_cast<const char*>(bytes.data()), size, base);
-  if (!ok) throw FileError(path, "not a readable glTF file: " + (err.empty() ? warn : err));
+  if (!ok) throw FileError(path, "not a readable glTF file: " + one_line(err.empty() ? warn : err));
   return model;
 }
 

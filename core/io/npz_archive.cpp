@@ -81,7 +81,7 @@ class HeaderParser {
         have_shape = true;
         shape = tuple();
       } else {
-        fail(key_at, "unexpected key '" + key + "' in the .npy header");
+        fail(key_at, "unexpected key " + quote_token(key) + " in the .npy header");
       }
       skip_ws();
       if (peek() == ',') {
@@ -131,7 +131,7 @@ class HeaderParser {
     if (d == "<i8") return Dtype::I8;
     if (d == "<i4") return Dtype::I4;
     if (d == "|u1" || d == "<u1") return Dtype::U1;
-    fail(at, "unsupported dtype '" + d + "' (supported: <f8, <f4, <i8, <i4, |u1)");
+    fail(at, "unsupported dtype " + quote_token(d) + " (supported: <f8, <f4, <i8, <i4, |u1)");
   }
   bool boolean() {
     if (s_.substr(i_, 4) == "True") {
@@ -331,7 +331,7 @@ class Archive {
     throw FileError::at_offset(path_, at, msg);
   }
   [[noreturn]] void fail(std::uint64_t at, const Entry& e, const std::string& msg) const {
-    throw FileError::at_offset(path_, at, "entry '" + e.name + "': " + msg);
+    throw FileError::at_offset(path_, at, "entry " + quote_token(e.name) + ": " + msg);
   }
 
   std::uint64_t size() const { return bytes_.size(); }

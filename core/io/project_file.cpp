@@ -268,7 +268,7 @@ std::string check_transform(const Transform& t) {
 }
 
 std::string describe(NodeId id, const std::string& name, NodeKind kind) {
-  return "node " + std::to_string(id) + " '" + name + "' (" + node_kind_name(kind) + ")";
+  return "node " + std::to_string(id) + " " + quote_token(name) + " (" + node_kind_name(kind) + ")";
 }
 
 template <class T>

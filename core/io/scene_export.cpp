@@ -4,6 +4,7 @@
 #include "core/io/file_formats.hpp"
 #include "core/io/gltf_export.hpp"
 #include "core/io/strand_file.hpp"
+#include "core/io/text_words.hpp"
 #include "core/io/usd_export.hpp"
 
 #include <stdexcept>
@@ -24,7 +25,7 @@ ExportSummary export_scene(const std::filesystem::path& path, const Scene& scene
   } catch (const std::invalid_argument& e) {
     throw FileError(path, e.what());
   }
-  throw FileError(path, "cannot write a scene as '" + ext + "' (" +
+  throw FileError(path, "cannot write a scene as " + quote_token(ext) + " (" +
                             extension_list([](const FileFormat& f) { return f.writes_scene; }) +
                             ")");
 }

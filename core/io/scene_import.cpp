@@ -45,7 +45,7 @@ bool ply_has_faces(const std::vector<std::uint8_t>& bytes, const fs::path& path)
 ImportKind detect_kind(const fs::path& path) {
   const FileFormat* format = find_file_format(path);
   if (!format)
-    throw FileError(path, "cannot import '" + lower_extension(path) + "' files (" +
+    throw FileError(path, "cannot import " + quote_token(lower_extension(path)) + " files (" +
                               extension_list([](const FileFormat&) { return true; }) + ")");
   if (!format->reads_strands) return ImportKind::Mesh;
   if (!format->reads_mesh) return ImportKind::Strands;

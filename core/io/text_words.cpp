@@ -27,10 +27,40 @@ TextLine text_line(std::string_view text, std::size_t pos) {
 
 std::string quote_token(std::string_view token, std::size_t max_chars) {
   static constexpr char kHex[] = "0123456789abcdef";
-  const bool cut = token.size() > max_chars;
-  std::string out = "'";
-  for (const char c : cut ? token.substr(0, max_chars) : token) {
+  // max_chars bounds what is shown, escapes included, so that binary bytes (four characters
+  // each) cannot make the quote four times longer.
+  std::string shown;
+  std::size_t used = 0;
+  for (; used < token.size(); ++used) {
+    const auto u = static_cast<unsigned char>(token[used]);
+    const bool plain = u >= 0x20 && u < 0x7f;
+    if (shown.size() + (plain ? 1 : 4) > max_chars) break;
+    if (plain) {
+      shown += token[used];
+    } else {
+      shown += "\\x";
+      shown += kHex[u >> 4];
+      shown += kHex[u & 0xf];
+    }
+  }
+  if (used < token.size()) return "'" + shown + "...' (" + std::to_string(token.size()) + " bytes)";
+  return "'" + shown + "'";
+}
+
+std::string one_line(std::string_view text, std::size_t max_chars) {
+  static constexpr char kHex[] = "0123456789abcdef";
+  std::string out;
+  bool space = false;
+  for (const char c : text) {
     const auto u = static_cast<unsigned char>(c);
+    if (u == ' ' || u == '\t' || u == '\n' || u == '\r') {
+      space = !out.empty();
+      continue;
+    }
+    const std::size_t need = (space ? 1 : 0) + (u >= 0x20 && u < 0x7f ? 1 : 4);
+    if (out.size() + need > max_chars) return out + "...";
+    if (space) out += ' ';
+    space = false;
     if (u >= 0x20 && u < 0x7f) {
       out += c;
     } else {
@@ -39,8 +69,7 @@ std::string quote_token(std::string_view token, std::size_t max_chars) {
       out += kHex[u & 0xf];
     }
   }
-  if (cut) return out + "...' (" + std::to_string(token.size()) + " bytes)";
-  return out + "'";
+  return out;
 }
 
 std::string number_problem(std::string_view token, std::errc ec) {

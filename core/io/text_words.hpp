@@ -23,10 +23,15 @@ struct TextLine {
 TextLine text_line(std::string_view text, std::size_t pos);
 
 // `token` in single quotes for an error message: bytes other than printable ASCII written as
-// \xNN, and a token longer than `max_chars` cut with "..." and its length, so that a binary
-// file or a huge line read as text still gives a short, one-line message:
-// 'abc', 'a\x00b', 'aaaa...' (5000 bytes).
+// \xNN, and a token whose quote would show more than `max_chars` characters (escapes included)
+// cut with "..." and its length, so that a binary file or a huge line read as text still gives
+// a short, one-line message: 'abc', 'a\x00b', 'aaaa...' (5000 bytes).
 std::string quote_token(std::string_view token, std::size_t max_chars = 40);
+
+// Another library's message (tinygltf, OpenCV) as one short printable line for a FileError:
+// line breaks and runs of white space become one space, other bytes that are not printable ASCII
+// \xNN, and a text longer than `max_chars` is cut with "...".
+std::string one_line(std::string_view text, std::size_t max_chars = 100);
 
 // What is wrong with `token` after std::from_chars failed on it with `ec`: "'x' is not a number",
 // or "'1e-400' is out of range" for a number the type cannot hold.

@@ -5,6 +5,7 @@
 #include "core/io/json_error.hpp"
 #include "core/io/mesh_file.hpp"
 #include "core/io/png_image.hpp"
+#include "core/io/text_words.hpp"
 
 #include <tbb/parallel_for.h>
 #include <nlohmann/json.hpp>
@@ -36,9 +37,9 @@ constexpr int kMaxFrames = 100000;
 std::string bad_view_name(const std::string& name) {
   if (name.empty()) return "a view has an empty name";
   if (name == "." || name == ".." || name == kTruthDir)
-    return "view name '" + name + "' is reserved";
+    return "view name " + quote_token(name) + " is reserved";
   if (name.find_first_of("/\\") != std::string::npos || name.find('\0') != std::string::npos)
-    return "view name '" + name + "' is not a plain folder name";
+    return "view name " + quote_token(name) + " is not a plain folder name";
   return {};
 }
 
@@ -298,7 +299,7 @@ void write_tof_capture(const TofCapture& capture, const fs::path& dir) {
     if (const std::string bad = bad_view_name(view.name); !bad.empty())
       throw FileError(capture_path, bad);
     if (!names.insert(view.name).second)
-      throw FileError(capture_path, "view name '" + view.name + "' is used twice");
+      throw FileError(capture_path, "view name " + quote_token(view.name) + " is used twice");
     const fs::path intrinsics_path = dir / view.name / kIntrinsicsFile;
     if (const std::string bad = bad_intrinsics(view.intrinsics); !bad.empty())
       throw FileError(intrinsics_path, bad);
@@ -401,7 +402,7 @@ TofCapture load_tof_capture(const fs::path& dir) {
     if (const std::string bad = bad_view_name(view.name); !bad.empty())
       throw FileError(capture_path, bad);
     if (!names.insert(view.name).second)
-      throw FileError(capture_path, "view '" + view.name + "' is listed twice");
+      throw FileError(capture_path, "view " + quote_token(view.name) + " is listed twice");
     const fs::path view_dir = dir / view.name;
     if (!fs::is_directory(view_dir, ec)) throw FileError(view_dir, "missing view folder");
     view.intrinsics = read_intrinsics(view_dir / kIntrinsicsFile);

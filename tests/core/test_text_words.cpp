@@ -49,7 +49,21 @@ TEST(TextWords, QuotesTokensShortAndPrintable) {
   EXPECT_EQ(quote_token(std::string(40, 'a')), "'" + std::string(40, 'a') + "'");
   EXPECT_EQ(quote_token(std::string(5000, 'a')), "'" + std::string(40, 'a') + "...' (5000 bytes)");
   EXPECT_EQ(quote_token("abcdef", 3), "'abc...' (6 bytes)");
+  // Escapes count towards the limit: 100 binary bytes show as ten escapes.
+  std::string escaped;
+  for (int i = 0; i < 10; ++i) escaped += "\\xa1";
+  EXPECT_EQ(quote_token(std::string(100, '\xa1')), "'" + escaped + "...' (100 bytes)");
   EXPECT_EQ(quote_token(""), "''");
+}
+
+TEST(TextWords, OneLineOfALibraryMessage) {
+  EXPECT_EQ(one_line("JSON string too short.\n  at line 3\r\n"),
+            "JSON string too short. at line 3");
+  EXPECT_EQ(one_line("a\x01"
+                     "b"),
+            "a\\x01b");
+  EXPECT_EQ(one_line(std::string(300, 'e')), std::string(100, 'e') + "...");
+  EXPECT_EQ(one_line(""), "");
 }
 
 }  // namespace
