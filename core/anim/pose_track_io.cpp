@@ -279,8 +279,15 @@ void read_csv_header(const std::string& t, const std::vector<std::string>& field
   for (std::size_t i = 0; i < fields.size(); ++i) {
     const std::string name = lower(fields[i]);
     if (name.empty()) throw FileError::at_line(path, line_no, "empty column name");
+    if (col.count(name) && parse_double(name))
+      // Frame values in the header: the line ends became separators (tabs, say).
+      throw FileError::at_line(path, line_no,
+                               "one line, " + std::to_string(fields.size()) +
+                                   " columns: the header holds numbers (column " +
+                                   std::to_string(i + 1) + " is " + quote_token(name) +
+                                   "), as if the line ends had become separators");
     if (col.count(name))
-      throw FileError::at_line(path, line_no, "column '" + name + "' appears twice");
+      throw FileError::at_line(path, line_no, "column " + quote_token(name) + " appears twice");
     col[name] = static_cast<int>(i);
   }
   csv->columns = static_cast<int>(fields.size());
@@ -299,7 +306,7 @@ void read_csv_header(const std::string& t, const std::vector<std::string>& field
     throw FileError::at_line(path, line_no,
                              "the header needs the columns qw,qx,qy,qz or r00..r22 (one of "
                              "the two), found: " +
-                                 t);
+                                 quote_token(t));
   }
   if (tr != 0 && tr != 3)
     throw FileError::at_line(path, line_no, "the header has some of tx,ty,tz but not all");
@@ -313,8 +320,10 @@ void read_csv_header(const std::string& t, const std::vector<std::string>& field
     if (!known) unknown.push_back(name);
   }
   if (!unknown.empty()) {
-    std::string list;
-    for (const auto& u : unknown) list += (list.empty() ? "" : ", ") + u;
+    std::string list;  // the first few, quoted, so that the warning stays one short line
+    for (std::size_t i = 0; i < std::min<std::size_t>(unknown.size(), 4); ++i)
+      list += (list.empty() ? "" : ", ") + quote_token(unknown[i], 24);
+    if (unknown.size() > 4) list += " and " + std::to_string(unknown.size() - 4) + " more";
     csv->out.warnings.push_back(path.string() + ":" + std::to_string(line_no) +
                                 ": unknown columns ignored: " + list);
   }
@@ -598,9 +607,13 @@ void sample_channel(const Channel& c, double t, bool rotation, float* out) {
     std::copy(value(n - 1), value(n - 1) + m, out);
     return;
   }
-  const std::size_t k = static_cast<std::size_t>(
-      std::upper_bound(c.times.begin(), c.times.end(), static_cast<float>(t)) - c.times.begin() -
-      1);
+  // t rounded to float may reach the last key while t is below it (the keys are floats): the
+  // segment index is clamped to the last segment.
+  const std::size_t k = std::min<std::size_t>(
+      static_cast<std::size_t>(
+          std::upper_bound(c.times.begin(), c.times.end(), static_cast<float>(t)) -
+          c.times.begin() - 1),
+      n - 2);
   const double t0 = c.times[k], t1 = c.times[k + 1];
   const double u = std::clamp((t - t0) / (t1 - t0), 0.0, 1.0);
   if (c.interpolation == "STEP") {
@@ -691,7 +704,7 @@ tinygltf::Model load_gltf_model(const fs::path& path) {
                                              reinterpret_cast<const char*>(bytes.data()),
                                              static_cast<unsigned int>(bytes.size()), base);
   }
-  if (!ok) throw FileError(path, "not a loadable glTF file: " + trim(err.empty() ? warn : err));
+  if (!ok) throw FileError(path, "not a loadable glTF file: " + one_line(err.empty() ? warn : err));
   return model;
 }
 
@@ -706,7 +719,7 @@ int tracked_node(const tinygltf::Model& model, const tinygltf::Animation& anim,
         node = static_cast<int>(n);
         break;
       }
-    if (node < 0) throw std::invalid_argument("no node named '" + options.gltf_node + "'");
+    if (node < 0) throw std::invalid_argument("no node named " + quote_token(options.gltf_node));
   } else {
     for (const auto& ch : anim.channels)
       if (ch.target_path == "rotation" || ch.target_path == "translation") {
@@ -829,14 +842,15 @@ PoseTrackFile parse_gltf(const fs::path& path, const PoseTrackReadOptions& optio
                                   std::to_string(model.animations.size()) + ")");
     const tinygltf::Animation& anim =
         model.animations[static_cast<std::size_t>(options.gltf_animation)];
-    const std::string anim_name = "animation " + std::to_string(options.gltf_animation) +
-                                  (anim.name.empty() ? std::string() : " '" + anim.name + "'");
+    const std::string anim_name =
+        "animation " + std::to_string(options.gltf_animation) +
+        (anim.name.empty() ? std::string() : " " + quote_token(anim.name));
     const int node = tracked_node(model, anim, anim_name, options);
     const std::string node_name =
         "node " + std::to_string(node) +
         (model.nodes[static_cast<std::size_t>(node)].name.empty()
              ? std::string()
-             : " '" + model.nodes[static_cast<std::size_t>(node)].name + "'");
+             : " " + quote_token(model.nodes[static_cast<std::size_t>(node)].name));
 
     std::vector<int> parent(model.nodes.size(), -1);
     for (std::size_t n = 0; n < model.nodes.size(); ++n)
@@ -966,15 +980,15 @@ PoseTrackFile read_pose_track(const fs::path& path, const PoseTrackReadOptions& 
   if (e == ".json") return read_pose_track_json(path, options);
   if (e == ".csv") return read_pose_track_csv(path, options);
   if (e == ".gltf" || e == ".glb") return read_pose_track_gltf(path, options);
-  throw FileError(path, "unknown pose track extension '" + path.extension().string() +
-                            "' (.json, .csv, .gltf, .glb)");
+  throw FileError(path, "unknown pose track extension " + quote_token(path.extension().string()) +
+                            " (.json, .csv, .gltf, .glb)");
 }
 
 void write_pose_track(const fs::path& path, const PoseTrackData& track) {
   const std::string e = lower_extension(path);
   if (e != ".json" && e != ".csv")
-    throw FileError(
-        path, "pose tracks are written as .json or .csv, not '" + path.extension().string() + "'");
+    throw FileError(path, "pose tracks are written as .json or .csv, not " +
+                              quote_token(path.extension().string()));
   PoseTrackData copy = track;
   try {
     repair_pose_track(copy, path.string());

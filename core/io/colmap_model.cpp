@@ -201,10 +201,11 @@ class TextFile {
     if (tok.size() > 1 && tok.front() == '+' && tok[1] != '-') tok.remove_prefix(1);
     double v = 0;
     const auto r = std::from_chars(tok.data(), tok.data() + tok.size(), v);
-    if (r.ec == std::errc::result_out_of_range)
-      fail(std::string(what) + " " + quote_token(tok) + " is out of range");
-    if (r.ec != std::errc() || r.ptr != tok.data() + tok.size())
-      fail(std::string(what) + " " + quote_token(tok) + " is not a number");
+    const bool whole = r.ptr == tok.data() + tok.size();  // a token with more after the number
+                                                          // is not a number, in range or not
+    if (r.ec != std::errc() || !whole)
+      fail(std::string(what) + " " +
+           number_problem(tok, whole ? r.ec : std::errc::invalid_argument));
     if (!std::isfinite(v)) fail(std::string(what) + " is not finite");
     return v;
   }
@@ -669,7 +670,7 @@ void write_colmap_text(const CameraRigData& rig, const fs::path& folder) {
     const Camera& c = rig.cameras[i];
     const std::string id = std::to_string(i + 1);
     const std::string name = image_name(c, i);
-    const std::string which = "camera " + std::to_string(i) + " ('" + name + "'): ";
+    const std::string which = "camera " + std::to_string(i) + " (" + quote_token(name) + "): ";
     if (std::string e = check_intrinsics(c); !e.empty()) throw FileError(cameras_path, which + e);
     if (std::string e = check_name(name); !e.empty()) throw FileError(images_path, which + e);
     Eigen::Quaterniond q = c.rotation;

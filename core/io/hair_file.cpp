@@ -29,6 +29,7 @@ T load(const std::uint8_t* p) {
 // Reads `count` finite floats at `offset`; the caller has checked the size.
 void load_floats(std::span<const std::uint8_t> bytes, std::uint64_t offset, std::size_t count,
                  float* out, const std::filesystem::path& name, const char* what) {
+  if (count == 0) return;  // `out` may be an empty vector's null data()
   // One copy, then a check the compiler can vectorise: the error path is rare.
   std::memcpy(out, bytes.data() + offset, 4 * count);
   bool finite = true;

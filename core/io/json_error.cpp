@@ -45,8 +45,11 @@ void throw_json_file_error(const std::filesystem::path& path, std::string_view t
   const std::string problem = json_parse_problem(e, text.size());
   const auto offset = json_parse_offset(e, text.size());
   if (!offset) throw FileError(path, problem);
-  const auto line =
-      1 + static_cast<std::size_t>(std::count(text.begin(), text.begin() + *offset, '\n'));
+  // Lines end at LF, CRLF or a lone CR, as in every text reader (text_line).
+  std::size_t line = 1;
+  for (std::size_t i = 0; i < *offset; ++i)
+    if (text[i] == '\n' || (text[i] == '\r' && (i + 1 >= text.size() || text[i + 1] != '\n')))
+      ++line;
   throw FileError::at_line(path, line, problem);
 }
 

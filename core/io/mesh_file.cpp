@@ -26,11 +26,6 @@ namespace {
 
 namespace fs = std::filesystem;
 
-bool parse_double(std::string_view s, double* v) {
-  const auto r = std::from_chars(s.data(), s.data() + s.size(), *v);
-  return r.ec == std::errc() && r.ptr == s.data() + s.size();
-}
-
 // A value read from a file as the shortest text that reads back to it: a whole number without
 // a fraction ("-2147483648", not "-2147483648.000000").
 std::string value_text(double v) {
@@ -81,7 +76,7 @@ MeshData read_ply(const fs::path& path, const std::vector<std::uint8_t>& bytes) 
             in.skip(p);
             continue;
           }
-          const double x = in.value(p.type);
+          const double x = in.value(p);
           const int at = static_cast<int>(i);
           if (at == ix || at == iy || at == iz) {
             if (!std::isfinite(x) || std::abs(x) > 3.0e38)
@@ -109,12 +104,14 @@ MeshData read_ply(const fs::path& path, const std::vector<std::uint8_t>& bytes) 
             in.skip(p);
             continue;
           }
+          const PlyBody::Mark list_at = in.mark();  // the list's length, on the face's own line
           const std::size_t count = in.list_length(p);
-          if (count < 3) in.fail("face " + std::to_string(f) + " has fewer than 3 vertices");
+          if (count < 3)
+            in.fail(list_at, "face " + std::to_string(f) + " has fewer than 3 vertices");
           ids.resize(count);
           for (std::size_t k = 0; k < count; ++k) {
             const PlyBody::Mark at = in.mark();  // the index's own place, for messages
-            const double id = in.value(p.type);
+            const double id = in.value(p);
             if (id != std::floor(id))
               in.fail(at, "face " + std::to_string(f) + " has a vertex index " + value_text(id) +
                               " that is not a whole number");
@@ -153,8 +150,18 @@ MeshData read_obj(const fs::path& path, const std::vector<std::uint8_t>& bytes) 
         throw FileError::at_line(path, line, "vertex with fewer than 3 coordinates");
       for (int d = 0; d < 3; ++d) {
         double x = 0;
-        if (!parse_double(w[1 + d], &x) || !std::isfinite(x) || std::abs(x) > 3.0e38)
-          throw FileError::at_line(path, line, "bad vertex coordinate " + quote_token(w[1 + d]));
+        const std::string_view word = w[1 + d];
+        const auto r = std::from_chars(word.data(), word.data() + word.size(), x);
+        if (r.ec != std::errc() || r.ptr != word.data() + word.size())
+          throw FileError::at_line(
+              path, line,
+              "vertex coordinate " + number_problem(word, r.ptr == word.data() + word.size()
+                                                              ? r.ec
+                                                              : std::errc::invalid_argument));
+        if (!std::isfinite(x) || std::abs(x) > 3.0e38)
+          throw FileError::at_line(path, line,
+                                   "vertex coordinate " + quote_token(word) +
+                                       " is out of range (a float holds up to 3.4e38)");
         soup.xyz.push_back(static_cast<float>(x));
       }
       soup.labels.push_back(-1);
@@ -194,9 +201,9 @@ bool is_mesh_write_file(const fs::path& path) {
 
 MeshData read_mesh_file(const fs::path& path) {
   if (!is_mesh_file(path))
-    throw FileError(path, "unknown mesh file extension '" + lower_extension(path) + "' (" +
-                              extension_list([](const FileFormat& f) { return f.reads_mesh; }) +
-                              ")");
+    throw FileError(path,
+                    "unknown mesh file extension " + quote_token(lower_extension(path)) + " (" +
+                        extension_list([](const FileFormat& f) { return f.reads_mesh; }) + ")");
   const std::string ext = lower_extension(path);
   if (ext == ".gltf" || ext == ".glb") return mesh_from_soup(read_gltf_triangles(path), path);
   const std::vector<std::uint8_t> bytes = read_file_bytes(path);
@@ -206,7 +213,7 @@ MeshData read_mesh_file(const fs::path& path) {
 
 void write_mesh_file(const fs::path& path, const MeshData& data) {
   if (!is_mesh_write_file(path))
-    throw FileError(path, "cannot write meshes as '" + lower_extension(path) + "' (" +
+    throw FileError(path, "cannot write meshes as " + quote_token(lower_extension(path)) + " (" +
                               extension_list([](const FileFormat& f) { return f.writes_mesh; }) +
                               ")");
   const std::string ext = lower_extension(path);

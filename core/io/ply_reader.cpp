@@ -137,12 +137,13 @@ PlyHeader read_ply_header(std::span<const std::uint8_t> bytes, const std::filesy
     for (const PlyProperty& p : e.props)
       per += h.ascii ? 1 : ply_size_of(p.list ? p.count_type : p.type);
     if (per == 0 && e.count > 0)
-      throw FileError::at_line(path, e.line, "element '" + e.name + "' has no properties");
+      throw FileError::at_line(path, e.line,
+                               "element " + quote_token(e.name) + " has no properties");
     if (e.count > 0 && (e.count > body_size / per || minimum + e.count * per > body_size))
       throw FileError::at_line(path, e.line,
-                               "element '" + e.name + "' count " + std::to_string(e.count) +
-                                   " does not fit in the " + std::to_string(body_size) +
-                                   " bytes after the header");
+                               "element " + quote_token(e.name) + " count " +
+                                   std::to_string(e.count) + " does not fit in the " +
+                                   std::to_string(body_size) + " bytes after the header");
     minimum += e.count * per;
   }
   return h;
@@ -176,6 +177,28 @@ bool PlyBody::at_end() {
   return at_ == b_.size();
 }
 
+const char* ply_type_name(PlyType t) {
+  switch (t) {
+    case PlyType::I8:
+      return "char";
+    case PlyType::U8:
+      return "uchar";
+    case PlyType::I16:
+      return "short";
+    case PlyType::U16:
+      return "ushort";
+    case PlyType::I32:
+      return "int";
+    case PlyType::U32:
+      return "uint";
+    case PlyType::F32:
+      return "float";
+    case PlyType::F64:
+      return "double";
+  }
+  return "?";
+}
+
 double PlyBody::value(PlyType t) {
   if (ascii_) return ascii_value(t);
   const std::size_t n = ply_size_of(t);
@@ -203,8 +226,17 @@ double PlyBody::value(PlyType t) {
   return 0;
 }
 
+double PlyBody::value(const PlyProperty& p) {
+  property_ = &p.name;
+  const double v = value(p.type);
+  property_ = nullptr;
+  return v;
+}
+
 std::size_t PlyBody::list_length(const PlyProperty& p) {
-  const double n = value(p.count_type);  // an integer type: the header refuses float counts
+  property_ = &p.name;
+  const double n = value(p.count_type);
+  property_ = nullptr;  // an integer type: the header refuses float counts
   if (n < 0) fail("negative list length");
   if (n > static_cast<double>(remaining() / (ascii_ ? 1 : ply_size_of(p.type))))
     fail("truncated: list longer than the rest of the file (" +
@@ -214,7 +246,7 @@ std::size_t PlyBody::list_length(const PlyProperty& p) {
 
 void PlyBody::skip(const PlyProperty& p) {
   const std::size_t n = p.list ? list_length(p) : 1;
-  for (std::size_t k = 0; k < n; ++k) value(p.type);
+  for (std::size_t k = 0; k < n; ++k) value(p);
 }
 
 void PlyBody::skip_space() {
@@ -260,7 +292,9 @@ double PlyBody::ascii_value(PlyType t) {
     const std::int64_t lo = is_signed ? -(std::int64_t{1} << (bits - 1)) : 0;
     const std::int64_t hi =
         is_signed ? (std::int64_t{1} << (bits - 1)) - 1 : (std::int64_t{1} << bits) - 1;
-    if (i < lo || i > hi) fail("integer " + std::string(token) + " out of range of its type");
+    if (i < lo || i > hi)
+      fail((property_ ? "property " + quote_token(*property_) + ": " : std::string()) + "integer " +
+           quote_token(token) + " is out of range of " + ply_type_name(t));
     v = static_cast<double>(i);
   }
   at_ = static_cast<std::size_t>(end - reinterpret_cast<const char*>(b_.data()));

@@ -15,6 +15,9 @@ namespace ss {
 
 enum class PlyType { I8, U8, I16, U16, I32, U32, F32, F64 };
 
+// The type's name as PLY headers spell it ("uchar", "float"...).
+const char* ply_type_name(PlyType t);
+
 // Bytes of one value of type t in a binary body.
 std::size_t ply_size_of(PlyType t);
 bool ply_is_float(PlyType t);
@@ -68,6 +71,8 @@ class PlyBody {
   // True when nothing but white space (ASCII) is left.
   bool at_end();
   double value(PlyType t);
+  // A value of property p: as value(p.type), naming p when the value does not fit its type.
+  double value(const PlyProperty& p);
   // Reads the length of list property p and checks that so many values can follow.
   std::size_t list_length(const PlyProperty& p);
   // Reads past one value of p, all of a list's values included.
@@ -81,6 +86,7 @@ class PlyBody {
   std::size_t at_, line_;
   bool ascii_;
   std::filesystem::path path_;
+  const std::string* property_ = nullptr;  // the property being read, for messages
 };
 
 }  // namespace ss

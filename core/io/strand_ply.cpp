@@ -132,7 +132,7 @@ StrandRecords read_body(const PlyHeader& header, const VertexColumns& c, PlyBody
       for (std::size_t i = 0; i < e.props.size(); ++i) {
         const PlyProperty& p = e.props[i];
         if (!p.list) {
-          vals[i] = body.value(p.type);
+          vals[i] = body.value(p);
           continue;
         }
         body.skip(p);

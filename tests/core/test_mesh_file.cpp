@@ -165,7 +165,7 @@ TEST(MeshFile, BadInputNamesTheFileAndPlace) {
             std::string::npos)
       << error_of(dir / "frac.ply");
   EXPECT_EQ(error_of(text("ctl.obj", "v 0 0 0\nv 1 \x01\x02 0\n")),
-            (dir / "ctl.obj").string() + ":2: bad vertex coordinate '\\x01\\x02'");
+            (dir / "ctl.obj").string() + ":2: vertex coordinate '\\x01\\x02' is not a number");
   EXPECT_NE(
       error_of(text("nan.ply", header + "0 0 0\nnan 0 0\n0 1 0\n3 0 1 2\n")).find("non-finite"),
       std::string::npos);

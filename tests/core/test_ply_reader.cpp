@@ -105,8 +105,7 @@ TEST(PlyReader, AsciiValuesAreCheckedAgainstTheirType) {
     }
     return "";
   };
-  EXPECT_NE(error_of("256\n", PlyType::U8).find("t.ply:6: integer 256 out of range"),
-            std::string::npos);
+  EXPECT_EQ(error_of("256\n", PlyType::U8), "t.ply:6: integer '256' is out of range of uchar");
   EXPECT_NE(error_of("-1\n", PlyType::U32).find("out of range"), std::string::npos);
   EXPECT_NE(error_of("1.5\n", PlyType::I32).find("not an integer"), std::string::npos);
   EXPECT_NE(error_of("x\n", PlyType::F64).find("not a number"), std::string::npos);

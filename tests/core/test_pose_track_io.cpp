@@ -124,7 +124,7 @@ TEST(PoseTrackIo, CsvWithMatricesTimesAndUnknownColumns) {
   ASSERT_EQ(f.track.frame_count(), 3u);
   EXPECT_FLOAT_EQ(f.track.translations[2].y(), 0.2f);
   ASSERT_EQ(f.warnings.size(), 1u);  // 1.00004 is within the tolerance; 'note' is no column
-  EXPECT_TRUE(contains(f.warnings[0], "unknown columns ignored: note")) << f.warnings[0];
+  EXPECT_TRUE(contains(f.warnings[0], "unknown columns ignored: 'note'")) << f.warnings[0];
   // The same without a frame rate anywhere: 30 with a warning.
   const fs::path q = write("nofps.csv", "qw,qx,qy,qz\n1,0,0,0\n1,0,0,0\n");
   const PoseTrackFile g = read_pose_track(q);
