@@ -1,5 +1,8 @@
 #include "core/io/image_file.hpp"
 
+#include "core/io/png_image.hpp"
+#include "core/io/text_words.hpp"
+
 #include "core/io/atomic_file.hpp"
 #include "core/io/file_error.hpp"
 #include "core/memory/huge_pages.hpp"
@@ -81,8 +84,9 @@ void check_png(const fs::path& path, const std::vector<std::uint8_t>& b) {
     if (length > 0x7fffffffu) throw FileError::at_offset(path, at, "corrupt PNG chunk length");
     const char* type = reinterpret_cast<const char*>(&b[at + 4]);
     if (at + 12 + length > b.size())
-      throw FileError::at_offset(path, b.size(),
-                                 "truncated PNG (" + std::string(type, 4) + " chunk cut off)");
+      throw FileError::at_offset(
+          path, b.size(),
+          "truncated PNG (" + quote_token(std::string_view(type, 4)) + " chunk cut off)");
     if (std::memcmp(type, "IHDR", 4) == 0 && length >= 8) {
       header = true;
       check_side(path, be32(&b[at + 8]), be32(&b[at + 12]));
@@ -170,9 +174,21 @@ cv::Mat decode(const fs::path& path, std::vector<std::uint8_t>* keep_bytes = nul
   std::vector<std::uint8_t> bytes = read_file_bytes(path);
   const Format format = sniff(path, bytes);
   switch (format) {
-    case Format::Png:
+    case Format::Png: {
+      // libpng directly rather than through OpenCV, whose PNG decoder prints libpng's own
+      // complaints on stderr: a damaged file becomes one FileError in the studio's words.
       check_png(path, bytes);
-      break;
+      cv::Mat image;
+      decode_png(bytes, path, PngDepth::AsStored, true, [&](const PngLayout& layout) {
+        check_side(path, static_cast<std::uint64_t>(layout.width),
+                   static_cast<std::uint64_t>(layout.height));
+        const int depth = layout.bytes_per_sample == 2 ? CV_16U : CV_8U;
+        image.create(layout.height, layout.width, CV_MAKETYPE(depth, layout.channels));
+        return image.ptr<std::uint8_t>(0);
+      });
+      if (keep_bytes) *keep_bytes = std::move(bytes);
+      return image;
+    }
     case Format::Jpeg:
       check_jpeg(path, bytes);
       break;
@@ -187,7 +203,8 @@ cv::Mat decode(const fs::path& path, std::vector<std::uint8_t>* keep_bytes = nul
     image = cv::imdecode(cv::Mat(1, static_cast<int>(bytes.size()), CV_8U, bytes.data()),
                          cv::IMREAD_UNCHANGED);
   } catch (const cv::Exception& e) {
-    throw FileError(path, std::string("cannot decode ") + format_name(format) + ": " + e.err);
+    throw FileError(path,
+                    std::string("cannot decode ") + format_name(format) + ": " + one_line(e.err));
   }
   if (image.empty())
     throw FileError(
@@ -342,7 +359,7 @@ void write_float_tiff(const fs::path& path, const FloatImage& image) {
   try {
     if (!cv::imencode(".tiff", m, bytes)) throw FileError(path, "TIFF encoding failed");
   } catch (const cv::Exception& e) {
-    throw FileError(path, "TIFF encoding failed: " + e.err);
+    throw FileError(path, "TIFF encoding failed: " + one_line(e.err));
   }
   write_file_atomic(path, bytes);
 }

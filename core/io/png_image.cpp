@@ -74,7 +74,7 @@ struct ReadHeader {
   std::size_t rowbytes = 0;
 };
 
-bool read_header_phase(PngContext* c, bool sixteen, ReadHeader* h) {
+bool read_header_phase(PngContext* c, PngDepth want, bool bgr, ReadHeader* h) {
   if (setjmp(png_jmpbuf(c->png))) return false;
   png_set_user_limits(c->png, kMaxPngSide, kMaxPngSide);
   png_set_read_fn(c->png, c, on_read);
@@ -89,18 +89,37 @@ bool read_header_phase(PngContext* c, bool sixteen, ReadHeader* h) {
   if (color == PNG_COLOR_TYPE_PALETTE) png_set_palette_to_rgb(c->png);
   if (color == PNG_COLOR_TYPE_GRAY && depth < 8) png_set_expand_gray_1_2_4_to_8(c->png);
   if (png_get_valid(c->png, c->info, PNG_INFO_tRNS)) png_set_tRNS_to_alpha(c->png);
+  const bool sixteen = want == PngDepth::Sixteen || (want == PngDepth::AsStored && depth == 16);
   if (sixteen) {
     if (depth < 16) png_set_expand_16(c->png);
     png_set_swap(c->png);  // PNG samples are big-endian
   } else if (depth == 16) {
     png_set_scale_16(c->png);
   }
+  if (bgr && (color & PNG_COLOR_MASK_COLOR)) png_set_bgr(c->png);
   png_set_interlace_handling(c->png);
   png_read_update_info(c->png, c->info);
   h->channels = png_get_channels(c->png, c->info);
   h->bit_depth = png_get_bit_depth(c->png, c->info);
   h->rowbytes = png_get_rowbytes(c->png, c->info);
   return true;
+}
+
+// libpng's complaint in the studio's words, with libpng's own text (made printable and short)
+// for whoever digs further.
+std::string png_problem(const char* message) {
+  std::string detail;
+  for (const char* p = message; *p && detail.size() < 80; ++p)
+    detail += (*p >= 0x20 && *p < 0x7f) ? *p : '?';
+  if (detail.rfind("unexpected end of file", 0) == 0) return detail;
+  const bool crc = detail.find("CRC") != std::string::npos;
+  const bool data = detail.rfind("IDAT", 0) == 0 || detail.find("invalid") != std::string::npos ||
+                    detail.find("incorrect") != std::string::npos ||
+                    detail.find("too far back") != std::string::npos;
+  const char* what = crc    ? "a PNG chunk fails its checksum"
+                     : data ? "the compressed PNG image data is damaged"
+                            : "malformed PNG";
+  return std::string(what) + " (libpng: " + detail + ")";
 }
 
 bool read_body_phase(PngContext* c, png_bytep* rows) {
@@ -148,10 +167,8 @@ bool write_phase(PngContext* c, png_uint_32 width, png_uint_32 height, int depth
 // this; anything claiming more is rejected before the pixel buffer is allocated.
 constexpr std::uint64_t kMaxInflateRatio = 1100;
 
-template <class Image>
-Image read_png(const fs::path& path, bool sixteen) {
-  using Sample = typename decltype(Image::pixels)::value_type;
-  const std::vector<std::uint8_t> bytes = read_file_bytes(path);
+void decode_png_bytes(std::span<const std::uint8_t> bytes, const fs::path& path, PngDepth depth,
+                      bool bgr, const std::function<std::uint8_t*(const PngLayout&)>& allocate) {
   if (bytes.size() < 8 || png_sig_cmp(bytes.data(), 0, 8) != 0)
     throw FileError::at_offset(path, 0, "not a PNG file (bad signature)");
 
@@ -168,26 +185,38 @@ Image read_png(const fs::path& path, bool sixteen) {
   if (!c.info) throw FileError(path, "cannot initialise libpng");
 
   ReadHeader h;
-  if (!read_header_phase(&c, sixteen, &h)) throw FileError::at_offset(path, c.pos, c.message);
+  if (!read_header_phase(&c, depth, bgr, &h))
+    throw FileError::at_offset(path, c.pos, png_problem(c.message));
   if (h.raw_bytes > kMaxInflateRatio * bytes.size() + 4096)
     throw FileError(path, "claims " + std::to_string(h.width) + "x" + std::to_string(h.height) +
                               " pixels, more than " + std::to_string(bytes.size()) +
                               " bytes can hold (truncated or malformed)");
-  const int expected_depth = sixteen ? 16 : 8;
-  if (h.channels < 1 || h.channels > 4 || h.bit_depth != expected_depth ||
-      h.rowbytes != static_cast<std::size_t>(h.width) * h.channels * sizeof(Sample))
+  PngLayout layout{static_cast<int>(h.width), static_cast<int>(h.height), h.channels,
+                   h.bit_depth / 8};
+  if (h.channels < 1 || h.channels > 4 || (h.bit_depth != 8 && h.bit_depth != 16) ||
+      h.rowbytes != layout.row_bytes())
     throw FileError(path, "unsupported PNG layout");
 
-  Image image;
-  image.width = static_cast<int>(h.width);
-  image.height = static_cast<int>(h.height);
-  image.channels = h.channels;
-  image.pixels.resize(image.expected_size());
+  std::uint8_t* base = allocate(layout);
   std::vector<png_bytep> rows(h.height);
-  auto* base = reinterpret_cast<png_bytep>(image.pixels.data());
   for (png_uint_32 y = 0; y < h.height; ++y)
     rows[y] = base + static_cast<std::size_t>(y) * h.rowbytes;
-  if (!read_body_phase(&c, rows.data())) throw FileError::at_offset(path, c.pos, c.message);
+  if (!read_body_phase(&c, rows.data()))
+    throw FileError::at_offset(path, c.pos, png_problem(c.message));
+}
+
+template <class Image>
+Image read_png(const fs::path& path, bool sixteen) {
+  const std::vector<std::uint8_t> bytes = read_file_bytes(path);
+  Image image;
+  decode_png_bytes(bytes, path, sixteen ? PngDepth::Sixteen : PngDepth::Eight, false,
+                   [&](const PngLayout& layout) {
+                     image.width = layout.width;
+                     image.height = layout.height;
+                     image.channels = layout.channels;
+                     image.pixels.resize(image.expected_size());
+                     return reinterpret_cast<std::uint8_t*>(image.pixels.data());
+                   });
   return image;
 }
 
@@ -397,6 +426,11 @@ void write_png_impl(const fs::path& path, const Image& image, int depth,
 }
 
 }  // namespace
+
+void decode_png(std::span<const std::uint8_t> bytes, const fs::path& name, PngDepth depth, bool bgr,
+                const std::function<std::uint8_t*(const PngLayout&)>& allocate) {
+  decode_png_bytes(bytes, name, depth, bgr, allocate);
+}
 
 Image8 read_png8(const fs::path& path) {
   return read_png<Image8>(path, false);

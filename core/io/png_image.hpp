@@ -3,6 +3,8 @@
 // 1 grey, 2 grey+alpha, 3 RGB, 4 RGBA. No gamma or colour-space conversion is applied.
 #include <cstdint>
 #include <filesystem>
+#include <functional>
+#include <span>
 #include <vector>
 
 namespace ss {
@@ -31,6 +33,26 @@ Image8 read_png8(const std::filesystem::path& path);
 // Reads any PNG as 16 bits per channel: 16-bit files (depth maps) exactly, 8-bit samples
 // promoted by v * 257 (so 255 -> 65535); otherwise as read_png8.
 Image16 read_png16(const std::filesystem::path& path);
+
+// Sample depth of decode_png's output.
+enum class PngDepth { Eight, Sixteen, AsStored };  // AsStored: 16 for 16-bit files, else 8
+
+// The decoded layout decode_png asks a buffer for.
+struct PngLayout {
+  int width = 0, height = 0, channels = 0;
+  int bytes_per_sample = 1;  // 1, or 2 (host byte order)
+  std::size_t row_bytes() const {
+    return static_cast<std::size_t>(width) * channels * bytes_per_sample;
+  }
+};
+
+// Decodes the PNG file `bytes` (named `name` in errors) as read_png8 / read_png16 do, at the
+// depth asked, into the buffer `allocate` returns for the layout (height rows of row_bytes()
+// back to back). With `bgr`, colour channels come B, G, R as OpenCV orders them. Every libpng
+// failure is a FileError (file@offset) in the studio's words; libpng prints nothing.
+void decode_png(std::span<const std::uint8_t> bytes, const std::filesystem::path& name,
+                PngDepth depth, bool bgr,
+                const std::function<std::uint8_t*(const PngLayout&)>& allocate);
 
 // The bit depth per sample stored in the file's header (1, 2, 4, 8 or 16), read from the first
 // 26 bytes only; read_png16 promotes 8-bit files, so callers that need true 16-bit data (depth
