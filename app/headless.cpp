@@ -133,6 +133,9 @@ void open_requested_scene(Studio& studio, const SnapshotRequest& request) {
   if (!request.capture.empty()) {
     std::string error;
     if (!studio.open_capture_now(request.capture, &error)) throw std::runtime_error(error);
+    // What the studio lists in its Capture panel: files left out of the picture, said here.
+    for (const std::string& problem : studio.module<CaptureWorkspace>().state().problems)
+      std::cerr << "strand-studio snapshot: warning: " << problem << "\n";
   } else if (!request.project.empty()) {
     std::string error;
     if (!studio.open_project_now(request.project, &error)) throw std::runtime_error(error);

@@ -106,11 +106,17 @@ void CaptureWorkspace::on_capture_opened(const std::filesystem::path& folder,
   state_.folder = folder;
   state_.problems = std::move(problems);
   host_.set_workspace(Workspace::Capture);
-  post(Message::Info,
-       "Opened capture " + folder.filename().string() +
-           (state_.problems.empty() ? std::string()
-                                    : " (" + std::to_string(state_.problems.size()) +
-                                          " problems, listed in the Capture panel)"));
+  const std::string opened = "Opened capture " + folder.filename().string();
+  if (state_.problems.empty()) {
+    post(Message::Info, opened);
+    return;
+  }
+  // The status bar shows the first problem itself, so a layer left out is never silent.
+  const std::size_t more = state_.problems.size() - 1;
+  post(Message::Warning,
+       opened + ": " + state_.problems.front() +
+           (more ? " (and " + std::to_string(more) + " more, listed in the Capture panel)"
+                 : std::string()));
 }
 
 void CaptureWorkspace::on_job_finished(const JobOutcome& outcome) {

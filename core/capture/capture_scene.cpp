@@ -6,6 +6,7 @@
 #include "core/io/mesh_file.hpp"
 #include "core/io/png_image.hpp"
 #include "core/io/strand_file.hpp"
+#include "core/io/text_words.hpp"
 
 #include <cmath>
 #include <numbers>
@@ -99,7 +100,7 @@ ImageLayerData plane(ImageSemantic semantic, int camera, int width, int height,
 void check_size(const fs::path& file, int width, int height, const Camera& camera) {
   if (width != camera.width || height != camera.height)
     throw FileError(file, "is " + std::to_string(width) + "x" + std::to_string(height) +
-                              " but camera '" + camera.name + "' is " +
+                              " but camera " + quote_token(camera.name) + " is " +
                               std::to_string(camera.width) + "x" + std::to_string(camera.height));
 }
 
@@ -122,21 +123,23 @@ CaptureViewPlaneFiles read_capture_view_planes(const CaptureFolder& folder, std:
   const CaptureViewFiles& files = folder.views[view];
   const Camera& camera = folder.rig.cameras[view];
   const int index = static_cast<int>(view);
-  auto attempt = [&](const fs::path& file, auto&& read) {
+  // A file that cannot be read leaves its layer out, and the problem says which layer.
+  auto attempt = [&](const fs::path& file, const char* layer, auto&& read) {
     if (file.empty()) return;
     try {
       read();
     } catch (const std::exception& e) {
-      problems.push_back(e.what());
+      problems.push_back(std::string(e.what()) + " (" + layer + " of camera " +
+                         quote_token(camera.name) + " left out)");
     }
   };
-  attempt(files.hair_mask, [&] {
+  attempt(files.hair_mask, "hair mask", [&] {
     out.hair_mask = read_mask_plane(files.hair_mask, ImageSemantic::Mask, index, camera);
   });
-  attempt(files.body_mask, [&] {
+  attempt(files.body_mask, "body mask", [&] {
     out.body_mask = read_mask_plane(files.body_mask, ImageSemantic::BodyMask, index, camera);
   });
-  attempt(files.orientation, [&] {
+  attempt(files.orientation, "orientation map", [&] {
     const Image8 bins = read_png8(files.orientation);
     check_size(files.orientation, bins.width, bins.height, camera);
     if (bins.channels != 1)
@@ -156,7 +159,7 @@ CaptureViewPlaneFiles read_capture_view_planes(const CaptureFolder& folder, std:
     d.pixels = undistort_plane(camera, d.pixels, ResampleFilter::Nearest);
     out.orientation = std::move(d);
   });
-  attempt(files.variance, [&] {
+  attempt(files.variance, "variance map", [&] {
     const FloatImage var = read_float_tiff(files.variance);
     check_size(files.variance, var.width, var.height, camera);
     ImageLayerData d = plane(ImageSemantic::Variance, index, var.width, var.height, files.variance);

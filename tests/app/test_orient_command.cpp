@@ -5,6 +5,7 @@
 #include "core/io/png_image.hpp"
 #include "core/orientation/orientation_map.hpp"
 #include "support/captured_run.hpp"
+#include "support/damaged_png.hpp"
 #include "support/stripe_photo.hpp"
 #include "support/test_paths.hpp"
 
@@ -100,6 +101,29 @@ TEST(OrientCommand, FolderWithMasksAndBadFiles) {
   // b is redone and e, whose mask no longer applies, succeeds.
   EXPECT_NE(partial.out.find("2 written, 1 skipped"), std::string::npos) << partial.out;
   EXPECT_TRUE(fs::exists(out / "preview" / "b.png"));
+}
+
+// A mask whose image data is damaged: one line naming it in the studio's words, and nothing
+// from libpng.
+TEST(OrientCommand, DamagedMaskIsOneLine) {
+  const fs::path dir = test::fresh_output_dir("orient_command", "damaged");
+  const fs::path images = dir / "images", masks = dir / "masks";
+  fs::create_directories(images);
+  fs::create_directories(masks);
+  write_png(images / "a.png", test::stripe_photo(48, 40, 30.0));
+  Image8 mask{48, 40, 1, std::vector<std::uint8_t>(48 * 40, 255)};
+  for (std::size_t i = 0; i < mask.pixels.size(); i += 7) mask.pixels[i] = 0;
+  write_png(masks / "a.png", mask);
+  test::damage_png_image_data(masks / "a.png");
+  const Outcome r = orient(
+      {"--images", images.string(), "--masks", masks.string(), "--out", (dir / "out").string()});
+  EXPECT_EQ(r.code, 1);
+  EXPECT_EQ(r.err.find("libpng error"), std::string::npos) << r.err;
+  EXPECT_EQ(lines(r.err), 1) << r.err;
+  EXPECT_NE(r.err.find((masks / "a.png").string() + "@"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find(": the compressed PNG image data is damaged (libpng: IDAT: "),
+            std::string::npos)
+      << r.err;
 }
 
 TEST(OrientCommand, SingleImageForceAndSuccess) {

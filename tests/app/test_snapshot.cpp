@@ -12,6 +12,8 @@
 #include "core/scan/tof_simulator.hpp"
 #include "core/synthetic/demo_scene.hpp"
 #include "core/synthetic/synth_capture.hpp"
+#include "support/damaged_png.hpp"
+#include "support/synthetic_capture.hpp"
 #include "support/test_paths.hpp"
 
 namespace ss {
@@ -165,6 +167,32 @@ TEST(GoldenSnapshot, CaptureCameraImageWithOrientationMap) {
   request.width = kWidth;
   request.height = kHeight;
   check_golden(request, "capture_orientation_view1");
+}
+
+// A layer the snapshot cannot draw is said on stderr, naming the file, not dropped silently.
+TEST(Snapshot, DamagedMaskIsSaidNotDropped) {
+  const auto capture = test::write_test_capture(
+      test::output_dir("snapshot_damaged_mask") / "capture", 2, 64, 64, 200);
+  const auto mask = capture / "masks" / "hair" / "view_000.png";
+  test::damage_png_image_data(mask);
+  SnapshotRequest request;
+  request.capture = capture;
+  request.workspace = Workspace::Capture;
+  request.image_view = true;
+  request.camera = 0;
+  request.layers.photo = true;
+  request.layers.hair_mask = true;
+  request.width = 320;
+  request.height = 240;
+  testing::internal::CaptureStderr();
+  (void)render_snapshot(request);
+  const std::string err = testing::internal::GetCapturedStderr();
+  EXPECT_EQ(err.find("libpng error"), std::string::npos) << err;
+  EXPECT_EQ(err.rfind("strand-studio snapshot: warning: " + mask.string() + "@", 0), 0u) << err;
+  EXPECT_NE(err.find(": the compressed PNG image data is damaged (libpng: IDAT: "),
+            std::string::npos)
+      << err;
+  EXPECT_NE(err.find(" (hair mask of camera 'view_000.png' left out)\n"), std::string::npos) << err;
 }
 
 TEST(GoldenSnapshot, CaptureOrientationErrorOfTheTruth) {
