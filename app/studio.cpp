@@ -673,7 +673,31 @@ void Studio::shutdown(int window_width, int window_height) {
     // Settings are a convenience; failing to write them must not block quitting.
     std::fprintf(stderr, "strand-studio: %s\n", e.what());
   }
-  if (autosave_) autosave_->end_session();
+  if (!autosave_) return;
+  if (keep_autosave_on_exit_)
+    autosave_->end_session_keeping_work();
+  else
+    autosave_->end_session();
+}
+
+std::string Studio::quit_on_signal(const char* signal_name) {
+  quit_confirmed_ = true;
+  // Jobs under way stop (an autosave keeps the previous file; the one below is the newest);
+  // results already computed, an import say, are installed first so that they are kept too.
+  jobs_.cancel_all();
+  jobs_.wait_all();
+  jobs_.poll();
+  const std::string why = std::string("stopped by ") + signal_name;
+  if (!undo_.dirty() || scene_.size() == 0) return why + "; nothing unsaved";
+  if (!autosave_) return why + "; unsaved changes are lost (autosave is off)";
+  try {
+    autosave_->save(scene_, studio_state());
+  } catch (const std::exception& e) {
+    return why + "; unsaved changes could not be autosaved: " + e.what();
+  }
+  keep_autosave_on_exit_ = true;
+  return why + "; unsaved changes autosaved to " + autosave_->autosave_path().string() +
+         ", offered for restore on the next start";
 }
 
 }  // namespace ss

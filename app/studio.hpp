@@ -90,6 +90,10 @@ class Studio final : public StudioCommands, public WorkspaceHost {
   void discard_autosave();
   // Persists settings and closes the autosave session cleanly.
   void shutdown(int window_width, int window_height);
+  // Told to stop without a user to ask (SIGTERM, SIGHUP, SIGINT): unsaved edits are autosaved
+  // now and kept for the next start to offer; quit_requested() is true afterwards and
+  // shutdown() keeps that autosave. Returns what happened, for the log.
+  std::string quit_on_signal(const char* signal_name);
   // The studio section a project saved now would hold (view, and each workspace's state).
   nlohmann::json studio_state() const;
   // UI scale (text and widget sizes), 0.5 .. 3; kept in the settings.
@@ -165,6 +169,7 @@ class Studio final : public StudioCommands, public WorkspaceHost {
   std::unique_ptr<AutosaveStore> autosave_;
   bool offer_restore_ = false;
   bool quit_pending_ = false, quit_confirmed_ = false;
+  bool keep_autosave_on_exit_ = false;
   bool busy_loading_ = false;
   JobId load_job_ = 0;
   double last_input_ = 0, last_autosave_ = 0;

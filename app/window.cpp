@@ -5,6 +5,7 @@
 
 #include <cfloat>
 #include <chrono>
+#include <csignal>
 #include <cstdlib>
 #include <iostream>
 
@@ -142,6 +143,35 @@ bool draw_frame(GLFWwindow* window, Studio& studio, const WindowOptions& options
   return active;
 }
 
+// SIGTERM, SIGHUP and SIGINT end the studio through its quit path (lock released, unsaved work
+// autosaved for the next start) instead of killing it. The handler only records the signal; the
+// frame loop, which wakes at least every 0.25 s, acts on it. A second signal kills as usual
+// (SA_RESETHAND), should the quit path itself hang.
+volatile std::sig_atomic_t g_stop_signal = 0;
+
+void on_stop_signal(int signal) {
+  g_stop_signal = signal;
+}
+
+void install_stop_signals() {
+  struct sigaction action = {};
+  action.sa_handler = on_stop_signal;
+  action.sa_flags = SA_RESETHAND;
+  sigemptyset(&action.sa_mask);
+  for (const int signal : {SIGTERM, SIGHUP, SIGINT}) sigaction(signal, &action, nullptr);
+}
+
+const char* stop_signal_name(int signal) {
+  switch (signal) {
+    case SIGTERM:
+      return "SIGTERM";
+    case SIGHUP:
+      return "SIGHUP";
+    default:
+      return "SIGINT";
+  }
+}
+
 // Frames until the studio quits (or, with a screenshot, until the scene has settled for
 // options.frames frames and the picture is written).
 void run_frames(GLFWwindow* window, Studio& studio, const WindowOptions& options,
@@ -157,6 +187,10 @@ void run_frames(GLFWwindow* window, Studio& studio, const WindowOptions& options
     if (glfwWindowShouldClose(window)) {
       glfwSetWindowShouldClose(window, GLFW_FALSE);
       studio.request_quit();
+    }
+    if (const int signal = g_stop_signal) {
+      std::cerr << "strand-studio: " << studio.quit_on_signal(stop_signal_name(signal)) << "\n";
+      break;
     }
     int fb_width = 0, fb_height = 0;
     const bool active = draw_frame(window, studio, options, &fb_width, &fb_height);
@@ -219,6 +253,7 @@ int run_window(const WindowOptions& options) {
       glfwSetDropCallback(window, on_glfw_drop);
       if (!warning.empty()) studio.post(Message::Warning, warning);
       start_scene(studio, options);
+      install_stop_signals();
       run_frames(window, studio, options, start);
       glfwSetDropCallback(window, nullptr);
       g_drop_target = nullptr;

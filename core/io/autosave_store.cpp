@@ -279,4 +279,10 @@ void AutosaveStore::end_session() {
   active_ = false;
 }
 
+void AutosaveStore::end_session_keeping_work() {
+  if (active_) remove_quietly(lock_path());
+  active_ = false;
+  recoverable_ = false;
+}
+
 }  // namespace ss

@@ -51,6 +51,10 @@ class AutosaveStore {
   void discard();
   // Clean exit: removes the autosave, the recovered file and the lock.
   void end_session();
+  // Exit with unsaved work (the studio was told to stop by a signal): removes only the lock. The
+  // autosave and any recovered file stay, and the next start offers the newest for restore (a
+  // session without a lock is over).
+  void end_session_keeping_work();
 
  private:
   std::filesystem::path lock_path() const;

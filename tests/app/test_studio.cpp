@@ -9,7 +9,10 @@
 #include "core/io/autosave_store.hpp"
 #include "core/io/project_file.hpp"
 #include "render/offscreen/offscreen_context.hpp"
+#include "support/synthetic_capture.hpp"
 #include "support/test_paths.hpp"
+
+#include <fstream>
 
 namespace ss {
 namespace {
@@ -161,6 +164,60 @@ TEST_F(StudioTest, GroomOptionsAndFibresTravelWithTheProject) {
   ASSERT_NE(again, nullptr);
   EXPECT_EQ(again->name, "Fibres");
   EXPECT_EQ(again->as<StrandSetData>()->positions, fibres->as<StrandSetData>()->positions);
+}
+
+// SIGTERM, SIGHUP or SIGINT: the quit path without a user to ask. Unsaved work is autosaved and
+// kept, the lock released, and the next start offers the work for restore.
+TEST_F(StudioTest, QuitOnSignalKeepsUnsavedWorkForTheNextStart) {
+  const auto dir = test::output_dir("studio_signal") / "state";
+  std::filesystem::remove_all(dir);
+  {
+    StudioOptions options;
+    options.autosave_dir = dir;
+    Studio studio(*engine_, options);
+    studio.load_demo_now("straight");
+    studio.scene().set_name(studio.scene().first_of_kind(NodeKind::StrandSet)->id, "Unsaved");
+    const std::string said = studio.quit_on_signal("SIGTERM");
+    EXPECT_EQ(said, "stopped by SIGTERM; unsaved changes autosaved to " +
+                        AutosaveStore(dir).autosave_path().string() +
+                        ", offered for restore on the next start");
+    EXPECT_TRUE(studio.quit_requested());
+    studio.shutdown(800, 600);
+  }
+  for (const auto& entry : std::filesystem::directory_iterator(dir))
+    EXPECT_EQ(entry.path().extension(), ".ssproj") << "left behind: " << entry.path();
+  StudioOptions options;
+  options.autosave_dir = dir;
+  Studio next(*engine_, options);
+  ASSERT_TRUE(next.restore_offered());
+  std::string error;
+  ASSERT_TRUE(next.restore_autosave(&error)) << error;
+  EXPECT_EQ(next.scene().first_of_kind(NodeKind::StrandSet)->name, "Unsaved");
+  next.shutdown(800, 600);
+
+  // Nothing unsaved: a plain quit, nothing kept.
+  Studio clean(*engine_, options);
+  clean.load_demo_now("straight");
+  EXPECT_EQ(clean.quit_on_signal("SIGHUP"), "stopped by SIGHUP; nothing unsaved");
+  clean.shutdown(800, 600);
+  EXPECT_TRUE(std::filesystem::is_empty(dir));
+}
+
+// A capture file that cannot be read is named in the status bar, with the layer it leaves out.
+TEST_F(StudioTest, CaptureProblemIsShownInTheStatusBar) {
+  const auto capture = test::write_test_capture(
+      test::output_dir("studio_capture_problem") / "capture", 2, 32, 32, 50);
+  const auto mask = capture / "masks" / "hair" / "view_000.png";
+  std::ofstream(mask, std::ios::binary | std::ios::trunc) << "\x89PNG\r\n\x1a\n";  // cut short
+  Studio studio(*engine_, {});
+  std::string error;
+  ASSERT_TRUE(studio.open_capture_now(capture, &error)) << error;
+  ASSERT_FALSE(studio.messages().empty());
+  const Message& m = studio.messages().back();
+  EXPECT_EQ(m.level, Message::Warning);
+  EXPECT_EQ(m.text, "Opened capture capture: " + mask.string() +
+                        "@8: truncated PNG (chunk header cut off) (hair mask of camera "
+                        "'view_000.png' left out)");
 }
 
 }  // namespace

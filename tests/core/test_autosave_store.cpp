@@ -330,4 +330,28 @@ TEST(AutosaveStore, UnusableFolderThrows) {
   EXPECT_FALSE(store.session_active());
 }
 
+// A session ended by a signal with unsaved work drops its lock but keeps the autosave, which
+// the next session takes over and offers.
+TEST(AutosaveStore, SessionEndedKeepingWorkIsOfferedNextTime) {
+  const auto dir = test::output_dir("autosave_keep_work") / "autosave";
+  std::filesystem::remove_all(dir);
+  Scene scene;
+  scene.add("Kept", std::make_shared<StrandSetData>(StrandSetData::uniform(2, 3)));
+  {
+    AutosaveStore store(dir);
+    store.begin_session();
+    store.save(scene, nlohmann::json::object());
+    store.end_session_keeping_work();
+    EXPECT_FALSE(store.session_active());
+    EXPECT_TRUE(std::filesystem::exists(store.autosave_path()));
+  }
+  AutosaveStore next(dir);
+  next.begin_session();
+  ASSERT_TRUE(next.has_recoverable());
+  Scene recovered;
+  load_project(next.recoverable_path(), recovered);
+  EXPECT_EQ(recovered.first_of_kind(NodeKind::StrandSet)->name, "Kept");
+  next.end_session();
+}
+
 }  // namespace ss
