@@ -12,10 +12,21 @@ endif()
 option(SS_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
 option(SS_BUILD_TESTS "Build the GoogleTest suite" ON)
 option(SS_BUILD_BENCH "Build the Google Benchmark programs" ON)
+option(SS_FUZZ "Build the libFuzzer targets of tests/fuzz (clang; ASan + UBSan)" OFF)
 
 add_compile_options(-Wall -Wextra)
 if(SS_SANITIZE)
   add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+if(SS_FUZZ)
+  # Everything is instrumented for coverage and checked by ASan and UBSan; only the fuzz targets
+  # link libFuzzer's driver (tests/fuzz/CMakeLists.txt).
+  if(NOT CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
+    message(FATAL_ERROR "SS_FUZZ needs clang (CC=clang CXX=clang++): libFuzzer is part of it")
+  endif()
+  add_compile_options(-fsanitize=address,undefined,fuzzer-no-link -fno-omit-frame-pointer
+                      -fno-sanitize-recover=undefined -gline-tables-only)
   add_link_options(-fsanitize=address,undefined)
 endif()
 
@@ -112,6 +123,9 @@ if(SS_BUILD_TESTS)
 endif()
 if(SS_BUILD_BENCH)
   add_subdirectory(bench)
+endif()
+if(SS_FUZZ)
+  add_subdirectory(tests/fuzz)
 endif()
 
 include(packaging/CPackConfig.cmake)

@@ -75,15 +75,27 @@ build() {
   cmake --build "$build_dir" -j "$(nproc)"
 }
 
+# The fuzz targets (tests/fuzz) are a second, clang-built tree inside the build folder; the suite's
+# short fuzz run uses them. Without clang (packaging/test-packages.txt) those tests are skipped.
+build_fuzz_targets() {
+  if ! command -v clang++ >/dev/null 2>&1; then
+    echo "strand-studio setup: no clang++; the fuzz_short tests will skip" >&2
+    return 0
+  fi
+  SS_FUZZ_BUILD="$(cd "$build_dir" && pwd)/fuzz" bash tests/fuzz/run.sh --build
+}
+
 install_missing_packages packaging/debian-packages.txt || exit 1
 [ "$mode" = test ] && install_test_tools
 build
+[ "$mode" = test ] && build_fuzz_targets
 case "$mode" in
   demo)
     exec "$build_dir/strand-studio" --demo wavy "$@"
     ;;
   test)
-    exec ctest --test-dir "$build_dir" --output-on-failure --timeout 900 "$@"
+    # The tests are independent (each writes under its own output folder): one per core.
+    exec ctest --test-dir "$build_dir" --output-on-failure --timeout 900 -j "$(nproc)" "$@"
     ;;
   *)
     echo "usage: bash packaging/run.sh demo|test" >&2

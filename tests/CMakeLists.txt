@@ -77,3 +77,20 @@ set_tests_properties(gltf_validator blender_import PROPERTIES
 set_tests_properties(gltf_validator PROPERTIES DEPENDS "${SS_SUITE_GLTF_WRITERS}")
 
 include(${CMAKE_CURRENT_SOURCE_DIR}/readers/usd_readers.cmake)
+
+# ---- The short fuzz run (tests/fuzz, docs/reliability.md): each target of tests/fuzz/targets.txt
+# for a fixed number of executions from its seeds. The targets are a separate clang build
+# (`bash tests/fuzz/run.sh --build`, done by `bash packaging/run.sh test`) in build/fuzz; without
+# it these tests are skipped and say so.
+set(SS_FUZZ_BUILD_DIR ${CMAKE_BINARY_DIR}/fuzz CACHE PATH "Build tree of the fuzz targets")
+file(STRINGS ${CMAKE_SOURCE_DIR}/tests/fuzz/targets.txt SS_FUZZ_ROWS REGEX "^[a-z]")
+foreach(row ${SS_FUZZ_ROWS})
+  string(REGEX REPLACE "[ \t]+" ";" row "${row}")
+  list(GET row 0 name)
+  list(GET row 3 runs)
+  add_test(NAME fuzz_short.${name}
+           COMMAND bash ${CMAKE_SOURCE_DIR}/tests/fuzz/run.sh --short ${name} ${runs})
+  set_tests_properties(fuzz_short.${name} PROPERTIES
+                       ENVIRONMENT "SS_FUZZ_BUILD=${SS_FUZZ_BUILD_DIR}"
+                       SKIP_RETURN_CODE 77 TIMEOUT 600 LABELS fuzz)
+endforeach()
