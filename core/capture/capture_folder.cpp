@@ -2,13 +2,13 @@
 
 #include "core/io/colmap_model.hpp"
 #include "core/io/file_error.hpp"
+#include "core/io/image_file.hpp"
 #include "core/io/json_error.hpp"
 #include "core/io/mesh_file.hpp"
 #include "core/io/neus_cameras.hpp"
 #include "core/io/text_words.hpp"
 
 #include <nlohmann/json.hpp>
-#include <opencv2/imgcodecs.hpp>
 
 #include <algorithm>
 #include <cctype>
@@ -157,10 +157,11 @@ CaptureFolder scan_capture_folder(const fs::path& dir) {
     if (images.empty()) throw FileError(images_dir, "no image files");
     // cameras.npz does not store the image size; NeuS data has one size for all images.
     const fs::path first = images.begin()->second;
-    const cv::Mat header = cv::imread(first.string(), cv::IMREAD_UNCHANGED);
-    if (header.empty()) throw FileError(first, "cannot be read as an image");
+    // The project's image reader, so that a damaged first photo is a FileError saying why.
+    const RgbImage first_image = read_rgb_image(first);
     folder.camera_source = npz;
-    folder.rig = read_neus_cameras(npz, header.cols, header.rows, images_dir, NeusSpace::World);
+    folder.rig = read_neus_cameras(npz, first_image.width, first_image.height, images_dir,
+                                   NeusSpace::World);
   }
   convert_rig_to_metres_y_up(folder.rig, folder.scale, folder.up);
 

@@ -1,5 +1,6 @@
 #include "core/io/image_file.hpp"
 
+#include "core/io/jpeg_image.hpp"
 #include "core/io/png_image.hpp"
 #include "core/io/text_words.hpp"
 
@@ -14,6 +15,7 @@
 #include <cctype>
 #include <cmath>
 #include <cstring>
+#include <functional>
 #include <string>
 
 namespace ss {
@@ -169,29 +171,43 @@ void check_bmp(const fs::path& path, const std::vector<std::uint8_t>& b) {
   }
 }
 
+using Allocate = std::function<std::uint8_t*(const PngLayout&)>;
+
+// A picture decoded by `decode` (decode_png or decode_jpeg) into a new cv::Mat of the layout it
+// asks for; the file's bytes handed to `keep_bytes` when given.
+template <class Decode>
+cv::Mat decoded(const fs::path& path, std::vector<std::uint8_t>& bytes,
+                std::vector<std::uint8_t>* keep_bytes, Decode&& decode) {
+  cv::Mat image;
+  decode([&](const PngLayout& layout) {
+    check_side(path, static_cast<std::uint64_t>(layout.width),
+               static_cast<std::uint64_t>(layout.height));
+    const int depth = layout.bytes_per_sample == 2 ? CV_16U : CV_8U;
+    image.create(layout.height, layout.width, CV_MAKETYPE(depth, layout.channels));
+    return image.ptr<std::uint8_t>(0);
+  });
+  if (keep_bytes) *keep_bytes = std::move(bytes);
+  return image;
+}
+
 // Decodes the file as stored (no EXIF rotation, all channels, 8 or 16 bits).
 cv::Mat decode(const fs::path& path, std::vector<std::uint8_t>* keep_bytes = nullptr) {
   std::vector<std::uint8_t> bytes = read_file_bytes(path);
   const Format format = sniff(path, bytes);
   switch (format) {
-    case Format::Png: {
+    case Format::Png:
       // libpng directly rather than through OpenCV, whose PNG decoder prints libpng's own
       // complaints on stderr: a damaged file becomes one FileError in the studio's words.
       check_png(path, bytes);
-      cv::Mat image;
-      decode_png(bytes, path, PngDepth::AsStored, true, [&](const PngLayout& layout) {
-        check_side(path, static_cast<std::uint64_t>(layout.width),
-                   static_cast<std::uint64_t>(layout.height));
-        const int depth = layout.bytes_per_sample == 2 ? CV_16U : CV_8U;
-        image.create(layout.height, layout.width, CV_MAKETYPE(depth, layout.channels));
-        return image.ptr<std::uint8_t>(0);
+      return decoded(path, bytes, keep_bytes, [&](const Allocate& allocate) {
+        decode_png(bytes, path, PngDepth::AsStored, true, allocate);
       });
-      if (keep_bytes) *keep_bytes = std::move(bytes);
-      return image;
-    }
     case Format::Jpeg:
+      // libjpeg directly, for the same reason: OpenCV's decoder lets libjpeg print "Corrupt JPEG
+      // data: ..." and returns the patched-up picture as if it were whole.
       check_jpeg(path, bytes);
-      break;
+      return decoded(path, bytes, keep_bytes,
+                     [&](const Allocate& allocate) { decode_jpeg(bytes, path, allocate); });
     case Format::Bmp:
       check_bmp(path, bytes);
       break;

@@ -220,6 +220,43 @@ TEST(ImageFile, BadFilesNameTheFile) {
                     [&] { read_rgb_image(dir / "float.tiff"); });
 }
 
+// PNG and JPEG decode through libpng and libjpeg directly; the pixels are those OpenCV's own
+// decoders give (grey, colour, CMYK-free baseline and progressive JPEG, palette PNG).
+TEST(ImageFile, DirectDecodersMatchOpenCv) {
+  const fs::path dir = out_dir();
+  cv::Mat grey(21, 34, CV_8UC1);
+  for (int i = 0; i < grey.rows * grey.cols; ++i) grey.data[i] = static_cast<uchar>(i * 7);
+  struct Case {
+    std::string name;
+    std::vector<std::uint8_t> bytes;
+  };
+  const std::vector<Case> cases = {
+      {"colour.jpg", encode(".jpg", pattern(37, 23), {cv::IMWRITE_JPEG_QUALITY, 85})},
+      {"progressive.jpg", encode(".jpg", pattern(40, 30),
+                                 {cv::IMWRITE_JPEG_PROGRESSIVE, 1, cv::IMWRITE_JPEG_QUALITY, 70})},
+      {"grey.jpg", encode(".jpg", grey)},
+      {"colour.png", encode(".png", pattern(37, 23))},
+      {"grey.png", encode(".png", grey)}};
+  for (const Case& c : cases) {
+    spit(dir / c.name, c.bytes);
+    const cv::Mat expected = cv::imdecode(cv::Mat(1, static_cast<int>(c.bytes.size()), CV_8U,
+                                                  const_cast<std::uint8_t*>(c.bytes.data())),
+                                          cv::IMREAD_COLOR);
+    const RgbImage got = read_rgb_image(dir / c.name);
+    ASSERT_EQ(got.width, expected.cols) << c.name;
+    ASSERT_EQ(got.height, expected.rows) << c.name;
+    int worst = 0;
+    for (int y = 0; y < expected.rows; ++y)
+      for (int x = 0; x < expected.cols; ++x)
+        for (int k = 0; k < 3; ++k) {
+          const float v = got.pixels[3 * (static_cast<std::size_t>(y) * got.width + x) + k];
+          worst =
+              std::max(worst, std::abs(static_cast<int>(v) - expected.at<cv::Vec3b>(y, x)[2 - k]));
+        }
+    EXPECT_EQ(worst, 0) << c.name;
+  }
+}
+
 TEST(ImageFile, ImageExtensions) {
   for (const char* ok : {"a.png", "b.JPG", "c.jpeg", "d.Tif", "e.tiff", "f.bmp", "dir/x.PNG"})
     EXPECT_TRUE(is_image_file_name(ok)) << ok;

@@ -14,6 +14,7 @@
 #include "support/test_paths.hpp"
 
 #include <gtest/gtest.h>
+#include <opencv2/imgcodecs.hpp>
 
 #include <fstream>
 #include <functional>
@@ -78,6 +79,30 @@ TEST(ReaderMessages, DamagedPngMaskIsOneMessageAndLibpngIsSilent) {
                           "IDAT: invalid code lengths set)");
     EXPECT_EQ(f.stderr_text, "");
   }
+}
+
+// 1, for photos: libjpeg's "Corrupt JPEG data" is an error in the studio's words, not a warning
+// on stderr over a patched-up picture.
+TEST(ReaderMessages, DamagedJpegIsOneMessageAndLibjpegIsSilent) {
+  cv::Mat photo(32, 48, CV_8UC3);
+  for (int i = 0; i < photo.rows * photo.cols * 3; ++i) photo.data[i] = static_cast<uchar>(i * 13);
+  std::vector<std::uint8_t> b;
+  cv::imencode(".jpg", photo, b, {cv::IMWRITE_JPEG_QUALITY, 90});
+  // Flip the low bit of every seventh byte of the entropy-coded data (never making a marker).
+  std::size_t sos = 0;
+  while (sos + 1 < b.size() && !(b[sos] == 0xff && b[sos + 1] == 0xda)) ++sos;
+  const std::size_t data = sos + 2 + ((std::size_t{b[sos + 2]} << 8) | b[sos + 3]);
+  for (std::size_t k = data + 5; k + 10 < b.size(); k += 7)
+    if (b[k] < 0xfe && b[k - 1] != 0xff) b[k] ^= 0x01;
+  const fs::path p = dir() / "damaged.jpg";
+  std::ofstream(p, std::ios::binary)
+      .write(reinterpret_cast<const char*>(b.data()), static_cast<std::streamsize>(b.size()));
+  const Failure f = failure_of([&] { (void)read_rgb_image(p); });
+  EXPECT_EQ(f.stderr_text, "");
+  EXPECT_EQ(f.what.rfind(p.string() + "@", 0), 0u) << f.what;
+  EXPECT_NE(f.what.find(": the JPEG data is damaged (libjpeg: Corrupt JPEG data: "),
+            std::string::npos)
+      << f.what;
 }
 
 // 2. COLMAP text with lone CR line ends reads as LF does; a model of no images says so.

@@ -16,6 +16,7 @@
 #include "tests/support/tetra_scene.hpp"
 
 #include <Eigen/Geometry>
+#include <opencv2/imgcodecs.hpp>
 
 #include <cstdio>
 #include <cstring>
