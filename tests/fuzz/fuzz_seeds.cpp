@@ -290,6 +290,18 @@ void image_seeds(const SeedWriter& w) {
   for (std::size_t i = 0; i < variance.pixels.size(); ++i) variance.pixels[i] = 0.01f * i;
   w.written("image_tiff", "variance.tiff",
             [&](const fs::path& p) { write_float_tiff(p, variance); });
+  // JPEG (the project reads but does not write it): grey and colour, baseline and progressive.
+  for (const int channels : {1, 3})
+    for (const int progressive : {0, 1}) {
+      cv::Mat photo(12, 16, CV_8UC(channels));
+      for (int i = 0; i < photo.rows * photo.cols * channels; ++i)
+        photo.data[i] = static_cast<std::uint8_t>(i * 29);
+      std::vector<std::uint8_t> bytes;
+      cv::imencode(".jpg", photo, bytes,
+                   {cv::IMWRITE_JPEG_QUALITY, 80, cv::IMWRITE_JPEG_PROGRESSIVE, progressive});
+      w.seed("image_jpeg", "c" + std::to_string(channels) + (progressive ? "p" : "b") + ".jpg",
+             bytes);
+    }
 }
 
 PoseTrackData small_track() {
