@@ -36,6 +36,7 @@ find_package(OpenMesh REQUIRED)
 find_package(nlohmann_json 3.10 REQUIRED)
 find_package(PNG REQUIRED)
 find_package(JPEG REQUIRED)
+find_package(TIFF 4.5 REQUIRED)
 find_package(ZLIB REQUIRED)
 find_package(Threads REQUIRED)
 find_package(TBB REQUIRED)
@@ -68,7 +69,7 @@ target_include_directories(ss_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_compile_definitions(ss_core PUBLIC _USE_MATH_DEFINES)
 target_include_directories(ss_core SYSTEM PUBLIC ${SS_OPENCV_INCLUDE_DIR})
 target_link_libraries(ss_core PUBLIC Eigen3::Eigen OpenMeshCore nlohmann_json::nlohmann_json
-                                      PNG::PNG JPEG::JPEG ZLIB::ZLIB TBB::tbb Threads::Threads
+                                      PNG::PNG JPEG::JPEG TIFF::TIFF ZLIB::ZLIB TBB::tbb Threads::Threads
                                       ${SS_OPENCV_LIBRARIES} embree TinyGLTF::TinyGLTF)
 
 # ---- render: engine interface, GL 3.3 core backend, offscreen contexts. ----

@@ -3,6 +3,7 @@
 #include "core/io/jpeg_image.hpp"
 #include "core/io/png_image.hpp"
 #include "core/io/text_words.hpp"
+#include "core/io/tiff_image.hpp"
 
 #include "core/io/atomic_file.hpp"
 #include "core/io/file_error.hpp"
@@ -211,8 +212,19 @@ cv::Mat decode(const fs::path& path, std::vector<std::uint8_t>* keep_bytes = nul
     case Format::Bmp:
       check_bmp(path, bytes);
       break;
-    case Format::Tiff:
-      break;  // libtiff checks its directory and strip offsets itself
+    case Format::Tiff: {
+      // libtiff directly: OpenCV's TIFF decoder prints its own complaints on stderr.
+      cv::Mat image;
+      decode_tiff(bytes, path, [&](const TiffLayout& layout) {
+        check_side(path, static_cast<std::uint64_t>(layout.width),
+                   static_cast<std::uint64_t>(layout.height));
+        const int depth = layout.floating ? CV_32F : layout.bytes_per_sample == 2 ? CV_16U : CV_8U;
+        image.create(layout.height, layout.width, CV_MAKETYPE(depth, layout.channels));
+        return image.ptr<std::uint8_t>(0);
+      });
+      if (keep_bytes) *keep_bytes = std::move(bytes);
+      return image;
+    }
   }
   cv::Mat image;
   try {

@@ -186,7 +186,7 @@ TEST(ImageFile, BadFilesNameTheFile) {
     std::string needle;
   };
   for (const Cut& c : {Cut{"cut.png", &png, "truncated"}, Cut{"cut.jpg", &jpg, "truncated"},
-                       Cut{"cut.bmp", &bmp, "truncated"}, Cut{"cut.tiff", &tif, "cannot decode"}}) {
+                       Cut{"cut.bmp", &bmp, "truncated"}, Cut{"cut.tiff", &tif, "truncated"}}) {
     for (double keep : {0.1, 0.5, 0.97}) {
       const fs::path p = dir / c.name;
       spit(p, std::vector<std::uint8_t>(
@@ -220,12 +220,18 @@ TEST(ImageFile, BadFilesNameTheFile) {
                     [&] { read_rgb_image(dir / "float.tiff"); });
 }
 
-// PNG and JPEG decode through libpng and libjpeg directly; the pixels are those OpenCV's own
-// decoders give (grey, colour, CMYK-free baseline and progressive JPEG, palette PNG).
+// PNG, JPEG and TIFF decode through libpng, libjpeg and libtiff directly; the samples are those
+// OpenCV's own decoders give (grey and colour, 8 and 16 bits, baseline and progressive JPEG,
+// uncompressed and LZW TIFF, float TIFF).
 TEST(ImageFile, DirectDecodersMatchOpenCv) {
   const fs::path dir = out_dir();
-  cv::Mat grey(21, 34, CV_8UC1);
+  cv::Mat grey(21, 34, CV_8UC1), deep(19, 23, CV_16UC1), deep_colour(17, 13, CV_16UC3);
   for (int i = 0; i < grey.rows * grey.cols; ++i) grey.data[i] = static_cast<uchar>(i * 7);
+  for (int i = 0; i < deep.rows * deep.cols; ++i)
+    deep.ptr<std::uint16_t>(0)[i] = static_cast<std::uint16_t>(i * 997);
+  for (int i = 0; i < deep_colour.rows * deep_colour.cols * 3; ++i)
+    deep_colour.ptr<std::uint16_t>(0)[i] = static_cast<std::uint16_t>(i * 1201);
+  const std::vector<int> lzw = {cv::IMWRITE_TIFF_COMPRESSION, 5};
   struct Case {
     std::string name;
     std::vector<std::uint8_t> bytes;
@@ -236,25 +242,45 @@ TEST(ImageFile, DirectDecodersMatchOpenCv) {
                                  {cv::IMWRITE_JPEG_PROGRESSIVE, 1, cv::IMWRITE_JPEG_QUALITY, 70})},
       {"grey.jpg", encode(".jpg", grey)},
       {"colour.png", encode(".png", pattern(37, 23))},
-      {"grey.png", encode(".png", grey)}};
+      {"grey.png", encode(".png", grey)},
+      {"deep.png", encode(".png", deep)},
+      {"colour.tiff", encode(".tiff", pattern(37, 23), {cv::IMWRITE_TIFF_COMPRESSION, 1})},
+      {"colour_lzw.tiff", encode(".tiff", pattern(37, 23), lzw)},
+      {"grey.tiff", encode(".tiff", grey)},
+      {"deep.tiff", encode(".tiff", deep)},
+      {"deep_colour.tiff", encode(".tiff", deep_colour, lzw)}};
   for (const Case& c : cases) {
     spit(dir / c.name, c.bytes);
-    const cv::Mat expected = cv::imdecode(cv::Mat(1, static_cast<int>(c.bytes.size()), CV_8U,
-                                                  const_cast<std::uint8_t*>(c.bytes.data())),
-                                          cv::IMREAD_COLOR);
+    const cv::Mat m = cv::imdecode(cv::Mat(1, static_cast<int>(c.bytes.size()), CV_8U,
+                                           const_cast<std::uint8_t*>(c.bytes.data())),
+                                   cv::IMREAD_UNCHANGED);
+    ASSERT_FALSE(m.empty()) << c.name;
     const RgbImage got = read_rgb_image(dir / c.name);
-    ASSERT_EQ(got.width, expected.cols) << c.name;
-    ASSERT_EQ(got.height, expected.rows) << c.name;
-    int worst = 0;
-    for (int y = 0; y < expected.rows; ++y)
-      for (int x = 0; x < expected.cols; ++x)
+    ASSERT_EQ(got.width, m.cols) << c.name;
+    ASSERT_EQ(got.height, m.rows) << c.name;
+    const double scale = m.depth() == CV_16U ? 1.0 / 257.0 : 1.0;
+    double worst = 0;
+    for (int y = 0; y < m.rows; ++y)
+      for (int x = 0; x < m.cols; ++x)
         for (int k = 0; k < 3; ++k) {
+          const int ch = m.channels(), src = ch <= 2 ? 0 : 2 - k;  // OpenCV: B, G, R
+          const double expected =
+              scale * (m.depth() == CV_16U ? m.ptr<std::uint16_t>(y)[x * ch + src]
+                                           : m.ptr<std::uint8_t>(y)[x * ch + src]);
           const float v = got.pixels[3 * (static_cast<std::size_t>(y) * got.width + x) + k];
-          worst =
-              std::max(worst, std::abs(static_cast<int>(v) - expected.at<cv::Vec3b>(y, x)[2 - k]));
+          worst = std::max(worst, std::abs(v - expected));
         }
-    EXPECT_EQ(worst, 0) << c.name;
+    EXPECT_LT(worst, 1e-3) << c.name;
   }
+  // Float TIFF as OpenCV writes and reads it.
+  cv::Mat variance(9, 14, CV_32FC1);
+  for (int i = 0; i < variance.rows * variance.cols; ++i)
+    variance.ptr<float>(0)[i] = 0.001f * static_cast<float>(i * i);
+  spit(dir / "variance.tiff", encode(".tiff", variance));
+  const FloatImage f = read_float_tiff(dir / "variance.tiff");
+  ASSERT_EQ(f.width, variance.cols);
+  for (int i = 0; i < variance.rows * variance.cols; ++i)
+    EXPECT_EQ(f.pixels[static_cast<std::size_t>(i)], variance.ptr<float>(0)[i]);
 }
 
 TEST(ImageFile, ImageExtensions) {

@@ -105,6 +105,36 @@ TEST(ReaderMessages, DamagedJpegIsOneMessageAndLibjpegIsSilent) {
       << f.what;
 }
 
+// 1, for TIFF: libtiff's and OpenCV's complaints stay off stderr; one message says why.
+TEST(ReaderMessages, UnsupportedTiffIsOneMessageAndSilent) {
+  FloatImage variance{5, 3, std::vector<float>(15, 0.5f)};
+  const fs::path p = dir() / "channels.tiff";
+  write_float_tiff(p, variance);
+  std::vector<std::uint8_t> b;
+  {
+    std::ifstream in(p, std::ios::binary);
+    b.assign(std::istreambuf_iterator<char>(in), {});
+  }
+  // SamplesPerPixel (tag 277) of the first directory set to 17409.
+  const std::uint32_t ifd = b[4] | (b[5] << 8) | (b[6] << 16) | (std::uint32_t{b[7]} << 24);
+  const unsigned entries = b[ifd] | (b[ifd + 1] << 8);
+  for (unsigned i = 0; i < entries; ++i) {
+    std::uint8_t* e = &b[ifd + 2 + 12 * i];
+    if ((e[0] | (e[1] << 8)) == 277) {
+      e[8] = 0x01;
+      e[9] = 0x44;
+    }
+  }
+  std::ofstream(p, std::ios::binary | std::ios::trunc)
+      .write(reinterpret_cast<const char*>(b.data()), static_cast<std::streamsize>(b.size()));
+  for (const auto& read : std::vector<std::function<void()>>{[&] { (void)read_float_tiff(p); },
+                                                             [&] { (void)read_rgb_image(p); }}) {
+    const Failure f = failure_of(read);
+    EXPECT_EQ(f.stderr_text, "");
+    EXPECT_EQ(f.what.rfind(p.string() + ": ", 0), 0u) << f.what;
+  }
+}
+
 // 2. COLMAP text with lone CR line ends reads as LF does; a model of no images says so.
 TEST(ReaderMessages, ColmapLoneCrLineEndsAndNoImages) {
   const fs::path capture = dir() / "colmap_cr";

@@ -19,7 +19,7 @@ target_include_directories(ss_fuzz_core PUBLIC ${PROJECT_SOURCE_DIR})
 target_include_directories(ss_fuzz_core SYSTEM PUBLIC ${SS_OPENCV_INCLUDE_DIR})
 target_compile_definitions(ss_fuzz_core PUBLIC _USE_MATH_DEFINES)
 target_link_libraries(ss_fuzz_core PUBLIC Eigen3::Eigen OpenMeshCore nlohmann_json::nlohmann_json
-                                           PNG::PNG JPEG::JPEG ZLIB::ZLIB TBB::tbb Threads::Threads
+                                           PNG::PNG JPEG::JPEG TIFF::TIFF ZLIB::ZLIB TBB::tbb Threads::Threads
                                            ${SS_OPENCV_LIBRARIES} embree TinyGLTF::TinyGLTF)
 
 add_library(ss_fuzz_input STATIC fuzz_input.cpp)
