@@ -28,15 +28,24 @@ build() {
     -DCMAKE_BUILD_TYPE=Fuzz -DCMAKE_CXX_FLAGS_FUZZ=-O1 -DCMAKE_C_FLAGS_FUZZ=-O1 \
     -DSS_BUILD_TESTS=OFF -DSS_BUILD_BENCH=OFF >/dev/null
   cmake --build "$fuzz_build" -j "$(nproc)" --target ss_fuzz
+  rm -rf "$fuzz_build/seeds"  # the writers may have changed
+  write_seeds
+}
+
+# The seed corpora, written into a folder of their own and renamed into place, so that runs
+# started together (ctest -j) never see a half-written set; the first rename wins.
+write_seeds() {
+  local tmp
+  tmp="$(mktemp -d "$fuzz_build/seeds.XXXXXX")"
+  "$fuzz_build/tests/fuzz/fuzz_seeds" "$tmp"
+  mv -T "$tmp" "$fuzz_build/seeds" 2>/dev/null || rm -rf "$tmp"
 }
 
 # Seeds of TARGET into DIR: the project's writers (fuzz_seeds), then the third-party samples of
 # ../shared/thirdparty (up to 256 KiB each) that are in the target's format.
 seed_corpus() {
   local target="$1" dir="$2" seeds="$fuzz_build/seeds"
-  if [ ! -d "$seeds" ]; then
-    "$fuzz_build/tests/fuzz/fuzz_seeds" "$seeds.tmp" && mv "$seeds.tmp" "$seeds"
-  fi
+  [ -d "$seeds" ] || write_seeds
   mkdir -p "$dir"
   [ -d "$seeds/$target" ] && cp -n "$seeds/$target"/* "$dir"/
   local samples="$source_dir/../shared/thirdparty" pattern=""
