@@ -29,6 +29,9 @@ namespace {
 
 constexpr double kUnitTolerance = 1e-4;
 constexpr std::size_t kMaxFrames = 10'000'000;
+// A glTF animation is sampled at the frame rate from its first key to its last, so two keys
+// far apart make frames out of nothing: at most about nine hours at 30 fps.
+constexpr std::size_t kMaxSampledFrames = 1'000'000;
 
 std::string lower_extension(const fs::path& path) {
   std::string e = path.extension().string();
@@ -798,7 +801,7 @@ void sample_track(const NodeChannels& ch, const StaticTransforms& st, const std:
       stop = std::max(stop, static_cast<double>((*c)->times.back()));
     }
   const double frames_d = std::floor((stop - start) * fps + 1e-6) + 1;
-  if (!(frames_d >= 1) || frames_d > static_cast<double>(kMaxFrames))
+  if (!(frames_d >= 1) || frames_d > static_cast<double>(kMaxSampledFrames))
     throw std::invalid_argument(anim_name + ": " + number_text(stop - start) + " s at " +
                                 number_text(fps) + " fps is too many frames");
   const std::size_t frames = static_cast<std::size_t>(frames_d);

@@ -352,6 +352,17 @@ TEST(PoseTrackIo, GltfStepAndCubicSpline) {
   EXPECT_NEAR(cubic.track.rotations[4].norm(), 1.0f, 1e-6f);
 }
 
+// Two keys 100 hours apart would be sampled into ten million frames: refused at once.
+TEST(PoseTrackIo, GltfKeysFarApartAreTooManyFrames) {
+  tinygltf::Model m = head_model("LINEAR");
+  const float late = 360000.0f;  // the second key, in seconds
+  std::memcpy(m.buffers[0].data.data() + 4, &late, 4);
+  m.accessors[0].maxValues = {late};
+  const std::string e = read_error(write_gltf(m, "far.gltf"));
+  EXPECT_TRUE(contains(e, "far.gltf: animation 0 'nod': 360000 s at 30 fps is too many frames"))
+      << e;
+}
+
 TEST(PoseTrackIo, GltfNodeByNameAndBadFiles) {
   tinygltf::Model m = head_model("LINEAR");
   PoseTrackReadOptions o;
