@@ -738,6 +738,23 @@ int tracked_node(const tinygltf::Model& model, const tinygltf::Animation& anim,
   return node;
 }
 
+// Each node's parent (-1 for roots). Throws std::invalid_argument when `node`'s chain of
+// parents runs in a cycle, which the glTF specification forbids and which would otherwise be
+// followed for ever.
+std::vector<int> node_parents(const tinygltf::Model& model, int node) {
+  std::vector<int> parent(model.nodes.size(), -1);
+  for (std::size_t n = 0; n < model.nodes.size(); ++n)
+    for (int c : model.nodes[n].children)
+      if (c >= 0 && c < static_cast<int>(model.nodes.size()))
+        parent[static_cast<std::size_t>(c)] = static_cast<int>(n);
+  std::size_t steps = 0;
+  for (int p = parent[static_cast<std::size_t>(node)]; p >= 0;
+       p = parent[static_cast<std::size_t>(p)])
+    if (++steps > model.nodes.size())
+      throw std::invalid_argument("the parents of node " + std::to_string(node) + " form a cycle");
+  return parent;
+}
+
 // The tracked node's rotation and translation channels, and whether the animation also scales
 // it or moves one of its parents (which the track cannot follow, so the caller warns).
 struct NodeChannels {
@@ -855,11 +872,7 @@ PoseTrackFile parse_gltf(const fs::path& path, const PoseTrackReadOptions& optio
              ? std::string()
              : " " + quote_token(model.nodes[static_cast<std::size_t>(node)].name));
 
-    std::vector<int> parent(model.nodes.size(), -1);
-    for (std::size_t n = 0; n < model.nodes.size(); ++n)
-      for (int c : model.nodes[n].children)
-        if (c >= 0 && c < static_cast<int>(model.nodes.size()))
-          parent[static_cast<std::size_t>(c)] = static_cast<int>(n);
+    const std::vector<int> parent = node_parents(model, node);
     const NodeChannels channels = node_channels(model, anim, anim_name, node, parent);
     if (!channels.rot && !channels.trans)
       throw std::invalid_argument(anim_name + " neither rotates nor translates " + node_name);

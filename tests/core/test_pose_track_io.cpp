@@ -363,6 +363,14 @@ TEST(PoseTrackIo, GltfKeysFarApartAreTooManyFrames) {
       << e;
 }
 
+// Found by the fuzz target: a node whose parents form a cycle was followed for ever.
+TEST(PoseTrackIo, GltfParentCycleIsAnError) {
+  tinygltf::Model m = head_model("LINEAR");
+  m.nodes[1].children = {0};  // Body -> Head -> Body
+  const std::string e = read_error(write_gltf(m, "cycle.gltf"));
+  EXPECT_TRUE(contains(e, "cycle.gltf: the parents of node 1 form a cycle")) << e;
+}
+
 TEST(PoseTrackIo, GltfNodeByNameAndBadFiles) {
   tinygltf::Model m = head_model("LINEAR");
   PoseTrackReadOptions o;
