@@ -140,36 +140,52 @@ void check_jpeg(const fs::path& path, const std::vector<std::uint8_t>& b) {
 }
 
 // For uncompressed bitmaps the pixel data's size follows from the header.
+// Every field OpenCV's BMP decoder asserts on or reads, checked first: OpenCV prints its own
+// failures on stderr. Uncompressed bitmaps only (run-length ones are refused): their data's size
+// follows from the header, so once it is there the decoder cannot fail.
 void check_bmp(const fs::path& path, const std::vector<std::uint8_t>& b) {
   if (b.size() < 26) throw FileError::at_offset(path, b.size(), "truncated BMP header");
   const std::uint32_t offset = le32(&b[10]);
   const std::uint32_t dib = le32(&b[14]);
   std::int64_t width = 0, height = 0;
-  std::uint32_t bpp = 0, compression = 0;
+  std::uint32_t bpp = 0, compression = 0, colours = 0;
   if (dib == 12) {
     width = le16(&b[18]);
     height = le16(&b[20]);
     bpp = le16(&b[24]);
-  } else if (dib >= 40) {
+  } else if (dib >= 40 && dib <= 124) {
     if (b.size() < 54) throw FileError::at_offset(path, b.size(), "truncated BMP header");
     width = static_cast<std::int32_t>(le32(&b[18]));
     height = static_cast<std::int32_t>(le32(&b[22]));
     bpp = le16(&b[28]);
     compression = le32(&b[30]);
+    colours = le32(&b[46]);
   } else {
     throw FileError::at_offset(path, 14, "unsupported BMP header size " + std::to_string(dib));
   }
   if (width <= 0 || height == 0) throw FileError::at_offset(path, 18, "BMP without pixels");
   check_side(path, static_cast<std::uint64_t>(width),
              static_cast<std::uint64_t>(std::llabs(height)));
-  if (compression == 0 || compression == 3) {
-    const std::uint64_t stride = (static_cast<std::uint64_t>(width) * bpp + 31) / 32 * 4;
-    const std::uint64_t need =
-        std::uint64_t{offset} + stride * static_cast<std::uint64_t>(std::llabs(height));
-    if (need > b.size())
-      throw FileError::at_offset(
-          path, b.size(), "truncated BMP (pixel data needs " + std::to_string(need) + " bytes)");
-  }
+  const bool plain =
+      compression == 0 && (bpp == 1 || bpp == 4 || bpp == 8 || bpp == 16 || bpp == 24 || bpp == 32);
+  const bool fields = compression == 3 && (bpp == 16 || bpp == 32);
+  if (!plain && !fields)
+    throw FileError::at_offset(path, 28,
+                               "unsupported BMP: " + std::to_string(bpp) +
+                                   " bits per pixel, compression " + std::to_string(compression) +
+                                   " (uncompressed 1 to 32 bits are read)");
+  if (bpp <= 8 && colours > 256)
+    throw FileError::at_offset(path, 46, "BMP palette of " + std::to_string(colours) + " colours");
+  // The header, the bit-field masks after a 40-byte one, and the palette OpenCV reads.
+  const std::uint64_t palette = bpp <= 8 ? 4ull * (colours ? colours : 1u << bpp) : 0;
+  const std::uint64_t header = 14ull + dib + (fields && dib == 40 ? 12 : 0) + palette;
+  if (header > b.size()) throw FileError::at_offset(path, b.size(), "truncated BMP header");
+  const std::uint64_t stride = (static_cast<std::uint64_t>(width) * bpp + 31) / 32 * 4;
+  const std::uint64_t need =
+      std::uint64_t{offset} + stride * static_cast<std::uint64_t>(std::llabs(height));
+  if (offset < 14 + dib || need > b.size())
+    throw FileError::at_offset(
+        path, b.size(), "truncated BMP (pixel data needs " + std::to_string(need) + " bytes)");
 }
 
 using Allocate = std::function<std::uint8_t*(const PngLayout&)>;

@@ -135,6 +135,29 @@ TEST(ReaderMessages, UnsupportedTiffIsOneMessageAndSilent) {
   }
 }
 
+// 1, for BMP: what OpenCV's decoder would assert on (and print) is checked first.
+TEST(ReaderMessages, UnsupportedBmpIsOneMessageAndSilent) {
+  cv::Mat grey(4, 6, CV_8UC1, cv::Scalar(90));
+  std::vector<std::uint8_t> b;
+  cv::imencode(".bmp", grey, b);
+  const fs::path rle = dir() / "rle.bmp", no_header = dir() / "no_header.bmp";
+  std::vector<std::uint8_t> r = b;
+  r[30] = 1;  // BI_RLE8
+  std::ofstream(rle, std::ios::binary)
+      .write(reinterpret_cast<const char*>(r.data()), static_cast<std::streamsize>(r.size()));
+  std::vector<std::uint8_t> h = b;
+  h[14] = h[15] = h[16] = h[17] = 0;  // header size 0
+  std::ofstream(no_header, std::ios::binary)
+      .write(reinterpret_cast<const char*>(h.data()), static_cast<std::streamsize>(h.size()));
+  const Failure f = failure_of([&] { (void)read_rgb_image(rle); });
+  EXPECT_EQ(f.what, rle.string() + "@28: unsupported BMP: 8 bits per pixel, compression 1 "
+                                   "(uncompressed 1 to 32 bits are read)");
+  EXPECT_EQ(f.stderr_text, "");
+  const Failure g = failure_of([&] { (void)read_rgb_image(no_header); });
+  EXPECT_EQ(g.what, no_header.string() + "@14: unsupported BMP header size 0");
+  EXPECT_EQ(g.stderr_text, "");
+}
+
 // 2. COLMAP text with lone CR line ends reads as LF does; a model of no images says so.
 TEST(ReaderMessages, ColmapLoneCrLineEndsAndNoImages) {
   const fs::path capture = dir() / "colmap_cr";

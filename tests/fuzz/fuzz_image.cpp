@@ -1,6 +1,6 @@
 // The image reader every capture goes through: photos (read_rgb_image), masks
 // (read_mask_image), and for PNG the 8/16-bit reader of masks and depth frames; for TIFF the
-// float reader of variance maps. SS_FUZZ_EXT=png, tiff or jpg.
+// float reader of variance maps. SS_FUZZ_EXT=png, tiff, jpg or bmp.
 #include "core/io/image_file.hpp"
 #include "core/io/png_image.hpp"
 #include "tests/fuzz/fuzz_input.hpp"

@@ -302,6 +302,15 @@ void image_seeds(const SeedWriter& w) {
       w.seed("image_jpeg", "c" + std::to_string(channels) + (progressive ? "p" : "b") + ".jpg",
              bytes);
     }
+  // BMP, grey (a palette) and colour.
+  for (const int channels : {1, 3, 4}) {
+    cv::Mat photo(5, 7, CV_8UC(channels));
+    for (int i = 0; i < photo.rows * photo.cols * channels; ++i)
+      photo.data[i] = static_cast<std::uint8_t>(i * 31);
+    std::vector<std::uint8_t> bytes;
+    cv::imencode(".bmp", photo, bytes);
+    w.seed("image_bmp", "c" + std::to_string(channels) + ".bmp", bytes);
+  }
 }
 
 PoseTrackData small_track() {
