@@ -52,6 +52,7 @@ bool read_header_phase(jpeg_decompress_struct* c, JpegError* e, const std::uint8
                        std::size_t size, JpegHeader* h) {
   if (setjmp(e->jump)) return false;
   jpeg_create_decompress(c);
+  c->mem->max_memory_to_use = 512L << 20;
   jpeg_mem_src(c, data, static_cast<unsigned long>(size));
   jpeg_read_header(c, TRUE);
   h->cmyk = c->jpeg_color_space == JCS_CMYK || c->jpeg_color_space == JCS_YCCK;
@@ -62,6 +63,15 @@ bool read_header_phase(jpeg_decompress_struct* c, JpegError* e, const std::uint8
   } else {
     c->out_color_space = JCS_EXT_BGR;
   }
+  h->width = static_cast<int>(c->image_width);
+  h->height = static_cast<int>(c->image_height);
+  return true;
+}
+
+// Separate from the header, because libjpeg allocates for the whole image here (a progressive
+// file's coefficients), after the size has been checked against the file's.
+bool start_phase(jpeg_decompress_struct* c, JpegError* e, JpegHeader* h) {
+  if (setjmp(e->jump)) return false;
   jpeg_start_decompress(c);
   h->width = static_cast<int>(c->output_width);
   h->height = static_cast<int>(c->output_height);
@@ -114,6 +124,14 @@ void decode_jpeg(std::span<const std::uint8_t> bytes, const fs::path& name,
   JpegHeader h;
   if (!read_header_phase(&c, &e, bytes.data(), bytes.size(), &h))
     throw FileError::at_offset(name, offset(), jpeg_problem(e, false));
+  // Every 8x8 block of the first component takes at least one bit, so a file holds at most
+  // 512 pixels per byte: a size beyond that is refused before anything is allocated for it.
+  const std::uint64_t pixels = static_cast<std::uint64_t>(h.width) * h.height;
+  if (pixels > 600 * static_cast<std::uint64_t>(bytes.size()) + 65536)
+    throw FileError(name, "claims " + std::to_string(h.width) + "x" + std::to_string(h.height) +
+                              " pixels, more than " + std::to_string(bytes.size()) +
+                              " bytes can hold (truncated or malformed)");
+  if (!start_phase(&c, &e, &h)) throw FileError::at_offset(name, offset(), jpeg_problem(e, false));
   PngLayout layout{h.width, h.height, h.cmyk ? 3 : h.channels, 1};
   std::uint8_t* base = allocate(layout);
   std::vector<std::uint8_t> cmyk(h.cmyk ? static_cast<std::size_t>(h.width) * h.height * 4 : 0);
