@@ -160,8 +160,8 @@ CaptureFolder scan_capture_folder(const fs::path& dir) {
     // The project's image reader, so that a damaged first photo is a FileError saying why.
     const RgbImage first_image = read_rgb_image(first);
     folder.camera_source = npz;
-    folder.rig = read_neus_cameras(npz, first_image.width, first_image.height, images_dir,
-                                   NeusSpace::World);
+    folder.rig =
+        read_neus_cameras(npz, first_image.width, first_image.height, images_dir, NeusSpace::World);
   }
   convert_rig_to_metres_y_up(folder.rig, folder.scale, folder.up);
 

@@ -150,8 +150,9 @@ TEST(ReaderMessages, UnsupportedBmpIsOneMessageAndSilent) {
   std::ofstream(no_header, std::ios::binary)
       .write(reinterpret_cast<const char*>(h.data()), static_cast<std::streamsize>(h.size()));
   const Failure f = failure_of([&] { (void)read_rgb_image(rle); });
-  EXPECT_EQ(f.what, rle.string() + "@28: unsupported BMP: 8 bits per pixel, compression 1 "
-                                   "(uncompressed 1 to 32 bits are read)");
+  EXPECT_EQ(f.what, rle.string() +
+                        "@28: unsupported BMP: 8 bits per pixel, compression 1 "
+                        "(uncompressed 1 to 32 bits are read)");
   EXPECT_EQ(f.stderr_text, "");
   const Failure g = failure_of([&] { (void)read_rgb_image(no_header); });
   EXPECT_EQ(g.what, no_header.string() + "@14: unsupported BMP header size 0");
