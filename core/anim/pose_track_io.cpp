@@ -198,7 +198,7 @@ PoseTrackFile parse_json(const fs::path& path, const std::string& text,
   } catch (const std::invalid_argument& e) {
     throw FileError(path, e.what());
   } catch (const json::exception& e) {
-    throw FileError(path, e.what());
+    throw FileError(path, json_use_problem(e));
   }
   if (out.track.frame_count() == 0) throw FileError(path, "the track has no frames");
   quats.flush(path.string(), out.warnings);

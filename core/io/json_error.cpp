@@ -40,6 +40,13 @@ std::string json_parse_problem(const nlohmann::json::exception& e, std::size_t t
   return "not valid JSON at byte " + std::to_string(*offset);
 }
 
+std::string json_use_problem(const nlohmann::json::exception& e) {
+  std::string_view text = e.what();
+  if (const auto tag = text.find("] "); text.rfind("[json.exception.", 0) == 0 && tag != text.npos)
+    text.remove_prefix(tag + 2);
+  return "unexpected JSON: " + one_line(text, 120);
+}
+
 void throw_json_file_error(const std::filesystem::path& path, std::string_view text,
                            const nlohmann::json::exception& e) {
   const std::string problem = json_parse_problem(e, text.size());

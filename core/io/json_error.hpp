@@ -14,6 +14,11 @@ namespace ss {
 // What is wrong, for an exception thrown by nlohmann::json::parse of a text of `text_size` bytes.
 std::string json_parse_problem(const nlohmann::json::exception& e, std::size_t text_size);
 
+// What is wrong, for an exception nlohmann::json threw while a parsed document was read (a
+// value of the wrong type, a key or index that is missing): nlohmann's text without its
+// "[json.exception...]" tag, made one short printable line.
+std::string json_use_problem(const nlohmann::json::exception& e);
+
 // The 0-based byte of the text where the parser stopped, when the exception says.
 std::optional<std::size_t> json_parse_offset(const nlohmann::json::exception& e,
                                              std::size_t text_size);

@@ -1161,7 +1161,7 @@ json load_project(const fs::path& path, Scene& out) {
     } catch (const FileError&) {
       throw;
     } catch (const json::exception& e) {
-      throw FileError(path, std::string("manifest: ") + e.what());
+      throw FileError(path, "manifest: " + json_use_problem(e));
     } catch (const std::bad_alloc&) {
       throw FileError(path, "out of memory while loading");
     }
