@@ -25,30 +25,43 @@ TextLine text_line(std::string_view text, std::size_t pos) {
   return {end, end + (crlf ? 2 : 1)};
 }
 
-std::string quote_token(std::string_view token, std::size_t max_chars) {
+namespace {
+
+// A byte as messages show it: printable ASCII as itself, anything else as \xNN.
+bool is_plain(unsigned char u) {
+  return u >= 0x20 && u < 0x7f;
+}
+std::size_t shown_size(unsigned char u) {
+  return is_plain(u) ? 1 : 4;
+}
+void append_shown(std::string& out, unsigned char u) {
   static constexpr char kHex[] = "0123456789abcdef";
+  if (is_plain(u)) {
+    out += static_cast<char>(u);
+    return;
+  }
+  out += "\\x";
+  out += kHex[u >> 4];
+  out += kHex[u & 0xf];
+}
+
+}  // namespace
+
+std::string quote_token(std::string_view token, std::size_t max_chars) {
   // max_chars bounds what is shown, escapes included, so that binary bytes (four characters
   // each) cannot make the quote four times longer.
   std::string shown;
   std::size_t used = 0;
   for (; used < token.size(); ++used) {
     const auto u = static_cast<unsigned char>(token[used]);
-    const bool plain = u >= 0x20 && u < 0x7f;
-    if (shown.size() + (plain ? 1 : 4) > max_chars) break;
-    if (plain) {
-      shown += token[used];
-    } else {
-      shown += "\\x";
-      shown += kHex[u >> 4];
-      shown += kHex[u & 0xf];
-    }
+    if (shown.size() + shown_size(u) > max_chars) break;
+    append_shown(shown, u);
   }
   if (used < token.size()) return "'" + shown + "...' (" + std::to_string(token.size()) + " bytes)";
   return "'" + shown + "'";
 }
 
 std::string one_line(std::string_view text, std::size_t max_chars) {
-  static constexpr char kHex[] = "0123456789abcdef";
   std::string out;
   bool space = false;
   for (const char c : text) {
@@ -57,17 +70,10 @@ std::string one_line(std::string_view text, std::size_t max_chars) {
       space = !out.empty();
       continue;
     }
-    const std::size_t need = (space ? 1 : 0) + (u >= 0x20 && u < 0x7f ? 1 : 4);
-    if (out.size() + need > max_chars) return out + "...";
+    if (out.size() + (space ? 1 : 0) + shown_size(u) > max_chars) return out + "...";
     if (space) out += ' ';
     space = false;
-    if (u >= 0x20 && u < 0x7f) {
-      out += c;
-    } else {
-      out += "\\x";
-      out += kHex[u >> 4];
-      out += kHex[u & 0xf];
-    }
+    append_shown(out, u);
   }
   return out;
 }
